@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(samara_bench VERSION 0.1.0 LANGUAGES C CXX)
+
+# The layout is the architecture: lib/ holds the physics and the solvers and
+# knows nothing of LCM or hardware; drivers/ may use lib/models (the simulated
+# bench is driven by them) but never lib/sysid; apps/ ties them together.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(SAMARA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SAMARA_FUZZ "Build libFuzzer harnesses (requires clang)" OFF)
+option(SAMARA_BENCHMARKS "Build the benchmarks under test/benchmarks" ON)
+option(SAMARA_TESTS "Build the tests" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(SAMARA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SAMARA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SAMARA_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Threads REQUIRED)
+
+# Debian's liblcm-dev ships no CMake package and its pkg-config file names
+# glib, which the C++ API does not need at compile time.
+find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
+add_library(lcm::lcm UNKNOWN IMPORTED)
+set_target_properties(lcm::lcm PROPERTIES
+  IMPORTED_LOCATION "${LCM_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}")
+
+# Every include is rooted at the top of the tree: #include "lib/models/wing_model.h".
+set(SAMARA_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(lcmtypes)
+add_subdirectory(lib)
+add_subdirectory(drivers)
+add_subdirectory(apps)
+
+if(SAMARA_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,15 @@
+# The `samara` CLI: one executable, one source file per command group.
+# Each group appends its own sources and libraries on its own lines below.
+add_executable(samara main.cc)
+target_link_libraries(samara PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json samara::common)
+target_include_directories(samara PRIVATE ${SAMARA_SOURCE_ROOT})
+target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSION}")
+
+# Identification and forward models.
+target_sources(samara PRIVATE sysid_commands.cc model_commands.cc)
+# Instruments.
+target_sources(samara PRIVATE cal_command.cc)
+# Recording.
+target_sources(samara PRIVATE drive_command.cc)
+# Logs.
+target_sources(samara PRIVATE log_commands.cc)

@@ -1,0 +1,6 @@
+// Placeholder until this command group lands; registers nothing.
+#include "apps/samara/commands.h"
+
+namespace samara::cli {
+void AddDriveCommand(CLI::App& app) {}
+}  // namespace samara::cli

@@ -1,0 +1,1 @@
+# Owned by the drivers/protocols work; see the README's architecture section.

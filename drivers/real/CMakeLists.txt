@@ -1,0 +1,1 @@
+# Owned by the drivers/real work; see the README's architecture section.

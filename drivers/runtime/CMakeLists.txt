@@ -1,0 +1,1 @@
+# Owned by the drivers/runtime work; see the README's architecture section.

@@ -1,0 +1,8 @@
+# lib/: physics models, identification, reductions and log I/O.
+# lib/models and lib/sysid know nothing of LCM or drivers; lib/bus and
+# lib/logio are the LCM side.
+add_subdirectory(common)
+add_subdirectory(models)
+add_subdirectory(sysid)
+add_subdirectory(bus)
+add_subdirectory(logio)

@@ -1,0 +1,1 @@
+# Owned by the lib/logio work; see the README's architecture section.

@@ -1,0 +1,1 @@
+# Owned by the lib/models work; see the README's architecture section.

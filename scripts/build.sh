@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Configures and builds samara-bench.
+#   scripts/build.sh              release build in build/
+#   scripts/build.sh --sanitize   ASan+UBSan build of the tests in build-asan/
+#   scripts/build.sh --fuzz       libFuzzer harnesses (clang) in build-fuzz/
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=${1:-release}
+jobs=$(nproc)
+case "$mode" in
+  release|"")
+    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake --build build -j "$jobs" ;;
+  --sanitize)
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSAMARA_SANITIZE=ON \
+      -DSAMARA_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-O1" >/dev/null
+    cmake --build build-asan -j "$jobs" ;;
+  --fuzz)
+    cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSAMARA_FUZZ=ON \
+      -DSAMARA_TESTS=ON -DSAMARA_BENCHMARKS=OFF \
+      -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
+    cmake --build build-fuzz -j "$jobs" ;;
+  *) echo "build.sh: unknown mode '$mode' (use --sanitize or --fuzz)" >&2; exit 2 ;;
+esac

@@ -1,0 +1,27 @@
+# test/ mirrors the source tree. samara_add_test(NAME SOURCES ... LIBS ...)
+# is the one way a test is added; each test gets a 120 s timeout and the
+# datasets path through samara::test_support.
+include(GoogleTest)
+
+function(samara_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} samara::test_support GTest::gtest GTest::gtest_main)
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()
+
+add_subdirectory(support)
+add_subdirectory(lib)
+add_subdirectory(drivers)
+add_subdirectory(apps)
+add_subdirectory(emulators)
+if(SAMARA_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(SAMARA_FUZZ)
+  add_subdirectory(fuzz)
+endif()

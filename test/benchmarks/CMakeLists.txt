@@ -1,0 +1,5 @@
+# Benchmarks (Google Benchmark or small timing harnesses). Built, not run by
+# ctest; scripts/bench.sh runs them and prints the figures.
+find_package(benchmark REQUIRED)
+add_subdirectory(sysid)
+add_subdirectory(logging)

@@ -1,0 +1,1 @@
+# samara_add_test() calls for benchmarks/logging

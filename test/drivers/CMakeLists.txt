@@ -1,0 +1,5 @@
+add_subdirectory(interfaces)
+add_subdirectory(protocols)
+add_subdirectory(real)
+add_subdirectory(sim)
+add_subdirectory(runtime)

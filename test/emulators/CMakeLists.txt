@@ -1,0 +1,1 @@
+# Tests for emulators; one samara_add_test() per unit.

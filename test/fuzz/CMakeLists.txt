@@ -1,0 +1,12 @@
+# libFuzzer harnesses, built only with -DSAMARA_FUZZ=ON (clang).
+# samara_add_fuzzer(NAME SOURCES ... LIBS ...): the binary is fuzz_NAME and
+# its seed corpus is test/fuzz/corpus/NAME/ (scripts/fuzz-smoke.sh runs each).
+function(samara_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(fuzz_${name} ${ARG_SOURCES})
+  target_link_libraries(fuzz_${name} PRIVATE ${ARG_LIBS})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+add_subdirectory(csv)
+add_subdirectory(logio)
+add_subdirectory(protocols)

@@ -1,0 +1,5 @@
+add_subdirectory(common)
+add_subdirectory(models)
+add_subdirectory(sysid)
+add_subdirectory(bus)
+add_subdirectory(logio)
