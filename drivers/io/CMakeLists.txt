@@ -1,1 +1,2 @@
-# Owned by the drivers/io work; see the README's architecture section.
+add_subdirectory(net)
+add_subdirectory(serial)

@@ -1,0 +1,1 @@
+# ati_daq: library target(s) defined by its owner.

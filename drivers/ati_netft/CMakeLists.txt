@@ -1,0 +1,1 @@
+# ati_netft: library target(s) defined by its owner.

@@ -1,0 +1,1 @@
+# gpd3303: library target(s) defined by its owner.

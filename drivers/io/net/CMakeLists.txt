@@ -1,0 +1,1 @@
+# io/net: library target(s) defined by its owner.

@@ -1,0 +1,1 @@
+# io/serial: library target(s) defined by its owner.

@@ -1,0 +1,1 @@
+# odrive: library target(s) defined by its owner.

@@ -1,0 +1,1 @@
+# power_module: library target(s) defined by its owner.

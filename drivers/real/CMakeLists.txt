@@ -1,1 +1,0 @@
-# Owned by the drivers/real work; see the README's architecture section.

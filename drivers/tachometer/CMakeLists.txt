@@ -1,0 +1,1 @@
+# tachometer: library target(s) defined by its owner.

@@ -1,0 +1,1 @@
+# drivers/ati_daq: defined by its owner.

@@ -1,0 +1,1 @@
+# drivers/ati_netft: defined by its owner.

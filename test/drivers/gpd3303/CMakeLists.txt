@@ -1,0 +1,1 @@
+# drivers/gpd3303: defined by its owner.

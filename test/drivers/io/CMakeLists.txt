@@ -1,0 +1,1 @@
+# drivers/io: defined by its owner.

@@ -1,0 +1,1 @@
+# drivers/odrive: defined by its owner.

@@ -1,0 +1,1 @@
+# drivers/power_module: defined by its owner.

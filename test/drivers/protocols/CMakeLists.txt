@@ -1,1 +1,0 @@
-# samara_add_test() calls for drivers/protocols

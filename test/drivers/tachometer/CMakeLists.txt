@@ -1,0 +1,1 @@
+# drivers/tachometer: defined by its owner.

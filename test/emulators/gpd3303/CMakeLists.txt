@@ -1,0 +1,1 @@
+# emulators/gpd3303: defined by its owner.

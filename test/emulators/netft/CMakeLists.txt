@@ -1,0 +1,1 @@
+# emulators/netft: defined by its owner.

@@ -1,0 +1,1 @@
+# emulators/odrive: defined by its owner.

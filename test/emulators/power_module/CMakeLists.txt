@@ -1,0 +1,1 @@
+# emulators/power_module: defined by its owner.

@@ -1,0 +1,1 @@
+# emulators/tachometer: defined by its owner.

@@ -1,0 +1,1 @@
+# fuzz/ati: defined by its owner.

@@ -1,0 +1,1 @@
+# fuzz/gpd3303: defined by its owner.

@@ -1,0 +1,1 @@
+# fuzz/odrive: defined by its owner.

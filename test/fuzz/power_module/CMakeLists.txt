@@ -1,0 +1,1 @@
+# fuzz/power_module: defined by its owner.

@@ -1,0 +1,1 @@
+# fuzz/tachometer: defined by its owner.
