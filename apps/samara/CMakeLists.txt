@@ -6,10 +6,17 @@ target_include_directories(samara PRIVATE ${SAMARA_SOURCE_ROOT})
 target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSION}")
 
 # Identification and forward models.
-target_sources(samara PRIVATE sysid_commands.cc model_commands.cc)
+target_sources(samara PRIVATE sysid_commands.cc model_commands.cc sysid_cli_support.cc sysid_inputs.cc json_output.cc)
+target_link_libraries(samara PRIVATE samara::sysid samara::models)
 # Instruments.
 target_sources(samara PRIVATE cal_command.cc)
+target_link_libraries(samara PRIVATE samara::ati_calibration)
 # Recording.
 target_sources(samara PRIVATE drive_command.cc)
+target_link_libraries(samara PRIVATE samara::driver_runtime)
 # Logs.
 target_sources(samara PRIVATE log_commands.cc)
+target_link_libraries(samara PRIVATE samara::logger samara::log_export)
+# Reduction of recorded runs.
+target_sources(samara PRIVATE reduce_command.cc)
+target_link_libraries(samara PRIVATE samara::reduction samara::logio samara::lcmtypes tomlplusplus::tomlplusplus)

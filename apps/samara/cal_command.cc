@@ -1,6 +1,132 @@
-// Placeholder until this command group lands; registers nothing.
+// samara cal FILE.cal [--volts v0,...,v5] [--json F] — reads an ATI
+// calibration file and shows the 6×6 matrix the DAQ path uses, in SI
+// (CLI.md, "Instruments").
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
 #include "apps/samara/commands.h"
+#include "apps/samara/json_output.h"
+#include "drivers/ati_daq/calibration.h"
 
 namespace samara::cli {
-void AddCalCommand(CLI::App& app) {}
+namespace {
+
+using drivers::ati::Calibration;
+using drivers::ati::kAxisNames;
+using drivers::ati::Vector6d;
+
+struct CalOptions {
+  std::string file;
+  std::string volts;  // "v0,v1,...,v5", empty when not given
+  std::string json;
+};
+
+Vector6d ParseVolts(const std::string& text) {
+  Vector6d v;
+  size_t start = 0;
+  int n = 0;
+  for (;;) {
+    const size_t comma = text.find(',', start);
+    std::string_view field(text.data() + start,
+                           (comma == std::string::npos ? text.size() : comma) - start);
+    while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
+    while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
+    if (n == 6) throw CommandError{fmt::format("--volts: more than six values in '{}'", text)};
+    double x = 0;
+    auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), x);
+    if (field.empty() || ec != std::errc() || ptr != field.data() + field.size() ||
+        !std::isfinite(x)) {
+      throw CommandError{fmt::format("--volts: value {} '{}' is not a finite number", n + 1, field)};
+    }
+    v[n++] = x;
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (n != 6) throw CommandError{fmt::format("--volts: {} values, expected six (v0..v5)", n)};
+  return v;
+}
+
+void RunCal(const CalOptions& options) {
+  auto loaded = drivers::ati::LoadCalibrationFile(options.file);
+  if (!loaded.ok()) throw CommandError{loaded.status().message()};
+  const Calibration& cal = *loaded;
+  std::optional<Vector6d> volts;
+  if (!options.volts.empty()) volts = ParseVolts(options.volts);
+
+  fmt::print("{}: serial {}, {} {} ({} gauges{}), calibrated {}\n", options.file, cal.serial,
+             cal.body_style.empty() ? "?" : cal.body_style,
+             cal.part_number.empty() ? "" : cal.part_number, cal.num_gages,
+             cal.thermistor ? " + thermistor" : "", cal.cal_date.empty() ? "?" : cal.cal_date);
+  fmt::print("file units: force {} (×{} → N), torque {} (×{} → N·m), distance {}\n",
+             cal.force_units, cal.newtons_per_force_unit, cal.torque_units,
+             cal.newton_metres_per_torque_unit, cal.dist_units);
+  fmt::print("matrix in SI (N/V for Fx..Fz, N·m/V for Tx..Tz), columns gauges 0..5:\n");
+  for (int i = 0; i < 6; ++i) {
+    fmt::print("  {}", kAxisNames[i]);
+    for (int j = 0; j < 6; ++j) fmt::print(" {:>12.6g}", cal.matrix(i, j));
+    fmt::print("   max {:.6g} {}\n", cal.max_si[i], i < 3 ? "N" : "N·m");
+  }
+
+  nlohmann::json out;
+  out["command"] = "cal";
+  out["file"] = options.file;
+  out["serial"] = cal.serial;
+  out["body_style"] = cal.body_style;
+  out["part_number"] = cal.part_number;
+  out["cal_date"] = cal.cal_date;
+  out["file_units"] = {{"force", cal.force_units},
+                       {"torque", cal.torque_units},
+                       {"distance", cal.dist_units}};
+  out["units"] = {{"force", "N"}, {"torque", "N·m"}, {"matrix_force_rows", "N/V"},
+                  {"matrix_torque_rows", "N·m/V"}};
+  out["axes"] = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
+  nlohmann::json matrix = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < 6; ++j) row.push_back(cal.matrix(i, j));
+    matrix.push_back(std::move(row));
+  }
+  out["matrix"] = std::move(matrix);
+  out["max"] = cal.max_si;
+  out["channels"] = cal.channel_count();
+  out["basic_transform"] = {{"dx", cal.basic_transform.displacement_m[0]},
+                            {"dy", cal.basic_transform.displacement_m[1]},
+                            {"dz", cal.basic_transform.displacement_m[2]},
+                            {"rx_deg", cal.basic_transform.rotation_deg[0]},
+                            {"ry_deg", cal.basic_transform.rotation_deg[1]},
+                            {"rz_deg", cal.basic_transform.rotation_deg[2]}};
+  if (volts) {
+    const Vector6d w = cal.Apply(*volts);
+    fmt::print("wrench for volts {}: ", options.volts);
+    for (int i = 0; i < 6; ++i) {
+      fmt::print("{}{} = {:.6g} {}", i ? ", " : "", kAxisNames[i], w[i], i < 3 ? "N" : "N·m");
+    }
+    fmt::print("\n");
+    out["volts"] = std::vector<double>(volts->data(), volts->data() + 6);
+    out["wrench"] = std::vector<double>(w.data(), w.data() + 6);
+  }
+  if (!options.json.empty()) {
+    Status s = WriteJsonFile(options.json, out);
+    if (!s.ok()) throw CommandError{s.message()};
+  }
+}
+
+}  // namespace
+
+void AddCalCommand(CLI::App& app) {
+  auto options = std::make_shared<CalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "cal", "Read an ATI .cal calibration file; print its 6x6 matrix in SI (N, N·m per volt)");
+  cmd->add_option("file", options->file, "the .cal file")->required();
+  cmd->add_option("--volts", options->volts,
+                  "six bias-free gauge voltages v0,...,v5: print the wrench they mean");
+  cmd->add_option("--json", options->json, "write the results as JSON (keys matrix, wrench, ...)");
+  cmd->callback([options] { RunCal(*options); });
+}
+
 }  // namespace samara::cli

@@ -21,5 +21,6 @@ void AddModelCommands(CLI::App& app);  // model_commands.cc: model wing|prop
 void AddCalCommand(CLI::App& app);     // cal_command.cc: cal
 void AddDriveCommand(CLI::App& app);   // drive_command.cc: drive
 void AddLogCommands(CLI::App& app);    // log_commands.cc: log, export
+void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
 
 }  // namespace samara::cli

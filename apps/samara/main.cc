@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   samara::cli::AddCalCommand(app);
   samara::cli::AddDriveCommand(app);
   samara::cli::AddLogCommands(app);
+  samara::cli::AddReduceCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -1,6 +1,712 @@
-// Placeholder until this command group lands; registers nothing.
+// samara sysid ctcq|wing|motor|tare|prop — identification from bench CSV
+// files (CLI.md, "Identification"). Each command reads and checks its
+// columns (errors name file:line and column), runs the lib/sysid solver,
+// prints an operator's summary and writes the JSON contract with --json.
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
 #include "apps/samara/commands.h"
+#include "apps/samara/json_output.h"
+#include "apps/samara/sysid_cli_support.h"
+#include "apps/samara/sysid_inputs.h"
+#include "lib/common/csv_reader.h"
+#include "lib/common/csv_writer.h"
+#include "lib/models/lift_drag.h"
+#include "lib/models/revolving_wing.h"
+#include "lib/sysid/lift_drag_fit.h"
+#include "lib/sysid/motor_fit.h"
+#include "lib/sysid/platform_drag_fit.h"
+#include "lib/sysid/propeller_fit.h"
+#include "lib/sysid/thrust_torque_fit.h"
 
 namespace samara::cli {
-void AddSysidCommands(CLI::App& app) {}
+namespace {
+
+using nlohmann::json;
+
+// Pitch must stay clear of ±90°, where the wing model has no meaning.
+constexpr double kMaxPitchDeg = 90.0;
+
+// The CSV lines of rows [0, n) of `table`, for residual reports.
+std::vector<int> AllLines(const CsvTable& table) {
+  std::vector<int> lines(table.num_rows());
+  for (std::size_t row = 0; row < table.num_rows(); ++row) lines[row] = table.line(row);
+  return lines;
+}
+
+void CheckPitchOrThrow(const CsvTable& table, const std::vector<double>& beta_deg) {
+  for (std::size_t row = 0; row < beta_deg.size(); ++row) {
+    if (!(std::abs(beta_deg[row]) < kMaxPitchDeg)) {
+      ThrowIfError(table.CellError(
+          StatusCode::kOutOfRange, row, "beta_deg",
+          fmt::format("pitch {} deg is outside (-90, 90) deg", beta_deg[row])));
+    }
+  }
+}
+
+void EstimateJson(json* out, const char* name, const sysid::Estimate& e) {
+  (*out)[name] = e.value;
+  (*out)[std::string(name) + "_se"] = e.se;
+}
+
+// ---------------------------------------------------------------- ctcq
+
+struct CtcqOptions {
+  std::string points;
+  std::string out;
+  std::string json;
+};
+
+void RunCtcq(const CtcqOptions& options) {
+  const CsvTable table = ReadCsvOrThrow(options.points);
+  const auto config = ValueOrThrow(table.RequireStringColumn("config"));
+  const auto wing = ValueOrThrow(table.RequireStringColumn("wing"));
+  const auto beta_deg = ColumnOrThrow(table, "beta_deg", ColumnCheck::kFinite);
+  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
+  const auto thrust = ColumnOrThrow(table, "thrust", ColumnCheck::kFinite);
+  const auto torque = ColumnOrThrow(table, "torque", ColumnCheck::kFinite);
+  CheckPitchOrThrow(table, beta_deg);
+
+  // Group rows by config in order of first appearance; a config's rows must
+  // agree on wing and pitch.
+  struct Group {
+    std::vector<std::size_t> rows;
+  };
+  std::vector<Group> groups;
+  std::map<std::string, std::size_t> index;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    auto [it, inserted] = index.try_emplace(config[row], groups.size());
+    if (inserted) {
+      groups.push_back({});
+    } else {
+      const std::size_t first = groups[it->second].rows.front();
+      if (wing[row] != wing[first]) {
+        ThrowIfError(table.CellError(
+            StatusCode::kInvalidArgument, row, "wing",
+            fmt::format("config '{}' is wing '{}' on line {}, not '{}'", config[row], wing[first],
+                        table.line(first), wing[row])));
+      }
+      if (beta_deg[row] != beta_deg[first]) {
+        ThrowIfError(table.CellError(
+            StatusCode::kInvalidArgument, row, "beta_deg",
+            fmt::format("config '{}' has pitch {} deg on line {}, not {}", config[row],
+                        beta_deg[first], table.line(first), beta_deg[row])));
+      }
+    }
+    groups[it->second].rows.push_back(row);
+  }
+
+  json out;
+  out["command"] = "sysid ctcq";
+  out["input"] = options.points;
+  json configs = json::array();
+  json all_outliers = json::array();
+  std::vector<std::vector<std::string>> rows;
+  std::string outlier_text;
+  std::string method;
+  CsvWriter csv({"config", "wing", "beta_deg", "C_T", "C_T_se", "C_Q", "C_Q_se", "n"});
+  for (const Group& group : groups) {
+    const std::size_t first = group.rows.front();
+    const std::string& name = config[first];
+    if (group.rows.size() < 2) {
+      throw CommandError{fmt::format(
+          "{}: config '{}' has 1 point (line {}); C_T and C_Q need at least 2 speeds",
+          table.source(), name, table.line(first))};
+    }
+    std::vector<sysid::ThrustTorquePoint> points;
+    std::vector<int> lines;
+    for (std::size_t row : group.rows) {
+      points.push_back({omega[row], thrust[row], torque[row]});
+      lines.push_back(table.line(row));
+    }
+    Result<sysid::ThrustTorqueFit> result = sysid::FitThrustTorqueCoefficients(points);
+    ThrowIfError(
+        WithSource(result.status(), fmt::format("{}: config '{}'", table.source(), name)));
+    const sysid::ThrustTorqueFit& fit = *result;
+    method = fit.method;
+
+    json entry;
+    entry["config"] = name;
+    entry["wing"] = wing[first];
+    entry["beta_deg"] = beta_deg[first];
+    EstimateJson(&entry, "C_T", fit.C_T);
+    EstimateJson(&entry, "C_Q", fit.C_Q);
+    entry["n"] = fit.n;
+    entry["rmse_thrust"] = fit.thrust.rmse;
+    entry["rmse_torque"] = fit.torque.rmse;
+    entry["lines"] = lines;
+    ResidualReport report(table.source());
+    report.Add({"thrust", "N", &fit.thrust, lines});
+    report.Add({"torque", "N·m", &fit.torque, lines});
+    report.AddToJson(&entry);
+    for (json outlier : entry["outliers"]) {
+      outlier["config"] = name;
+      all_outliers.push_back(std::move(outlier));
+    }
+    if (report.num_outliers() > 0) {
+      outlier_text += fmt::format("  config {}:\n{}", name, report.Summary());
+    }
+    configs.push_back(std::move(entry));
+
+    rows.push_back({name, wing[first], FormatValue(beta_deg[first]), std::to_string(fit.n),
+                    FormatValue(fit.C_T.value), FormatSe(fit.C_T.se), FormatValue(fit.C_Q.value),
+                    FormatSe(fit.C_Q.se), FormatSe(fit.thrust.rmse), FormatSe(fit.torque.rmse)});
+    csv.Add(name).Add(wing[first]).Add(beta_deg[first]).Add(fit.C_T.value).Add(fit.C_T.se);
+    csv.Add(fit.C_Q.value).Add(fit.C_Q.se).Add(fit.n);
+    csv.EndRow();
+  }
+  out["method"] = method;
+  out["configs"] = std::move(configs);
+  out["outliers"] = std::move(all_outliers);
+
+  fmt::print("samara sysid ctcq: {} ({} points, {} configurations)\n", options.points,
+             table.num_rows(), groups.size());
+  fmt::print("method: {} (T = C_T Omega^2, Q = C_Q Omega^2)\n", method);
+  fmt::print("{}", FormatTextTable({"config", "wing", "beta_deg", "n", "C_T (N·s²)", "SE",
+                                    "C_Q (N·m·s²)", "SE", "RMSE T (N)", "RMSE Q (N·m)"},
+                                   rows,
+                                   {false, false, true, true, true, true, true, true, true, true}));
+  if (out["outliers"].empty()) {
+    fmt::print("  outliers (|residual| > 3 SD): none\n");
+  } else {
+    fmt::print("{}", outlier_text);
+  }
+  if (!options.out.empty()) {
+    ThrowIfError(csv.WriteFile(options.out));
+    fmt::print("wrote {}\n", options.out);
+  }
+  WriteJsonOrThrow(options.json, out);
+}
+
+void SetupCtcq(CLI::App& sysid) {
+  auto options = std::make_shared<CtcqOptions>();
+  CLI::App* cmd = sysid.add_subcommand(
+      "ctcq", "thrust and torque coefficients C_T, C_Q of each wing configuration");
+  cmd->add_option("--points", options->points,
+                  "CSV of averaged points: config,wing,beta_deg,omega,thrust,torque "
+                  "(rad/s, N, N·m)")
+      ->required();
+  cmd->add_option("--out", options->out,
+                  "write config,wing,beta_deg,C_T,C_T_se,C_Q,C_Q_se,n as CSV (the input of "
+                  "`sysid wing --coeffs`)");
+  cmd->add_option("--json", options->json, "write the results as JSON");
+  cmd->callback([options] { RunCtcq(*options); });
+}
+
+// ---------------------------------------------------------------- wing
+
+const std::map<std::string, sysid::LiftDragMethod> kLiftDragMethods = {
+    {"ceres", sysid::LiftDragMethod::kCeres},
+    {"nelder-mead", sysid::LiftDragMethod::kNelderMead},
+};
+
+std::string LiftDragMethodName(sysid::LiftDragMethod method) {
+  return method == sysid::LiftDragMethod::kCeres ? "ceres" : "nelder-mead";
+}
+
+struct WingOptions {
+  std::string coeffs;
+  std::string geometry;
+  std::string json;
+  double rho = models::kAirDensity20C;
+  sysid::LiftDragMethod method = sysid::LiftDragMethod::kCeres;
+  bool cross_check = false;
+};
+
+void RunWing(const WingOptions& options) {
+  const CsvTable table = ReadCsvOrThrow(options.coeffs);
+  const auto config = ValueOrThrow(table.RequireStringColumn("config"));
+  const auto wing = ValueOrThrow(table.RequireStringColumn("wing"));
+  const auto beta_deg = ColumnOrThrow(table, "beta_deg", ColumnCheck::kFinite);
+  const auto C_T = ColumnOrThrow(table, "C_T", ColumnCheck::kFinite);
+  const auto C_Q = ColumnOrThrow(table, "C_Q", ColumnCheck::kFinite);
+  CheckPitchOrThrow(table, beta_deg);
+  RequireRowsOrThrow(table, 3, "the lift/drag fit (4 parameters, 2 residuals per configuration)");
+
+  const CsvTable geometry_table = ReadCsvOrThrow(options.geometry);
+  const std::vector<LoadedWing> wings = ValueOrThrow(LoadWingGeometries(geometry_table));
+  std::vector<models::WingGeometry> geometries;
+  for (const LoadedWing& w : wings) geometries.push_back(w.geometry);
+
+  std::vector<sysid::WingConfiguration> configs;
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    bool known = false;
+    for (const LoadedWing& w : wings) known |= w.geometry.name() == wing[row];
+    if (!known) {
+      ThrowIfError(table.CellError(StatusCode::kNotFound, row, "wing",
+                                   fmt::format("no wing '{}' in {} (found: {})", wing[row],
+                                               options.geometry, WingNames(wings))));
+    }
+    if (auto [it, inserted] = seen.try_emplace(config[row], row); !inserted) {
+      ThrowIfError(table.CellError(StatusCode::kInvalidArgument, row, "config",
+                                   fmt::format("config '{}' appears twice (first on line {})",
+                                               config[row], table.line(it->second))));
+    }
+    configs.push_back({config[row], wing[row], DegToRad(beta_deg[row]), C_T[row], C_Q[row]});
+  }
+
+  sysid::LiftDragFitOptions fit_options;
+  fit_options.rho_kg_per_m3 = options.rho;
+  fit_options.method = options.method;
+  // The paper's Nelder–Mead is reported against the Ceres optimum so the
+  // operator sees both objectives.
+  fit_options.cross_check =
+      options.cross_check || options.method == sysid::LiftDragMethod::kNelderMead;
+  Result<sysid::LiftDragFit> result =
+      sysid::FitLiftDragCoefficients(configs, geometries, fit_options);
+  ThrowIfError(WithSource(result.status(), options.coeffs));
+  const sysid::LiftDragFit& fit = *result;
+
+  json out;
+  out["command"] = "sysid wing";
+  out["coeffs"] = options.coeffs;
+  out["geometry"] = options.geometry;
+  EstimateJson(&out, "C_L0", fit.C_L0);
+  EstimateJson(&out, "C_L1", fit.C_L1);
+  EstimateJson(&out, "C_D0", fit.C_D0);
+  EstimateJson(&out, "C_D1", fit.C_D1);
+  out["rmse_C_T"] = fit.rmse_C_T;
+  out["rmse_C_Q"] = fit.rmse_C_Q;
+  out["objective"] = fit.objective;
+  out["rho"] = fit.rho_kg_per_m3;
+  out["n"] = fit.n;
+  out["method"] = fit.method;
+  out["method_name"] = LiftDragMethodName(options.method);
+  out["mean_C_T"] = fit.mean_C_T;
+  out["mean_C_Q"] = fit.mean_C_Q;
+  json covariance = json::array();
+  for (int i = 0; i < 4; ++i) {
+    json row = json::array();
+    for (int j = 0; j < 4; ++j) row.push_back(fit.covariance(i, j));
+    covariance.push_back(std::move(row));
+  }
+  out["covariance"] = std::move(covariance);
+  out["covariance_order"] = {"C_L0", "C_L1", "C_D0", "C_D1"};
+  json predictions = json::array();
+  json residual_C_T = json::array(), residual_C_Q = json::array();
+  for (std::size_t i = 0; i < fit.configs.size(); ++i) {
+    const sysid::ConfigurationPrediction& p = fit.configs[i];
+    predictions.push_back({{"config", p.config},
+                           {"wing", p.wing},
+                           {"beta_deg", RadToDeg(p.pitch_rad)},
+                           {"line", table.line(i)},
+                           {"C_T", p.C_T},
+                           {"C_T_pred", p.C_T_pred},
+                           {"C_T_residual", p.C_T_residual},
+                           {"C_Q", p.C_Q},
+                           {"C_Q_pred", p.C_Q_pred},
+                           {"C_Q_residual", p.C_Q_residual}});
+    residual_C_T.push_back(p.C_T_residual);
+    residual_C_Q.push_back(p.C_Q_residual);
+  }
+  out["configs"] = std::move(predictions);
+  out["residuals"] = {{"C_T", std::move(residual_C_T)}, {"C_Q", std::move(residual_C_Q)}};
+  json outliers = json::array();
+  for (int i : fit.outlier_configs) {
+    const sysid::ConfigurationPrediction& p = fit.configs.at(i);
+    outliers.push_back({{"line", table.line(i)},
+                        {"config", p.config},
+                        {"C_T_residual", p.C_T_residual},
+                        {"C_Q_residual", p.C_Q_residual}});
+  }
+  out["outliers"] = outliers;
+  json stations = json::object();
+  for (const auto& [name, count] : fit.stations_per_wing) stations[name] = count;
+  out["stations_per_wing"] = std::move(stations);
+  json objectives = json::object();
+  objectives[LiftDragMethodName(options.method)] = fit.objective;
+  if (fit.cross_check) {
+    const sysid::LiftDragCrossCheck& x = *fit.cross_check;
+    out["cross_check"] = {{"method", x.description},
+                          {"method_name", LiftDragMethodName(x.method)},
+                          {"objective", x.objective},
+                          {"C_L0", x.coefficients.C_L0},
+                          {"C_L1", x.coefficients.C_L1},
+                          {"C_D0", x.coefficients.C_D0},
+                          {"C_D1", x.coefficients.C_D1}};
+    objectives[LiftDragMethodName(x.method)] = x.objective;
+  }
+  out["objectives"] = std::move(objectives);
+  const models::LiftDragSummary peaks = models::SummarizeLiftDrag(fit.coefficients());
+  out["summary"] = {{"peak_C_L", peaks.peak_C_L},
+                    {"alpha_peak_C_L_deg", RadToDeg(peaks.alpha_peak_C_L_rad)},
+                    {"max_glide_ratio", peaks.max_glide_ratio},
+                    {"alpha_max_glide_ratio_deg", RadToDeg(peaks.alpha_max_glide_ratio_rad)},
+                    {"max_power_factor", peaks.max_power_factor},
+                    {"alpha_max_power_factor_deg", RadToDeg(peaks.alpha_max_power_factor_rad)}};
+
+  fmt::print("samara sysid wing: {} ({} configurations, {} wings in {}), rho = {} kg/m³\n",
+             options.coeffs, fit.n, wings.size(), options.geometry, fit.rho_kg_per_m3);
+  fmt::print("method: {}\n", fit.method);
+  fmt::print("{}", FormatParameterTable({{"C_L0", fit.C_L0.value, fit.C_L0.se, "-"},
+                                         {"C_L1", fit.C_L1.value, fit.C_L1.se, "-"},
+                                         {"C_D0", fit.C_D0.value, fit.C_D0.se, "-"},
+                                         {"C_D1", fit.C_D1.value, fit.C_D1.se, "-"}}));
+  fmt::print("  RMSE C_T: {} N·s², RMSE C_Q: {} N·m·s²\n", FormatSe(fit.rmse_C_T),
+             FormatSe(fit.rmse_C_Q));
+  fmt::print("  objective (Eq. 21): {} ({})\n", FormatValue(fit.objective),
+             LiftDragMethodName(options.method));
+  if (fit.cross_check) {
+    fmt::print("  objective (Eq. 21): {} ({}, cross-check: C_L0 {}, C_L1 {}, C_D0 {}, C_D1 {})\n",
+               FormatValue(fit.cross_check->objective),
+               LiftDragMethodName(fit.cross_check->method),
+               FormatValue(fit.cross_check->coefficients.C_L0),
+               FormatValue(fit.cross_check->coefficients.C_L1),
+               FormatValue(fit.cross_check->coefficients.C_D0),
+               FormatValue(fit.cross_check->coefficients.C_D1));
+  }
+  fmt::print("  peak C_L {:.3f} at {:.1f} deg; max C_L/C_D {:.2f} at {:.1f} deg; "
+             "max C_L^1.5/C_D {:.2f} at {:.1f} deg\n",
+             peaks.peak_C_L, RadToDeg(peaks.alpha_peak_C_L_rad), peaks.max_glide_ratio,
+             RadToDeg(peaks.alpha_max_glide_ratio_rad), peaks.max_power_factor,
+             RadToDeg(peaks.alpha_max_power_factor_rad));
+  if (fit.outlier_configs.empty()) {
+    fmt::print("  outliers (normalized residual > 3 SD): none\n");
+  } else {
+    fmt::print("  outliers (normalized residual > 3 SD), check these configurations:\n");
+    for (int i : fit.outlier_configs) {
+      const sysid::ConfigurationPrediction& p = fit.configs.at(i);
+      fmt::print("    {}:{}  config {}  C_T residual {:+.3g} N·s², C_Q residual {:+.3g} N·m·s²\n",
+                 options.coeffs, table.line(i), p.config, p.C_T_residual, p.C_Q_residual);
+    }
+  }
+  WriteJsonOrThrow(options.json, out);
+}
+
+void SetupWing(CLI::App& sysid) {
+  auto options = std::make_shared<WingOptions>();
+  CLI::App* cmd = sysid.add_subcommand(
+      "wing", "lift/drag coefficients C_L0, C_L1, C_D0, C_D1 from the C_T, C_Q of many "
+              "configurations (Eq. 21)");
+  cmd->add_option("--coeffs", options->coeffs,
+                  "CSV with config,wing,beta_deg,C_T,C_Q (what `sysid ctcq --out` writes)")
+      ->required();
+  cmd->add_option("--geometry", options->geometry,
+                  "CSV with wing,r,chord (m): stations of each wing, root to tip")
+      ->required();
+  cmd->add_option("--rho", options->rho, "air density, kg/m³")
+      ->check(PositiveFiniteNumber())
+      ->capture_default_str();
+  cmd->add_option("--method", options->method,
+                  "solver: ceres (Levenberg–Marquardt) or nelder-mead (the paper's; also "
+                  "reports the Ceres objective)")
+      ->transform(CLI::CheckedTransformer(kLiftDragMethods, CLI::ignore_case)
+                      .description("{ceres, nelder-mead}"))
+      ->default_str("ceres");
+  cmd->add_flag("--cross-check", options->cross_check,
+                "also solve with the other method and report its objective");
+  cmd->add_option("--json", options->json, "write the results as JSON");
+  cmd->callback([options] { RunWing(*options); });
+}
+
+// ---------------------------------------------------------------- motor
+
+struct MotorOptions {
+  std::string input;
+  std::string json;
+};
+
+void RunMotor(const MotorOptions& options) {
+  const CsvTable table = ReadCsvOrThrow(options.input);
+  const auto u_m = ColumnOrThrow(table, "u_m", ColumnCheck::kFinite);
+  const auto current = ColumnOrThrow(table, "current", ColumnCheck::kFinite);
+  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
+  RequireRowsOrThrow(table, 3, "the motor fit (2 parameters)");
+  std::vector<sysid::MotorPoint> points;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    points.push_back({u_m[row], current[row], omega[row]});
+  }
+  Result<sysid::MotorFit> result = sysid::FitMotorConstants(points);
+  ThrowIfError(WithSource(result.status(), options.input));
+  const sysid::MotorFit& fit = *result;
+
+  json out;
+  out["command"] = "sysid motor";
+  out["input"] = options.input;
+  EstimateJson(&out, "k_m", fit.k_m);
+  EstimateJson(&out, "R_m", fit.R_m);
+  out["rmse_omega"] = fit.omega.rmse;
+  out["n"] = fit.n;
+  out["method"] = fit.method;
+  ResidualReport report(options.input);
+  report.Add({"omega", "rad/s", &fit.omega, AllLines(table)});
+  report.AddToJson(&out);
+
+  fmt::print("samara sysid motor: {} ({} points)\n", options.input, fit.n);
+  fmt::print("method: {}\n", fit.method);
+  fmt::print("{}", FormatParameterTable({{"k_m", fit.k_m.value, fit.k_m.se, "V·s/rad"},
+                                         {"R_m", fit.R_m.value, fit.R_m.se, "Ω"}}));
+  fmt::print("{}", report.Summary());
+  WriteJsonOrThrow(options.json, out);
+}
+
+void SetupMotor(CLI::App& sysid) {
+  auto options = std::make_shared<MotorOptions>();
+  CLI::App* cmd = sysid.add_subcommand(
+      "motor", "DC motor constants k_m, R_m from steady states u_m = i R_m + k_m omega");
+  cmd->add_option("--input", options->input, "CSV with u_m,current,omega (V, A, rad/s)")
+      ->required();
+  cmd->add_option("--json", options->json,
+                  "write the results as JSON (the --motor input of `sysid prop`)");
+  cmd->callback([options] { RunMotor(*options); });
+}
+
+// ---------------------------------------------------------------- tare
+
+struct TareOptions {
+  std::string input;
+  std::string json;
+};
+
+void RunTare(const TareOptions& options) {
+  const CsvTable table = ReadCsvOrThrow(options.input);
+  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
+  const auto torque = ColumnOrThrow(table, "torque", ColumnCheck::kFinite);
+  RequireRowsOrThrow(table, 2, "the platform-drag fit (1 parameter)");
+  std::vector<sysid::TarePoint> points;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    points.push_back({omega[row], torque[row]});
+  }
+  Result<sysid::PlatformDragFit> result = sysid::FitPlatformDrag(points);
+  ThrowIfError(WithSource(result.status(), options.input));
+  const sysid::PlatformDragFit& fit = *result;
+
+  json out;
+  out["command"] = "sysid tare";
+  out["input"] = options.input;
+  EstimateJson(&out, "k_d", fit.k_d);
+  out["n"] = fit.n;
+  out["rmse_torque"] = fit.torque.rmse;
+  out["method"] = fit.method;
+  ResidualReport report(options.input);
+  report.Add({"torque", "N·m", &fit.torque, AllLines(table)});
+  report.AddToJson(&out);
+
+  fmt::print("samara sysid tare: {} ({} points)\n", options.input, fit.n);
+  fmt::print("method: {}\n", fit.method);
+  fmt::print("{}", FormatParameterTable({{"k_d", fit.k_d.value, fit.k_d.se, "N·m·s²"}}));
+  fmt::print("{}", report.Summary());
+  WriteJsonOrThrow(options.json, out);
+}
+
+void SetupTare(CLI::App& sysid) {
+  auto options = std::make_shared<TareOptions>();
+  CLI::App* cmd = sysid.add_subcommand(
+      "tare", "platform drag k_d of the propeller turntable spun without propellers");
+  cmd->add_option("--input", options->input,
+                  "CSV with omega,torque (rad/s, N·m; the cell's vertical torque)")
+      ->required();
+  cmd->add_option("--json", options->json, "write the results as JSON");
+  cmd->callback([options] { RunTare(*options); });
+}
+
+// ---------------------------------------------------------------- prop
+
+const std::map<std::string, sysid::PropellerMethod> kPropellerMethods = {
+    {"ceres", sysid::PropellerMethod::kCeres},
+    {"nelder-mead", sysid::PropellerMethod::kNelderMead},
+};
+
+struct PropOptions {
+  std::string input;
+  std::string motor;
+  std::string json;
+  double radius = 0.0;
+  double rho = models::kAirDensity20C;
+  sysid::PropellerMethod method = sysid::PropellerMethod::kCeres;
+};
+
+// The column a form needs, with a hint when the file looks like the other
+// form (a common mix-up: omega measured but --motor given, or the reverse).
+std::vector<double> PropColumnOrThrow(const CsvTable& table, const char* name, ColumnCheck checks,
+                                      bool with_motor) {
+  Result<std::vector<double>> column = table.RequireColumn(name, checks);
+  if (column.status().code() == StatusCode::kNotFound) {
+    const char* hint =
+        with_motor ? " (with --motor the columns are u_m,v_s,thrust[,omega])"
+                   : " (without --motor the columns are omega,v_s,thrust[,torque]; pass "
+                     "--motor motor.json to fit against the supply voltage u_m)";
+    throw CommandError{column.status().message() + hint};
+  }
+  return ValueOrThrow(std::move(column));
+}
+
+void PrintPropHeader(const PropOptions& options, int n, const std::string& method) {
+  fmt::print("samara sysid prop: {} ({} points), r_p = {} m, rho = {} kg/m³\n", options.input, n,
+             options.radius, options.rho);
+  fmt::print("method: {}\n", method);
+  fmt::print("model: t_p = c1 w² (c2 - X - S), tau_p = c3 w² + r_p t_p (kappa_p X + S), "
+             "a = c1/(4 pi rho r_p^4) (MODELS.md §5; r_p not absorbed into c1)\n");
+}
+
+void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
+  const models::MotorConstants motor =
+      ValueOrThrow(MotorFromJson(ValueOrThrow(ReadJsonObject(options.motor)), options.motor));
+  const auto u_m = PropColumnOrThrow(table, "u_m", ColumnCheck::kPositive, true);
+  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, true);
+  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, true);
+  const auto omega = ValueOrThrow(table.OptionalColumn("omega", ColumnCheck::kPositive));
+  RequireRowsOrThrow(table, 5, "the motor-driven propeller fit (4 parameters)");
+  std::vector<sysid::MotorPropellerPoint> points;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    sysid::MotorPropellerPoint p{u_m[row], v_s[row], thrust[row], std::nullopt};
+    if (omega) p.omega_rad_per_s = (*omega)[row];
+    points.push_back(p);
+  }
+  sysid::PropellerFitOptions fit_options;
+  fit_options.spec = {options.radius, options.rho};
+  fit_options.method = options.method;
+  Result<sysid::MotorPropellerFit> result =
+      sysid::FitMotorPropeller(points, motor, fit_options);
+  ThrowIfError(WithSource(result.status(), options.input));
+  const sysid::MotorPropellerFit& fit = *result;
+
+  json out;
+  out["command"] = "sysid prop";
+  out["input"] = options.input;
+  out["motor_file"] = options.motor;
+  EstimateJson(&out, "c1", fit.c1);
+  EstimateJson(&out, "c2", fit.c2);
+  EstimateJson(&out, "c3", fit.c3);
+  EstimateJson(&out, "kappa_p", fit.kappa_p);
+  out["rmse_thrust"] = fit.thrust.rmse;
+  if (fit.omega) out["rmse_omega"] = fit.omega->rmse;
+  out["n"] = fit.n;
+  out["radius"] = fit.spec.radius_m;
+  out["rho"] = fit.spec.rho_kg_per_m3;
+  out["k_m"] = fit.motor.k_m_V_s_per_rad;
+  out["R_m"] = fit.motor.R_m_ohm;
+  out["objective"] = fit.objective;
+  out["thrust_sigma"] = fit.thrust_sigma_N;
+  if (fit.omega) out["omega_sigma"] = fit.omega_sigma_rad_per_s;
+  out["method"] = fit.method;
+  ResidualReport report(options.input);
+  const std::vector<int> lines = AllLines(table);
+  report.Add({"thrust", "N", &fit.thrust, lines});
+  if (fit.omega) report.Add({"omega", "rad/s", &*fit.omega, lines});
+  report.AddToJson(&out);
+
+  PrintPropHeader(options, fit.n, fit.method);
+  fmt::print("motor: k_m = {} V·s/rad, R_m = {} Ω (from {})\n",
+             FormatValue(fit.motor.k_m_V_s_per_rad), FormatValue(fit.motor.R_m_ohm),
+             options.motor);
+  fmt::print("{}", FormatParameterTable({{"c1", fit.c1.value, fit.c1.se, "N·s²"},
+                                         {"c2", fit.c2.value, fit.c2.se, "-"},
+                                         {"c3", fit.c3.value, fit.c3.se, "N·m·s²"},
+                                         {"kappa_p", fit.kappa_p.value, fit.kappa_p.se, "-"}}));
+  fmt::print("{}", report.Summary());
+  WriteJsonOrThrow(options.json, out);
+}
+
+void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
+  const auto omega = PropColumnOrThrow(table, "omega", ColumnCheck::kPositive, false);
+  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, false);
+  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, false);
+  const auto torque = ValueOrThrow(table.OptionalColumn("torque", ColumnCheck::kFinite));
+  RequireRowsOrThrow(table, 3,
+                     torque ? "the propeller fit (4 parameters, thrust and torque)"
+                            : "the propeller fit (2 parameters)");
+  std::vector<sysid::PropellerPoint> points;
+  for (std::size_t row = 0; row < table.num_rows(); ++row) {
+    sysid::PropellerPoint p{omega[row], v_s[row], thrust[row], std::nullopt};
+    if (torque) p.torque_N_m = (*torque)[row];
+    points.push_back(p);
+  }
+  sysid::PropellerFitOptions fit_options;
+  fit_options.spec = {options.radius, options.rho};
+  fit_options.method = options.method;
+  Result<sysid::PropellerFit> result = sysid::FitPropeller(points, fit_options);
+  ThrowIfError(WithSource(result.status(), options.input));
+  const sysid::PropellerFit& fit = *result;
+
+  json out;
+  out["command"] = "sysid prop";
+  out["input"] = options.input;
+  EstimateJson(&out, "c1", fit.c1);
+  EstimateJson(&out, "c2", fit.c2);
+  std::vector<ParameterLine> parameters = {{"c1", fit.c1.value, fit.c1.se, "N·s²"},
+                                           {"c2", fit.c2.value, fit.c2.se, "-"}};
+  if (fit.c3) {
+    EstimateJson(&out, "c3", *fit.c3);
+    parameters.push_back({"c3", fit.c3->value, fit.c3->se, "N·m·s²"});
+  }
+  if (fit.kappa_p) {
+    EstimateJson(&out, "kappa_p", *fit.kappa_p);
+    parameters.push_back({"kappa_p", fit.kappa_p->value, fit.kappa_p->se, "-"});
+  }
+  out["rmse_thrust"] = fit.thrust.rmse;
+  if (fit.torque) out["rmse_torque"] = fit.torque->rmse;
+  out["n"] = fit.n;
+  out["radius"] = fit.spec.radius_m;
+  out["rho"] = fit.spec.rho_kg_per_m3;
+  out["objective"] = fit.objective;
+  out["method"] = fit.method;
+  ResidualReport report(options.input);
+  const std::vector<int> lines = AllLines(table);
+  report.Add({"thrust", "N", &fit.thrust, lines});
+  if (fit.torque) report.Add({"torque", "N·m", &*fit.torque, lines});
+  report.AddToJson(&out);
+
+  PrintPropHeader(options, fit.n, fit.method);
+  fmt::print("{}", FormatParameterTable(parameters));
+  if (!fit.c3) fmt::print("  (no torque column: c3 and kappa_p are not identifiable)\n");
+  fmt::print("{}", report.Summary());
+  WriteJsonOrThrow(options.json, out);
+}
+
+void RunProp(const PropOptions& options) {
+  const CsvTable table = ReadCsvOrThrow(options.input);
+  if (options.motor.empty()) {
+    RunPropWithoutMotor(options, table);
+  } else {
+    RunPropWithMotor(options, table);
+  }
+}
+
+void SetupProp(CLI::App& sysid) {
+  auto options = std::make_shared<PropOptions>();
+  CLI::App* cmd = sysid.add_subcommand(
+      "prop", "propeller coefficients c1, c2, c3, kappa_p (Eqs. 22–25), motor-driven with "
+              "--motor, else from measured speed");
+  cmd->add_option("--input", options->input,
+                  "CSV: with --motor u_m,v_s,thrust[,omega] (V, m/s, N, rad/s); without it "
+                  "omega,v_s,thrust[,torque] (rad/s, m/s, N, N·m)")
+      ->required();
+  cmd->add_option("--motor", options->motor, "motor JSON written by `samara sysid motor --json`");
+  cmd->add_option("--radius", options->radius, "propeller radius r_p, m")
+      ->required()
+      ->check(PositiveFiniteNumber());
+  cmd->add_option("--rho", options->rho, "air density, kg/m³")
+      ->check(PositiveFiniteNumber())
+      ->capture_default_str();
+  cmd->add_option("--method", options->method, "solver: ceres or nelder-mead")
+      ->transform(CLI::CheckedTransformer(kPropellerMethods, CLI::ignore_case)
+                      .description("{ceres, nelder-mead}"))
+      ->default_str("ceres");
+  cmd->add_option("--json", options->json,
+                  "write the results as JSON (the --prop input of `samara model prop`)");
+  cmd->callback([options] { RunProp(*options); });
+}
+
+}  // namespace
+
+void AddSysidCommands(CLI::App& app) {
+  CLI::App* sysid = app.add_subcommand(
+      "sysid", "identify model parameters from bench data (CSV in; summary out, --json FILE)");
+  sysid->require_subcommand(1);
+  SetupCtcq(*sysid);
+  SetupWing(*sysid);
+  SetupMotor(*sysid);
+  SetupTare(*sysid);
+  SetupProp(*sysid);
+}
+
 }  // namespace samara::cli

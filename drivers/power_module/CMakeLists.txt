@@ -1,1 +1,28 @@
-# power_module: library target(s) defined by its owner.
+# samara::sensor_config — device URIs and typo-checked TOML settings, shared
+# by the power-module and tachometer backends.
+add_library(samara_sensor_config sensor_config.cc)
+add_library(samara::sensor_config ALIAS samara_sensor_config)
+target_link_libraries(samara_sensor_config
+  PUBLIC samara::common tomlplusplus::tomlplusplus
+  PRIVATE fmt::fmt)
+
+# samara::power_module_protocol — pure line protocol (PROTOCOL.md), scaling,
+# sequence and clock bookkeeping; fuzzed by test/fuzz/power_module.
+add_library(samara_power_module_protocol protocol.cc)
+add_library(samara::power_module_protocol ALIAS samara_power_module_protocol)
+target_link_libraries(samara_power_module_protocol PUBLIC samara::common PRIVATE fmt::fmt)
+
+# samara::current_transducer — a CurrentTransducer (LEM GHS 10-SME, ACS712)
+# from TOML settings, for analog current channels on a DAQ.
+add_library(samara_current_transducer transducer_settings.cc)
+add_library(samara::current_transducer ALIAS samara_current_transducer)
+target_link_libraries(samara_current_transducer
+  PUBLIC samara::power_module_protocol tomlplusplus::tomlplusplus
+  PRIVATE samara::sensor_config fmt::fmt)
+
+# samara::power_module — the PowerSensor backend (powermod://, powermod+udp://).
+add_library(samara_power_module power_module_sensor.cc)
+add_library(samara::power_module ALIAS samara_power_module)
+target_link_libraries(samara_power_module
+  PUBLIC samara::power_module_protocol samara::driver_interfaces tomlplusplus::tomlplusplus
+  PRIVATE samara::sensor_config samara::serial_io samara::net_io fmt::fmt)

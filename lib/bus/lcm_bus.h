@@ -54,7 +54,8 @@ class LcmBus {
     if (!ok()) return status_;
     auto* holder = new TypedHandler<Msg>{std::move(handler), this};
     handlers_.emplace_back(holder);
-    lcm::Subscription* sub = lcm_->subscribe(channel_regex, &TypedHandler<Msg>::Handle, holder);
+    lcm::Subscription* sub =
+        lcm_->subscribeFunction(channel_regex, &TypedHandler<Msg>::Handle, holder);
     if (sub == nullptr) return InvalidArgumentError("cannot subscribe to '" + channel_regex + "'");
     sub->setQueueCapacity(queue_capacity);
     return Status::Ok();

@@ -1,6 +1,9 @@
 # samara::common — Status/Result, CSV tables, small shared utilities.
 add_library(samara_common
   status.cc
+  csv_reader.cc
+  csv_writer.cc
+  file_io.cc
 )
 add_library(samara::common ALIAS samara_common)
 target_include_directories(samara_common PUBLIC ${SAMARA_SOURCE_ROOT})

@@ -1,5 +1,6 @@
 add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(sysid)
+add_subdirectory(reduction)
 add_subdirectory(bus)
 add_subdirectory(logio)

@@ -4,4 +4,6 @@ add_library(samara::test_support ALIAS samara_test_support)
 target_include_directories(samara_test_support INTERFACE ${SAMARA_SOURCE_ROOT})
 target_compile_definitions(samara_test_support INTERFACE
   SAMARA_DATASETS_DIR="${SAMARA_SOURCE_ROOT}/datasets"
-  SAMARA_CLI_PATH="$<TARGET_FILE:samara>")
+  # A plain path, not $<TARGET_FILE:samara>: the generator expression would make
+  # every test depend on the whole CLI. CLI tests add_dependencies(... samara).
+  SAMARA_CLI_PATH="${CMAKE_BINARY_DIR}/apps/samara/samara")

@@ -1,1 +1,3 @@
-# samara_add_test() calls for apps/drive
+# `samara drive` end to end: the CLI as a subprocess (SAMARA_CLI_PATH).
+samara_add_test(drive_cli_test SOURCES drive_cli_test.cc LIBS samara::lcmtypes)
+add_dependencies(drive_cli_test samara)

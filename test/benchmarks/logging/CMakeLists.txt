@@ -1,1 +1,6 @@
-# samara_add_test() calls for benchmarks/logging
+# bench_logging: end-to-end logger throughput on loopback multicast (a
+# timing harness, not run by ctest; scripts/bench-logging.sh runs it).
+add_executable(bench_logging bench_logging.cc)
+target_link_libraries(bench_logging PRIVATE samara::logio samara::bus samara::lcmtypes
+                      samara::test_support CLI11::CLI11 fmt::fmt Threads::Threads)
+add_dependencies(bench_logging samara)

@@ -1,1 +1,1 @@
-# samara_add_test() calls for drivers/sim
+samara_add_test(sim_bench_test SOURCES sim_bench_test.cc LIBS samara::sim_bench)

@@ -1,1 +1,5 @@
-# fuzz/ati: defined by its owner.
+# Fuzzers of the ATI parsers and the serial line reader. Seed corpora in
+# test/fuzz/corpus/ati_netft_records/ and test/fuzz/corpus/ati_cal/.
+samara_add_fuzzer(ati_netft_records SOURCES fuzz_netft_records.cc LIBS samara::ati_netft_protocol)
+samara_add_fuzzer(ati_cal SOURCES fuzz_ati_cal.cc LIBS samara::ati_calibration)
+samara_add_fuzzer(ati_io_line_splitter SOURCES fuzz_line_splitter.cc LIBS samara::serial_io)

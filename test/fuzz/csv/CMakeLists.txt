@@ -1,1 +1,9 @@
-# samara_add_test() calls for fuzz/csv
+# samara_add_fuzzer() calls for the CSV reader and the JSON files the CLI
+# reads back (motor.json, prop.json). Corpora: test/fuzz/corpus/csv/ and
+# test/fuzz/corpus/csv_model_json/.
+samara_add_fuzzer(csv SOURCES fuzz_csv.cc LIBS samara::common)
+samara_add_fuzzer(csv_model_json
+  SOURCES fuzz_model_json.cc
+    ${SAMARA_SOURCE_ROOT}/apps/samara/json_output.cc
+    ${SAMARA_SOURCE_ROOT}/apps/samara/sysid_inputs.cc
+  LIBS samara::models samara::common nlohmann_json::nlohmann_json)

@@ -1,1 +1,3 @@
-# fuzz/gpd3303: defined by its owner.
+samara_add_fuzzer(gpd3303_reply
+  SOURCES fuzz_gpd3303_reply.cc
+  LIBS samara::gpd3303_protocol)

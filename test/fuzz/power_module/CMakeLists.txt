@@ -1,1 +1,3 @@
-# fuzz/power_module: defined by its owner.
+samara_add_fuzzer(power_line
+  SOURCES fuzz_power_line.cc
+  LIBS samara::power_module_protocol)

@@ -1,0 +1,99 @@
+// Shared pieces of the identification and model commands: flag
+// validators, turning a Status into the one-line CommandError, the
+// operator's summary tables, and residual/outlier reporting.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "apps/samara/commands.h"
+#include "lib/common/csv_reader.h"
+#include "lib/common/status.h"
+#include "lib/sysid/fit_types.h"
+
+namespace samara::cli {
+
+/// Flag validators. CLI11's own PositiveNumber lets "nan" through (every
+/// comparison with NaN is false), so these check finiteness first.
+CLI::Validator FiniteNumber();
+CLI::Validator PositiveFiniteNumber();
+CLI::Validator NonNegativeFiniteNumber();
+/// Finite and strictly between lo and hi.
+CLI::Validator OpenInterval(double lo, double hi);
+
+/// Throws CommandError{status.message()} when status is not OK.
+void ThrowIfError(const Status& status);
+
+template <typename T>
+T ValueOrThrow(Result<T> result) {
+  ThrowIfError(result.status());
+  return std::move(result).value();
+}
+
+/// Prefixes a library error with its input's name ("M.csv: too few ...").
+Status WithSource(const Status& status, const std::string& source);
+
+/// The table in `path`, or a CommandError naming what is wrong with it.
+CsvTable ReadCsvOrThrow(const std::string& path);
+/// A checked numeric column, or a CommandError.
+std::vector<double> ColumnOrThrow(const CsvTable& table, const char* name, ColumnCheck checks);
+/// Fails with "P.csv: 2 data rows; FIT needs at least N" when too short.
+void RequireRowsOrThrow(const CsvTable& table, std::size_t min_rows, const char* fit);
+
+/// Writes `value` to `path` (atomically) when path is not empty.
+void WriteJsonOrThrow(const std::string& path, const nlohmann::json& value);
+
+double DegToRad(double degrees);
+double RadToDeg(double radians);
+
+/// Columns aligned by display width (UTF-8 aware); `right` marks the
+/// columns to right-align. Every line starts with `indent`.
+std::string FormatTextTable(const std::vector<std::string>& header,
+                            const std::vector<std::vector<std::string>>& rows,
+                            const std::vector<bool>& right, const std::string& indent = "  ");
+
+/// A fitted parameter for the operator's table.
+struct ParameterLine {
+  std::string name;
+  double value = 0.0;
+  double se = 0.0;
+  std::string unit;
+};
+/// "parameter  value  SE  unit" table.
+std::string FormatParameterTable(const std::vector<ParameterLine>& parameters);
+
+/// Number formatting of the summaries: 6 and 3 significant digits.
+std::string FormatValue(double value);
+std::string FormatSe(double se);
+
+/// One measured series of a fit and where its points came from.
+struct ResidualSeries {
+  std::string quantity;  ///< the CSV column, e.g. "omega"
+  std::string unit;
+  const sysid::ResidualSummary* summary = nullptr;
+  std::vector<int> lines;  ///< CSV line of each residual
+};
+
+/// Collects residuals and outliers of several series for the JSON
+/// (`residuals`: {quantity: [...]}, `residual_sd`, `outliers`: [{line,
+/// quantity, residual, sd}]) and the summary ("RMSE ...", outlier lines).
+class ResidualReport {
+ public:
+  explicit ResidualReport(std::string source) : source_(std::move(source)) {}
+  void Add(ResidualSeries series);
+  /// Adds `residuals`, `residual_sd` and `outliers` to `json`.
+  void AddToJson(nlohmann::json* json) const;
+  /// "  RMSE omega: 24.9 rad/s (n = 15)" lines then the outlier lines.
+  std::string Summary() const;
+  std::size_t num_outliers() const;
+
+ private:
+  std::string source_;
+  std::vector<ResidualSeries> series_;
+};
+
+}  // namespace samara::cli

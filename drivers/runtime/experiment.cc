@@ -1,0 +1,92 @@
+#include "drivers/runtime/experiment.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "samara/run_marker_t.hpp"
+
+namespace samara::runtime {
+
+std::vector<ExperimentPhase> BuildPhases(const Experiment& e) {
+  std::vector<ExperimentPhase> phases;
+  ExperimentPhase rest;
+  rest.phase = samara::run_marker_t::PHASE_REST;
+  rest.duration_s = e.rest_s;
+  rest.bias_at_start = true;
+  phases.push_back(rest);
+  int32_t k = 0;
+  for (int r = 0; r < e.repeats; ++r) {
+    for (const ExperimentStep& s : e.steps) {
+      ExperimentPhase p;
+      p.step = k;
+      p.rate_rad_per_s = s.rate_rad_per_s;
+      p.voltage_V = s.voltage_V;
+      p.phase = samara::run_marker_t::PHASE_SETTLE;
+      p.duration_s = s.settle_s;
+      phases.push_back(p);
+      p.phase = samara::run_marker_t::PHASE_MEASURE;
+      p.duration_s = s.measure_s;
+      phases.push_back(p);
+      ++k;
+    }
+  }
+  ExperimentPhase end;
+  end.phase = samara::run_marker_t::PHASE_REST;
+  end.step = k;
+  end.duration_s = e.end_rest_s;
+  phases.push_back(end);
+  return phases;
+}
+
+Status CheckRampTimes(const Experiment& e, const SafetyLimits& limits) {
+  double rate = 0.0;
+  for (const ExperimentStep& s : e.steps) {
+    const double ramp_s = std::abs(s.rate_rad_per_s - rate) / limits.max_turntable_accel_rad_per_s2;
+    if (s.settle_s < ramp_s) {
+      return OutOfRangeError(fmt::format(
+          "{}experiment.steps: settle_s = {} s is shorter than the {:.2f} s ramp from {} to {} rad/s at "
+          "limits.max_turntable_accel_rad_per_s2 = {}",
+          s.where, s.settle_s, ramp_s, rate, s.rate_rad_per_s, limits.max_turntable_accel_rad_per_s2));
+    }
+    rate = s.rate_rad_per_s;
+  }
+  // A repeat starts from the last step's rate.
+  if (e.repeats > 1 && !e.steps.empty()) {
+    const ExperimentStep& first = e.steps.front();
+    const double ramp_s = std::abs(first.rate_rad_per_s - rate) / limits.max_turntable_accel_rad_per_s2;
+    if (first.settle_s < ramp_s) {
+      return OutOfRangeError(fmt::format("{}experiment.steps: settle_s = {} s is shorter than the {:.2f} s ramp "
+                                         "from the last step back to the first on a repeat",
+                                         first.where, first.settle_s, ramp_s));
+    }
+  }
+  return Status::Ok();
+}
+
+std::optional<ExperimentPhase> ExperimentRunner::Update(int64_t t_us) {
+  if (done_) return std::nullopt;
+  if (!started_) {
+    started_ = true;
+    phase_start_us_ = t_us;
+    return phases_[0];
+  }
+  bool changed = false;
+  while (index_ < phases_.size() &&
+         t_us - phase_start_us_ >= static_cast<int64_t>(std::llround(phases_[index_].duration_s * 1e6))) {
+    phase_start_us_ += static_cast<int64_t>(std::llround(phases_[index_].duration_s * 1e6));
+    ++index_;
+    changed = true;
+  }
+  if (index_ >= phases_.size()) {
+    done_ = true;
+    ExperimentPhase d;
+    d.phase = samara::run_marker_t::PHASE_DONE;
+    d.step = static_cast<int32_t>(phases_.back().step);
+    return d;
+  }
+  if (changed) return phases_[index_];
+  return std::nullopt;
+}
+
+}  // namespace samara::runtime

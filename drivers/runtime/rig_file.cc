@@ -1,0 +1,273 @@
+#include "drivers/runtime/rig_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "drivers/sim/toml_settings.h"
+
+namespace samara::runtime {
+
+using sim::SettingsReader;
+using sim::WhereIs;
+
+const char* DeviceKindName(DeviceKind kind) {
+  switch (kind) {
+    case DeviceKind::kForceTorque: return "force_torque";
+    case DeviceKind::kTurntable: return "turntable";
+    case DeviceKind::kSupply: return "supply";
+    case DeviceKind::kPower: return "power";
+    case DeviceKind::kTachometer: return "tachometer";
+  }
+  return "unknown";
+}
+
+double Experiment::DurationS() const {
+  double per = 0.0;
+  for (const ExperimentStep& s : steps) per += s.settle_s + s.measure_s;
+  return rest_s + repeats * per + end_rest_s;
+}
+
+const DeviceSpec* RigFile::Find(DeviceKind kind) const {
+  for (const DeviceSpec& d : devices) {
+    if (d.kind == kind) return &d;
+  }
+  return nullptr;
+}
+
+namespace {
+
+Status CheckKeys(const toml::table& table, const std::string& source, const std::string& prefix,
+                 std::initializer_list<std::string_view> known) {
+  for (const auto& [key, node] : table) {
+    bool found = false;
+    for (std::string_view k : known) found = found || key.str() == k;
+    if (!found) {
+      return InvalidArgumentError(WhereIs(&node, source) + prefix + "." + std::string(key.str()) + ": unknown key");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<const toml::table*> OptionalTable(const toml::table& parent, std::string_view key,
+                                         const std::string& source) {
+  const toml::node* node = parent.get(key);
+  if (node == nullptr) return static_cast<const toml::table*>(nullptr);
+  if (!node->is_table()) return InvalidArgumentError(WhereIs(node, source) + std::string(key) + ": expected a table");
+  return node->as_table();
+}
+
+Result<SafetyLimits> ParseLimits(const toml::table& t, const std::string& source) {
+  SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "limits",
+                                   {"max_turntable_rate_rad_per_s", "max_turntable_accel_rad_per_s2",
+                                    "max_supply_voltage_V", "max_supply_current_A", "command_timeout_s",
+                                    "start_command_guard"}));
+  SettingsReader r(t, source, "limits");
+  // Every limit must be written down: a rig file that forgets one must not
+  // inherit a default it never saw.
+  for (std::string_view key : {"max_turntable_rate_rad_per_s", "max_turntable_accel_rad_per_s2",
+                               "max_supply_voltage_V", "max_supply_current_A", "command_timeout_s"}) {
+    if (!r.Has(key)) return NotFoundError(r.WhereTable() + ": missing key '" + std::string(key) + "'");
+  }
+  SafetyLimits l;
+  SAMARA_ASSIGN_OR_RETURN(l.max_turntable_rate_rad_per_s, r.PositiveDouble("max_turntable_rate_rad_per_s", 0, true));
+  SAMARA_ASSIGN_OR_RETURN(l.max_turntable_accel_rad_per_s2, r.PositiveDouble("max_turntable_accel_rad_per_s2", 0));
+  SAMARA_ASSIGN_OR_RETURN(l.max_supply_voltage_V, r.PositiveDouble("max_supply_voltage_V", 0, true));
+  SAMARA_ASSIGN_OR_RETURN(l.max_supply_current_A, r.PositiveDouble("max_supply_current_A", 0, true));
+  SAMARA_ASSIGN_OR_RETURN(l.command_timeout_s, r.PositiveDouble("command_timeout_s", 0));
+  SAMARA_ASSIGN_OR_RETURN(l.start_command_guard, r.Bool("start_command_guard", true));
+  return l;
+}
+
+Result<DeviceKind> ParseKind(const SettingsReader& r) {
+  if (!r.Has("kind")) {
+    return NotFoundError(r.WhereTable() +
+                         ": missing key 'kind' (force_torque | turntable | supply | power | tachometer)");
+  }
+  std::string kind;
+  SAMARA_ASSIGN_OR_RETURN(kind, r.String("kind", ""));
+  for (DeviceKind k : {DeviceKind::kForceTorque, DeviceKind::kTurntable, DeviceKind::kSupply,
+                       DeviceKind::kPower, DeviceKind::kTachometer}) {
+    if (kind == DeviceKindName(k)) return k;
+  }
+  return InvalidArgumentError(r.Where("kind") + ": unknown device kind '" + kind +
+                              "' (force_torque | turntable | supply | power | tachometer)");
+}
+
+Result<DeviceSpec> ParseDevice(const std::string& name, const toml::table& t, const std::string& source) {
+  SettingsReader r(t, source, "devices." + name);
+  DeviceSpec d;
+  d.name = name;
+  d.where = WhereIs(&t, source);
+  SAMARA_ASSIGN_OR_RETURN(d.kind, ParseKind(r));
+  if (!r.Has("uri")) return NotFoundError(r.WhereTable() + ": missing key 'uri'");
+  SAMARA_ASSIGN_OR_RETURN(d.uri, r.String("uri", ""));
+  d.uri_where = WhereIs(t.get("uri"), source);
+  const size_t sep = d.uri.find("://");
+  if (sep == std::string::npos || sep == 0) {
+    return InvalidArgumentError(r.Where("uri") + ": '" + d.uri + "' is not a URI (scheme://...)");
+  }
+  d.scheme = d.uri.substr(0, sep);
+  const bool polled = d.kind == DeviceKind::kTurntable || d.kind == DeviceKind::kSupply;
+  const double default_rate = d.kind == DeviceKind::kTurntable ? 50.0 : 5.0;
+  if (polled) {
+    SAMARA_ASSIGN_OR_RETURN(d.publish_rate_Hz, r.PositiveDouble("publish_rate_Hz", default_rate));
+    // The GPD-3303S needs ≈ 80 ms per query (DEVICES.md).
+    if (d.kind == DeviceKind::kSupply && d.scheme == "gpd3303" && d.publish_rate_Hz > 10.0) {
+      return OutOfRangeError(r.Where("publish_rate_Hz") + ": the GPD-3303S is polled at 10 Hz at most");
+    }
+    if (d.publish_rate_Hz > 1000.0) return OutOfRangeError(r.Where("publish_rate_Hz") + ": at most 1000 Hz");
+  } else {
+    if (r.Has("publish_rate_Hz")) {
+      return InvalidArgumentError(r.Where("publish_rate_Hz") +
+                                  ": a sensor publishes every sample; set its sample rate with rate_Hz");
+    }
+    SAMARA_ASSIGN_OR_RETURN(d.sensor_timeout_s, r.PositiveDouble("sensor_timeout_s", 1.0));
+  }
+  d.settings = t;
+  return d;
+}
+
+Result<Experiment> ParseExperiment(const toml::table& t, const std::string& source, const SafetyLimits& limits) {
+  SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "experiment",
+                                   {"config", "wing", "beta_deg", "rest_s", "end_rest_s", "repeats",
+                                    "supply_channel", "current_limit_A", "steps"}));
+  SettingsReader r(t, source, "experiment");
+  Experiment e;
+  SAMARA_ASSIGN_OR_RETURN(e.config, r.String("config", ""));
+  SAMARA_ASSIGN_OR_RETURN(e.wing, r.String("wing", ""));
+  std::optional<double> beta;
+  SAMARA_ASSIGN_OR_RETURN(beta, r.OptionalDouble("beta_deg"));
+  e.beta_deg = beta.value_or(std::numeric_limits<double>::quiet_NaN());
+  SAMARA_ASSIGN_OR_RETURN(e.rest_s, r.PositiveDouble("rest_s", 5.0, true));
+  SAMARA_ASSIGN_OR_RETURN(e.end_rest_s, r.PositiveDouble("end_rest_s", e.rest_s, true));
+  int64_t v = 0;
+  SAMARA_ASSIGN_OR_RETURN(v, r.Int("repeats", 1, 1, 1000));
+  e.repeats = static_cast<int>(v);
+  SAMARA_ASSIGN_OR_RETURN(v, r.Int("supply_channel", 1, 1, 2));
+  e.supply_channel = static_cast<int>(v);
+  SAMARA_ASSIGN_OR_RETURN(e.current_limit_A, r.PositiveDouble("current_limit_A", limits.max_supply_current_A, true));
+  if (e.current_limit_A > limits.max_supply_current_A) {
+    return OutOfRangeError(r.Where("current_limit_A") + fmt::format(": {} A exceeds limits.max_supply_current_A = {} A",
+                                                                    e.current_limit_A, limits.max_supply_current_A));
+  }
+  const toml::node* steps_node = t.get("steps");
+  const toml::array* steps = steps_node != nullptr ? steps_node->as_array() : nullptr;
+  if (steps == nullptr || steps->empty()) {
+    return NotFoundError(r.WhereTable() + ": needs at least one [[experiment.steps]]");
+  }
+  for (size_t i = 0; i < steps->size(); ++i) {
+    const toml::table* st = (*steps)[i].as_table();
+    const std::string prefix = fmt::format("experiment.steps[{}]", i);
+    if (st == nullptr) return InvalidArgumentError(WhereIs(&(*steps)[i], source) + prefix + ": expected a table");
+    SAMARA_RETURN_IF_ERROR(CheckKeys(*st, source, prefix, {"rate_rad_per_s", "voltage_V", "settle_s", "measure_s"}));
+    SettingsReader sr(*st, source, prefix);
+    ExperimentStep s;
+    s.where = WhereIs(st, source);
+    SAMARA_ASSIGN_OR_RETURN(s.rate_rad_per_s, sr.Double("rate_rad_per_s", 0.0));
+    SAMARA_ASSIGN_OR_RETURN(s.voltage_V, sr.OptionalDouble("voltage_V"));
+    SAMARA_ASSIGN_OR_RETURN(s.settle_s, sr.PositiveDouble("settle_s", 5.0, true));
+    SAMARA_ASSIGN_OR_RETURN(s.measure_s, sr.PositiveDouble("measure_s", 20.0));
+    // Refused here, before anything moves.
+    if (std::abs(s.rate_rad_per_s) > limits.max_turntable_rate_rad_per_s) {
+      return OutOfRangeError(sr.Where("rate_rad_per_s") +
+                             fmt::format(": {} rad/s exceeds limits.max_turntable_rate_rad_per_s = {} rad/s",
+                                         s.rate_rad_per_s, limits.max_turntable_rate_rad_per_s));
+    }
+    if (s.voltage_V && (*s.voltage_V < 0.0 || *s.voltage_V > limits.max_supply_voltage_V)) {
+      return OutOfRangeError(sr.Where("voltage_V") + fmt::format(": {} V outside [0, limits.max_supply_voltage_V = {} V]",
+                                                                 *s.voltage_V, limits.max_supply_voltage_V));
+    }
+    e.steps.push_back(s);
+  }
+  return e;
+}
+
+}  // namespace
+
+Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& err) {
+    const auto& b = err.source().begin;
+    return InvalidArgumentError(fmt::format("{}:{}:{}: {}", source, b.line, b.column, err.description()));
+  }
+  RigFile rig;
+  rig.source = source;
+  rig.text = std::string(text);
+  SAMARA_RETURN_IF_ERROR(CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment"}));
+
+  const toml::table* t = nullptr;
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "rig", source));
+  if (t == nullptr) return NotFoundError(source + ": missing [rig] table");
+  SAMARA_RETURN_IF_ERROR(CheckKeys(*t, source, "rig", {"name", "description"}));
+  SettingsReader rr(*t, source, "rig");
+  if (!rr.Has("name")) return NotFoundError(rr.WhereTable() + ": missing key 'name'");
+  SAMARA_ASSIGN_OR_RETURN(rig.name, rr.String("name", ""));
+  SAMARA_ASSIGN_OR_RETURN(rig.description, rr.String("description", ""));
+
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "limits", source));
+  if (t == nullptr) return NotFoundError(source + ": missing [limits] table");
+  SAMARA_ASSIGN_OR_RETURN(rig.limits, ParseLimits(*t, source));
+
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "devices", source));
+  if (t == nullptr || t->empty()) return NotFoundError(source + ": missing [devices.NAME] tables");
+  bool any_sim = false;
+  for (const auto& [key, node] : *t) {
+    const std::string name(key.str());
+    if (!node.is_table()) return InvalidArgumentError(WhereIs(&node, source) + "devices." + name + ": expected a table");
+    DeviceSpec d;
+    SAMARA_ASSIGN_OR_RETURN(d, ParseDevice(name, *node.as_table(), source));
+    for (const DeviceSpec& other : rig.devices) {
+      if (other.kind == d.kind) {
+        return InvalidArgumentError(d.where + "devices." + name + ": a second " + DeviceKindName(d.kind) +
+                                    " device (the first is '" + other.name + "'); one of each kind per rig");
+      }
+    }
+    any_sim = any_sim || d.scheme == "sim";
+    rig.devices.push_back(std::move(d));
+  }
+
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "sim", source));
+  if (t != nullptr) {
+    sim::SimParams p;
+    SAMARA_ASSIGN_OR_RETURN(p, sim::ParseSimParams(*t, source));
+    rig.sim = p;
+  } else if (any_sim) {
+    return NotFoundError(source + ": a sim:// device needs a [sim] table");
+  }
+
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "experiment", source));
+  if (t != nullptr) {
+    Experiment e;
+    SAMARA_ASSIGN_OR_RETURN(e, ParseExperiment(*t, source, rig.limits));
+    bool moves = false, powers = false;
+    for (const ExperimentStep& s : e.steps) {
+      moves = moves || s.rate_rad_per_s != 0.0;
+      powers = powers || s.voltage_V.has_value();
+    }
+    if (moves && rig.Find(DeviceKind::kTurntable) == nullptr) {
+      return FailedPreconditionError(WhereIs(t, source) + "experiment: steps set a turntable rate but the rig has no turntable");
+    }
+    if (powers && rig.Find(DeviceKind::kSupply) == nullptr) {
+      return FailedPreconditionError(WhereIs(t, source) + "experiment: steps set a voltage but the rig has no supply");
+    }
+    rig.experiment = std::move(e);
+  }
+  return rig;
+}
+
+Result<RigFile> LoadRigFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open rig file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return DataLossError(path + ": read error");
+  return ParseRigFile(ss.str(), path);
+}
+
+}  // namespace samara::runtime

@@ -1,0 +1,77 @@
+// Rig files: one TOML file names the bench's devices (kind, backend URI,
+// settings), its safety limits, the sim truth parameters when a backend is
+// sim://, and optionally an experiment schedule `samara drive` runs itself.
+// The format is documented in datasets/rigs/README.md.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "drivers/runtime/guards.h"
+#include "drivers/sim/sim_params.h"
+#include "lib/common/status.h"
+
+namespace samara::runtime {
+
+enum class DeviceKind { kForceTorque, kTurntable, kSupply, kPower, kTachometer };
+const char* DeviceKindName(DeviceKind kind);  // the rig-file spelling, e.g. "force_torque"
+
+struct DeviceSpec {
+  std::string name;    // the key of [devices.NAME]
+  DeviceKind kind = DeviceKind::kForceTorque;
+  std::string uri;     // e.g. "sim://" or "netft://192.0.2.10"
+  std::string scheme;  // the part before "://"
+  toml::table settings;  // the whole [devices.NAME] table
+  // State polling/publishing rate for the turntable and supply (Hz).
+  double publish_rate_Hz = 0.0;
+  // A sensor that delivers nothing for this long (runtime clock) is faulted.
+  double sensor_timeout_s = 1.0;
+  std::string where;      // "rig.toml:12:1: " of the table, for messages
+  std::string uri_where;  // "rig.toml:14:7: " of the uri value
+};
+
+struct ExperimentStep {
+  double rate_rad_per_s = 0.0;
+  std::optional<double> voltage_V;  // absent: supply output off during the step
+  double settle_s = 5.0;
+  double measure_s = 20.0;
+  std::string where;
+};
+
+struct Experiment {
+  std::string config;
+  std::string wing;
+  double beta_deg = 0.0;  // NaN when absent
+  double rest_s = 5.0;      // at rest before the first step; the load cell is biased here
+  double end_rest_s = 5.0;  // at rest after the last step (bias drift check)
+  int repeats = 1;          // the step list runs this many times
+  int supply_channel = 1;
+  double current_limit_A = 0.0;  // default: the rig's max_supply_current_A
+  std::vector<ExperimentStep> steps;
+
+  // Total scheduled time, s.
+  double DurationS() const;
+};
+
+struct RigFile {
+  std::string source;  // file name for messages
+  std::string text;    // the file's full text (for the log)
+  std::string name;
+  std::string description;
+  SafetyLimits limits;
+  std::vector<DeviceSpec> devices;
+  std::optional<sim::SimParams> sim;
+  std::optional<Experiment> experiment;
+
+  const DeviceSpec* Find(DeviceKind kind) const;
+};
+
+// Every error names file:line:column and the key.
+Result<RigFile> ParseRigFile(std::string_view text, const std::string& source);
+Result<RigFile> LoadRigFile(const std::string& path);
+
+}  // namespace samara::runtime

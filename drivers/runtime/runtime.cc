@@ -1,0 +1,731 @@
+#include "drivers/runtime/runtime.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "drivers/runtime/experiment.h"
+#include "drivers/runtime/guards.h"
+#include "drivers/runtime/lcm_convert.h"
+#include "lcmtypes/channels.h"
+#include "samara/run_marker_t.hpp"
+#include "samara/supply_command_t.hpp"
+#include "samara/turntable_command_t.hpp"
+
+namespace samara::runtime {
+
+using drivers::DeviceCounters;
+using drivers::LifecycleState;
+
+namespace {
+
+int64_t SteadyUs() {
+  using namespace std::chrono;
+  return duration_cast<microseconds>(steady_clock::now().time_since_epoch()).count();
+}
+
+// What device_status_t reports, copied out under the pump's lock.
+struct DeviceSnapshot {
+  LifecycleState state = LifecycleState::kUnconfigured;
+  DeviceCounters counters;
+  std::string last_fault;
+};
+
+// Typed subscription on the bus's LCM instance. LcmBus::Subscribe does not
+// compile against LCM 1.3.1 (it passes a free function to subscribe(), not
+// subscribeFunction()); this does the same, and never lets an exception
+// cross LCM's C callback.
+template <typename Msg>
+struct Subscriber {
+  std::function<void(const Msg&)> fn;
+  uint64_t* errors;
+  static void Handle(const lcm::ReceiveBuffer*, const std::string&, const Msg* msg, Subscriber* self) {
+    try {
+      self->fn(*msg);
+    } catch (...) {
+      ++*self->errors;
+    }
+  }
+};
+
+bool Finite(const drivers::ForceTorqueSample& s) {
+  for (double v : s.force_N) if (!std::isfinite(v)) return false;
+  for (double v : s.torque_Nm) if (!std::isfinite(v)) return false;
+  return true;
+}
+bool Finite(const drivers::PowerSample& s) { return std::isfinite(s.voltage_V) && std::isfinite(s.current_A); }
+bool Finite(const drivers::TachometerSample& s) { return std::isfinite(s.omega_rad_per_s); }
+
+// Moves one sensor's samples from its device to the control loop, and
+// applies the fault policy: a read error faults the device at once; no
+// sample for sensor_timeout_s faults it as "stopped answering".
+// Inline (sim) pumps read in the loop on the simulated clock; threaded
+// (real) pumps read on their own thread on the host clock and hand over
+// through a swapped buffer, so neither side allocates in steady state.
+template <typename Device, typename Sample>
+class SensorPump {
+ public:
+  SensorPump(Device* device, const DeviceSpec& spec, bool threaded)
+      : device_(device), spec_(spec), threaded_(threaded),
+        timeout_us_(static_cast<int64_t>(spec.sensor_timeout_s * 1e6)) {
+    inbox_.reserve(8192);
+    batch_.reserve(8192);
+  }
+  ~SensorPump() { StopThread(); }
+
+  // now_us: the runtime clock for an inline pump; a threaded pump keeps
+  // its own time on the host's steady clock.
+  void Begin(int64_t now_us) {
+    last_sample_us_ = threaded_ ? SteadyUs() : now_us;
+    Snap();
+    if (threaded_) {
+      running_ = true;
+      thread_ = std::thread([this] { ThreadMain(); });
+    }
+  }
+  void StopThread() {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+  void RequestBias() {
+    if constexpr (requires(Device* d) { d->Bias(); }) {
+      if (threaded_) {
+        bias_requested_ = true;
+      } else if (device_->state() == LifecycleState::kActive) {
+        Status s = device_->Bias();
+        (void)s;
+      }
+    }
+  }
+
+  // Returns the samples gathered since the last call (finite ones only).
+  const std::vector<Sample>& Collect(int64_t now_us) {
+    batch_.clear();
+    if (threaded_) {
+      std::lock_guard<std::mutex> lock(mu_);
+      batch_.swap(inbox_);
+    } else if (device_->state() == LifecycleState::kActive) {
+      Status s = device_->Read(std::chrono::microseconds(0), &batch_);
+      HandleRead(s, now_us, batch_.empty() ? 0 : batch_.size());
+      Snap();
+    }
+    // A non-finite sample is counted, not published.
+    const size_t before = batch_.size();
+    batch_.erase(std::remove_if(batch_.begin(), batch_.end(), [](const Sample& x) { return !Finite(x); }),
+                 batch_.end());
+    nonfinite_ += before - batch_.size();
+    return batch_;
+  }
+
+  DeviceSnapshot snapshot() {
+    std::lock_guard<std::mutex> lock(mu_);
+    DeviceSnapshot s = snap_;
+    s.counters.malformed += nonfinite_;
+    return s;
+  }
+  Device* device() { return device_; }
+  bool threaded() const { return threaded_; }
+
+ private:
+  void HandleRead(const Status& s, int64_t now_us, size_t n) {
+    if (s.ok() && n > 0) {
+      last_sample_us_ = now_us;
+    } else if (s.ok() || s.code() == StatusCode::kDeadlineExceeded) {
+      if (now_us - last_sample_us_ > timeout_us_) {
+        device_->Fault(DeadlineExceededError(fmt::format("{}: no sample for {} s ({})", spec_.name,
+                                                         spec_.sensor_timeout_s, s.ok() ? "empty read" : s.message())));
+      }
+    } else {
+      device_->Fault(s);
+    }
+  }
+  void Snap() {
+    std::lock_guard<std::mutex> lock(mu_);
+    snap_.state = device_->state();
+    snap_.counters = device_->counters();
+    if (!device_->last_fault().ok()) snap_.last_fault = device_->last_fault().message();
+  }
+  void ThreadMain() {
+    std::vector<Sample> local;
+    local.reserve(8192);
+    while (running_ && device_->state() == LifecycleState::kActive) {
+      if constexpr (requires(Device* d) { d->Bias(); }) {
+        if (bias_requested_.exchange(false)) {
+          Status s = device_->Bias();
+          (void)s;
+        }
+      }
+      local.clear();
+      Status s = device_->Read(std::chrono::milliseconds(100), &local);
+      HandleRead(s, SteadyUs(), local.size());
+      if (!local.empty()) {
+        std::lock_guard<std::mutex> lock(mu_);
+        inbox_.insert(inbox_.end(), local.begin(), local.end());
+      }
+      Snap();
+    }
+    Snap();
+  }
+
+  Device* device_;
+  const DeviceSpec& spec_;
+  bool threaded_;
+  int64_t timeout_us_;
+  int64_t last_sample_us_ = 0;
+  std::mutex mu_;
+  std::vector<Sample> inbox_;
+  std::vector<Sample> batch_;
+  DeviceSnapshot snap_;
+  uint64_t nonfinite_ = 0;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> bias_requested_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+struct Runtime::Impl {
+  const RigFile& rig;
+  bus::LcmBus* bus;
+  RuntimeOptions options;
+  RuntimeSummary* summary;
+
+  std::unique_ptr<sim::SimRig> sim_rig;
+  double time_scale = 1.0;
+  std::vector<DeviceSlot> slots;
+  drivers::ForceTorqueSensor* ft = nullptr;
+  drivers::TurntableDriver* turntable = nullptr;
+  drivers::BenchSupply* supply = nullptr;
+  drivers::PowerSensor* power = nullptr;
+  drivers::Tachometer* tach = nullptr;
+  const DeviceSpec* turntable_spec = nullptr;
+  const DeviceSpec* supply_spec = nullptr;
+  std::unique_ptr<SensorPump<drivers::ForceTorqueSensor, drivers::ForceTorqueSample>> ft_pump;
+  std::unique_ptr<SensorPump<drivers::PowerSensor, drivers::PowerSample>> power_pump;
+  std::unique_ptr<SensorPump<drivers::Tachometer, drivers::TachometerSample>> tach_pump;
+
+  // Clocks: runtime time in µs since the start (simulated for a sim rig).
+  int64_t start_host_utime = 0;
+  int64_t start_steady_us = 0;
+  int64_t now_us = 0;
+  int64_t tick_us = 10000;
+  int64_t tick_index = 0;
+
+  TurntableGuard guard;
+  CommandWatchdog<double> turntable_watchdog;
+  CommandWatchdog<SupplySetpoint> supply_watchdog;
+  std::optional<SupplySetpoint> supply_applied;  // what is on the wire
+  bool supply_output_known_off = false;
+  int turntable_feedback_failures = 0;
+  int64_t next_turntable_publish_us = 0;
+  int64_t next_supply_publish_us = 0;
+  int64_t next_status_publish_us = 0;
+  double last_measured_rate = 0.0;
+  std::vector<DeviceSnapshot> last_snapshots;
+
+  std::unique_ptr<ExperimentRunner> experiment;
+  bool shutting_down = false;
+  double last_dt_s = 0.0;  // runtime time the last AdvanceClock covered
+  uint64_t handler_errors = 0;
+  std::vector<lcm::Subscription*> subscriptions;
+  std::vector<std::shared_ptr<void>> subscribers;
+
+  MessageEncoder encoder;
+  samara::force_torque_t ft_msg;
+  samara::power_t power_msg;
+  samara::tachometer_t tach_msg;
+  samara::turntable_state_t turntable_msg;
+  samara::supply_state_t supply_msg;
+  const std::string ch_ft = channels::kForceTorque;
+  const std::string ch_power = channels::kPower;
+  const std::string ch_tach = channels::kTachometer;
+  const std::string ch_turntable = channels::kTurntableState;
+  const std::string ch_supply = channels::kSupplyState;
+
+  Impl(const RigFile& r, bus::LcmBus* b, RuntimeOptions o, RuntimeSummary* s)
+      : rig(r), bus(b), options(o), summary(s), guard(r.limits),
+        turntable_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0),
+        supply_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0) {}
+
+  ~Impl() {
+    StopDevicesIfRunning();
+    Unsubscribe();
+  }
+  void StopDevicesIfRunning() {
+    if (ft_pump) ft_pump->StopThread();
+    if (power_pump) power_pump->StopThread();
+    if (tach_pump) tach_pump->StopThread();
+  }
+
+  void Log(const std::string& line) {
+    if (options.log != nullptr) std::fprintf(options.log, "samara drive: %s\n", line.c_str());
+  }
+  int64_t NowUtime() const { return sim_rig ? sim_rig->NowUtime() : start_host_utime + now_us; }
+
+  template <typename Msg>
+  void Publish(const std::string& channel, const Msg& msg) {
+    Status s = encoder.Publish(bus->raw(), channel, msg);
+    if (s.ok()) ++summary->published;
+  }
+
+  Status Build(const BackendRegistry& registry) {
+    if (rig.sim) {
+      sim::SimParams p = *rig.sim;
+      Result<std::unique_ptr<sim::SimRig>> r = sim::SimRig::Create(p, drivers::HostUtimeNow());
+      if (!r.ok()) return Status(r.status().code(), rig.source + ": " + r.status().message());
+      sim_rig = std::move(*r);
+      time_scale = options.time_scale.value_or(p.time_scale);
+    }
+    BackendContext ctx{sim_rig.get(), rig.source};
+    for (const DeviceSpec& spec : rig.devices) {
+      Result<std::unique_ptr<drivers::LifecycleDevice>> d = registry.Create(spec, ctx);
+      if (!d.ok()) return d.status();
+      slots.push_back({spec, std::move(*d)});
+    }
+    for (DeviceSlot& slot : slots) {
+      drivers::LifecycleDevice* d = slot.device.get();
+      const bool threaded = slot.spec.scheme != "sim";
+      switch (slot.spec.kind) {
+        case DeviceKind::kForceTorque:
+          ft = static_cast<drivers::ForceTorqueSensor*>(d);
+          ft_pump = std::make_unique<SensorPump<drivers::ForceTorqueSensor, drivers::ForceTorqueSample>>(ft, slot.spec, threaded);
+          break;
+        case DeviceKind::kTurntable:
+          turntable = static_cast<drivers::TurntableDriver*>(d);
+          turntable_spec = &slot.spec;
+          break;
+        case DeviceKind::kSupply:
+          supply = static_cast<drivers::BenchSupply*>(d);
+          supply_spec = &slot.spec;
+          break;
+        case DeviceKind::kPower:
+          power = static_cast<drivers::PowerSensor*>(d);
+          power_pump = std::make_unique<SensorPump<drivers::PowerSensor, drivers::PowerSample>>(power, slot.spec, threaded);
+          break;
+        case DeviceKind::kTachometer:
+          tach = static_cast<drivers::Tachometer*>(d);
+          tach_pump = std::make_unique<SensorPump<drivers::Tachometer, drivers::TachometerSample>>(tach, slot.spec, threaded);
+          break;
+      }
+    }
+    if (rig.experiment && options.run_experiment) {
+      SAMARA_RETURN_IF_ERROR(CheckRampTimes(*rig.experiment, rig.limits));
+      experiment = std::make_unique<ExperimentRunner>(*rig.experiment);
+    }
+    tick_us = static_cast<int64_t>(std::llround(1e6 / options.control_rate_Hz));
+    last_snapshots.resize(slots.size());
+    return Status::Ok();
+  }
+
+  Status StartDevices() {
+    // Actuators first, so the supply output is known off before anything else runs.
+    std::vector<DeviceSlot*> order;
+    for (DeviceKind k : {DeviceKind::kSupply, DeviceKind::kTurntable, DeviceKind::kForceTorque,
+                         DeviceKind::kPower, DeviceKind::kTachometer}) {
+      for (DeviceSlot& s : slots) if (s.spec.kind == k) order.push_back(&s);
+    }
+    for (DeviceSlot* s : order) {
+      Status st = s->device->Configure();
+      if (st.ok()) st = s->device->Start();
+      if (!st.ok()) {
+        StopDevices();
+        return Status(st.code(), fmt::format("device '{}' ({}) did not start: {}", s->spec.name, s->spec.uri, st.message()));
+      }
+      if (s->spec.kind == DeviceKind::kSupply) {
+        Status off = supply->SetOutput(false);
+        if (!off.ok()) {
+          StopDevices();
+          return Status(off.code(), fmt::format("device '{}': cannot switch the output off: {}", s->spec.name, off.message()));
+        }
+        supply_output_known_off = true;
+      }
+    }
+    start_host_utime = drivers::HostUtimeNow();
+    start_steady_us = SteadyUs();
+    turntable_watchdog = CommandWatchdog<double>(rig.limits.command_timeout_s, rig.limits.start_command_guard, start_host_utime);
+    supply_watchdog = CommandWatchdog<SupplySetpoint>(rig.limits.command_timeout_s, rig.limits.start_command_guard, start_host_utime);
+    if (ft_pump) ft_pump->Begin(0);
+    if (power_pump) power_pump->Begin(0);
+    if (tach_pump) tach_pump->Begin(0);
+    return Status::Ok();
+  }
+
+  void StopDevices() {
+    if (ft_pump) ft_pump->StopThread();
+    if (power_pump) power_pump->StopThread();
+    if (tach_pump) tach_pump->StopThread();
+    for (DeviceSlot& s : slots) {
+      Status st = s.device->Stop();
+      if (!st.ok()) Log(fmt::format("{}: stop: {}", s.spec.name, st.message()));
+    }
+  }
+
+  template <typename Msg>
+  Status SubscribeTo(const char* channel, std::function<void(const Msg&)> fn) {
+    auto sub = std::make_unique<Subscriber<Msg>>(Subscriber<Msg>{std::move(fn), &handler_errors});
+    lcm::Subscription* s = bus->raw().subscribeFunction(channel, &Subscriber<Msg>::Handle, sub.get());
+    if (s == nullptr) return UnavailableError(std::string("cannot subscribe to ") + channel);
+    s->setQueueCapacity(1000);
+    subscriptions.push_back(s);
+    subscribers.push_back(std::shared_ptr<void>(sub.release(), [](void* p) { delete static_cast<Subscriber<Msg>*>(p); }));
+    return Status::Ok();
+  }
+  void Unsubscribe() {
+    for (lcm::Subscription* s : subscriptions) bus->raw().unsubscribe(s);
+    subscriptions.clear();
+    subscribers.clear();
+  }
+
+  Status Subscribe() {
+    SAMARA_RETURN_IF_ERROR(SubscribeTo<samara::turntable_command_t>(
+        channels::kTurntableCommand, [this](const samara::turntable_command_t& m) {
+          if (shutting_down || !std::isfinite(m.rate_rad_per_s)) {
+            ++summary->commands_rejected;
+            return;
+          }
+          if (!turntable_watchdog.Offer(m.rate_rad_per_s, m.utime, drivers::HostUtimeNow(), NowUtime()).ok()) {
+            ++summary->commands_rejected;
+          }
+        }));
+    SAMARA_RETURN_IF_ERROR(SubscribeTo<samara::supply_command_t>(
+        channels::kSupplyCommand, [this](const samara::supply_command_t& m) {
+          SupplySetpoint sp{m.channel, m.voltage_V, m.current_limit_A, m.output_on != 0};
+          const int channels = supply != nullptr ? supply->channel_count() : 0;
+          // Switching off is always allowed; anything else is checked whole.
+          if (shutting_down || (m.output_on && !CheckSupplySetpoint(sp, rig.limits, channels).ok())) {
+            ++summary->commands_rejected;
+            return;
+          }
+          if (!supply_watchdog.Offer(sp, m.utime, drivers::HostUtimeNow(), NowUtime()).ok()) {
+            ++summary->commands_rejected;
+          }
+        }));
+    return Status::Ok();
+  }
+
+  void RunExperiment() {
+    if (!experiment || shutting_down) return;
+    std::optional<ExperimentPhase> began = experiment->Update(now_us);
+    if (began) {
+      const Experiment& e = experiment->experiment();
+      samara::run_marker_t m;
+      m.utime = m.receive_utime = NowUtime();
+      m.step = began->step;
+      m.config = e.config;
+      m.wing = e.wing;
+      m.beta_deg = e.beta_deg;
+      m.setpoint_rate_rad_per_s = began->rate_rad_per_s;
+      m.setpoint_voltage_V = began->voltage_V.value_or(std::numeric_limits<double>::quiet_NaN());
+      m.phase = began->phase;
+      Publish(channels::kRunMarker, m);
+      static const char* kNames[] = {"rest", "settle", "measure", "done"};
+      Log(fmt::format("t={:.2f} s: step {} {} (rate {} rad/s{})", now_us * 1e-6, began->step, kNames[began->phase & 3],
+                      began->rate_rad_per_s, began->voltage_V ? fmt::format(", {} V", *began->voltage_V) : ""));
+      if (began->bias_at_start && ft_pump) ft_pump->RequestBias();
+    }
+    if (experiment->done()) {
+      summary->experiment_done = true;
+      return;
+    }
+    const ExperimentPhase* p = experiment->current();
+    const int64_t host_now = drivers::HostUtimeNow();
+    if (turntable != nullptr) {
+      Status s = turntable_watchdog.Offer(p->rate_rad_per_s, host_now, host_now, NowUtime());
+      (void)s;
+    }
+    if (supply != nullptr) {
+      const Experiment& e = experiment->experiment();
+      SupplySetpoint sp{e.supply_channel, p->voltage_V.value_or(0.0), e.current_limit_A, p->voltage_V.has_value()};
+      Status s = supply_watchdog.Offer(sp, host_now, host_now, NowUtime());
+      (void)s;
+    }
+  }
+
+  void ControlTurntable(double dt_s) {
+    if (turntable == nullptr) return;
+    uint32_t watchdog_flag = 0;
+    double target = 0.0;
+    std::optional<double> cmd = turntable_watchdog.Current(NowUtime());
+    if (!shutting_down && cmd) {
+      target = *cmd;
+    } else if (turntable_watchdog.expired()) {
+      watchdog_flag = drivers::kTurntableFaultWatchdog;
+    }
+    (void)guard.SetTarget(target);  // finite by construction
+    const double wire = guard.Step(dt_s);
+    if (turntable->state() == LifecycleState::kActive) {
+      Status s = turntable->CommandRate(wire);
+      if (!s.ok()) {
+        turntable->Fault(s);
+        Log(fmt::format("{}: fault: {}", turntable_spec->name, s.message()));
+      }
+    }
+    if (now_us < next_turntable_publish_us && !shutting_down) return;
+    next_turntable_publish_us = now_us + static_cast<int64_t>(1e6 / turntable_spec->publish_rate_Hz);
+    Result<drivers::TurntableState> st = turntable->ReadState();
+    if (st.ok() && !(std::isfinite(st->rate_rad_per_s) && std::isfinite(st->angle_rad))) {
+      // A garbled reading is a failed one: never published, never read as 0.
+      st = Result<drivers::TurntableState>(InvalidArgumentError(turntable_spec->name + ": non-finite feedback"));
+    }
+    if (!st.ok()) {
+      if (++turntable_feedback_failures >= 3 && turntable->state() == LifecycleState::kActive) {
+        turntable->Fault(st.status());
+        Log(fmt::format("{}: fault: {}", turntable_spec->name, st.status().message()));
+      }
+      return;
+    }
+    turntable_feedback_failures = 0;
+    drivers::TurntableState state = *st;
+    last_measured_rate = state.rate_rad_per_s;
+    state.commanded_rate_rad_per_s = turntable->state() == LifecycleState::kActive ? wire : 0.0;
+    state.fault_flags |= guard.fault_flags() | watchdog_flag;
+    if (turntable->state() == LifecycleState::kFault) state.fault_flags |= drivers::kTurntableFaultDevice;
+    ToLcm(state, &turntable_msg);
+    Publish(ch_turntable, turntable_msg);
+  }
+
+  void SupplyOff() {
+    if (supply == nullptr || supply->state() == LifecycleState::kUnconfigured) return;
+    Status s = supply->SetOutput(false);
+    if (!s.ok()) {
+      supply->Fault(s);
+      Log(fmt::format("{}: fault: {}", supply_spec->name, s.message()));
+    }
+    supply_applied.reset();
+    supply_output_known_off = true;
+  }
+
+  void ControlSupply(bool force_publish) {
+    if (supply == nullptr) return;
+    std::optional<SupplySetpoint> want = shutting_down ? std::nullopt : supply_watchdog.Current(NowUtime());
+    if (!want || !want->output_on) {
+      if (!supply_output_known_off) SupplyOff();
+    } else if (supply->state() == LifecycleState::kActive) {
+      const SupplySetpoint& w = *want;
+      const bool same = supply_applied && supply_applied->channel == w.channel &&
+                        supply_applied->voltage_V == w.voltage_V &&
+                        supply_applied->current_limit_A == w.current_limit_A;
+      if (!same) {
+        // Checked again right before the wire, whatever path it came by.
+        Status s = CheckSupplySetpoint(w, rig.limits, supply->channel_count());
+        if (s.ok()) s = supply->SetCurrentLimit(w.channel, w.current_limit_A);
+        if (s.ok()) s = supply->SetVoltage(w.channel, w.voltage_V);
+        if (s.ok()) s = supply->SetOutput(true);
+        if (!s.ok()) {
+          supply->Fault(s);
+          Log(fmt::format("{}: fault: {}", supply_spec->name, s.message()));
+        } else {
+          supply_applied = w;
+          supply_output_known_off = false;
+        }
+      }
+    }
+    if (now_us < next_supply_publish_us && !force_publish) return;
+    next_supply_publish_us = now_us + static_cast<int64_t>(1e6 / supply_spec->publish_rate_Hz);
+    for (int ch = 1; ch <= supply->channel_count(); ++ch) {
+      Result<drivers::SupplyChannelState> st = supply->ReadChannel(ch);
+      if (!st.ok()) {
+        if (st.status().code() != StatusCode::kOutOfRange && supply->state() == LifecycleState::kActive) {
+          supply->Fault(st.status());
+          Log(fmt::format("{}: fault: {}", supply_spec->name, st.status().message()));
+        }
+        return;
+      }
+      ToLcm(*st, &supply_msg);
+      Publish(ch_supply, supply_msg);
+    }
+  }
+
+  void PublishSensors() {
+    if (ft_pump) {
+      for (const drivers::ForceTorqueSample& s : ft_pump->Collect(now_us)) {
+        ToLcm(s, &ft_msg);
+        Publish(ch_ft, ft_msg);
+      }
+    }
+    if (power_pump) {
+      for (const drivers::PowerSample& s : power_pump->Collect(now_us)) {
+        ToLcm(s, &power_msg);
+        Publish(ch_power, power_msg);
+      }
+    }
+    if (tach_pump) {
+      for (const drivers::TachometerSample& s : tach_pump->Collect(now_us)) {
+        ToLcm(s, &tach_msg);
+        Publish(ch_tach, tach_msg);
+      }
+    }
+  }
+
+  DeviceSnapshot Snapshot(DeviceSlot& slot) {
+    if (ft_pump && slot.device.get() == ft) return ft_pump->snapshot();
+    if (power_pump && slot.device.get() == power) return power_pump->snapshot();
+    if (tach_pump && slot.device.get() == tach) return tach_pump->snapshot();
+    DeviceSnapshot s;
+    s.state = slot.device->state();
+    s.counters = slot.device->counters();
+    if (!slot.device->last_fault().ok()) s.last_fault = slot.device->last_fault().message();
+    return s;
+  }
+
+  void PublishStatus(bool force) {
+    const bool periodic = force || now_us >= next_status_publish_us;
+    if (periodic) next_status_publish_us = now_us + 1000000;
+    for (size_t i = 0; i < slots.size(); ++i) {
+      DeviceSnapshot s = Snapshot(slots[i]);
+      const bool changed = s.state != last_snapshots[i].state || s.last_fault != last_snapshots[i].last_fault;
+      if (!periodic && !changed) continue;
+      if (changed && s.state == LifecycleState::kFault) {
+        summary->faults.push_back(slots[i].spec.name + ": " + s.last_fault);
+        Log(fmt::format("{}: fault: {}", slots[i].spec.name, s.last_fault));
+      }
+      last_snapshots[i] = s;
+      samara::device_status_t m;
+      m.utime = NowUtime();
+      m.device = slots[i].spec.name;
+      m.backend_uri = slots[i].spec.uri;
+      m.lifecycle_state = static_cast<int8_t>(s.state);
+      m.samples = static_cast<int64_t>(s.counters.samples);
+      m.dropped = static_cast<int64_t>(s.counters.dropped);
+      m.malformed = static_cast<int64_t>(s.counters.malformed);
+      m.timeouts = static_cast<int64_t>(s.counters.timeouts);
+      m.last_fault = s.last_fault;
+      Publish(channels::kDeviceStatus, m);
+    }
+  }
+
+  // Advances the runtime clock one tick, pacing against the wall clock
+  // unless the sim runs as fast as possible; LCM is handled meanwhile.
+  void AdvanceClock() {
+    ++tick_index;
+    const int64_t target_us = tick_index * tick_us;
+    if (sim_rig && time_scale == 0.0) {
+      DrainBus(0);
+    } else {
+      const double scale = sim_rig ? time_scale : 1.0;
+      const int64_t wall_deadline = start_steady_us + static_cast<int64_t>(target_us / scale);
+      for (;;) {
+        const int64_t left_us = wall_deadline - SteadyUs();
+        if (left_us <= 0) break;
+        DrainBus(static_cast<int>(std::max<int64_t>(1, left_us / 1000)));
+      }
+      DrainBus(0);
+    }
+    const int64_t before_us = now_us;
+    if (sim_rig) {
+      sim_rig->AdvanceTo(target_us);
+      now_us = target_us;
+    } else {
+      now_us = SteadyUs() - start_steady_us;
+      // After a stall (a slow instrument query) skip the missed ticks
+      // rather than running them back to back.
+      tick_index = std::max(tick_index, now_us / tick_us);
+    }
+    last_dt_s = (now_us - before_us) * 1e-6;
+  }
+
+  // Handles queued messages; with a timeout, waits for the first.
+  void DrainBus(int timeout_ms) {
+    Result<int> n = bus->HandleFor(timeout_ms);
+    for (int i = 0; i < 10000 && n.ok() && *n > 0; ++i) n = bus->HandleFor(0);
+  }
+
+  void Tick(double dt_s) {
+    RunExperiment();
+    ControlTurntable(dt_s);
+    ControlSupply(false);
+    PublishSensors();
+    PublishStatus(false);
+  }
+};
+
+Runtime::Runtime(RigFile rig) : rig_(std::move(rig)) {}
+Runtime::~Runtime() = default;
+
+Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegistry& registry, bus::LcmBus* bus,
+                                                 RuntimeOptions options) {
+  if (bus == nullptr || !bus->ok()) {
+    return bus == nullptr ? InvalidArgumentError("no LCM bus") : bus->status();
+  }
+  if (!(options.control_rate_Hz > 0.0 && options.control_rate_Hz <= 1000.0)) {
+    return OutOfRangeError("control rate must be in (0, 1000] Hz");
+  }
+  if (options.time_scale && !(*options.time_scale >= 0.0 && std::isfinite(*options.time_scale))) {
+    return OutOfRangeError("time scale must be >= 0 (0 = as fast as possible)");
+  }
+  std::unique_ptr<Runtime> rt(new Runtime(std::move(rig)));
+  rt->impl_ = std::make_unique<Impl>(rt->rig_, bus, options, &rt->summary_);
+  if (!rt->rig_.sim && options.time_scale && *options.time_scale != 1.0) {
+    return InvalidArgumentError("--time-scale applies to sim:// rigs only; " + rt->rig_.source + " drives real devices");
+  }
+  SAMARA_RETURN_IF_ERROR(rt->impl_->Build(registry));
+  return rt;
+}
+
+Status Runtime::Run(const std::atomic<bool>* stop_requested) {
+  Impl& m = *impl_;
+  SAMARA_RETURN_IF_ERROR(m.Subscribe());
+  SAMARA_RETURN_IF_ERROR(m.StartDevices());
+  m.Log(fmt::format("rig '{}' running ({} devices{})", rig_.name, m.slots.size(),
+                    m.sim_rig ? (m.time_scale == 0.0 ? ", sim as fast as possible"
+                                                     : fmt::format(", sim at {}x", m.time_scale))
+                              : ""));
+  m.PublishStatus(true);
+  const int64_t duration_us = m.options.duration_s ? static_cast<int64_t>(*m.options.duration_s * 1e6)
+                                                   : std::numeric_limits<int64_t>::max();
+  const char* why = "stop requested";
+  for (;;) {
+    if (stop_requested != nullptr && stop_requested->load()) break;
+    if (m.now_us >= duration_us) {
+      why = "duration reached";
+      break;
+    }
+    if (summary_.experiment_done) {
+      why = "experiment done";
+      break;
+    }
+    m.AdvanceClock();
+    m.Tick(m.last_dt_s);
+  }
+  m.Log(fmt::format("{} at t={:.2f} s: ramping the turntable to zero, supply off", why, m.now_us * 1e-6));
+
+  // Safe stop: supply off at once, the turntable ramped down at the
+  // acceleration limit while every sensor keeps publishing.
+  m.shutting_down = true;
+  m.turntable_watchdog.Clear();
+  m.supply_watchdog.Clear();
+  m.SupplyOff();
+  const double ramp_s = std::abs(m.guard.wire_rad_per_s()) / rig_.limits.max_turntable_accel_rad_per_s2;
+  const int64_t give_up_us = m.now_us + static_cast<int64_t>((ramp_s + 5.0) * 1e6);
+  while (m.turntable != nullptr && m.now_us < give_up_us) {
+    const bool ramped = m.guard.wire_rad_per_s() == 0.0;
+    if (ramped && std::abs(m.last_measured_rate) < 0.05) break;
+    if (m.turntable->state() != LifecycleState::kActive) break;
+    m.AdvanceClock();
+    m.ControlTurntable(m.last_dt_s);
+    m.ControlSupply(false);
+    m.PublishSensors();
+    m.PublishStatus(false);
+  }
+  // The last word on the bus is the safe state.
+  m.ControlTurntable(0.0);
+  m.ControlSupply(true);
+  m.PublishSensors();
+  m.StopDevices();
+  m.PublishStatus(true);
+  m.Unsubscribe();
+  summary_.runtime_s = m.now_us * 1e-6;
+  summary_.wall_s = (SteadyUs() - m.start_steady_us) * 1e-6;
+  m.Log(fmt::format("stopped after {:.2f} s ({:.2f} s wall), {} messages published, {} commands rejected",
+                    summary_.runtime_s, summary_.wall_s, summary_.published, summary_.commands_rejected));
+  return Status::Ok();
+}
+
+}  // namespace samara::runtime

@@ -1,0 +1,271 @@
+#include "lib/logio/event_log.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+namespace samara::logio {
+namespace {
+
+// A corrupt length must not make the reader buffer gigabytes; LCM itself
+// refuses messages this large on every transport.
+constexpr uint64_t kMaxEventDataBytes = 256ull << 20;
+constexpr size_t kReadChunk = 64 << 10;
+constexpr size_t kMaxWarnings = 50;
+constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
+
+uint32_t GetU32(const uint8_t* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+}
+int64_t GetI64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return static_cast<int64_t>(v);
+}
+void PutU32(uint8_t* p, uint32_t v) {
+  for (int i = 3; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
+}
+void PutI64(uint8_t* p, int64_t s) {
+  uint64_t v = static_cast<uint64_t>(s);
+  for (int i = 7; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
+}
+
+}  // namespace
+
+EventLogReader::EventLogReader(std::FILE* file, bool owned, std::string name)
+    : file_(file), owned_(owned), name_(std::move(name)) {}
+
+EventLogReader::~EventLogReader() {
+  if (owned_ && file_ != nullptr) std::fclose(file_);
+}
+
+Result<std::unique_ptr<EventLogReader>> EventLogReader::Open(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return InvalidArgumentError(path + ": is a directory, not an LCM event log");
+  }
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return NotFoundError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  return std::unique_ptr<EventLogReader>(new EventLogReader(f, true, path));
+}
+
+std::unique_ptr<EventLogReader> EventLogReader::FromStream(std::FILE* file, std::string name) {
+  return std::unique_ptr<EventLogReader>(new EventLogReader(file, false, std::move(name)));
+}
+
+Status EventLogReader::Fill(size_t n) {
+  while (Available() < n && !eof_) {
+    if (pos_ > 0 && (pos_ >= kReadChunk || pos_ * 2 > buffer_.size())) {
+      buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(pos_));
+      consumed_ += pos_;
+      pos_ = 0;
+    }
+    size_t want = std::max(n - Available(), kReadChunk);
+    size_t old = buffer_.size();
+    buffer_.resize(old + want);
+    size_t got = std::fread(buffer_.data() + old, 1, want, file_);
+    buffer_.resize(old + got);
+    if (got < want) {
+      if (std::ferror(file_)) {
+        return DataLossError(fmt::format("{}: read error at byte {}: {}", name_, consumed_ + old,
+                                         std::strerror(errno)));
+      }
+      eof_ = true;
+    }
+  }
+  return Status::Ok();
+}
+
+void EventLogReader::Skip(size_t n, const char* why) {
+  if (!in_garbage_) {
+    ++stats_.corrupt_events;
+    if (stats_.warnings.size() < kMaxWarnings) {
+      stats_.warnings.push_back(fmt::format("{}: byte {}: {}; resynchronizing", name_, Offset(), why));
+    }
+    in_garbage_ = true;
+  }
+  stats_.skipped_bytes += n;
+  pos_ += n;
+}
+
+Status EventLogReader::ScanToSync() {
+  for (;;) {
+    SAMARA_RETURN_IF_ERROR(Fill(4));
+    if (Available() < 4) {
+      if (Available() > 0) Skip(Available(), "garbage at the end");
+      return Status::Ok();
+    }
+    const uint8_t* begin = buffer_.data() + pos_;
+    const uint8_t* end = buffer_.data() + buffer_.size();
+    const uint8_t* hit = std::search(begin, end, kSyncBytes, kSyncBytes + 4);
+    if (hit != end) {
+      if (hit != begin) Skip(static_cast<size_t>(hit - begin), "no sync word");
+      return Status::Ok();
+    }
+    // Keep the last 3 bytes: they may start a sync word split across reads.
+    Skip(Available() - 3, "no sync word");
+    if (eof_) {
+      Skip(Available(), "garbage at the end");
+      return Status::Ok();
+    }
+    SAMARA_RETURN_IF_ERROR(Fill(Available() + kReadChunk));
+  }
+}
+
+Result<bool> EventLogReader::Next(LogEvent* event) {
+  for (;;) {
+    SAMARA_RETURN_IF_ERROR(Fill(kEventHeaderBytes));
+    if (Available() == 0) return false;
+    const uint8_t* h = buffer_.data() + pos_;
+    if (Available() < 4 || GetU32(h) != kEventSync) {
+      if (Available() >= 4 || !std::equal(h, h + Available(), kSyncBytes)) {
+        SAMARA_RETURN_IF_ERROR(ScanToSync());
+        continue;
+      }
+    }
+    if (Available() < kEventHeaderBytes) {
+      stats_.truncated_tail = true;
+      stats_.warnings.push_back(fmt::format(
+          "{}: byte {}: last event cut short (header incomplete), skipped", name_, Offset()));
+      stats_.skipped_bytes += Available();
+      pos_ = buffer_.size();
+      return false;
+    }
+    const uint32_t channel_len = GetU32(h + 20);
+    const uint32_t data_len = GetU32(h + 24);
+    if (channel_len == 0 || channel_len >= kMaxChannelLength) {
+      Skip(1, "bad channel length");
+      continue;
+    }
+    if (data_len > kMaxEventDataBytes) {
+      Skip(1, "implausible data length");
+      continue;
+    }
+    const size_t total = kEventHeaderBytes + channel_len + data_len;
+    SAMARA_RETURN_IF_ERROR(Fill(total));
+    h = buffer_.data() + pos_;  // Fill may have moved the buffer
+    if (Available() < total) {
+      // Cut short: the tail of a crashed write, unless another event follows
+      // (then this header is corrupt and the reader resumes there).
+      const uint8_t* end = buffer_.data() + buffer_.size();
+      if (std::search(h + 1, end, kSyncBytes, kSyncBytes + 4) != end) {
+        Skip(1, "event overruns the next one");
+        continue;
+      }
+      stats_.truncated_tail = true;
+      stats_.warnings.push_back(fmt::format(
+          "{}: byte {}: last event cut short ({} of {} bytes), skipped", name_, Offset(),
+          Available(), total));
+      stats_.skipped_bytes += Available();
+      pos_ = buffer_.size();
+      return false;
+    }
+    event->event_number = GetI64(h + 4);
+    event->timestamp_us = GetI64(h + 12);
+    event->channel.assign(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
+    event->data.assign(h + kEventHeaderBytes + channel_len, h + total);
+    pos_ += total;
+    in_garbage_ = false;
+    ++stats_.events;
+    return true;
+  }
+}
+
+bool LooksLikeEventLog(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  uint8_t b[4];
+  bool ok = std::fread(b, 1, 4, f) == 4 && GetU32(b) == kEventSync;
+  std::fclose(f);
+  return ok;
+}
+
+EventLogWriter::EventLogWriter(std::FILE* file, std::string path)
+    : file_(file), path_(std::move(path)), stdio_buffer_(1 << 20) {
+  std::setvbuf(file_, stdio_buffer_.data(), _IOFBF, stdio_buffer_.size());
+}
+
+EventLogWriter::~EventLogWriter() { (void)Close(); }
+
+Result<std::unique_ptr<EventLogWriter>> EventLogWriter::Create(const std::string& path,
+                                                               bool overwrite) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return InvalidArgumentError(path + ": is a directory");
+  }
+  int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (overwrite ? O_TRUNC : O_EXCL);
+  int fd = ::open(path.c_str(), flags, 0644);
+  if (fd < 0) {
+    int err = errno;
+    if (err == EEXIST) {
+      return FailedPreconditionError(path + ": exists; pass --force to overwrite it");
+    }
+    if (err == ENOENT) return NotFoundError(path + ": directory does not exist");
+    return InvalidArgumentError(fmt::format("{}: cannot create: {}", path, std::strerror(err)));
+  }
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (f == nullptr) {
+    ::close(fd);
+    return InternalError(path + ": fdopen failed");
+  }
+  return std::unique_ptr<EventLogWriter>(new EventLogWriter(f, path));
+}
+
+Status EventLogWriter::Write(std::string_view channel, int64_t timestamp_us, const void* data,
+                             size_t size) {
+  if (!error_.ok()) return error_;
+  if (file_ == nullptr) return FailedPreconditionError(path_ + ": writer is closed");
+  if (channel.empty() || channel.size() >= kMaxChannelLength) {
+    return InvalidArgumentError(fmt::format("channel name of {} bytes cannot be logged", channel.size()));
+  }
+  if (size > kMaxEventDataBytes) return OutOfRangeError("event data too large to log");
+  uint8_t header[kEventHeaderBytes];
+  PutU32(header, kEventSync);
+  PutI64(header + 4, next_event_number_);
+  PutI64(header + 12, timestamp_us);
+  PutU32(header + 20, static_cast<uint32_t>(channel.size()));
+  PutU32(header + 24, static_cast<uint32_t>(size));
+  if (std::fwrite(header, 1, sizeof header, file_) != sizeof header ||
+      std::fwrite(channel.data(), 1, channel.size(), file_) != channel.size() ||
+      (size > 0 && std::fwrite(data, 1, size, file_) != size)) {
+    error_ = DataLossError(fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+    return error_;
+  }
+  ++next_event_number_;
+  bytes_written_ += sizeof header + channel.size() + size;
+  return Status::Ok();
+}
+
+Status EventLogWriter::Flush() {
+  if (!error_.ok()) return error_;
+  if (file_ == nullptr) return Status::Ok();
+  if (std::fflush(file_) != 0 || ::fdatasync(::fileno(file_)) != 0) {
+    // EINVAL: fdatasync is not supported on this file (a pipe); the data is
+    // still handed to the kernel.
+    if (errno != EINVAL && errno != EROFS) {
+      error_ = DataLossError(fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+      return error_;
+    }
+  }
+  return Status::Ok();
+}
+
+Status EventLogWriter::Close() {
+  if (file_ == nullptr) return error_;
+  Status s = Flush();
+  if (std::fclose(file_) != 0 && s.ok()) {
+    s = DataLossError(fmt::format("{}: close failed: {}", path_, std::strerror(errno)));
+  }
+  file_ = nullptr;
+  if (!s.ok()) error_ = s;
+  return s;
+}
+
+}  // namespace samara::logio

@@ -1,0 +1,113 @@
+// LCM event logs (the format of lcm-logger and lcm-logplayer), read as a
+// stream so a multi-gigabyte log never has to fit in memory.
+//
+// Each event is big-endian: u32 sync 0xEDA1DA01, i64 event number, i64
+// timestamp [µs], u32 channel length, u32 data length, channel, data.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lib/common/status.h"
+
+namespace samara::logio {
+
+inline constexpr uint32_t kEventSync = 0xEDA1DA01u;
+inline constexpr uint32_t kMaxChannelLength = 1000;  // exclusive, as LCM checks
+inline constexpr size_t kEventHeaderBytes = 28;
+
+struct LogEvent {
+  int64_t event_number = 0;
+  int64_t timestamp_us = 0;
+  std::string channel;
+  std::vector<uint8_t> data;
+};
+
+// What the reader had to skip; the caller decides how loudly to report it.
+struct ReadStats {
+  uint64_t events = 0;          // good events returned
+  uint64_t corrupt_events = 0;  // bad headers or runs of garbage skipped in the middle
+  uint64_t skipped_bytes = 0;   // bytes not part of any good event
+  bool truncated_tail = false;  // the last event was cut short (a crash mid-write)
+  std::vector<std::string> warnings;  // one line each, with byte offsets
+};
+
+// Reads events in order, resynchronizing on the sync word after garbage.
+class EventLogReader {
+ public:
+  // Opens a file. NotFound if it cannot be opened; an empty or foreign file
+  // opens fine and yields no events (see LooksLikeEventLog()).
+  static Result<std::unique_ptr<EventLogReader>> Open(const std::string& path);
+  // Reads from a stream owned by the caller (e.g. fmemopen in the fuzzer).
+  static std::unique_ptr<EventLogReader> FromStream(std::FILE* file, std::string name);
+  ~EventLogReader();
+  EventLogReader(const EventLogReader&) = delete;
+  EventLogReader& operator=(const EventLogReader&) = delete;
+
+  // Fills *event with the next good event: true, or false at the end of the
+  // log. An error only for a failing read (EIO), never for bad content.
+  Result<bool> Next(LogEvent* event);
+
+  const ReadStats& stats() const { return stats_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  EventLogReader(std::FILE* file, bool owned, std::string name);
+  // Ensures at least n bytes are buffered from pos_ unless the stream ends.
+  Status Fill(size_t n);
+  size_t Available() const { return buffer_.size() - pos_; }
+  // Skips to the next sync word at or after pos_ (or to the end).
+  Status ScanToSync();
+  void Skip(size_t n, const char* why);
+  uint64_t Offset() const { return consumed_ + pos_; }
+
+  std::FILE* file_;
+  bool owned_;
+  std::string name_;
+  std::vector<uint8_t> buffer_;
+  size_t pos_ = 0;
+  uint64_t consumed_ = 0;  // bytes dropped from the front of buffer_
+  bool eof_ = false;
+  bool in_garbage_ = false;
+  ReadStats stats_;
+};
+
+// True if the file starts with an event sync word (an empty file is false).
+bool LooksLikeEventLog(const std::string& path);
+
+// Appends events; durable on a bounded interval so a crash loses at most
+// that interval and leaves a readable file (a cut last event is skipped by
+// the reader).
+class EventLogWriter {
+ public:
+  // FailedPrecondition if the file exists and !overwrite; NotFound /
+  // InvalidArgument when it cannot be created (missing or unwritable dir).
+  static Result<std::unique_ptr<EventLogWriter>> Create(const std::string& path, bool overwrite);
+  ~EventLogWriter();
+  EventLogWriter(const EventLogWriter&) = delete;
+  EventLogWriter& operator=(const EventLogWriter&) = delete;
+
+  Status Write(std::string_view channel, int64_t timestamp_us, const void* data, size_t size);
+  // fflush + fdatasync: what was written so far survives a crash.
+  Status Flush();
+  Status Close();
+
+  int64_t events_written() const { return next_event_number_; }
+  uint64_t bytes_written() const { return bytes_written_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  EventLogWriter(std::FILE* file, std::string path);
+  std::FILE* file_;
+  std::string path_;
+  std::vector<char> stdio_buffer_;
+  int64_t next_event_number_ = 0;
+  uint64_t bytes_written_ = 0;
+  Status error_;
+};
+
+}  // namespace samara::logio

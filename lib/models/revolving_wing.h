@@ -1,0 +1,181 @@
+// Revolving wing pair: blade elements + general momentum theory with swirl
+// and Prandtl tip loss (MODELS.md §1). T = C_T Ω², Q = C_Q Ω² exactly.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+#include <type_traits>
+#include <vector>
+
+#include <ceres/jet.h>
+
+#include "lib/common/status.h"
+#include "lib/models/lift_drag.h"
+#include "lib/models/wing_geometry.h"
+
+namespace samara::models {
+
+/// Air at 20 °C, kg/m³ (the default of every ρ setting).
+inline constexpr double kAirDensity20C = 1.204;
+
+/// C_T in N·s², C_Q in N·m·s² (both wings of the pair).
+template <typename T = double>
+struct WingCoefficients {
+  T C_T{};
+  T C_Q{};
+};
+
+/// The solved state of one blade element (fig. S5).
+struct WingStation {
+  double r_m = 0.0;
+  double chord_m = 0.0;
+  double weight_m = 0.0;        ///< quadrature weight (dr)
+  bool loaded = false;          ///< false where g(0⁺) ≤ 0: the element carries no load
+  double phi_rad = 0.0;         ///< inflow angle, smallest root of g on (0, π/2)
+  double alpha_rad = 0.0;       ///< β − φ
+  double tip_loss = 1.0;        ///< F(r, φ)
+  double v_over_omega_m = 0.0;  ///< V/Ω
+  double dC_T = 0.0;            ///< contribution to C_T (already × weight)
+  double dC_Q = 0.0;
+};
+
+struct WingPrediction {
+  double C_T = 0.0;
+  double C_Q = 0.0;
+  std::vector<WingStation> stations;  ///< root → tip
+};
+
+namespace internal {
+
+// g(φ) = c [C_L(β−φ) cos φ − C_D(β−φ) sin φ] − 4π r F(r, φ) sin² φ, the
+// thrust balance of blade element and momentum theory with V eliminated.
+template <typename S>
+S TipLoss(const S& phi, double r, double r_tip) {
+  using std::acos;
+  using std::exp;
+  using std::sin;
+  if (r <= 0.0) return S(1.0);
+  const S eps = (r_tip - r) / (r * sin(phi));
+  return (2.0 / std::numbers::pi) * acos(exp(-eps));
+}
+
+template <typename S>
+S InflowResidual(const S& phi, const LiftDragCoefficients<S>& k, double chord, double r,
+                 double r_tip, double pitch_rad) {
+  using std::cos;
+  using std::sin;
+  const S alpha = pitch_rad - phi;
+  const S s = sin(phi);
+  return chord * (k.Lift(alpha) * cos(phi) - k.Drag(alpha) * s) -
+         4.0 * std::numbers::pi * r * TipLoss(phi, r, r_tip) * s * s;
+}
+
+struct InflowRoot {
+  bool loaded = false;
+  double phi_rad = 0.0;
+  double dg_dphi = 0.0;  // at the root, for the implicit-function step
+};
+
+// Smallest root of g on (0, π/2): scan from 0⁺ to the first sign change,
+// then Brent. Unloaded when g(0⁺) ≤ 0 or no sign change exists.
+InflowRoot SolveInflowAngle(const LiftDragCoefficients<double>& k, double chord, double r,
+                            double r_tip, double pitch_rad);
+
+template <typename T>
+double Value(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return x;
+  } else {
+    return x.a;
+  }
+}
+
+}  // namespace internal
+
+/// A wing geometry with its quadrature precomputed (composite Gauss–Legendre
+/// over the chord-table panels), cheap to evaluate many times.
+class RevolvingWingModel {
+ public:
+  RevolvingWingModel() = default;
+
+  /// nodes_per_panel ≤ 0 picks ConvergedNodesPerPanel(geometry), computed
+  /// once per planform per process.
+  static Result<RevolvingWingModel> Create(const WingGeometry& geometry,
+                                           int nodes_per_panel = 0);
+
+  const WingGeometry& geometry() const { return geometry_; }
+  int nodes_per_panel() const { return nodes_per_panel_; }
+  /// Total number of blade-element stations.
+  int stations() const { return static_cast<int>(r_.size()); }
+
+  /// C_T, C_Q for pitch β (rad) and density ρ. T = double or ceres::Jet:
+  /// the inflow angle is solved in double and its derivative with respect
+  /// to the coefficients is exact by the implicit-function theorem,
+  /// φ_T = φ0 − g(φ0; θ_T) / g_φ(φ0).
+  template <typename T>
+  WingCoefficients<T> Coefficients(const LiftDragCoefficients<T>& coeffs, double pitch_rad,
+                                   double rho_kg_per_m3 = kAirDensity20C) const;
+
+  /// Coefficients plus the per-station state (the α(r) profile).
+  WingPrediction Predict(const LiftDragCoefficients<double>& coeffs, double pitch_rad,
+                         double rho_kg_per_m3 = kAirDensity20C) const;
+
+  /// Thrust T = C_T Ω² (N) and drag torque Q = C_Q Ω² (N·m) at Ω rad/s.
+  WingCoefficients<double> ThrustTorque(const LiftDragCoefficients<double>& coeffs,
+                                        double pitch_rad, double omega_rad_per_s,
+                                        double rho_kg_per_m3 = kAirDensity20C) const;
+
+ private:
+  WingGeometry geometry_;
+  int nodes_per_panel_ = 0;
+  std::vector<double> r_;
+  std::vector<double> weight_;
+  std::vector<double> chord_;
+};
+
+/// Smallest Gauss nodes per chord-table panel (each wing quadrature doubles
+/// from 2) such that doubling it changes C_T and C_Q by less than rel_tol,
+/// checked over a set of generic probe coefficients and pitches 5°–50°.
+int ConvergedNodesPerPanel(const WingGeometry& geometry, double rel_tol = 1e-4);
+
+/// One-shot convenience: builds the model and evaluates it.
+Result<WingCoefficients<double>> PredictWingCoefficients(
+    const WingGeometry& geometry, const LiftDragCoefficients<double>& coeffs, double pitch_rad,
+    double rho_kg_per_m3 = kAirDensity20C);
+
+template <typename T>
+WingCoefficients<T> RevolvingWingModel::Coefficients(const LiftDragCoefficients<T>& coeffs,
+                                                     double pitch_rad,
+                                                     double rho_kg_per_m3) const {
+  using std::cos;
+  using std::sin;
+  const LiftDragCoefficients<double> k0{internal::Value(coeffs.C_L0), internal::Value(coeffs.C_L1),
+                                        internal::Value(coeffs.C_D0), internal::Value(coeffs.C_D1)};
+  const double r_tip = geometry_.r_tip_m();
+  WingCoefficients<T> out{T(0.0), T(0.0)};
+  for (size_t k = 0; k < r_.size(); ++k) {
+    const double r = r_[k], c = chord_[k];
+    const internal::InflowRoot root = internal::SolveInflowAngle(k0, c, r, r_tip, pitch_rad);
+    if (!root.loaded) continue;
+    T phi;
+    if constexpr (std::is_arithmetic_v<T>) {
+      phi = root.phi_rad;
+    } else {
+      phi = T(root.phi_rad) -
+            internal::InflowResidual(T(root.phi_rad), coeffs, c, r, r_tip, pitch_rad) /
+                root.dg_dphi;
+    }
+    const T alpha = pitch_rad - phi;
+    const T cl = coeffs.Lift(alpha), cd = coeffs.Drag(alpha);
+    const T s = sin(phi), co = cos(phi);
+    const T f = internal::TipLoss(phi, r, r_tip);
+    const T four_pi_r_f = 4.0 * std::numbers::pi * r * f;
+    const T v = four_pi_r_f * r * s / (c * (cl * s + cd * co) + four_pi_r_f * s * co);
+    const T q = rho_kg_per_m3 * c * v * v * weight_[k];
+    out.C_T += q * (cl * co - cd * s);
+    out.C_Q += q * r * (cl * s + cd * co);
+  }
+  return out;
+}
+
+}  // namespace samara::models

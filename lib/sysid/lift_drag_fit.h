@@ -1,0 +1,99 @@
+// Lift/drag coefficient identification from empirical (C_T, C_Q) of many
+// wing configurations (MODELS.md §3, Eq. 21):
+//   min_θ Σ_i ((Ĉ_T,i(θ) − C_T,i)/C̄_T)² + ((Ĉ_Q,i(θ) − C_Q,i)/C̄_Q)²
+// with C̄ the means of the empirical coefficients.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lib/common/status.h"
+#include "lib/models/lift_drag.h"
+#include "lib/models/revolving_wing.h"
+#include "lib/models/wing_geometry.h"
+#include "lib/sysid/fit_types.h"
+
+namespace samara::sysid {
+
+/// One configuration's empirical coefficients (the `sysid wing` C.csv row).
+struct WingConfiguration {
+  std::string config;
+  std::string wing;  ///< names a WingGeometry
+  double pitch_rad = 0.0;
+  double C_T = 0.0;  ///< N·s²
+  double C_Q = 0.0;  ///< N·m·s²
+};
+
+enum class LiftDragMethod {
+  kCeres,       ///< Levenberg–Marquardt, IFT derivatives, from a coarse grid
+  kNelderMead,  ///< NLopt Nelder–Mead (the paper's method), same starts
+};
+
+struct LiftDragFitOptions {
+  double rho_kg_per_m3 = models::kAirDensity20C;
+  LiftDragMethod method = LiftDragMethod::kCeres;
+  /// Also solve with the other method and report its result in cross_check.
+  bool cross_check = false;
+  /// Gauss nodes per chord panel; ≤ 0 picks a converged count per geometry.
+  int nodes_per_panel = 0;
+};
+
+struct ConfigurationPrediction {
+  std::string config;
+  std::string wing;
+  double pitch_rad = 0.0;
+  double C_T = 0.0, C_Q = 0.0;            ///< empirical
+  double C_T_pred = 0.0, C_Q_pred = 0.0;  ///< model at the estimate
+  double C_T_residual = 0.0, C_Q_residual = 0.0;  ///< empirical − model
+};
+
+/// The other method's answer to the same problem.
+struct LiftDragCrossCheck {
+  LiftDragMethod method = LiftDragMethod::kNelderMead;
+  models::LiftDragCoefficients<double> coefficients;
+  double objective = 0.0;
+  std::string description;
+};
+
+struct LiftDragFit {
+  Estimate C_L0, C_L1, C_D0, C_D1;
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();  ///< order C_L0, C_L1, C_D0, C_D1
+  double objective = 0.0;  ///< Eq. 21 at the estimate
+  double rmse_C_T = 0.0;   ///< N·s²
+  double rmse_C_Q = 0.0;   ///< N·m·s²
+  double rho_kg_per_m3 = 0.0;
+  double mean_C_T = 0.0, mean_C_Q = 0.0;  ///< the C̄ normalizers
+  std::vector<ConfigurationPrediction> configs;
+  /// Normalized residuals (C_T then C_Q per config, i.e. 2i and 2i+1) beyond
+  /// 3 residual SDs, reported as config indices.
+  std::vector<int> outlier_configs;
+  std::map<std::string, int> stations_per_wing;
+  int n = 0;  ///< configurations (2n residuals, 4 parameters)
+  std::string method;
+  std::optional<LiftDragCrossCheck> cross_check;
+
+  models::LiftDragCoefficients<double> coefficients() const {
+    return {C_L0.value, C_L1.value, C_D0.value, C_D1.value};
+  }
+};
+
+/// Errors: INVALID_ARGUMENT for non-finite inputs, fewer than 3
+/// configurations (2n ≤ 4) or a duplicate geometry; NOT_FOUND for a wing
+/// name without geometry;
+/// OUT_OF_RANGE for non-positive C_T/C_Q means or |pitch| ≥ 90°; INTERNAL
+/// when no start converges.
+Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>& configs,
+                                            const std::vector<models::WingGeometry>& geometries,
+                                            const LiftDragFitOptions& options = {});
+
+/// Eq. 21 for given coefficients (what both methods minimize).
+Result<double> LiftDragObjective(const std::vector<WingConfiguration>& configs,
+                                 const std::vector<models::WingGeometry>& geometries,
+                                 const models::LiftDragCoefficients<double>& coeffs,
+                                 double rho_kg_per_m3 = models::kAirDensity20C);
+
+}  // namespace samara::sysid

@@ -1,0 +1,450 @@
+#include "drivers/power_module/power_module_sensor.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test/emulators/power_module/power_module_emulator.h"
+
+namespace samara::power_module {
+namespace {
+
+using emulators::PowerFaultRates;
+using emulators::PowerModuleEmulator;
+using std::chrono::microseconds;
+using std::chrono::milliseconds;
+
+struct Rig {
+  std::unique_ptr<PowerModuleEmulator> emulator;
+  std::unique_ptr<PowerModuleSensor> sensor;
+};
+
+Rig SerialRig(const toml::table& settings = {}) {
+  Rig rig;
+  auto emulator = PowerModuleEmulator::OpenPty();
+  EXPECT_TRUE(emulator.ok()) << emulator.status().ToString();
+  rig.emulator = std::move(emulator).value();
+  auto sensor = OpenPowerModuleSensor("powermod://" + rig.emulator->slave_path() + "?baud=115200",
+                                      settings);
+  EXPECT_TRUE(sensor.ok()) << sensor.status().ToString();
+  rig.sensor = std::move(sensor).value();
+  EXPECT_TRUE(rig.sensor->Configure().ok());
+  EXPECT_TRUE(rig.sensor->Start().ok());
+  return rig;
+}
+
+Rig UdpRig(const toml::table& settings = {}) {
+  Rig rig;
+  auto sensor = OpenPowerModuleSensor("powermod+udp://127.0.0.1:0", settings);
+  EXPECT_TRUE(sensor.ok()) << sensor.status().ToString();
+  rig.sensor = std::move(sensor).value();
+  EXPECT_TRUE(rig.sensor->Configure().ok());
+  EXPECT_TRUE(rig.sensor->Start().ok());
+  EXPECT_NE(rig.sensor->local_port(), 0);
+  auto emulator = PowerModuleEmulator::OpenUdp(rig.sensor->local_port());
+  EXPECT_TRUE(emulator.ok()) << emulator.status().ToString();
+  rig.emulator = std::move(emulator).value();
+  return rig;
+}
+
+// Reads until the driver has seen as many samples and malformed lines as
+// the emulator's ledger says it sent, or 3 s pass.
+std::vector<drivers::PowerSample> ReadLedger(Rig& rig) {
+  std::vector<drivers::PowerSample> out;
+  const auto& ledger = rig.emulator->ledger();
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  for (;;) {
+    const auto c = rig.sensor->counters();
+    if (c.samples >= ledger.valid && c.malformed >= ledger.malformed &&
+        rig.sensor->stats().late >= ledger.late) {
+      break;
+    }
+    if (std::chrono::steady_clock::now() > give_up) {
+      ADD_FAILURE() << "the driver never saw what the emulator sent";
+      break;
+    }
+    Status s = rig.sensor->Read(milliseconds(50), &out);
+    EXPECT_TRUE(s.ok() || s.code() == StatusCode::kDeadlineExceeded) << s.ToString();
+  }
+  return out;
+}
+
+void ExpectCountersMatchLedger(const Rig& rig) {
+  const auto c = rig.sensor->counters();
+  const auto& l = rig.emulator->ledger();
+  EXPECT_EQ(c.samples, l.valid);
+  EXPECT_EQ(c.dropped, l.dropped);
+  EXPECT_EQ(c.malformed, l.malformed);
+  EXPECT_EQ(rig.sensor->stats().late, l.late);
+}
+
+TEST(PowerModuleSensorTest, SerialStreamDeliversValuesInOrder) {
+  Rig rig = SerialRig();
+  // Module clock 1 s before its 32-bit wrap: the mapping must unwrap it.
+  rig.emulator->set_module_time_us(4294967295u - 1'000'000u);
+  rig.emulator->set_sequence(4294967280u);
+  for (int k = 0; k < 60; ++k) {
+    ASSERT_TRUE(rig.emulator->Emit(4.0 + 0.01 * k, 0.5 - 0.02 * k).ok());
+  }
+  std::vector<drivers::PowerSample> out = ReadLedger(rig);
+  ASSERT_EQ(out.size(), 60u);
+  for (size_t k = 0; k < out.size(); ++k) {
+    EXPECT_EQ(out[k].sequence, static_cast<uint32_t>(4294967280u + k));
+    EXPECT_NEAR(out[k].voltage_V, 4.0 + 0.01 * k, 1e-9);
+    EXPECT_NEAR(out[k].current_A, 0.5 - 0.02 * k, 1e-9);
+    EXPECT_LE(out[k].time.sample_utime, out[k].time.receive_utime);
+    // A burst read at once: the causal clock mapping can only say "no
+    // later than received", never out of order.
+    if (k > 0) {
+      EXPECT_GE(out[k].time.sample_utime, out[k - 1].time.sample_utime);
+    }
+  }
+  ExpectCountersMatchLedger(rig);
+  EXPECT_EQ(rig.sensor->counters().dropped, 0u);
+}
+
+TEST(PowerModuleSensorTest, ModuleClockRemovesReceiveJitter) {
+  Rig rig = SerialRig();
+  rig.emulator->set_period_us(20'000);
+  // The module samples every 20 ms but its lines leave 10 ms, 30 ms, 10 ms…
+  // apart (a bursty link); the host must space the samples by 20 ms.
+  std::thread writer([&] {
+    for (int k = 0; k < 14; ++k) {
+      ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+      std::this_thread::sleep_for(milliseconds(k % 2 == 0 ? 10 : 30));
+    }
+  });
+  std::vector<drivers::PowerSample> out;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (out.size() < 14 && std::chrono::steady_clock::now() < give_up) {
+    (void)rig.sensor->Read(milliseconds(100), &out);
+  }
+  writer.join();
+  ASSERT_EQ(out.size(), 14u);
+  double receive_irregularity = 0.0;
+  for (size_t k = 3; k < out.size(); ++k) {
+    const double ds = out[k].time.sample_utime - out[k - 1].time.sample_utime;
+    const double dr = out[k].time.receive_utime - out[k - 1].time.receive_utime;
+    // Scheduler noise on a loaded 2-core CI machine stays well below the
+    // ±10 ms the link adds.
+    EXPECT_NEAR(ds, 20'000.0, 5'000.0) << "sample " << k;
+    receive_irregularity = std::max(receive_irregularity, std::abs(dr - 20'000.0));
+    EXPECT_LE(out[k].time.sample_utime, out[k].time.receive_utime);
+  }
+  EXPECT_GT(receive_irregularity, 6'000.0);
+}
+
+TEST(PowerModuleSensorTest, ReceiveTimeBaseUsesTheReceiveTime) {
+  toml::table settings{{"time_base", "receive"}};
+  Rig rig = SerialRig(settings);
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  for (const auto& s : ReadLedger(rig)) EXPECT_EQ(s.time.sample_utime, s.time.receive_utime);
+}
+
+void RunRandomFaults(Rig& rig, uint64_t seed) {
+  // Seeded fault schedule (std::mt19937_64 inside the emulator); the first
+  // line is clean so the start-of-stream rule does not apply to garbage.
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  PowerFaultRates rates;
+  rates.drop = 0.05;
+  rates.reorder = 0.05;
+  rates.garbage = 0.05;
+  rates.bad_checksum = 0.05;
+  rates.partial = 0.05;
+  rig.emulator->set_faults(rates, seed);
+  // In chunks, read in between: a burst of 400 datagrams would overflow the
+  // kernel's UDP receive buffer, a real loss the ledger cannot know about.
+  std::vector<drivers::PowerSample> out;
+  for (int chunk = 0; chunk < 8; ++chunk) {
+    for (int k = 0; k < 50; ++k) {
+      ASSERT_TRUE(rig.emulator->Emit(4.0 + 0.001 * k, 0.2).ok());
+    }
+    if (chunk == 7) {
+      // A trailing loss is only visible once a later line arrives.
+      rig.emulator->set_faults(PowerFaultRates{}, 0);
+      ASSERT_TRUE(rig.emulator->Emit(4.0, 0.2).ok());
+    }
+    // Sends a held-back line and a partly filled datagram.
+    ASSERT_TRUE(rig.emulator->Flush().ok());
+    for (const auto& s : ReadLedger(rig)) out.push_back(s);
+  }
+  ExpectCountersMatchLedger(rig);
+  const auto& l = rig.emulator->ledger();
+  // Every kind of fault was exercised.
+  EXPECT_GT(l.dropped, 20u);
+  EXPECT_GT(l.late, 5u);
+  EXPECT_GT(l.malformed, 30u);
+  const auto& reasons = rig.sensor->stats().malformed_by_reason;
+  EXPECT_GT(reasons[static_cast<int>(LineError::kNoStart)], 0u);
+  EXPECT_GT(reasons[static_cast<int>(LineError::kBadChecksum)], 0u);
+  EXPECT_GT(reasons[static_cast<int>(LineError::kNoChecksum)], 0u);
+  for (size_t k = 1; k < out.size(); ++k) {
+    EXPECT_GT(static_cast<int32_t>(out[k].sequence - out[k - 1].sequence), 0);
+  }
+}
+
+TEST(PowerModuleSensorTest, SerialCountsEveryInjectedFault) {
+  Rig rig = SerialRig();
+  RunRandomFaults(rig, 11);
+}
+
+TEST(PowerModuleSensorTest, UdpCountsEveryInjectedFault) {
+  Rig rig = UdpRig();
+  RunRandomFaults(rig, 12);
+}
+
+TEST(PowerModuleSensorTest, UdpWithSeveralLinesPerDatagram) {
+  Rig rig = UdpRig();
+  rig.emulator->set_lines_per_datagram(4);
+  RunRandomFaults(rig, 13);
+}
+
+TEST(PowerModuleSensorTest, OutOfRangeAndNanAreMalformedNotDropped) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_TRUE(rig.emulator->SendCrafted("PWR", "-5.0000,0.1000").ok());   // negative voltage
+  ASSERT_TRUE(rig.emulator->SendCrafted("PWR", "NaN,0.1000").ok());       // NaN text
+  ASSERT_TRUE(rig.emulator->SendCrafted("PWR", "4.0000,45.0000").ok());   // current too large
+  ASSERT_TRUE(rig.emulator->SendCrafted("PWRRAW", "40000,100").ok());     // code beyond 16 bits
+  // Beyond the ACS712's ±5 A.
+  ASSERT_TRUE(rig.emulator->SendCrafted("PWRRAW", "20000,32767").ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.1, 0.1).ok());
+  std::vector<drivers::PowerSample> out = ReadLedger(rig);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].sequence, 6u);
+  ExpectCountersMatchLedger(rig);
+  const auto& reasons = rig.sensor->stats().malformed_by_reason;
+  EXPECT_EQ(reasons[static_cast<int>(LineError::kOutOfRange)], 4u);
+  EXPECT_EQ(reasons[static_cast<int>(LineError::kBadNumber)], 1u);
+  EXPECT_EQ(rig.sensor->counters().dropped, 0u);
+  EXPECT_NE(rig.sensor->stats().last_malformed.find("seq 5"), std::string::npos)
+      << rig.sensor->stats().last_malformed;
+}
+
+TEST(PowerModuleSensorTest, DeviceThatStopsSendingTimesOut) {
+  Rig rig = SerialRig();
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_EQ(ReadLedger(rig).size(), 3u);
+  const uint64_t before = rig.sensor->counters().timeouts;
+  std::vector<drivers::PowerSample> out;
+  const auto t0 = std::chrono::steady_clock::now();
+  Status s = rig.sensor->Read(milliseconds(100), &out);
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded);
+  EXPECT_NE(s.message().find("last sample"), std::string::npos) << s.message();
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(rig.sensor->counters().timeouts, before + 1);
+  EXPECT_GE(waited, milliseconds(95));
+  EXPECT_LT(waited, milliseconds(1000));
+  // It recovers when the module speaks again.
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  EXPECT_TRUE(rig.sensor->Read(milliseconds(500), &out).ok());
+  EXPECT_EQ(out.size(), 1u);
+}
+
+TEST(PowerModuleSensorTest, UnpluggedPortIsUnavailable) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_EQ(ReadLedger(rig).size(), 1u);
+  rig.emulator.reset();  // closes the pty master, as an unplugged adapter
+  std::vector<drivers::PowerSample> out;
+  Status s = rig.sensor->Read(milliseconds(200), &out);
+  EXPECT_EQ(s.code(), StatusCode::kUnavailable) << s.ToString();
+  EXPECT_NE(s.message().find("powermod://"), std::string::npos) << s.message();
+}
+
+TEST(PowerModuleSensorTest, UdpReconfigureAfterFaultRebindsThePort) {
+  Rig rig = UdpRig();
+  const uint16_t port = rig.sensor->local_port();
+  auto again = OpenPowerModuleSensor("powermod+udp://127.0.0.1:" + std::to_string(port), {});
+  ASSERT_TRUE(again.ok());
+  // The port is taken by the first sensor: configure fails and faults.
+  EXPECT_FALSE((*again)->Configure().ok());
+  EXPECT_EQ((*again)->state(), drivers::LifecycleState::kFault);
+  rig.sensor.reset();
+  ASSERT_TRUE((*again)->Reset().ok());
+  ASSERT_TRUE((*again)->Configure().ok());
+  ASSERT_TRUE((*again)->Start().ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  std::vector<drivers::PowerSample> out;
+  EXPECT_TRUE((*again)->Read(milliseconds(500), &out).ok());
+  EXPECT_EQ(out.size(), 1u);
+}
+
+TEST(PowerModuleSensorTest, OnlyGarbageIsATimeoutToo) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_TRUE(rig.emulator->SendGarbageLine("%%%%").ok());
+  std::vector<drivers::PowerSample> out;
+  ASSERT_TRUE(rig.sensor->Read(milliseconds(200), &out).ok());
+  ASSERT_TRUE(rig.emulator->SendGarbageLine("not a line").ok());
+  EXPECT_EQ(rig.sensor->Read(milliseconds(100), &out).code(), StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(rig.sensor->counters().malformed, 2u);
+}
+
+TEST(PowerModuleSensorTest, PartialFirstLineAfterStartIsSkippedNotCounted) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->SendBytes("5000,0.1000*3A\r\n").ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  EXPECT_EQ(ReadLedger(rig).size(), 1u);
+  EXPECT_EQ(rig.sensor->counters().malformed, 0u);
+  EXPECT_EQ(rig.sensor->stats().skipped_partial, 1u);
+}
+
+TEST(PowerModuleSensorTest, OverlongLineIsMalformedAndTheStreamResyncs) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_TRUE(rig.emulator->SendBytes(std::string(500, '7') + "\n").ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  std::vector<drivers::PowerSample> out;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (out.size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    (void)rig.sensor->Read(milliseconds(50), &out);
+  }
+  EXPECT_EQ(out.size(), 2u);
+  EXPECT_GE(rig.sensor->stats().malformed_by_reason[static_cast<int>(LineError::kTooLong)], 1u);
+  EXPECT_EQ(rig.sensor->counters().dropped, 0u);
+}
+
+TEST(PowerModuleSensorTest, ModuleRestartIsNotALoss) {
+  Rig rig = SerialRig();
+  rig.emulator->set_sequence(5000);
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  rig.emulator->set_sequence(0);
+  rig.emulator->set_module_time_us(1'500'000);
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  std::vector<drivers::PowerSample> out = ReadLedger(rig);
+  ASSERT_EQ(out.size(), 10u);
+  EXPECT_EQ(rig.sensor->counters().dropped, 0u);
+  EXPECT_EQ(rig.sensor->stats().restarts, 1u);
+  EXPECT_EQ(out[5].sequence, 0u);
+  EXPECT_LE(out[5].time.sample_utime, out[5].time.receive_utime);
+}
+
+TEST(PowerModuleSensorTest, LostLinesAreCountedAsDrops) {
+  Rig rig = SerialRig();
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_TRUE(rig.emulator->SkipSequence(7).ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  std::vector<drivers::PowerSample> out = ReadLedger(rig);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].sequence, 8u);
+  EXPECT_EQ(rig.sensor->counters().dropped, 7u);
+}
+
+TEST(PowerModuleSensorTest, RawLinesAndZeroCurrentMeasurement) {
+  toml::table settings{{"adc_full_scale_V", 6.144}, {"adc_bits", 16},        {"divider_ratio", 2.0},
+                       {"current_sensitivity_V_per_A", 0.185}, {"current_zero_V", 2.5},
+                       {"current_range_A", 5.0}};
+  Rig rig = SerialRig(settings);
+  // At rest the ACS712 sits at 2.52 V, not the nominal 2.5 V: codes around
+  // 13440 with ±3 codes of noise (std::mt19937_64 seed 3).
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> noise(-3, 3);
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(rig.emulator->EmitRaw(20000, 13440 + noise(rng)).ok());
+  Result<ZeroCurrentCalibration> cal = rig.sensor->MeasureZeroCurrent(30, std::chrono::seconds(2));
+  ASSERT_TRUE(cal.ok()) << cal.status().ToString();
+  EXPECT_TRUE(cal->raw);
+  // All 40 pending lines are used, none is lost.
+  EXPECT_EQ(cal->samples, 40);
+  EXPECT_NEAR(cal->offset, 2.52, 4 * 0.0001875);
+  EXPECT_GT(cal->stddev, 0.0);
+  EXPECT_DOUBLE_EQ(rig.sensor->settings().adc.current.offset_V, cal->offset);
+  // 1 A later: 0.185 V above the measured zero.
+  const int64_t one_amp = std::llround((cal->offset + 0.185) / 0.0001875);
+  ASSERT_TRUE(rig.emulator->EmitRaw(20000, one_amp).ok());
+  std::vector<drivers::PowerSample> out;
+  ASSERT_TRUE(rig.sensor->Read(milliseconds(500), &out).ok());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].voltage_V, 7.5, 1e-12);
+  EXPECT_NEAR(out[0].current_A, 1.0, 0.0001875 / 0.185);
+}
+
+TEST(PowerModuleSensorTest, ZeroCurrentOnEngineeringLinesSetsTheOffset) {
+  Rig rig = UdpRig();
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(rig.emulator->Emit(4.0, 0.03 + (k % 2 ? 0.001 : -0.001)).ok());
+  }
+  Result<ZeroCurrentCalibration> cal = rig.sensor->MeasureZeroCurrent(10, std::chrono::seconds(2));
+  ASSERT_TRUE(cal.ok()) << cal.status().ToString();
+  EXPECT_FALSE(cal->raw);
+  EXPECT_NEAR(cal->offset, 0.03, 1e-9);
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 1.03).ok());
+  std::vector<drivers::PowerSample> out;
+  ASSERT_TRUE(rig.sensor->Read(milliseconds(500), &out).ok());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].current_A, 1.0, 1e-9);
+}
+
+TEST(PowerModuleSensorTest, ZeroCurrentTimesOutWithoutData) {
+  Rig rig = SerialRig();
+  Result<ZeroCurrentCalibration> cal = rig.sensor->MeasureZeroCurrent(5, milliseconds(100));
+  EXPECT_EQ(cal.status().code(), StatusCode::kDeadlineExceeded);
+}
+
+TEST(PowerModuleSensorTest, ReadNeedsAnActiveDevice) {
+  auto emulator = PowerModuleEmulator::OpenPty();
+  ASSERT_TRUE(emulator.ok());
+  auto sensor = OpenPowerModuleSensor("powermod://" + (*emulator)->slave_path(), {});
+  ASSERT_TRUE(sensor.ok());
+  std::vector<drivers::PowerSample> out;
+  EXPECT_EQ((*sensor)->Read(milliseconds(10), &out).code(), StatusCode::kFailedPrecondition);
+  ASSERT_TRUE((*sensor)->Configure().ok());
+  ASSERT_TRUE((*sensor)->Start().ok());
+  ASSERT_TRUE((*sensor)->Stop().ok());
+  EXPECT_EQ((*sensor)->Read(milliseconds(10), &out).code(), StatusCode::kFailedPrecondition);
+  // Restartable after a stop.
+  ASSERT_TRUE((*sensor)->Start().ok());
+  ASSERT_TRUE((*emulator)->Emit(4.0, 0.1).ok());
+  EXPECT_TRUE((*sensor)->Read(milliseconds(500), &out).ok());
+}
+
+TEST(PowerModuleFactoryTest, RejectsBadUrisAndSettings) {
+  const toml::table none;
+  auto code = [](const Result<std::unique_ptr<drivers::PowerSensor>>& r) {
+    return r.status().code();
+  };
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("/dev/ttyACM1", none)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("power:///dev/ttyACM1", none)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1?baud=12345", none)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1?baud=fast", none)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1?parity=odd", none)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                                  toml::table{{"max_volts", 5.0}})),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                                  toml::table{{"time_base", "gps"}})),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                                  toml::table{{"adc_bits", 1}})),
+            StatusCode::kInvalidArgument);
+  const toml::table zero_sensitivity{{"current_sensitivity_V_per_A", 0.0}};
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", zero_sensitivity)),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                                  toml::table{{"max_voltage_V", "high"}})),
+            StatusCode::kInvalidArgument);
+  // Identity keys of the rig file are not settings errors.
+  EXPECT_TRUE(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                               toml::table{{"uri", "x"}, {"name", "power"}})
+                  .ok());
+  auto missing = drivers::CreatePowerModuleSensor("powermod:///dev/samara-no-such-tty", none);
+  ASSERT_TRUE(missing.ok());
+  Status s = (*missing)->Configure();
+  EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.ToString();
+  EXPECT_EQ((*missing)->state(), drivers::LifecycleState::kFault);
+}
+
+}  // namespace
+}  // namespace samara::power_module

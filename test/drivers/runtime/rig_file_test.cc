@@ -1,0 +1,186 @@
+// Rig files: the shipped ones load, and bad ones fail with the key and its
+// file:line:column before anything is created or moved.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "drivers/runtime/backend_registry.h"
+#include "drivers/runtime/experiment.h"
+#include "drivers/runtime/rig_file.h"
+
+namespace samara::runtime {
+namespace {
+
+const char kMinimal[] = R"([rig]
+name = "t"
+[limits]
+max_turntable_rate_rad_per_s = 40.0
+max_turntable_accel_rad_per_s2 = 10.0
+max_supply_voltage_V = 3.0
+max_supply_current_A = 2.0
+command_timeout_s = 0.5
+[devices.load_cell]
+kind = "force_torque"
+uri = "sim://"
+[devices.turntable]
+kind = "turntable"
+uri = "sim://"
+[sim]
+payload = "prop"
+)";
+
+Status ParseError(const std::string& text) {
+  Result<RigFile> r = ParseRigFile(text, "rig.toml");
+  return r.ok() ? Status::Ok() : r.status();
+}
+
+void ExpectError(const std::string& text, StatusCode code, const std::string& fragment) {
+  const Status s = ParseError(text);
+  ASSERT_FALSE(s.ok()) << "expected an error containing: " << fragment;
+  EXPECT_EQ(s.code(), code) << s.ToString();
+  EXPECT_NE(s.message().find(fragment), std::string::npos) << s.message();
+}
+
+TEST(RigFile, ShippedRigsLoad) {
+  for (const char* name : {"sim_wing.toml", "sim_prop.toml", "sim_hil.toml", "real_example.toml"}) {
+    Result<RigFile> r = LoadRigFile(std::string(SAMARA_DATASETS_DIR) + "/rigs/" + name);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.status().ToString();
+    EXPECT_FALSE(r->name.empty());
+    if (r->experiment) {
+      EXPECT_TRUE(CheckRampTimes(*r->experiment, r->limits).ok()) << name;
+    }
+  }
+  Result<RigFile> wing = LoadRigFile(std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml");
+  ASSERT_TRUE(wing.ok());
+  ASSERT_TRUE(wing->experiment.has_value());
+  EXPECT_GE(wing->experiment->steps.size(), 4u);
+  EXPECT_LE(wing->experiment->steps.size(), 6u);
+  EXPECT_NEAR(wing->experiment->steps.front().rate_rad_per_s, 6.283, 1e-3);
+  EXPECT_NEAR(wing->experiment->steps.back().rate_rad_per_s, 43.982, 1e-3);
+  EXPECT_NE(wing->Find(DeviceKind::kSupply), nullptr);
+}
+
+TEST(RigFile, MinimalParses) {
+  Result<RigFile> r = ParseRigFile(kMinimal, "rig.toml");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->devices.size(), 2u);
+  EXPECT_EQ(r->limits.max_supply_voltage_V, 3.0);
+  EXPECT_TRUE(r->limits.start_command_guard);
+  ASSERT_NE(r->Find(DeviceKind::kTurntable), nullptr);
+  EXPECT_EQ(r->Find(DeviceKind::kTurntable)->publish_rate_Hz, 50.0);
+  EXPECT_EQ(r->Find(DeviceKind::kForceTorque)->scheme, "sim");
+}
+
+TEST(RigFile, SyntaxErrorsNameLineAndColumn) {
+  ExpectError("[rig]\nname = \"x\n", StatusCode::kInvalidArgument, "rig.toml:2:");
+}
+
+TEST(RigFile, MissingDeviceKind) {
+  std::string t = kMinimal;
+  t.replace(t.find("kind = \"turntable\"\n"), 19, "");
+  ExpectError(t, StatusCode::kNotFound, "rig.toml:12:1: [devices.turntable]: missing key 'kind'");
+}
+
+TEST(RigFile, UnknownDeviceKindAndKeys) {
+  std::string t = kMinimal;
+  t.replace(t.find("\"turntable\""), 11, "\"spinner\"");
+  ExpectError(t, StatusCode::kInvalidArgument, "rig.toml:13:8: devices.turntable.kind: unknown device kind 'spinner'");
+  ExpectError(std::string(kMinimal) + "[bogus]\n", StatusCode::kInvalidArgument, "bogus: unknown key");
+  std::string lim = kMinimal;
+  lim.replace(lim.find("command_timeout_s = 0.5\n"), 24, "");
+  ExpectError(lim, StatusCode::kNotFound, "missing key 'command_timeout_s'");
+}
+
+TEST(RigFile, BadUriAndSecondDeviceOfAKind) {
+  std::string t = kMinimal;
+  t.replace(t.find("uri = \"sim://\"\n[devices.turntable]"), 14, "uri = \"sim\"");
+  ExpectError(t, StatusCode::kInvalidArgument, "devices.load_cell.uri: 'sim' is not a URI");
+  ExpectError(std::string(kMinimal).replace(std::string(kMinimal).find("[sim]"), 5,
+                                            "[devices.other]\nkind = \"turntable\"\nuri = \"sim://\"\n[sim]"),
+              StatusCode::kInvalidArgument, "a second turntable device");
+}
+
+TEST(RigFile, SimDeviceNeedsSimTable) {
+  std::string t = kMinimal;
+  t.resize(t.find("[sim]"));
+  ExpectError(t, StatusCode::kNotFound, "a sim:// device needs a [sim] table");
+}
+
+TEST(RigFile, ScheduleOverALimitIsRefusedBeforeAnythingMoves) {
+  const std::string base = std::string(kMinimal) + "[experiment]\n[[experiment.steps]]\n";
+  ExpectError(base + "rate_rad_per_s = 50.0\n", StatusCode::kOutOfRange,
+              "rig.toml:19:18: experiment.steps[0].rate_rad_per_s: 50 rad/s exceeds limits.max_turntable_rate_rad_per_s");
+  ExpectError(base + "voltage_V = 3.5\n", StatusCode::kOutOfRange, "experiment.steps[0].voltage_V: 3.5 V outside");
+  ExpectError(std::string(kMinimal) + "[experiment]\ncurrent_limit_A = 2.5\n[[experiment.steps]]\n",
+              StatusCode::kOutOfRange, "experiment.current_limit_A: 2.5 A exceeds");
+  // A voltage needs a supply in the rig.
+  ExpectError(base + "voltage_V = 1.0\n", StatusCode::kFailedPrecondition, "the rig has no supply");
+  ExpectError(std::string(kMinimal) + "[experiment]\n", StatusCode::kNotFound, "needs at least one [[experiment.steps]]");
+}
+
+TEST(RigFile, SettleShorterThanTheRampIsRefused) {
+  Result<RigFile> r = ParseRigFile(std::string(kMinimal) +
+                                       "[experiment]\n[[experiment.steps]]\nrate_rad_per_s = 30.0\nsettle_s = 2.0\n",
+                                   "rig.toml");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const Status s = CheckRampTimes(*r->experiment, r->limits);
+  EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
+  EXPECT_NE(s.message().find("rig.toml:18:1: experiment.steps: settle_s = 2 s is shorter than the 3.00 s ramp"),
+            std::string::npos)
+      << s.message();
+}
+
+TEST(RigFile, MissingFile) {
+  Result<RigFile> r = LoadRigFile("/nonexistent/rig.toml");
+  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+}
+
+TEST(BackendRegistry, UnknownSchemeAndKindMismatch) {
+  std::string t = kMinimal;
+  t.replace(t.find("uri = \"sim://\"\n[devices.turntable]"), 14, "uri = \"warp://x\"");
+  Result<RigFile> r = ParseRigFile(t, "rig.toml");
+  ASSERT_TRUE(r.ok());
+  BackendRegistry reg = BackendRegistry::Default();
+  BackendContext ctx;
+  Result<std::unique_ptr<drivers::LifecycleDevice>> d = reg.Create(r->devices[0], ctx);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(d.status().message().find("rig.toml:11:7: devices.load_cell.uri: unknown URI scheme 'warp://'"),
+            std::string::npos)
+      << d.status().message();
+  EXPECT_NE(d.status().message().find("sim://"), std::string::npos);
+  // sim:// without a rig.
+  Result<std::unique_ptr<drivers::LifecycleDevice>> s = reg.Create(r->devices[1], ctx);
+  EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition);
+}
+
+TEST(Experiment, PhasesAndRunnerTiming) {
+  Experiment e;
+  e.rest_s = 1.0;
+  e.end_rest_s = 2.0;
+  e.repeats = 2;
+  e.steps = {{10.0, std::nullopt, 1.0, 3.0, ""}, {20.0, 1.5, 1.0, 3.0, ""}};
+  const auto phases = BuildPhases(e);
+  ASSERT_EQ(phases.size(), 1u + 2 * 2 * 2 + 1);
+  EXPECT_TRUE(phases[0].bias_at_start);
+  EXPECT_EQ(phases[4].step, 1);
+  EXPECT_EQ(phases[4].voltage_V.value(), 1.5);
+  EXPECT_EQ(phases[5].step, 2);  // the repeat continues the count
+  EXPECT_DOUBLE_EQ(e.DurationS(), 1.0 + 2 * 8.0 + 2.0);
+  ExperimentRunner run(e);
+  ASSERT_TRUE(run.Update(0).has_value());           // rest begins
+  EXPECT_FALSE(run.Update(999'999).has_value());
+  auto p = run.Update(1'000'000);                   // settle of step 0
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->phase, 1);
+  EXPECT_EQ(p->rate_rad_per_s, 10.0);
+  EXPECT_FALSE(run.done());
+  auto d = run.Update(19'000'000);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->phase, 3);
+  EXPECT_TRUE(run.done());
+  EXPECT_FALSE(run.Update(20'000'000).has_value());
+}
+
+}  // namespace
+}  // namespace samara::runtime

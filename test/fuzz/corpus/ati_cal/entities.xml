@@ -1,0 +1,1 @@
+<!-- c --><a x="&lt;&gt;&amp;&quot;&apos;&#65;&#x42;" y='1'><![CDATA[raw]]><b/>t&amp;</a>
