@@ -17,6 +17,7 @@ option(SAMARA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(SAMARA_FUZZ "Build libFuzzer harnesses (requires clang)" OFF)
 option(SAMARA_BENCHMARKS "Build the benchmarks under test/benchmarks" ON)
 option(SAMARA_TESTS "Build the tests" ON)
+option(SAMARA_EMULATOR_TOOLS "Build the standalone device-emulator programs (the tests use their libraries)" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(SAMARA_SANITIZE)
@@ -46,9 +47,15 @@ find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)
 find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
 add_library(lcm::lcm UNKNOWN IMPORTED)
+# LCM 1.3's lcm_coretypes.h decodes doubles and floats through int64_t* and
+# int32_t* casts, which breaks strict aliasing: at -O2 GCC may keep a value
+# stored before decode() (seen: a value-initialized turntable_state_t read
+# back all zeros). Every user of LCM's headers is built without that
+# assumption.
 set_target_properties(lcm::lcm PROPERTIES
   IMPORTED_LOCATION "${LCM_LIBRARY}"
-  INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}")
+  INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}"
+  INTERFACE_COMPILE_OPTIONS "-fno-strict-aliasing")
 
 # Every include is rooted at the top of the tree: #include "lib/models/wing_model.h".
 set(SAMARA_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

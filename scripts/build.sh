@@ -12,7 +12,7 @@ case "$mode" in
     cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
     cmake --build build -j "$jobs" ;;
   --sanitize)
-    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSAMARA_SANITIZE=ON \
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSAMARA_SANITIZE=ON -DSAMARA_EMULATOR_TOOLS=OFF \
       -DSAMARA_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-O1" >/dev/null
     cmake --build build-asan -j "$jobs" ;;
   --fuzz)

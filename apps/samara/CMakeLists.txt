@@ -4,6 +4,9 @@ add_executable(samara main.cc)
 target_link_libraries(samara PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json samara::common)
 target_include_directories(samara PRIVATE ${SAMARA_SOURCE_ROOT})
 target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSION}")
+# CLI11, nlohmann-json and toml++ are header-only and cost ~8 s per file
+# that includes them: precompile them once for the whole CLI.
+target_precompile_headers(samara PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <toml++/toml.h> <fmt/format.h>)
 
 # Identification and forward models.
 target_sources(samara PRIVATE sysid_commands.cc model_commands.cc sysid_cli_support.cc sysid_inputs.cc json_output.cc)

@@ -67,21 +67,21 @@ RecordedRun ReadRun(const std::string& path) {
     if (!more.ok()) throw CommandError{path + ": " + more.status().message()};
     if (!*more) break;
     if (e.channel == channels::kForceTorque) {
-      samara::force_torque_t m;
+      samara::force_torque_t m{};
       if (!Decode(e, &m)) { ++run.undecodable; continue; }
       run.wrench.push_back({m.utime, {m.force[0], m.force[1], m.force[2], m.torque[0],
                                       m.torque[1], m.torque[2]}});
     } else if (e.channel == channels::kTurntableState) {
-      samara::turntable_state_t m;
+      samara::turntable_state_t m{};
       if (!Decode(e, &m)) { ++run.undecodable; continue; }
       run.rate.push_back({m.utime, m.rate_rad_per_s});
     } else if (e.channel == channels::kPower) {
-      samara::power_t m;
+      samara::power_t m{};
       if (!Decode(e, &m)) { ++run.undecodable; continue; }
       run.voltage.push_back({m.utime, m.voltage_V});
       run.current.push_back({m.utime, m.current_A});
     } else if (e.channel == channels::kRunMarker) {
-      samara::run_marker_t m;
+      samara::run_marker_t m{};
       if (!Decode(e, &m)) { ++run.undecodable; continue; }
       reduction::PhaseMarker p;
       p.utime = m.utime;
@@ -95,7 +95,7 @@ RecordedRun ReadRun(const std::string& path) {
       p.phase = static_cast<reduction::Phase>(m.phase);
       run.markers.push_back(std::move(p));
     } else if (e.channel == channels::kLogInfo) {
-      samara::log_info_t m;
+      samara::log_info_t m{};
       if (!Decode(e, &m)) { ++run.undecodable; continue; }
       run.rig_toml = m.rig_file_toml;
       run.rig_name = m.rig_file_name;

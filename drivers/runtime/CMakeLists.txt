@@ -8,6 +8,7 @@ add_library(samara_driver_runtime
   real_backends.cc
   rig_file.cc
   runtime.cc
+  threaded_supply.cc
 )
 add_library(samara::driver_runtime ALIAS samara_driver_runtime)
 target_link_libraries(samara_driver_runtime

@@ -8,7 +8,7 @@
 
 namespace samara::runtime {
 
-std::vector<ExperimentPhase> BuildPhases(const Experiment& e) {
+std::vector<ExperimentPhase> BuildPhases(const Experiment& e, double max_accel_rad_per_s2) {
   std::vector<ExperimentPhase> phases;
   ExperimentPhase rest;
   rest.phase = samara::run_marker_t::PHASE_REST;
@@ -30,6 +30,14 @@ std::vector<ExperimentPhase> BuildPhases(const Experiment& e) {
       phases.push_back(p);
       ++k;
     }
+  }
+  const double last_rate = e.steps.empty() ? 0.0 : e.steps.back().rate_rad_per_s;
+  if (max_accel_rad_per_s2 > 0.0 && last_rate != 0.0) {
+    ExperimentPhase spin_down;
+    spin_down.phase = samara::run_marker_t::PHASE_SETTLE;
+    spin_down.step = k;
+    spin_down.duration_s = std::abs(last_rate) / max_accel_rad_per_s2 + kSpinDownMarginS;
+    phases.push_back(spin_down);
   }
   ExperimentPhase end;
   end.phase = samara::run_marker_t::PHASE_REST;

@@ -21,8 +21,16 @@ struct ExperimentPhase {
   bool bias_at_start = false;
 };
 
-// The phase list of a schedule.
-std::vector<ExperimentPhase> BuildPhases(const Experiment& experiment);
+// Time allowed after the ramp for the speed loop to come to rest before the
+// final rest period: the bias-drift check compares the two rest periods, and
+// a platform still coasting would read as drift.
+inline constexpr double kSpinDownMarginS = 2.0;
+
+// The phase list of a schedule. With a positive acceleration limit, a
+// SETTLE phase at rate 0 (the spin-down: ramp time plus kSpinDownMarginS)
+// precedes the final rest.
+std::vector<ExperimentPhase> BuildPhases(const Experiment& experiment,
+                                         double max_accel_rad_per_s2 = 0.0);
 
 // OK when each settle phase is long enough for the turntable to ramp to
 // its rate at the rig's acceleration limit (else the measure window would
@@ -31,8 +39,8 @@ Status CheckRampTimes(const Experiment& experiment, const SafetyLimits& limits);
 
 class ExperimentRunner {
  public:
-  explicit ExperimentRunner(const Experiment& experiment)
-      : experiment_(experiment), phases_(BuildPhases(experiment)) {}
+  explicit ExperimentRunner(const Experiment& experiment, double max_accel_rad_per_s2 = 0.0)
+      : experiment_(experiment), phases_(BuildPhases(experiment, max_accel_rad_per_s2)) {}
 
   // Advances to runtime time t_us; returns the phase that began, if one did
   // (the first call begins phase 0). After the last phase, done() is true

@@ -1,4 +1,5 @@
 #include "drivers/runtime/runtime.h"
+#include "drivers/runtime/threaded_supply.h"
 
 #include <algorithm>
 #include <chrono>
@@ -302,6 +303,13 @@ struct Runtime::Impl {
           turntable_spec = &slot.spec;
           break;
         case DeviceKind::kSupply:
+          if (threaded) {
+            // A real supply's slow replies must never stall the loop that
+            // feeds the turntable's watchdog.
+            slot.device = std::make_unique<ThreadedSupply>(std::unique_ptr<drivers::BenchSupply>(
+                static_cast<drivers::BenchSupply*>(slot.device.release())));
+            d = slot.device.get();
+          }
           supply = static_cast<drivers::BenchSupply*>(d);
           supply_spec = &slot.spec;
           break;
@@ -317,7 +325,8 @@ struct Runtime::Impl {
     }
     if (rig.experiment && options.run_experiment) {
       SAMARA_RETURN_IF_ERROR(CheckRampTimes(*rig.experiment, rig.limits));
-      experiment = std::make_unique<ExperimentRunner>(*rig.experiment);
+      experiment = std::make_unique<ExperimentRunner>(*rig.experiment,
+                                                        rig.limits.max_turntable_accel_rad_per_s2);
     }
     tick_us = static_cast<int64_t>(std::llround(1e6 / options.control_rate_Hz));
     last_snapshots.resize(slots.size());

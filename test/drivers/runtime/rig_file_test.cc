@@ -182,5 +182,18 @@ TEST(Experiment, PhasesAndRunnerTiming) {
   EXPECT_FALSE(run.Update(20'000'000).has_value());
 }
 
+TEST(Experiment, SpinDownPrecedesTheFinalRest) {
+  Experiment e;
+  e.steps = {{10.0, std::nullopt, 2.0, 3.0, ""}, {40.0, 1.5, 4.0, 3.0, ""}};
+  const auto phases = BuildPhases(e, /*max_accel_rad_per_s2=*/10.0);
+  ASSERT_EQ(phases.size(), 1u + 2 * 2 + 1 + 1);
+  const ExperimentPhase& spin_down = phases[phases.size() - 2];
+  EXPECT_EQ(spin_down.phase, 1);  // SETTLE: not used by the reduction
+  EXPECT_EQ(spin_down.rate_rad_per_s, 0.0);
+  EXPECT_FALSE(spin_down.voltage_V.has_value());
+  EXPECT_DOUBLE_EQ(spin_down.duration_s, 40.0 / 10.0 + kSpinDownMarginS);
+  EXPECT_EQ(phases.back().phase, 0);  // REST
+}
+
 }  // namespace
 }  // namespace samara::runtime

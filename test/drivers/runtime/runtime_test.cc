@@ -200,8 +200,10 @@ measure_s = 1.0
   EXPECT_TRUE(r.summary.experiment_done);
   std::vector<int> phases;
   for (const auto& m : rec.markers) phases.push_back(m.phase);
-  EXPECT_EQ(phases, (std::vector<int>{0, 1, 2, 1, 2, 0, 3}));
-  ASSERT_EQ(rec.markers.size(), 7u);
+  // rest, (settle, measure) x 2, spin-down (a settle at rate 0), rest, done.
+  EXPECT_EQ(phases, (std::vector<int>{0, 1, 2, 1, 2, 1, 0, 3}));
+  ASSERT_EQ(rec.markers.size(), 8u);
+  EXPECT_EQ(rec.markers[5].setpoint_rate_rad_per_s, 0.0);
   EXPECT_EQ(rec.markers[3].step, 1);
   EXPECT_EQ(rec.markers[3].setpoint_rate_rad_per_s, 10.0);
   EXPECT_EQ(rec.markers[3].setpoint_voltage_V, 1.94);

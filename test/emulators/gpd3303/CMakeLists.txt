@@ -7,5 +7,7 @@ target_link_libraries(samara_gpd3303_emulator
   PRIVATE fmt::fmt)
 
 # gpd3303_emulator — the same as a standalone program.
-add_executable(gpd3303_emulator gpd3303_emulator_main.cc)
-target_link_libraries(gpd3303_emulator PRIVATE samara::gpd3303_emulator CLI11::CLI11)
+if(SAMARA_EMULATOR_TOOLS)
+  add_executable(gpd3303_emulator gpd3303_emulator_main.cc)
+  target_link_libraries(gpd3303_emulator PRIVATE samara::gpd3303_emulator CLI11::CLI11)
+endif()

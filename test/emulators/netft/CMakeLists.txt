@@ -6,5 +6,7 @@ target_link_libraries(samara_netft_emulator
   PUBLIC samara::ati_netft_protocol samara::net_io Threads::Threads
   PRIVATE samara::ati_common fmt::fmt)
 
-add_executable(netft_emulator netft_emulator_main.cc)
-target_link_libraries(netft_emulator PRIVATE samara::netft_emulator CLI11::CLI11)
+if(SAMARA_EMULATOR_TOOLS)
+  add_executable(netft_emulator netft_emulator_main.cc)
+  target_link_libraries(netft_emulator PRIVATE samara::netft_emulator CLI11::CLI11)
+endif()

@@ -7,5 +7,7 @@ target_link_libraries(samara_odrive_emulator
   PRIVATE fmt::fmt)
 
 # odrive_emulator — the same as a standalone program.
-add_executable(odrive_emulator odrive_emulator_main.cc)
-target_link_libraries(odrive_emulator PRIVATE samara::odrive_emulator CLI11::CLI11)
+if(SAMARA_EMULATOR_TOOLS)
+  add_executable(odrive_emulator odrive_emulator_main.cc)
+  target_link_libraries(odrive_emulator PRIVATE samara::odrive_emulator CLI11::CLI11)
+endif()

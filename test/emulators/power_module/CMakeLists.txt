@@ -6,5 +6,7 @@ target_link_libraries(samara_power_module_emulator
   PUBLIC samara::power_module_protocol samara::serial_io samara::net_io
   PRIVATE fmt::fmt)
 
-add_executable(samara_powermod_emulator power_module_emulator_main.cc)
-target_link_libraries(samara_powermod_emulator PRIVATE samara::power_module_emulator CLI11::CLI11)
+if(SAMARA_EMULATOR_TOOLS)
+  add_executable(samara_powermod_emulator power_module_emulator_main.cc)
+  target_link_libraries(samara_powermod_emulator PRIVATE samara::power_module_emulator CLI11::CLI11)
+endif()

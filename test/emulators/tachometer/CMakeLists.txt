@@ -5,5 +5,7 @@ add_library(samara::tachometer_emulator ALIAS samara_tachometer_emulator)
 target_link_libraries(samara_tachometer_emulator
   PUBLIC samara::tachometer_protocol samara::serial_io samara::io_fd)
 
-add_executable(samara_tach_emulator tachometer_emulator_main.cc)
-target_link_libraries(samara_tach_emulator PRIVATE samara::tachometer_emulator CLI11::CLI11 fmt::fmt)
+if(SAMARA_EMULATOR_TOOLS)
+  add_executable(samara_tach_emulator tachometer_emulator_main.cc)
+  target_link_libraries(samara_tach_emulator PRIVATE samara::tachometer_emulator CLI11::CLI11 fmt::fmt)
+endif()
