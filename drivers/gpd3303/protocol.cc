@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "lib/common/text.h"
+
 namespace samara::drivers::gpd3303 {
 namespace {
 
@@ -24,20 +26,6 @@ std::string_view Trim(std::string_view s) {
   return s;
 }
 
-std::string Quote(std::string_view s) {
-  constexpr std::size_t kMaxShown = 48;
-  std::string out = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMaxShown; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f && c != '\'') {
-      out += static_cast<char>(c);
-    } else {
-      out += fmt::format("\\x{:02x}", c);
-    }
-  }
-  if (s.size() > kMaxShown) out += "...";
-  return out + "'";
-}
 
 const char* ReadingHead(Reading reading) {
   switch (reading) {
@@ -70,10 +58,10 @@ Result<double> ParseNumber(std::string_view token, std::string_view what) {
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, value, std::chars_format::general);
   if (token.empty() || ec == std::errc::invalid_argument || ptr != end) {
-    return InvalidArgumentError(fmt::format("gpd3303: {} {} is not a number", what, Quote(token)));
+    return InvalidArgumentError(fmt::format("gpd3303: {} {} is not a number", what, QuoteForMessage(token)));
   }
   if (ec == std::errc::result_out_of_range || !std::isfinite(value)) {
-    return OutOfRangeError(fmt::format("gpd3303: {} {} is not finite", what, Quote(token)));
+    return OutOfRangeError(fmt::format("gpd3303: {} {} is not finite", what, QuoteForMessage(token)));
   }
   return value;
 }
@@ -114,12 +102,12 @@ double RoundToStep(double value, double step) { return std::round(value / step) 
 Result<std::string> FrameCommand(const ModelInfo& model, std::string_view body) {
   if (body.empty() || body.size() > model.max_command_chars) {
     return OutOfRangeError(fmt::format("gpd3303: command {} has {} characters, the {} takes 1..{}",
-                                       Quote(body), body.size(), model.model,
+                                       QuoteForMessage(body), body.size(), model.model,
                                        model.max_command_chars));
   }
   for (char c : body) {
     if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) {
-      return InvalidArgumentError(fmt::format("gpd3303: command {} has control bytes", Quote(body)));
+      return InvalidArgumentError(fmt::format("gpd3303: command {} has control bytes", QuoteForMessage(body)));
     }
   }
   std::string line(body);
@@ -166,7 +154,7 @@ Result<std::string_view> UnframeReply(std::string_view line) {
     const auto c = static_cast<unsigned char>(ch);
     if (c < 0x20 || c >= 0x7f) {
       return InvalidArgumentError(fmt::format("gpd3303: reply {} holds control or non-ASCII bytes",
-                                              Quote(line)));
+                                              QuoteForMessage(line)));
     }
   }
   line = Trim(line);
@@ -196,7 +184,7 @@ Result<StatusBitOrder> ParseStatusBitOrder(std::string_view name) {
   if (name == "manual") return StatusBitOrder::kManual;
   if (name == "firmware") return StatusBitOrder::kFirmware;
   return InvalidArgumentError(fmt::format(
-      "gpd3303: status_bit_order {} is not 'manual' or 'firmware'", Quote(name)));
+      "gpd3303: status_bit_order {} is not 'manual' or 'firmware'", QuoteForMessage(name)));
 }
 
 const char* StatusBitOrderName(StatusBitOrder order) {
@@ -208,7 +196,7 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
   if (!text.ok()) return text.status();
   if (text->size() != 8 || text->find_first_not_of("01") != std::string_view::npos) {
     return InvalidArgumentError(
-        fmt::format("gpd3303: STATUS? reply {} is not eight 0/1 characters", Quote(*text)));
+        fmt::format("gpd3303: STATUS? reply {} is not eight 0/1 characters", QuoteForMessage(*text)));
   }
   auto bit = [&](int i) {
     return (*text)[order == StatusBitOrder::kManual ? i : 7 - i] == '1';
@@ -224,7 +212,7 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
     status.tracking = TrackingMode::kParallel;
   } else {
     return InvalidArgumentError(fmt::format(
-        "gpd3303: STATUS? reply {} has tracking code 00 (decoded in {} bit order)", Quote(*text),
+        "gpd3303: STATUS? reply {} has tracking code 00 (decoded in {} bit order)", QuoteForMessage(*text),
         StatusBitOrderName(order)));
   }
   status.beep = bit(4);
@@ -237,7 +225,7 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
     status.baud = 9600;
   } else {
     return InvalidArgumentError(fmt::format(
-        "gpd3303: STATUS? reply {} has baud code 11 (decoded in {} bit order)", Quote(*text),
+        "gpd3303: STATUS? reply {} has baud code 11 (decoded in {} bit order)", QuoteForMessage(*text),
         StatusBitOrderName(order)));
   }
   return status;
@@ -273,7 +261,7 @@ Result<Identity> ParseIdentityReply(std::string_view line) {
   }
   if (fields.size() != 4 || fields[0].empty() || fields[1].empty()) {
     return InvalidArgumentError(fmt::format(
-        "gpd3303: *IDN? reply {} is not 'maker,model,SN:serial,Vversion'", Quote(*text)));
+        "gpd3303: *IDN? reply {} is not 'maker,model,SN:serial,Vversion'", QuoteForMessage(*text)));
   }
   Identity id;
   id.manufacturer = std::string(fields[0]);
@@ -292,21 +280,21 @@ Status ParseErrorReply(std::string_view line) {
   if (!text.ok()) return text.status();
   std::string_view t = *text;
   if (t.size() >= 8 && EqualsIgnoreCase(t.substr(0, 8), "No Error")) return Status::Ok();
-  return FailedPreconditionError(fmt::format("gpd3303: instrument reports {}", Quote(t)));
+  return FailedPreconditionError(fmt::format("gpd3303: instrument reports {}", QuoteForMessage(t)));
 }
 
 Result<Command> ParseCommandLine(const ModelInfo& model, std::string_view line) {
   if (line.ends_with('\n')) line.remove_suffix(1);
   if (line.empty() || line.size() > model.max_command_chars) {
     return InvalidArgumentError(fmt::format("gpd3303: command {} is empty or over {} characters",
-                                            Quote(line), model.max_command_chars));
+                                            QuoteForMessage(line), model.max_command_chars));
   }
   std::string upper(line);
   std::transform(upper.begin(), upper.end(), upper.begin(), Upper);
   std::string_view s = upper;
   Command command;
   auto bad = [&]() {
-    return InvalidArgumentError(fmt::format("gpd3303: command {} not understood", Quote(line)));
+    return InvalidArgumentError(fmt::format("gpd3303: command {} not understood", QuoteForMessage(line)));
   };
   auto single_digit = [&](std::string_view head, int max_mode) -> Result<int> {
     const std::string_view arg = s.substr(head.size());
@@ -362,7 +350,7 @@ Result<Command> ParseCommandLine(const ModelInfo& model, std::string_view line) 
     if (!value.ok()) return value.status();
     const double max = ReadingMax(model, reading);
     if (*value < 0.0 || *value > max) {
-      return OutOfRangeError(fmt::format("gpd3303: command {} outside 0..{}", Quote(line), max));
+      return OutOfRangeError(fmt::format("gpd3303: command {} outside 0..{}", QuoteForMessage(line), max));
     }
     command.kind = reading == Reading::kSetVoltage ? Command::Kind::kSetVoltage
                                                    : Command::Kind::kSetCurrent;

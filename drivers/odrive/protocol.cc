@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "lib/common/text.h"
+
 namespace samara::drivers::odrive {
 namespace {
 
@@ -21,23 +23,6 @@ std::string_view Trim(std::string_view s) {
 std::string_view StripTerminator(std::string_view s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.remove_suffix(1);
   return s;
-}
-
-// Quoted for error messages, with control bytes escaped so a garbage reply
-// cannot corrupt a terminal.
-std::string Quote(std::string_view s) {
-  constexpr std::size_t kMaxShown = 48;
-  std::string out = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMaxShown; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f && c != '\'') {
-      out += static_cast<char>(c);
-    } else {
-      out += fmt::format("\\x{:02x}", c);
-    }
-  }
-  if (s.size() > kMaxShown) out += "...";
-  return out + "'";
 }
 
 bool IsPrintable(std::string_view s) {
@@ -81,13 +66,13 @@ Result<double> ParseNumber(std::string_view token, std::string_view what) {
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(begin, end, value, std::chars_format::general);
   if (ec == std::errc::result_out_of_range) {
-    return OutOfRangeError(fmt::format("odrive: {} {} overflows a double", what, Quote(token)));
+    return OutOfRangeError(fmt::format("odrive: {} {} overflows a double", what, QuoteForMessage(token)));
   }
   if (ec != std::errc() || ptr != end) {
-    return InvalidArgumentError(fmt::format("odrive: {} {} is not a number", what, Quote(token)));
+    return InvalidArgumentError(fmt::format("odrive: {} {} is not a number", what, QuoteForMessage(token)));
   }
   if (!std::isfinite(value)) {
-    return OutOfRangeError(fmt::format("odrive: {} {} is not finite", what, Quote(token)));
+    return OutOfRangeError(fmt::format("odrive: {} {} is not finite", what, QuoteForMessage(token)));
   }
   return value;
 }
@@ -98,10 +83,10 @@ Result<int64_t> ParseInteger(std::string_view token, std::string_view what) {
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, value);
   if (ec == std::errc::result_out_of_range) {
-    return OutOfRangeError(fmt::format("odrive: {} {} overflows int64", what, Quote(token)));
+    return OutOfRangeError(fmt::format("odrive: {} {} overflows int64", what, QuoteForMessage(token)));
   }
   if (ec != std::errc() || ptr != end) {
-    return InvalidArgumentError(fmt::format("odrive: {} {} is not an integer", what, Quote(token)));
+    return InvalidArgumentError(fmt::format("odrive: {} {} is not an integer", what, QuoteForMessage(token)));
   }
   return value;
 }
@@ -112,7 +97,7 @@ Result<std::string_view> ReplyText(std::string_view line, bool expect_checksum) 
   Result<std::string_view> text = UnframeReply(line, expect_checksum);
   if (!text.ok()) return text.status();
   if (IsErrorReply(*text)) {
-    return FailedPreconditionError(fmt::format("odrive: device replied {}", Quote(*text)));
+    return FailedPreconditionError(fmt::format("odrive: device replied {}", QuoteForMessage(*text)));
   }
   return text;
 }
@@ -173,13 +158,13 @@ uint8_t Checksum(std::string_view bytes) {
 Result<std::string> FrameCommand(std::string_view body, const LineOptions& options) {
   if (body.empty() || !IsPrintable(body) || body.find_first_of("*;") != std::string_view::npos) {
     return InvalidArgumentError(fmt::format("odrive: command body {} is empty or has control "
-                                            "characters, '*' or ';'", Quote(body)));
+                                            "characters, '*' or ';'", QuoteForMessage(body)));
   }
   if (!IsPrintable(options.comment) ||
       options.comment.find_first_of("*;") != std::string_view::npos) {
     return InvalidArgumentError(
         fmt::format("odrive: comment {} has control characters, '*' or ';'",
-                    Quote(options.comment)));
+                    QuoteForMessage(options.comment)));
   }
   std::string line(body);
   if (options.checksum) {
@@ -249,7 +234,7 @@ Result<std::string> FormatWatchdogFeed(int axis, const LineOptions& options) {
 
 Result<std::string> FormatRead(std::string_view property, const LineOptions& options) {
   if (!IsPropertyName(property)) {
-    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", Quote(property)));
+    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", QuoteForMessage(property)));
   }
   return FrameCommand(fmt::format("r {}", property), options);
 }
@@ -257,7 +242,7 @@ Result<std::string> FormatRead(std::string_view property, const LineOptions& opt
 Result<std::string> FormatWrite(std::string_view property, double value,
                                 const LineOptions& options) {
   if (!IsPropertyName(property)) {
-    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", Quote(property)));
+    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", QuoteForMessage(property)));
   }
   if (!std::isfinite(value)) {
     return InvalidArgumentError(fmt::format("odrive: value {} for {} is not finite", value, property));
@@ -268,7 +253,7 @@ Result<std::string> FormatWrite(std::string_view property, double value,
 Result<std::string> FormatWrite(std::string_view property, int64_t value,
                                 const LineOptions& options) {
   if (!IsPropertyName(property)) {
-    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", Quote(property)));
+    return InvalidArgumentError(fmt::format("odrive: {} is not a property name", QuoteForMessage(property)));
   }
   return FrameCommand(fmt::format("w {} {}", property, value), options);
 }
@@ -278,24 +263,24 @@ Result<std::string_view> UnframeReply(std::string_view line, bool expect_checksu
   const std::size_t star = text.rfind('*');
   if (expect_checksum) {
     if (star == std::string_view::npos) {
-      return DataLossError(fmt::format("odrive: reply {} has no checksum", Quote(text)));
+      return DataLossError(fmt::format("odrive: reply {} has no checksum", QuoteForMessage(text)));
     }
     const std::string_view digits = Trim(text.substr(star + 1));
     unsigned value = 0;
     const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
     if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size() || value > 255) {
-      return DataLossError(fmt::format("odrive: reply {} has a malformed checksum", Quote(text)));
+      return DataLossError(fmt::format("odrive: reply {} has a malformed checksum", QuoteForMessage(text)));
     }
     const std::string_view payload = text.substr(0, star);
     const uint8_t expected = Checksum(payload);
     if (value != expected) {
-      return DataLossError(fmt::format("odrive: reply {} checksum {} != computed {}", Quote(text),
+      return DataLossError(fmt::format("odrive: reply {} checksum {} != computed {}", QuoteForMessage(text),
                                        value, expected));
     }
     text = payload;
   } else if (star != std::string_view::npos) {
     return InvalidArgumentError(
-        fmt::format("odrive: reply {} carries a checksum the request did not ask for", Quote(text)));
+        fmt::format("odrive: reply {} carries a checksum the request did not ask for", QuoteForMessage(text)));
   }
   text = Trim(text);
   if (text.empty()) return InvalidArgumentError("odrive: empty reply");
@@ -314,7 +299,7 @@ Result<Feedback> ParseFeedbackReply(std::string_view line, bool expect_checksum)
   const std::vector<std::string_view> words = SplitWords(*text);
   if (words.size() != 2) {
     return InvalidArgumentError(
-        fmt::format("odrive: feedback reply {} has {} fields, expected 'pos vel'", Quote(*text),
+        fmt::format("odrive: feedback reply {} has {} fields, expected 'pos vel'", QuoteForMessage(*text),
                     words.size()));
   }
   Result<double> pos = ParseNumber(words[0], "feedback position");
@@ -341,7 +326,7 @@ Result<bool> ParseBoolReply(std::string_view line, bool expect_checksum) {
   if (!text.ok()) return text.status();
   if (*text == "1" || *text == "True" || *text == "true") return true;
   if (*text == "0" || *text == "False" || *text == "false") return false;
-  return InvalidArgumentError(fmt::format("odrive: {} is not a bool", Quote(*text)));
+  return InvalidArgumentError(fmt::format("odrive: {} is not a bool", QuoteForMessage(*text)));
 }
 
 Result<Command> ParseCommandLine(std::string_view line) {
@@ -349,7 +334,7 @@ Result<Command> ParseCommandLine(std::string_view line) {
   const std::size_t semicolon = line.find(';');
   if (semicolon != std::string_view::npos) line = line.substr(0, semicolon);
   if (!IsPrintable(line)) {
-    return InvalidArgumentError(fmt::format("odrive: request {} holds control bytes", Quote(line)));
+    return InvalidArgumentError(fmt::format("odrive: request {} holds control bytes", QuoteForMessage(line)));
   }
   Command command;
   const std::size_t star = line.find('*');
@@ -359,7 +344,7 @@ Result<Command> ParseCommandLine(std::string_view line) {
     const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
     if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size() ||
         value != Checksum(line.substr(0, star))) {
-      return DataLossError(fmt::format("odrive: request {} fails its checksum", Quote(line)));
+      return DataLossError(fmt::format("odrive: request {} fails its checksum", QuoteForMessage(line)));
     }
     command.had_checksum = true;
     line = line.substr(0, star);
@@ -367,7 +352,7 @@ Result<Command> ParseCommandLine(std::string_view line) {
   const std::vector<std::string_view> words = SplitWords(line);
   if (words.empty()) return InvalidArgumentError("odrive: empty request");
   if (words[0].size() != 1) {
-    return InvalidArgumentError(fmt::format("odrive: unknown command {}", Quote(words[0])));
+    return InvalidArgumentError(fmt::format("odrive: unknown command {}", QuoteForMessage(words[0])));
   }
   command.op = words[0][0];
   for (std::size_t i = 1; i < words.size(); ++i) command.args.emplace_back(words[i]);

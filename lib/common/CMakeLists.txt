@@ -1,6 +1,7 @@
 # samara::common — Status/Result, CSV tables, small shared utilities.
 add_library(samara_common
   status.cc
+  text.cc
   csv_reader.cc
   csv_writer.cc
   file_io.cc

@@ -1,4 +1,5 @@
 #include "lib/sysid/lift_drag_fit.h"
+#include "lib/sysid/solver_options.h"
 
 #include <algorithm>
 #include <array>
@@ -84,13 +85,7 @@ Solution SolveCeres(const Problem& p, const std::array<double, 4>& start) {
     problem.SetParameterLowerBound(s.theta.data(), j, kLower[j]);
     problem.SetParameterUpperBound(s.theta.data(), j, kUpper[j]);
   }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 100;
-  options.function_tolerance = 1e-12;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-12;
-  options.logging_type = ceres::SILENT;
+  const ceres::Solver::Options options = internal::TightDenseSolverOptions(100);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   s.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;

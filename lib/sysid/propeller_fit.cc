@@ -1,4 +1,5 @@
 #include "lib/sysid/propeller_fit.h"
+#include "lib/sysid/solver_options.h"
 
 #include <algorithm>
 #include <array>
@@ -113,13 +114,7 @@ Solution SolveCeres(const Weighted& w, const std::array<double, 4>& start) {
     problem.SetParameterUpperBound(block, j % 2, kUpper[j]);
   }
   if (!w.four && problem.HasParameterBlock(s.x.data() + 2)) problem.SetParameterBlockConstant(s.x.data() + 2);
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 200;
-  options.function_tolerance = 1e-12;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-12;
-  options.logging_type = ceres::SILENT;
+  const ceres::Solver::Options options = internal::TightDenseSolverOptions(200);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   s.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
