@@ -12,6 +12,7 @@
 namespace samara::runtime {
 
 using sim::SettingsReader;
+using sim::CheckKeys;
 using sim::WhereIs;
 
 const char* DeviceKindName(DeviceKind kind) {
@@ -39,18 +40,6 @@ const DeviceSpec* RigFile::Find(DeviceKind kind) const {
 }
 
 namespace {
-
-Status CheckKeys(const toml::table& table, const std::string& source, const std::string& prefix,
-                 std::initializer_list<std::string_view> known) {
-  for (const auto& [key, node] : table) {
-    bool found = false;
-    for (std::string_view k : known) found = found || key.str() == k;
-    if (!found) {
-      return InvalidArgumentError(WhereIs(&node, source) + prefix + "." + std::string(key.str()) + ": unknown key");
-    }
-  }
-  return Status::Ok();
-}
 
 Result<const toml::table*> OptionalTable(const toml::table& parent, std::string_view key,
                                          const std::string& source) {

@@ -19,21 +19,6 @@ const char* PayloadName(Payload payload) {
 
 namespace {
 
-// A typo in a truth parameter would silently simulate the default: refuse
-// keys the table does not define.
-Status CheckKeys(const toml::table& table, const std::string& source, const std::string& prefix,
-                 std::initializer_list<std::string_view> known) {
-  for (const auto& [key, node] : table) {
-    bool found = false;
-    for (std::string_view k : known) found = found || key.str() == k;
-    if (!found) {
-      return InvalidArgumentError(WhereIs(&node, source) + prefix + "." + std::string(key.str()) +
-                                  ": unknown key");
-    }
-  }
-  return Status::Ok();
-}
-
 const toml::table* SubTable(const toml::table& sim, std::string_view key) {
   const toml::node* node = sim.get(key);
   return node != nullptr ? node->as_table() : nullptr;

@@ -13,6 +13,19 @@ std::string WhereIs(const toml::node* node, const std::string& source) {
   return fmt::format("{}:{}:{}: ", source, b.line, b.column);
 }
 
+Status CheckKeys(const toml::table& table, const std::string& source, const std::string& prefix,
+                 std::initializer_list<std::string_view> known) {
+  for (const auto& [key, node] : table) {
+    bool found = false;
+    for (std::string_view k : known) found = found || key.str() == k;
+    if (!found) {
+      return InvalidArgumentError(WhereIs(&node, source) + prefix + "." + std::string(key.str()) +
+                                  ": unknown key");
+    }
+  }
+  return Status::Ok();
+}
+
 std::string SettingsReader::Where(std::string_view key) const {
   const toml::node* node = table_.get(key);
   std::string where = WhereIs(node != nullptr ? node : &table_, source_);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,11 @@ namespace samara::sim {
 
 // "file:line:col: " for a node, "file: " when it has no position.
 std::string WhereIs(const toml::node* node, const std::string& source);
+
+// kInvalidArgument naming the first key of `table` not in `known`: a typo in
+// a rig file must not silently leave a default in force.
+Status CheckKeys(const toml::table& table, const std::string& source, const std::string& prefix,
+                 std::initializer_list<std::string_view> known);
 
 class SettingsReader {
  public:
