@@ -18,7 +18,7 @@ case "$mode" in
   --fuzz)
     cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSAMARA_FUZZ=ON \
       -DSAMARA_TESTS=ON -DSAMARA_BENCHMARKS=OFF \
-      -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
-    cmake --build build-fuzz -j "$jobs" ;;
+      -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DSAMARA_EMULATOR_TOOLS=OFF >/dev/null
+    cmake --build build-fuzz -j "$jobs" --target samara_fuzzers ;;
   *) echo "build.sh: unknown mode '$mode' (use --sanitize or --fuzz)" >&2; exit 2 ;;
 esac

@@ -14,6 +14,12 @@ function(samara_add_test name)
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
+if(SAMARA_FUZZ)
+  # Every libFuzzer harness and nothing else (scripts/build.sh --fuzz); the
+  # harnesses live in test/fuzz/ and beside their units' tests.
+  add_custom_target(samara_fuzzers)
+endif()
+
 add_subdirectory(support)
 add_subdirectory(lib)
 add_subdirectory(drivers)
