@@ -10,15 +10,7 @@
 
 #include "lib/common/csv_reader.h"
 #include "lib/common/csv_writer.h"
-
-// FUZZ_CHECK() vanishes in the fuzz build (NDEBUG); this does not.
-#define FUZZ_CHECK(condition)                                      \
-  do {                                                             \
-    if (!(condition)) {                                            \
-      std::fprintf(stderr, "FUZZ_CHECK failed: %s\n", #condition); \
-      std::abort();                                                \
-    }                                                              \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

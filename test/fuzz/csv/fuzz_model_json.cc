@@ -11,14 +11,7 @@
 
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_inputs.h"
-
-#define FUZZ_CHECK(condition)                                      \
-  do {                                                             \
-    if (!(condition)) {                                            \
-      std::fprintf(stderr, "FUZZ_CHECK failed: %s\n", #condition); \
-      std::abort();                                                \
-    }                                                              \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -9,15 +9,7 @@
 #include <string_view>
 
 #include "drivers/odrive/protocol.h"
-
-// Always on, unlike assert() under NDEBUG.
-#define FUZZ_CHECK(cond)                                      \
-  do {                                                        \
-    if (!(cond)) {                                            \
-      std::fprintf(stderr, "FUZZ_CHECK failed: %s\n", #cond); \
-      std::abort();                                           \
-    }                                                         \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 using namespace samara::drivers::odrive;
 

@@ -6,12 +6,7 @@
 #include <string_view>
 
 #include "drivers/power_module/protocol.h"
-
-// Always on, unlike assert() under NDEBUG.
-#define FUZZ_CHECK(cond) \
-  do {                    \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 using namespace samara::power_module;
 using samara::Result;

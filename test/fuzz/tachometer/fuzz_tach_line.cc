@@ -4,12 +4,7 @@
 #include <string_view>
 
 #include "drivers/tachometer/line_protocol.h"
-
-// Always on, unlike assert() under NDEBUG.
-#define FUZZ_CHECK(cond) \
-  do {                    \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 using namespace samara::tachometer;
 using samara::Result;

@@ -8,12 +8,7 @@
 #include <vector>
 
 #include "drivers/tachometer/ut372_protocol.h"
-
-// Always on, unlike assert() under NDEBUG.
-#define FUZZ_CHECK(cond) \
-  do {                    \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
+#include "test/fuzz/fuzz_check.h"
 
 using namespace samara::tachometer;
 using samara::Result;
