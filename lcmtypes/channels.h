@@ -14,5 +14,6 @@ inline constexpr char kTachometer[] = "SAMARA_TACH";
 inline constexpr char kRunMarker[] = "SAMARA_RUN_MARKER";
 inline constexpr char kLogInfo[] = "SAMARA_LOG_INFO";
 inline constexpr char kDeviceStatus[] = "SAMARA_DEVICE_STATUS";
+inline constexpr char kSession[] = "SAMARA_SESSION";
 
 }  // namespace samara::channels
