@@ -122,10 +122,14 @@ Result<DeviceSpec> ParseDevice(const std::string& name, const toml::table& t, co
 
 Result<Experiment> ParseExperiment(const toml::table& t, const std::string& source, const SafetyLimits& limits) {
   SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "experiment",
-                                   {"config", "wing", "beta_deg", "rest_s", "end_rest_s", "repeats",
+                                   {"kind", "config", "wing", "beta_deg", "rest_s", "end_rest_s", "repeats",
                                     "supply_channel", "current_limit_A", "steps"}));
   SettingsReader r(t, source, "experiment");
   Experiment e;
+  SAMARA_ASSIGN_OR_RETURN(e.kind, r.String("kind", ""));
+  if (r.Has("kind") && !IsRunKind(e.kind)) {
+    return InvalidArgumentError(r.Where("kind") + fmt::format(": unknown run kind '{}' (wing, tare, motor, prop or hil)", e.kind));
+  }
   SAMARA_ASSIGN_OR_RETURN(e.config, r.String("config", ""));
   SAMARA_ASSIGN_OR_RETURN(e.wing, r.String("wing", ""));
   std::optional<double> beta;
@@ -234,6 +238,8 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
   if (t != nullptr) {
     Experiment e;
     SAMARA_ASSIGN_OR_RETURN(e, ParseExperiment(*t, source, rig.limits));
+    // Without a kind, a simulated rig's payload says what the run measures.
+    if (e.kind.empty()) e.kind = rig.sim ? sim::PayloadName(rig.sim->payload) : "wing";
     bool moves = false, powers = false;
     for (const ExperimentStep& s : e.steps) {
       moves = moves || s.rate_rad_per_s != 0.0;
@@ -248,6 +254,10 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
     rig.experiment = std::move(e);
   }
   return rig;
+}
+
+bool IsRunKind(std::string_view kind) {
+  return kind == "wing" || kind == "tare" || kind == "motor" || kind == "prop" || kind == "hil";
 }
 
 Result<RigFile> LoadRigFile(const std::string& path) {

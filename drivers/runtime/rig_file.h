@@ -42,7 +42,12 @@ struct ExperimentStep {
   std::string where;
 };
 
+// What a run measures, which decides its reduction (MODELS.md §2, §4–§7):
+// "wing", "tare", "motor", "prop" or "hil".
+bool IsRunKind(std::string_view kind);
+
 struct Experiment {
+  std::string kind;  // a run kind; the [sim] payload's name when not given
   std::string config;
   std::string wing;
   double beta_deg = 0.0;  // NaN when absent

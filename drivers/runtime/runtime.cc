@@ -427,6 +427,7 @@ struct Runtime::Impl {
       samara::run_marker_t m;
       m.utime = m.receive_utime = NowUtime();
       m.step = began->step;
+      m.kind = e.kind;
       m.config = e.config;
       m.wing = e.wing;
       m.beta_deg = e.beta_deg;

@@ -130,6 +130,18 @@ TEST(RigFile, SettleShorterThanTheRampIsRefused) {
       << s.message();
 }
 
+TEST(RigFile, RunKindIsNamedOrComesFromThePayload) {
+  const std::string steps = "[[experiment.steps]]\nrate_rad_per_s = 10.0\n";
+  Result<RigFile> from_payload = ParseRigFile(std::string(kMinimal) + "[experiment]\n" + steps, "rig.toml");
+  ASSERT_TRUE(from_payload.ok()) << from_payload.status().ToString();
+  EXPECT_EQ(from_payload->experiment->kind, "prop");
+  Result<RigFile> named = ParseRigFile(std::string(kMinimal) + "[experiment]\nkind = \"tare\"\n" + steps, "rig.toml");
+  ASSERT_TRUE(named.ok()) << named.status().ToString();
+  EXPECT_EQ(named->experiment->kind, "tare");
+  ExpectError(std::string(kMinimal) + "[experiment]\nkind = \"flutter\"\n" + steps, StatusCode::kInvalidArgument,
+              "rig.toml:18:8: experiment.kind: unknown run kind 'flutter'");
+}
+
 TEST(RigFile, MissingFile) {
   Result<RigFile> r = LoadRigFile("/nonexistent/rig.toml");
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
