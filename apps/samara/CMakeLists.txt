@@ -15,7 +15,7 @@ target_link_libraries(samara PRIVATE samara::sysid samara::models)
 target_sources(samara PRIVATE cal_command.cc)
 target_link_libraries(samara PRIVATE samara::ati_calibration)
 # Recording.
-target_sources(samara PRIVATE drive_command.cc)
+target_sources(samara PRIVATE drive_command.cc stop_signals.cc)
 target_link_libraries(samara PRIVATE samara::driver_runtime)
 # Logs.
 target_sources(samara PRIVATE log_commands.cc)

@@ -1,8 +1,7 @@
 // samara drive RIG.toml: starts the rig's drivers and publishes on LCM until
-// SIGINT/SIGTERM (or --duration, or the end of the rig's experiment), then
-// leaves every actuator safe: turntable ramped to zero, supply off.
-#include <atomic>
-#include <csignal>
+// a stop signal (or --duration, the end of the rig's experiment, or a device
+// fault), then leaves every actuator safe: supply off, turntable ramped to
+// zero. The exit status says how it ended (exit_codes.h).
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -10,63 +9,94 @@
 #include <fmt/format.h>
 
 #include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
+#include "apps/samara/stop_signals.h"
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/runtime.h"
 #include "lib/bus/lcm_bus.h"
+#include "samara/run_marker_t.hpp"
 
 namespace samara::cli {
 namespace {
-
-// The handler only sets this flag; the control loop polls it every tick.
-std::atomic<bool> g_stop_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void OnDriveStopSignal(int) { g_stop_requested.store(true); }
-
-void InstallStopHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = &OnDriveStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns early
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 struct DriveOptions {
   std::string rig_path;
   std::string url;
   std::optional<double> duration_s;
   std::optional<double> time_scale;
+  bool allow_shared_url = false;
   bool quiet = false;
 };
 
+// "; schedule stopped in step 2 of 3 (measure), 1 of 3 steps complete".
+std::string ScheduleProgress(const runtime::RuntimeSummary& s) {
+  const int n = s.planned_steps;
+  if (n == 0 || s.end_reason == runtime::EndReason::kCompleted) return "";
+  if (s.step_reached < 0) return fmt::format("; schedule stopped in the first rest, before step 1 of {}", n);
+  if (s.step_reached >= n) {
+    return fmt::format("; schedule stopped after its last step, in the final rest ({} of {} steps complete)",
+                       s.steps_complete, n);
+  }
+  return fmt::format("; schedule stopped in step {} of {} ({}), {} of {} steps complete", s.step_reached + 1, n,
+                     s.phase_reached == samara::run_marker_t::PHASE_MEASURE ? "measure" : "settle",
+                     s.steps_complete, n);
+}
+
 void RunDrive(const DriveOptions& o) {
+  // First of all: from here on every way of ending is a stop request.
+  StopSignals::Install();
   Result<runtime::RigFile> rig = runtime::LoadRigFile(o.rig_path);
-  if (!rig.ok()) throw CommandError{rig.status().message()};
-  if (o.duration_s && !(*o.duration_s > 0.0)) throw CommandError{"--duration must be > 0 seconds"};
+  if (!rig.ok()) throw CommandError{rig.status().message(), kExitBadInput};
+  if (o.duration_s && !(*o.duration_s > 0.0)) throw CommandError{"--duration must be > 0 seconds", kExitBadInput};
   const std::string url = o.url.empty() ? bus::DefaultLcmUrl() : o.url;
   bus::LcmBus bus(url);
-  if (!bus.ok()) throw CommandError{bus.status().message()};
+  if (!bus.ok()) throw CommandError{bus.status().message(), kExitBadInput};
 
   runtime::RuntimeOptions options;
   options.duration_s = o.duration_s;
   options.time_scale = o.time_scale;
+  options.allow_shared_url = o.allow_shared_url;
+  options.command = "drive";
   options.log = o.quiet ? nullptr : stderr;
   Result<std::unique_ptr<runtime::Runtime>> rt =
       runtime::Runtime::Create(std::move(*rig), runtime::BackendRegistry::Default(), &bus, options);
-  if (!rt.ok()) throw CommandError{rt.status().message()};
+  if (!rt.ok()) throw CommandError{rt.status().message(), kExitBadInput};
+  runtime::Runtime& drive = **rt;
 
-  g_stop_requested.store(false);
-  InstallStopHandlers();
-  Status s = (*rt)->Run(&g_stop_requested);
-  if (!s.ok()) throw CommandError{s.message()};
-  const runtime::RuntimeSummary& sum = (*rt)->summary();
-  std::printf("rig %s: %.2f s on the rig clock (%.2f s wall), %llu messages on %s%s\n",
-              (*rt)->rig().name.c_str(), sum.runtime_s, sum.wall_s,
-              static_cast<unsigned long long>(sum.published), url.c_str(),
-              sum.experiment_done ? ", experiment complete" : "");
+  Status claimed = drive.ClaimUrl(StopSignals::requested());
+  if (!claimed.ok()) throw CommandError{claimed.message(), kExitBadInput};
+  Status s = drive.Run(StopSignals::requested(), StopSignals::signal_number());
+  if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitDeviceFault};
+
+  const runtime::RuntimeSummary& sum = drive.summary();
+  std::printf("rig %s: %.2f s on the rig clock (%.2f s wall), %llu messages on %s, ended: %s%s\n",
+              drive.rig().name.c_str(), sum.runtime_s, sum.wall_s, static_cast<unsigned long long>(sum.published),
+              url.c_str(), runtime::EndReasonName(sum.end_reason), sum.experiment_done ? ", experiment complete" : "");
   for (const std::string& f : sum.faults) std::printf("fault: %s\n", f.c_str());
+  std::fflush(stdout);  // a closed stdout fails here quietly: SIGPIPE is ignored
+
+  const std::string progress = ScheduleProgress(sum);
+  const size_t faults = sum.faults.size();
+  switch (sum.end_reason) {
+    case runtime::EndReason::kStopRequested: {
+      const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
+      throw CommandError{fmt::format("stopped by {}{}{}; the rig was left safe", SignalName(sig),
+                                     sig == SIGPIPE ? " (stdout or stderr closed)" : "", progress),
+                         ExitForSignal(sig)};
+    }
+    case runtime::EndReason::kDeviceFault:
+      throw CommandError{fmt::format("device fault: {}{}; the rig was left safe", sum.faults.front(), progress),
+                         kExitDeviceFault};
+    case runtime::EndReason::kCompleted:
+    case runtime::EndReason::kDuration:
+      if (faults > 0) {
+        throw CommandError{fmt::format("{} device fault{} during the run (first: {})", faults, faults == 1 ? "" : "s",
+                                       sum.faults.front()),
+                           kExitDeviceFault};
+      }
+      return;
+  }
 }
 
 }  // namespace
@@ -75,12 +105,15 @@ void AddDriveCommand(CLI::App& app) {
   auto opts = std::make_shared<DriveOptions>();
   CLI::App* cmd = app.add_subcommand(
       "drive",
-      "Start the drivers a rig file names and publish on LCM until SIGINT/SIGTERM; leaves every actuator safe");
+      "Start the drivers a rig file names and publish on LCM until a stop signal (INT, TERM, HUP, QUIT), "
+      "--duration, the end of its [experiment] or a device fault; leaves every actuator safe");
   cmd->add_option("rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")->required();
   cmd->add_option("--url", opts->url, "LCM URL (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   cmd->add_option("--duration", opts->duration_s, "Stop after S seconds on the rig clock (simulated for sim:// rigs)");
   cmd->add_option("--time-scale", opts->time_scale,
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); overrides [sim] time_scale");
+  cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
+                "Start even when another rig is publishing on the URL (warns, naming it)");
   cmd->add_flag("--quiet", opts->quiet, "No progress lines on stderr");
   cmd->callback([opts] { RunDrive(*opts); });
 }

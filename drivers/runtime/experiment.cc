@@ -1,5 +1,6 @@
 #include "drivers/runtime/experiment.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -70,6 +71,18 @@ Status CheckRampTimes(const Experiment& e, const SafetyLimits& limits) {
     }
   }
   return Status::Ok();
+}
+
+int32_t ExperimentRunner::planned_steps() const {
+  return static_cast<int32_t>(experiment_.steps.size()) * experiment_.repeats;
+}
+
+int32_t ExperimentRunner::steps_complete() const {
+  int32_t n = 0;
+  for (size_t i = 0; i < std::min(index_, phases_.size()); ++i) {
+    n += phases_[i].phase == samara::run_marker_t::PHASE_MEASURE ? 1 : 0;
+  }
+  return n;
 }
 
 std::optional<ExperimentPhase> ExperimentRunner::Update(int64_t t_us) {

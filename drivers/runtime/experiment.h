@@ -51,6 +51,11 @@ class ExperimentRunner {
   }
   bool done() const { return done_; }
   const Experiment& experiment() const { return experiment_; }
+  const std::vector<ExperimentPhase>& phases() const { return phases_; }
+  // Setpoints in the schedule (repeats included), and those whose MEASURE
+  // phase ran to its end.
+  int32_t planned_steps() const;
+  int32_t steps_complete() const;
 
  private:
   Experiment experiment_;

@@ -120,6 +120,17 @@ Result<DeviceSpec> ParseDevice(const std::string& name, const toml::table& t, co
   return d;
 }
 
+// A phase longer than this is refused: beyond it the µs runtime clock and
+// the phase arithmetic are no longer exact, and no bench runs a setpoint
+// for weeks unattended.
+Status CheckPhaseDuration(const SettingsReader& r, std::string_view key, double seconds) {
+  if (seconds > kMaxPhaseS) {
+    return OutOfRangeError(r.Where(key) + fmt::format(": {} s is longer than a phase may be ({} s, {:.1f} days)",
+                                                      seconds, kMaxPhaseS, kMaxPhaseS / 86400.0));
+  }
+  return Status::Ok();
+}
+
 Result<Experiment> ParseExperiment(const toml::table& t, const std::string& source, const SafetyLimits& limits) {
   SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "experiment",
                                    {"kind", "config", "wing", "beta_deg", "rest_s", "end_rest_s", "repeats",
@@ -137,11 +148,14 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
   e.beta_deg = beta.value_or(std::numeric_limits<double>::quiet_NaN());
   SAMARA_ASSIGN_OR_RETURN(e.rest_s, r.PositiveDouble("rest_s", 5.0, true));
   SAMARA_ASSIGN_OR_RETURN(e.end_rest_s, r.PositiveDouble("end_rest_s", e.rest_s, true));
+  SAMARA_RETURN_IF_ERROR(CheckPhaseDuration(r, "rest_s", e.rest_s));
+  SAMARA_RETURN_IF_ERROR(CheckPhaseDuration(r, "end_rest_s", e.end_rest_s));
   int64_t v = 0;
   SAMARA_ASSIGN_OR_RETURN(v, r.Int("repeats", 1, 1, 1000));
   e.repeats = static_cast<int>(v);
   SAMARA_ASSIGN_OR_RETURN(v, r.Int("supply_channel", 1, 1, 2));
   e.supply_channel = static_cast<int>(v);
+  e.supply_channel_where = WhereIs(r.Has("supply_channel") ? t.get("supply_channel") : &t, source);
   SAMARA_ASSIGN_OR_RETURN(e.current_limit_A, r.PositiveDouble("current_limit_A", limits.max_supply_current_A, true));
   if (e.current_limit_A > limits.max_supply_current_A) {
     return OutOfRangeError(r.Where("current_limit_A") + fmt::format(": {} A exceeds limits.max_supply_current_A = {} A",
@@ -164,7 +178,17 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
     SAMARA_ASSIGN_OR_RETURN(s.voltage_V, sr.OptionalDouble("voltage_V"));
     SAMARA_ASSIGN_OR_RETURN(s.settle_s, sr.PositiveDouble("settle_s", 5.0, true));
     SAMARA_ASSIGN_OR_RETURN(s.measure_s, sr.PositiveDouble("measure_s", 20.0));
+    SAMARA_RETURN_IF_ERROR(CheckPhaseDuration(sr, "settle_s", s.settle_s));
+    SAMARA_RETURN_IF_ERROR(CheckPhaseDuration(sr, "measure_s", s.measure_s));
     // Refused here, before anything moves.
+    if (s.rate_rad_per_s < 0.0) {
+      // Reduction and identification take Ω ≥ 0 (MODELS.md): a reversed
+      // spin would run to its end and give data nothing can use.
+      return OutOfRangeError(sr.Where("rate_rad_per_s") +
+                             fmt::format(": {} rad/s is negative; a schedule turns one way only, rates >= 0 "
+                                         "(reverse rotation is not supported)",
+                                         s.rate_rad_per_s));
+    }
     if (std::abs(s.rate_rad_per_s) > limits.max_turntable_rate_rad_per_s) {
       return OutOfRangeError(sr.Where("rate_rad_per_s") +
                              fmt::format(": {} rad/s exceeds limits.max_turntable_rate_rad_per_s = {} rad/s",
@@ -174,7 +198,17 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
       return OutOfRangeError(sr.Where("voltage_V") + fmt::format(": {} V outside [0, limits.max_supply_voltage_V = {} V]",
                                                                  *s.voltage_V, limits.max_supply_voltage_V));
     }
+    if (s.voltage_V && *s.voltage_V > 0.0 && e.current_limit_A == 0.0) {
+      return OutOfRangeError(sr.Where("voltage_V") +
+                             fmt::format(": {} V with a current limit of 0 A (experiment.current_limit_A, default "
+                                         "limits.max_supply_current_A): the supply could deliver no current",
+                                         *s.voltage_V));
+    }
     e.steps.push_back(s);
+  }
+  if (e.DurationS() > kMaxScheduleS) {
+    return OutOfRangeError(r.WhereTable() + fmt::format(": the schedule lasts {:.3g} s, longer than {} s ({:.1f} years)",
+                                                        e.DurationS(), kMaxScheduleS, kMaxScheduleS / 3.15576e7));
   }
   return e;
 }

@@ -34,6 +34,10 @@ struct DeviceSpec {
   std::string uri_where;  // "rig.toml:14:7: " of the uri value
 };
 
+// Longest phase (settle, measure, rest) and longest schedule, s.
+inline constexpr double kMaxPhaseS = 1e6;
+inline constexpr double kMaxScheduleS = 1e8;
+
 struct ExperimentStep {
   double rate_rad_per_s = 0.0;
   std::optional<double> voltage_V;  // absent: supply output off during the step
@@ -55,6 +59,7 @@ struct Experiment {
   double end_rest_s = 5.0;  // at rest after the last step (bias drift check)
   int repeats = 1;          // the step list runs this many times
   int supply_channel = 1;
+  std::string supply_channel_where;  // "rig.toml:L:C: " of the key (or of [experiment])
   double current_limit_A = 0.0;  // default: the rig's max_supply_current_A
   std::vector<ExperimentStep> steps;
 

@@ -10,6 +10,8 @@
 #include <mutex>
 #include <thread>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include "drivers/runtime/experiment.h"
@@ -17,6 +19,7 @@
 #include "drivers/runtime/lcm_convert.h"
 #include "lcmtypes/channels.h"
 #include "samara/run_marker_t.hpp"
+#include "samara/session_info_t.hpp"
 #include "samara/supply_command_t.hpp"
 #include "samara/turntable_command_t.hpp"
 
@@ -233,6 +236,11 @@ struct Runtime::Impl {
 
   std::unique_ptr<ExperimentRunner> experiment;
   bool shutting_down = false;
+  // Set when a device fault must end the run (PublishStatus decides).
+  bool fault_ends_run = false;
+
+  samara::session_info_t session_msg;
+  int64_t next_session_steady_us = 0;
   double last_dt_s = 0.0;  // runtime time the last AdvanceClock covered
   uint64_t handler_errors = 0;
   std::vector<lcm::Subscription*> subscriptions;
@@ -325,12 +333,49 @@ struct Runtime::Impl {
     }
     if (rig.experiment && options.run_experiment) {
       SAMARA_RETURN_IF_ERROR(CheckRampTimes(*rig.experiment, rig.limits));
+      // The supply's channel count is known only once it is built; a
+      // schedule on a channel it lacks would fault mid-run, after moving.
+      const Experiment& e = *rig.experiment;
+      const bool powers = std::any_of(e.steps.begin(), e.steps.end(),
+                                      [](const ExperimentStep& s) { return s.voltage_V.has_value(); });
+      if (powers && supply != nullptr && e.supply_channel > supply->channel_count()) {
+        return OutOfRangeError(fmt::format("{}experiment.supply_channel: channel {} but devices.{} has {} channel{}",
+                                           e.supply_channel_where, e.supply_channel, supply_spec->name,
+                                           supply->channel_count(), supply->channel_count() == 1 ? "" : "s"));
+      }
       experiment = std::make_unique<ExperimentRunner>(*rig.experiment,
                                                         rig.limits.max_turntable_accel_rad_per_s2);
     }
     tick_us = static_cast<int64_t>(std::llround(1e6 / options.control_rate_Hz));
     last_snapshots.resize(slots.size());
+    InitSession();
     return Status::Ok();
+  }
+
+  void InitSession() {
+    session_msg.utime = 0;
+    session_msg.session_id = NewSessionId();
+    session_msg.software_version = SoftwareVersion();
+    session_msg.hostname = HostName();
+    session_msg.pid = static_cast<int32_t>(::getpid());
+    session_msg.command = options.command;
+    session_msg.rig_name = rig.name;
+    session_msg.rig_file_name = rig.source;
+    session_msg.rig_file_toml = rig.text;
+    session_msg.plan_file_name = "";
+    session_msg.plan_toml = "";
+    summary->session_id = session_msg.session_id;
+  }
+
+  // Announces the session: at once when `now`, else when the wall-clock
+  // heartbeat is due (wall, not rig, clock: a listener's presence window
+  // is wall time whatever the sim's time scale).
+  void PublishSession(bool now) {
+    const int64_t steady = SteadyUs();
+    if (!now && steady < next_session_steady_us) return;
+    next_session_steady_us = steady + static_cast<int64_t>(kSessionHeartbeatS * 1e6);
+    session_msg.utime = NowUtime();
+    Publish(channels::kSession, session_msg);
   }
 
   Status StartDevices() {
@@ -424,8 +469,14 @@ struct Runtime::Impl {
     std::optional<ExperimentPhase> began = experiment->Update(now_us);
     if (began) {
       const Experiment& e = experiment->experiment();
+      // Every marker travels with its session, so a log cut anywhere
+      // still says whose markers these are.
+      PublishSession(true);
       samara::run_marker_t m;
       m.utime = m.receive_utime = NowUtime();
+      m.session_id = session_msg.session_id;
+      m.planned_duration_s = began->phase == samara::run_marker_t::PHASE_DONE ? 0.0 : began->duration_s;
+      m.planned_steps = experiment->planned_steps();
       m.step = began->step;
       m.kind = e.kind;
       m.config = e.config;
@@ -595,6 +646,12 @@ struct Runtime::Impl {
       if (changed && s.state == LifecycleState::kFault) {
         summary->faults.push_back(slots[i].spec.name + ": " + s.last_fault);
         Log(fmt::format("{}: fault: {}", slots[i].spec.name, s.last_fault));
+        // A schedule's data are useless once a device faulted, and a rig
+        // whose turntable or supply no longer obeys must not run on.
+        // Without a schedule a sensor fault is reported and the commander
+        // decides; the other devices continue.
+        const bool actuator = slots[i].spec.kind == DeviceKind::kTurntable || slots[i].spec.kind == DeviceKind::kSupply;
+        if (!shutting_down && (actuator || (experiment && !experiment->done()))) fault_ends_run = true;
       }
       last_snapshots[i] = s;
       samara::device_status_t m;
@@ -653,6 +710,7 @@ struct Runtime::Impl {
     ControlSupply(false);
     PublishSensors();
     PublishStatus(false);
+    PublishSession(false);
   }
 };
 
@@ -679,30 +737,88 @@ Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegis
   return rt;
 }
 
-Status Runtime::Run(const std::atomic<bool>* stop_requested) {
+const char* EndReasonName(EndReason reason) {
+  switch (reason) {
+    case EndReason::kCompleted: return "completed";
+    case EndReason::kDuration: return "duration";
+    case EndReason::kStopRequested: return "stop requested";
+    case EndReason::kDeviceFault: return "device fault";
+  }
+  return "unknown";
+}
+
+Status Runtime::ClaimUrl(const std::atomic<bool>* stop_requested) {
   Impl& m = *impl_;
+  PresenceOptions p;
+  p.window_s = m.options.presence_window_s;
+  p.own_session_id = m.session_msg.session_id;
+  p.stop_requested = stop_requested;
+  Status s = CheckUrlIsFree(m.bus, p);
+  if (!s.ok() && s.code() == StatusCode::kFailedPrecondition && m.options.allow_shared_url) {
+    m.Log("sharing the URL as asked (--allow-shared-url): " + s.message());
+    s = Status::Ok();
+  }
+  url_claimed_ = s.ok();
+  return s;
+}
+
+Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<int>* stop_signal) {
+  Impl& m = *impl_;
+  auto stop_asked = [&] { return stop_requested != nullptr && stop_requested->load(); };
+  auto note_stop = [&] {
+    summary_.end_reason = EndReason::kStopRequested;
+    summary_.stop_signal = stop_signal != nullptr ? stop_signal->load() : 0;
+  };
+  if (!url_claimed_) SAMARA_RETURN_IF_ERROR(ClaimUrl(stop_requested));
+  if (m.experiment) summary_.planned_steps = m.experiment->planned_steps();
+  if (stop_asked()) {
+    // Nothing was configured: nothing to make safe.
+    note_stop();
+    m.Log("stop requested before the devices started: nothing was started");
+    return Status::Ok();
+  }
   SAMARA_RETURN_IF_ERROR(m.Subscribe());
+  m.PublishSession(true);  // a rig that is starting is already there
   SAMARA_RETURN_IF_ERROR(m.StartDevices());
-  m.Log(fmt::format("rig '{}' running ({} devices{})", rig_.name, m.slots.size(),
+  m.Log(fmt::format("rig '{}' running ({} devices{}), session {:016x}", rig_.name, m.slots.size(),
                     m.sim_rig ? (m.time_scale == 0.0 ? ", sim as fast as possible"
                                                      : fmt::format(", sim at {}x", m.time_scale))
-                              : ""));
+                              : "",
+                    m.session_msg.session_id));
+  m.PublishSession(true);
   m.PublishStatus(true);
   const int64_t duration_us = m.options.duration_s ? static_cast<int64_t>(*m.options.duration_s * 1e6)
                                                    : std::numeric_limits<int64_t>::max();
   const char* why = "stop requested";
   for (;;) {
-    if (stop_requested != nullptr && stop_requested->load()) break;
+    if (stop_asked()) {
+      note_stop();
+      break;
+    }
     if (m.now_us >= duration_us) {
       why = "duration reached";
+      summary_.end_reason = EndReason::kDuration;
       break;
     }
     if (summary_.experiment_done) {
       why = "experiment done";
+      summary_.end_reason = EndReason::kCompleted;
+      break;
+    }
+    if (m.fault_ends_run) {
+      why = m.experiment ? "device fault: experiment stopped" : "device fault";
+      summary_.end_reason = EndReason::kDeviceFault;
       break;
     }
     m.AdvanceClock();
     m.Tick(m.last_dt_s);
+  }
+  if (m.experiment) {
+    summary_.steps_complete = m.experiment->steps_complete();
+    const ExperimentPhase* p = m.experiment->current();
+    const ExperimentPhase& at = p != nullptr ? *p : m.experiment->phases().back();
+    summary_.step_reached = at.step;
+    summary_.phase_reached = p != nullptr ? at.phase : samara::run_marker_t::PHASE_DONE;
   }
   m.Log(fmt::format("{} at t={:.2f} s: ramping the turntable to zero, supply off", why, m.now_us * 1e-6));
 
@@ -723,6 +839,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested) {
     m.ControlSupply(false);
     m.PublishSensors();
     m.PublishStatus(false);
+    m.PublishSession(false);
   }
   // The last word on the bus is the safe state.
   m.ControlTurntable(0.0);

@@ -4,6 +4,9 @@
 // the guards and the watchdog, and on a stop request, a device fault or the
 // end of the schedule leaves every actuator safe.
 //
+// Sessions: the runtime announces itself on SAMARA_SESSION (session.h)
+// and refuses a URL another rig is publishing on.
+//
 // Clock: a sim rig runs on its simulated clock (time_scale simulated
 // seconds per wall second, 0 = as fast as possible); otherwise the host
 // clock. Command expiry and the experiment schedule use this clock;
@@ -16,6 +19,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +27,7 @@
 
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/rig_file.h"
+#include "drivers/runtime/session.h"
 #include "lib/bus/lcm_bus.h"
 #include "lib/common/status.h"
 
@@ -33,9 +38,26 @@ struct RuntimeOptions {
   std::optional<double> duration_s;  // stop after this long on the runtime clock
   double control_rate_Hz = 100.0;
   bool run_experiment = true;        // execute [experiment] when present
-  // Optional progress lines (phase changes, faults) — e.g. stderr.
+  // Optional progress lines (phase changes, faults) — e.g. stderr. A write
+  // that fails (a closed pipe) is not an error here: the caller decides.
   std::FILE* log = nullptr;
+  // Presence check (session.h): how long to listen before starting, and
+  // whether another session on the URL is only warned about (the explicit
+  // override) rather than refused.
+  double presence_window_s = kPresenceWindowS;
+  bool allow_shared_url = false;
+  // session_info_t.command: "drive", "run", "hil".
+  std::string command = "drive";
 };
+
+// Why Run() ended; the campaign runner branches on it.
+enum class EndReason {
+  kCompleted,      // the [experiment] schedule ran to its end
+  kDuration,       // RuntimeOptions::duration_s elapsed
+  kStopRequested,  // *stop_requested (a signal: RuntimeSummary::stop_signal)
+  kDeviceFault,    // a device fault ended the run (see RuntimeSummary::faults)
+};
+const char* EndReasonName(EndReason reason);  // "completed", "duration", ...
 
 struct RuntimeSummary {
   double runtime_s = 0.0;        // on the runtime clock
@@ -44,6 +66,14 @@ struct RuntimeSummary {
   uint64_t commands_rejected = 0;
   bool experiment_done = false;
   std::vector<std::string> faults;  // "device: message"
+  EndReason end_reason = EndReason::kStopRequested;
+  int stop_signal = 0;           // with kStopRequested: the signal that asked, 0 if not a signal
+  int64_t session_id = 0;        // session_info_t.session_id of this run
+  // The schedule's progress when the run ended (all 0/-1 without one).
+  int32_t planned_steps = 0;     // setpoints, repeats included
+  int32_t steps_complete = 0;    // setpoints whose measure window ran to its end
+  int32_t step_reached = -1;     // run_marker_t.step of the phase running at the end
+  int8_t phase_reached = 0;      // run_marker_t.PHASE_* of that phase
 };
 
 class Runtime {
@@ -54,12 +84,24 @@ class Runtime {
                                                  bus::LcmBus* bus, RuntimeOptions options = {});
   ~Runtime();
 
+  // The presence check (session.h) on the bus's URL: FAILED_PRECONDITION
+  // when another session or an unannounced publisher of rig channels is
+  // there, unless options.allow_shared_url (then a warning on the log).
+  // Nothing is configured or moved before it. Run() calls it when the
+  // caller has not; a stop request ends the wait early.
+  Status ClaimUrl(const std::atomic<bool>* stop_requested = nullptr);
+
   // Configures and starts every device, then runs the control loop until
-  // *stop_requested, the duration, or the end of the schedule; then ramps
-  // the turntable to zero, switches the supply off and stops every device.
-  // A device that fails to configure or start stops everything before
-  // anything moves. The return is OK when the run ended by request.
-  Status Run(const std::atomic<bool>* stop_requested);
+  // *stop_requested, the duration, the end of the schedule, or a device
+  // fault that ends the run (any fault during a schedule — its data would
+  // be useless — and a fault of the turntable or the supply at any time);
+  // then switches the supply off, ramps the turntable to zero, publishes
+  // the final states and stops every device. summary().end_reason says
+  // which; *stop_signal (when given) is copied to summary().stop_signal.
+  // A stop requested before the devices start starts nothing. A device
+  // that fails to configure or start stops everything before anything
+  // moves: the return is then an error naming it; otherwise OK.
+  Status Run(const std::atomic<bool>* stop_requested, const std::atomic<int>* stop_signal = nullptr);
 
   const RuntimeSummary& summary() const { return summary_; }
   const RigFile& rig() const { return rig_; }
@@ -70,6 +112,7 @@ class Runtime {
   RigFile rig_;
   std::unique_ptr<Impl> impl_;
   RuntimeSummary summary_;
+  bool url_claimed_ = false;
 };
 
 }  // namespace samara::runtime

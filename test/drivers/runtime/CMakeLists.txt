@@ -1,6 +1,7 @@
 samara_add_test(driver_guards_test SOURCES guards_test.cc LIBS samara::driver_runtime)
 samara_add_test(rig_file_test SOURCES rig_file_test.cc LIBS samara::driver_runtime)
 samara_add_test(driver_runtime_test SOURCES runtime_test.cc LIBS samara::driver_runtime)
+samara_add_test(driver_session_test SOURCES session_test.cc LIBS samara::driver_runtime)
 samara_add_test(publish_alloc_test SOURCES publish_alloc_test.cc LIBS samara::driver_runtime)
 samara_add_test(threaded_supply_test SOURCES threaded_supply_test.cc LIBS samara::driver_runtime)
 

@@ -118,6 +118,37 @@ TEST(RigFile, ScheduleOverALimitIsRefusedBeforeAnythingMoves) {
   ExpectError(std::string(kMinimal) + "[experiment]\n", StatusCode::kNotFound, "needs at least one [[experiment.steps]]");
 }
 
+// Schedules that cannot run as written are refused before anything moves,
+// each with the position of the value at fault.
+TEST(RigFile, ImpossibleSchedulesAreRefused) {
+  const std::string base = std::string(kMinimal) + "[experiment]\n[[experiment.steps]]\n";
+  // Reverse rotation: refused, not run to the end for nothing to use it.
+  ExpectError(base + "rate_rad_per_s = -5.0\n", StatusCode::kOutOfRange,
+              "rig.toml:19:18: experiment.steps[0].rate_rad_per_s: -5 rad/s is negative; a schedule turns one way only");
+  // 1e308 s does not fit the µs clock: the window would end at once.
+  ExpectError(base + "rate_rad_per_s = 5.0\nmeasure_s = 1e308\n", StatusCode::kOutOfRange,
+              "rig.toml:20:13: experiment.steps[0].measure_s: 1e+308 s is longer than a phase may be (1000000 s");
+  ExpectError(base + "settle_s = 2e6\n", StatusCode::kOutOfRange,
+              "rig.toml:19:12: experiment.steps[0].settle_s: 2000000 s is longer than a phase may be");
+  ExpectError(std::string(kMinimal) + "[experiment]\nrest_s = 1e7\n[[experiment.steps]]\n", StatusCode::kOutOfRange,
+              "rig.toml:18:10: experiment.rest_s: 10000000 s is longer than a phase may be");
+  ExpectError(std::string(kMinimal) + "[experiment]\nend_rest_s = 1e7\n[[experiment.steps]]\n",
+              StatusCode::kOutOfRange, "rig.toml:18:14: experiment.end_rest_s: 10000000 s is longer");
+  // Each phase within bounds, the whole over them: 1000 × 2 × 1e5 s.
+  ExpectError(std::string(kMinimal) + "[experiment]\nrepeats = 1000\n[[experiment.steps]]\nmeasure_s = 1e5\n"
+                                      "[[experiment.steps]]\nmeasure_s = 1e5\n",
+              StatusCode::kOutOfRange, "rig.toml:17:1: [experiment]: the schedule lasts 2e+08 s, longer than 100000000 s");
+  // A voltage the supply could never deliver current at.
+  std::string with_supply = kMinimal;
+  with_supply.replace(with_supply.find("[sim]"), 5, "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n[sim]");
+  ExpectError(with_supply + "[experiment]\ncurrent_limit_A = 0\n[[experiment.steps]]\nvoltage_V = 2.0\n",
+              StatusCode::kOutOfRange,
+              "rig.toml:23:13: experiment.steps[0].voltage_V: 2 V with a current limit of 0 A");
+  // Zero volts at 0 A and rate 0 are fine.
+  EXPECT_TRUE(ParseError(with_supply + "[experiment]\ncurrent_limit_A = 0\n[[experiment.steps]]\nvoltage_V = 0.0\n").ok());
+  EXPECT_TRUE(ParseError(base + "rate_rad_per_s = 0.0\n").ok());
+}
+
 TEST(RigFile, SettleShorterThanTheRampIsRefused) {
   Result<RigFile> r = ParseRigFile(std::string(kMinimal) +
                                        "[experiment]\n[[experiment.steps]]\nrate_rad_per_s = 30.0\nsettle_s = 2.0\n",

@@ -1,8 +1,11 @@
 // The runtime end to end on the simulated bench, in-process over memq://
 // and over host-only multicast: what it publishes, the schedule, the
 // watchdog, stale and bad commands, and a sensor that stops answering.
+#include <unistd.h>
+
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <map>
 #include <string>
 #include <thread>
@@ -11,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "drivers/runtime/backend_registry.h"
+#include "drivers/runtime/experiment.h"
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/runtime.h"
 #include "lcmtypes/channels.h"
@@ -19,6 +23,7 @@
 #include "samara/force_torque_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/run_marker_t.hpp"
+#include "samara/session_info_t.hpp"
 #include "samara/supply_command_t.hpp"
 #include "samara/supply_state_t.hpp"
 #include "samara/tachometer_t.hpp"
@@ -95,6 +100,8 @@ struct Recorder {
   std::vector<samara::tachometer_t> tach;
   std::vector<samara::run_marker_t> markers;
   std::vector<samara::device_status_t> status;
+  std::vector<samara::session_info_t> sessions;
+  std::vector<std::string> order;  // SESSION / RUN_MARKER, as they arrived
   std::function<void(const samara::turntable_state_t&)> on_turntable;
 
   void Ft(const lcm::ReceiveBuffer*, const std::string&, const samara::force_torque_t* m) { ft.push_back(*m); }
@@ -105,7 +112,14 @@ struct Recorder {
   void Sup(const lcm::ReceiveBuffer*, const std::string&, const samara::supply_state_t* m) { supply.push_back(*m); }
   void Pow(const lcm::ReceiveBuffer*, const std::string&, const samara::power_t* m) { power.push_back(*m); }
   void Tach(const lcm::ReceiveBuffer*, const std::string&, const samara::tachometer_t* m) { tach.push_back(*m); }
-  void Mark(const lcm::ReceiveBuffer*, const std::string&, const samara::run_marker_t* m) { markers.push_back(*m); }
+  void Mark(const lcm::ReceiveBuffer*, const std::string& ch, const samara::run_marker_t* m) {
+    markers.push_back(*m);
+    order.push_back(ch);
+  }
+  void Sess(const lcm::ReceiveBuffer*, const std::string& ch, const samara::session_info_t* m) {
+    sessions.push_back(*m);
+    order.push_back(ch);
+  }
   void Stat(const lcm::ReceiveBuffer*, const std::string&, const samara::device_status_t* m) { status.push_back(*m); }
 
   void Attach(lcm::LCM& lcm) {
@@ -116,6 +130,7 @@ struct Recorder {
     lcm.subscribeFunction(channels::kTachometer, &Thunk<&Recorder::Tach>, this)->setQueueCapacity(10000);
     lcm.subscribeFunction(channels::kRunMarker, &Thunk<&Recorder::Mark>, this)->setQueueCapacity(10000);
     lcm.subscribeFunction(channels::kDeviceStatus, &Thunk<&Recorder::Stat>, this)->setQueueCapacity(10000);
+    lcm.subscribeFunction(channels::kSession, &Thunk<&Recorder::Sess>, this)->setQueueCapacity(10000);
   }
 };
 
@@ -124,14 +139,15 @@ struct RunResult {
   Status status;
 };
 
-RunResult RunRig(bus::LcmBus& bus, const std::string& text, RuntimeOptions options, const std::atomic<bool>* stop) {
+RunResult RunRig(bus::LcmBus& bus, const std::string& text, RuntimeOptions options, const std::atomic<bool>* stop,
+                 const std::atomic<int>* stop_signal = nullptr) {
   Result<RigFile> rig = ParseRigFile(text, "test.toml");
   EXPECT_TRUE(rig.ok()) << rig.status().ToString();
   if (!rig.ok()) return {{}, rig.status()};
   auto rt = Runtime::Create(std::move(*rig), BackendRegistry::Default(), &bus, options);
   EXPECT_TRUE(rt.ok()) << rt.status().ToString();
   if (!rt.ok()) return {{}, rt.status()};
-  Status s = (*rt)->Run(stop);
+  Status s = (*rt)->Run(stop, stop_signal);
   // Deliver what is still queued to the recorder.
   while (true) {
     auto n = bus.HandleFor(0);
@@ -198,6 +214,9 @@ measure_s = 1.0
   RunResult r = RunRig(bus, RigText("hil", "", exp), {}, nullptr);
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
   EXPECT_TRUE(r.summary.experiment_done);
+  EXPECT_EQ(r.summary.end_reason, EndReason::kCompleted);
+  EXPECT_EQ(r.summary.planned_steps, 2);
+  EXPECT_EQ(r.summary.steps_complete, 2);
   std::vector<int> phases;
   for (const auto& m : rec.markers) phases.push_back(m.phase);
   // rest, (settle, measure) x 2, spin-down (a settle at rate 0), rest, done.
@@ -209,6 +228,22 @@ measure_s = 1.0
   EXPECT_EQ(rec.markers[3].setpoint_voltage_V, 1.94);
   EXPECT_TRUE(std::isnan(rec.markers[1].setpoint_voltage_V));
   EXPECT_EQ(rec.markers[0].config, "c1");
+  // Every marker names its session, its phase's planned length and the
+  // schedule's step count; the spin-down lasts the ramp from 10 rad/s at
+  // 10 rad/s² plus the margin.
+  const std::vector<double> planned = {1.0, 2.0, 1.0, 2.0, 1.0, 1.0 + kSpinDownMarginS, 1.0, 0.0};
+  for (size_t i = 0; i < rec.markers.size(); ++i) {
+    EXPECT_EQ(rec.markers[i].session_id, r.summary.session_id) << i;
+    EXPECT_EQ(rec.markers[i].planned_steps, 2) << i;
+    EXPECT_DOUBLE_EQ(rec.markers[i].planned_duration_s, planned[i]) << i;
+  }
+  // And travels with a session_info_t published just before it.
+  for (size_t i = 0; i < rec.order.size(); ++i) {
+    if (rec.order[i] == channels::kRunMarker) {
+      ASSERT_GT(i, 0u);
+      EXPECT_EQ(rec.order[i - 1], channels::kSession) << i;
+    }
+  }
   const int64_t t_measure2 = rec.markers[4].utime, t_rest2 = rec.markers[5].utime;
   bool saw_rate = false, saw_on = false;
   for (const auto& s : rec.turntable) {
@@ -272,8 +307,12 @@ TEST(Runtime, WatchdogExpiryRampsToZeroAndSwitchesTheSupplyOff) {
     }
     if (t > 6.0) stop = true;
   };
-  RunResult r = RunRig(bus, RigText("prop", "", ""), {}, &stop);
+  std::atomic<int> stop_signal{SIGTERM};
+  RunResult r = RunRig(bus, RigText("prop", "", ""), {}, &stop, &stop_signal);
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_EQ(r.summary.end_reason, EndReason::kStopRequested);
+  EXPECT_EQ(r.summary.stop_signal, SIGTERM);
+  EXPECT_EQ(r.summary.planned_steps, 0);
   double max_cmd = 0.0;
   int64_t t_expired = 0;
   for (const auto& s : rec.turntable) {
@@ -376,7 +415,7 @@ TEST(Runtime, OverRateCommandIsClampedAndFlagged) {
   EXPECT_EQ(rec.turntable.back().commanded_rate_rad_per_s, 0.0);  // ramped down at the stop
 }
 
-TEST(Runtime, SensorThatStopsAnsweringFaultsAloneAndTheRestContinues) {
+TEST(Runtime, SensorThatStopsAnsweringDuringAScheduleStopsItSafely) {
   bus::LcmBus bus("memq://");
   Recorder rec;
   rec.Attach(bus.raw());
@@ -386,13 +425,21 @@ rest_s = 0.5
 end_rest_s = 0.5
 [[experiment.steps]]
 rate_rad_per_s = 5.0
+voltage_V = 1.5
 settle_s = 1.0
 measure_s = 4.0
 )";
-  // One read per 10 ms tick: the cell goes silent after 1 s of rig time.
-  RunResult r = RunRig(bus, RigText("wing", "fault_stop_after_reads = 100", exp), {}, nullptr);
+  // One read per 10 ms tick: the cell goes silent after 1 s of rig time,
+  // and is faulted 0.5 s later, in the measure window (1.5 s to 5.5 s).
+  RunResult r = RunRig(bus, RigText("hil", "fault_stop_after_reads = 100", exp), {}, nullptr);
   ASSERT_TRUE(r.status.ok());
-  EXPECT_TRUE(r.summary.experiment_done);
+  // The schedule's data would be useless: stopped, not run on.
+  EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
+  EXPECT_FALSE(r.summary.experiment_done);
+  EXPECT_EQ(r.summary.planned_steps, 1);
+  EXPECT_EQ(r.summary.steps_complete, 0);
+  EXPECT_EQ(r.summary.step_reached, 0);
+  EXPECT_EQ(r.summary.phase_reached, int8_t{samara::run_marker_t::PHASE_MEASURE});
   ASSERT_EQ(r.summary.faults.size(), 1u);
   EXPECT_NE(r.summary.faults[0].find("load_cell: load_cell: no sample for 0.5 s"), std::string::npos)
       << r.summary.faults[0];
@@ -408,15 +455,44 @@ measure_s = 4.0
   ASSERT_NE(t_fault, 0);
   EXPECT_NEAR(static_cast<double>(rec.ft.size()), 1000.0, 15.0);
   for (const auto& f : rec.ft) EXPECT_LT(f.utime, t_fault);
-  // The turntable carried on with the schedule after the fault.
-  bool moving_after = false;
-  for (const auto& s : rec.turntable) moving_after = moving_after || (s.utime > t_fault + 1'000'000 && s.rate_rad_per_s > 4.9);
-  EXPECT_TRUE(moving_after);
+  // The safe stop followed at once: the supply off from the next state on,
+  // the turntable ramped down (5 rad/s at 10 rad/s²: 0.5 s), never back up.
+  for (const auto& s : rec.supply) {
+    if (s.utime > t_fault + 20000) EXPECT_FALSE(s.output_on);
+  }
+  double prev = 5.0;
+  for (const auto& s : rec.turntable) {
+    if (s.utime <= t_fault + 20000) continue;
+    EXPECT_LE(s.commanded_rate_rad_per_s, prev + 1e-12);
+    prev = s.commanded_rate_rad_per_s;
+  }
+  EXPECT_EQ(rec.turntable.back().commanded_rate_rad_per_s, 0.0);
+  EXPECT_LT((rec.turntable.back().utime - t_fault) * 1e-6, 0.5 + 2.0);
+  // No DONE marker: the schedule did not end.
+  for (const auto& m : rec.markers) EXPECT_NE(m.phase, int8_t{samara::run_marker_t::PHASE_DONE});
   for (const auto& s : rec.status) {
     if (s.device != "load_cell") {
       EXPECT_NE(s.lifecycle_state, 3) << s.device;
     }
   }
+}
+
+TEST(Runtime, WithoutAScheduleASensorFaultIsReportedAndTheRestContinue) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  RuntimeOptions o;
+  o.duration_s = 3.0;
+  RunResult r = RunRig(bus, RigText("wing", "fault_stop_after_reads = 100", ""), o, nullptr);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.summary.end_reason, EndReason::kDuration);
+  EXPECT_NEAR(r.summary.runtime_s, 3.0, 0.05);
+  ASSERT_EQ(r.summary.faults.size(), 1u);
+  EXPECT_NE(r.summary.faults[0].find("load_cell"), std::string::npos);
+  // The power sensor and the turntable went on publishing to the end.
+  ASSERT_FALSE(rec.power.empty());
+  EXPECT_GT(rec.power.back().utime - rec.power.front().utime, 2'800'000);
+  EXPECT_GT(rec.turntable.back().utime - rec.turntable.front().utime, 2'900'000);
 }
 
 TEST(Runtime, NonFiniteSamplesAreCountedNotPublished) {
@@ -448,6 +524,9 @@ TEST(Runtime, GarbledTurntableFeedbackIsNotPublishedAndFaultsWhenPersistent) {
   ASSERT_TRUE(r.status.ok());
   for (const auto& s : rec.turntable) ASSERT_TRUE(std::isfinite(s.rate_rad_per_s));
   EXPECT_EQ(rec.turntable.size(), 48u);  // 60 reads, every 5th dropped
+  // A turntable that no longer answers ends the run, schedule or not.
+  EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
+  EXPECT_LT(r.summary.runtime_s, 2.0);
   ASSERT_EQ(r.summary.faults.size(), 1u);
   EXPECT_NE(r.summary.faults[0].find("turntable: turntable: no feedback"), std::string::npos) << r.summary.faults[0];
 }
@@ -603,6 +682,111 @@ TEST(Runtime, DeviceThatFailsToStartStopsEverythingBeforeAnythingMoves) {
   }
   EXPECT_TRUE(rec.turntable.empty());
   EXPECT_TRUE(rec.ft.empty());
+}
+
+TEST(Runtime, AnnouncesItsSessionAtStartEverySecondAndWithEveryMarker) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  RuntimeOptions o;
+  o.duration_s = 2.5;
+  o.time_scale = 1.0;  // the heartbeat is on the wall clock
+  const std::string text = RigText("wing", "", "");
+  RunResult r = RunRig(bus, text, o, nullptr);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_NE(r.summary.session_id, 0);
+  // Before and after the devices start, then at 1, 2 s (and 3 s in the
+  // safe stop, were it that long).
+  ASSERT_GE(rec.sessions.size(), 4u);
+  ASSERT_LE(rec.sessions.size(), 6u);
+  for (size_t i = 0; i < rec.sessions.size(); ++i) {
+    const samara::session_info_t& m = rec.sessions[i];
+    EXPECT_EQ(m.session_id, r.summary.session_id);
+    EXPECT_EQ(m.command, "drive");
+    EXPECT_EQ(m.rig_name, "test");
+    EXPECT_EQ(m.rig_file_name, "test.toml");
+    EXPECT_EQ(m.rig_file_toml, text);
+    EXPECT_EQ(m.pid, ::getpid());
+    EXPECT_FALSE(m.hostname.empty());
+    EXPECT_EQ(m.software_version.rfind("samara-bench ", 0), 0u) << m.software_version;
+    EXPECT_NE(m.software_version.find(" (git "), std::string::npos) << m.software_version;
+    EXPECT_EQ(m.plan_file_name, "");
+    EXPECT_EQ(m.plan_toml, "");
+    if (i >= 2) EXPECT_NEAR((m.utime - rec.sessions[i - 1].utime) * 1e-6, kSessionHeartbeatS, 0.1) << i;
+  }
+  // Two runs, two sessions.
+  RuntimeOptions quick;
+  quick.duration_s = 0.1;
+  RunResult again = RunRig(bus, text, quick, nullptr);
+  EXPECT_NE(again.summary.session_id, r.summary.session_id);
+}
+
+TEST(Runtime, InterruptedScheduleReportsTheStepItReached) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  const std::string exp = R"(
+[experiment]
+rest_s = 1.0
+repeats = 2
+[[experiment.steps]]
+rate_rad_per_s = 5.0
+settle_s = 1.0
+measure_s = 2.0
+[[experiment.steps]]
+rate_rad_per_s = 10.0
+settle_s = 1.0
+measure_s = 2.0
+)";
+  std::atomic<bool> stop{false};
+  // Stopped 8.5 s in: step 0 (1–4 s), step 1 (4–7 s), step 2's measure (8–10 s).
+  rec.on_turntable = [&](const samara::turntable_state_t& s) {
+    if (!rec.markers.empty() && s.utime - rec.markers[0].utime > 8'500'000) stop = true;
+  };
+  RunResult r = RunRig(bus, RigText("wing", "", exp), {}, &stop);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.summary.end_reason, EndReason::kStopRequested);
+  EXPECT_EQ(r.summary.stop_signal, 0);  // not a signal
+  EXPECT_EQ(r.summary.planned_steps, 4);
+  EXPECT_EQ(r.summary.steps_complete, 2);
+  EXPECT_EQ(r.summary.step_reached, 2);
+  EXPECT_EQ(r.summary.phase_reached, int8_t{samara::run_marker_t::PHASE_MEASURE});
+  EXPECT_FALSE(r.summary.experiment_done);
+}
+
+TEST(Runtime, StopRequestedBeforeTheDevicesStartStartsNothing) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  std::atomic<bool> stop{true};
+  std::atomic<int> sig{SIGHUP};
+  RunResult r = RunRig(bus, RigText("wing", "", ""), {}, &stop, &sig);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.summary.end_reason, EndReason::kStopRequested);
+  EXPECT_EQ(r.summary.stop_signal, SIGHUP);
+  EXPECT_TRUE(rec.turntable.empty());
+  EXPECT_TRUE(rec.ft.empty());
+  EXPECT_TRUE(rec.sessions.empty());
+}
+
+TEST(Runtime, ScheduleOnASupplyChannelTheSupplyLacksIsRefusedAtCreate) {
+  bus::LcmBus bus("memq://");
+  std::string text = RigText("hil", "", R"(
+[experiment]
+supply_channel = 2
+[[experiment.steps]]
+rate_rad_per_s = 5.0
+voltage_V = 1.0
+)");
+  text.replace(text.find("publish_rate_Hz = 10"), 20, "publish_rate_Hz = 10\nchannels = 1");
+  Result<RigFile> rig = ParseRigFile(text, "test.toml");
+  ASSERT_TRUE(rig.ok()) << rig.status().ToString();
+  auto rt = Runtime::Create(std::move(*rig), BackendRegistry::Default(), &bus, {});
+  ASSERT_FALSE(rt.ok());
+  EXPECT_EQ(rt.status().code(), StatusCode::kOutOfRange);
+  EXPECT_NE(rt.status().message().find("test.toml:40:18: experiment.supply_channel: channel 2 but devices.supply has 1 channel"),
+            std::string::npos)
+      << rt.status().message();
 }
 
 }  // namespace
