@@ -284,6 +284,24 @@ void StopMidStepLeavesTheRigSafe(int sig, const std::string& name, int port) {
   EXPECT_NE(out.find("schedule stopped in step 1 of 3"), std::string::npos) << out;
   ExpectSafeFinalStates(listener);
   EXPECT_GE(RampStates(listener, 18.8), 2);
+  {
+    std::lock_guard<std::mutex> l(listener.mu);
+    if (!listener.turntable.empty() && !listener.supply.empty()) {
+      const auto& tt = listener.turntable.back();
+      samara::supply_state_t sup = listener.supply.back();
+      for (auto it = listener.supply.rbegin(); it != listener.supply.rend(); ++it) {
+        if (it->channel == 1) {
+          sup = *it;
+          break;
+        }
+      }
+      std::printf("%s: %s; last turntable_state_t: commanded %.3f rad/s, measured %.3f rad/s; last supply_state_t: "
+                  "channel %d output %s, %.3f V measured\n",
+                  name.c_str(), end.exited ? ("exit " + std::to_string(end.code)).c_str() : "killed",
+                  tt.commanded_rate_rad_per_s, tt.rate_rad_per_s, sup.channel, sup.output_on ? "on" : "off",
+                  sup.measured_voltage_V);
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 
