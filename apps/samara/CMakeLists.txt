@@ -1,6 +1,6 @@
 # The `samara` CLI: one executable, one source file per command group.
 # Each group appends its own sources and libraries on its own lines below.
-add_executable(samara main.cc)
+add_executable(samara main.cc command_io.cc)
 target_link_libraries(samara PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json samara::common)
 target_include_directories(samara PRIVATE ${SAMARA_SOURCE_ROOT})
 target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSION}")

@@ -9,8 +9,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/json_output.h"
+#include "apps/samara/sysid_cli_support.h"
 #include "drivers/ati_daq/calibration.h"
 
 namespace samara::cli {
@@ -65,11 +67,23 @@ void RunCal(const CalOptions& options) {
   fmt::print("file units: force {} (×{} → N), torque {} (×{} → N·m), distance {}\n",
              cal.force_units, cal.newtons_per_force_unit, cal.torque_units,
              cal.newton_metres_per_torque_unit, cal.dist_units);
-  fmt::print("matrix in SI (N/V for Fx..Fz, N·m/V for Tx..Tz), columns gauges 0..5:\n");
-  for (int i = 0; i < 6; ++i) {
-    fmt::print("  {}", kAxisNames[i]);
-    for (int j = 0; j < 6; ++j) fmt::print(" {:>12.6g}", cal.matrix(i, j));
-    fmt::print("   max {:.6g} {}\n", cal.max_si[i], i < 3 ? "N" : "N·m");
+  // Force rows in N/V, torque rows in N·m/V: one table each, so every
+  // column has one unit and one number format.
+  for (int block = 0; block < 2; ++block) {
+    const char* unit = block == 0 ? "N" : "N·m";
+    std::vector<std::string> header = {"axis"};
+    for (int j = 0; j < 6; ++j) header.push_back(fmt::format("gauge {} ({}/V)", j, unit));
+    header.push_back(fmt::format("max ({})", unit));
+    std::vector<std::vector<std::string>> rows;
+    for (int i = 3 * block; i < 3 * block + 3; ++i) {
+      std::vector<std::string> row = {kAxisNames[i]};
+      for (int j = 0; j < 6; ++j) row.push_back(fmt::format("{:.5e}", cal.matrix(i, j)));
+      row.push_back(fmt::format("{:.5e}", cal.max_si[i]));
+      rows.push_back(std::move(row));
+    }
+    fmt::print("{} matrix in SI, rows {}:\n", block == 0 ? "force" : "torque",
+               block == 0 ? "Fx..Fz" : "Tx..Tz");
+    fmt::print("{}", FormatTextTable(header, rows, {false, true, true, true, true, true, true, true}));
   }
 
   nlohmann::json out;
@@ -104,16 +118,13 @@ void RunCal(const CalOptions& options) {
     const Vector6d w = cal.Apply(*volts);
     fmt::print("wrench for volts {}: ", options.volts);
     for (int i = 0; i < 6; ++i) {
-      fmt::print("{}{} = {:.6g} {}", i ? ", " : "", kAxisNames[i], w[i], i < 3 ? "N" : "N·m");
+      fmt::print("{}{} = {:.5e} {}", i ? ", " : "", kAxisNames[i], w[i], i < 3 ? "N" : "N·m");
     }
     fmt::print("\n");
     out["volts"] = std::vector<double>(volts->data(), volts->data() + 6);
     out["wrench"] = std::vector<double>(w.data(), w.data() + 6);
   }
-  if (!options.json.empty()) {
-    Status s = WriteJsonFile(options.json, out);
-    if (!s.ok()) throw CommandError{s.message()};
-  }
+  WriteJsonOrThrow(options.json, out);
 }
 
 }  // namespace
@@ -126,7 +137,7 @@ void AddCalCommand(CLI::App& app) {
   cmd->add_option("--volts", options->volts,
                   "six bias-free gauge voltages v0,...,v5: print the wrench they mean");
   cmd->add_option("--json", options->json, "write the results as JSON (keys matrix, wrench, ...)");
-  cmd->callback([options] { RunCal(*options); });
+  DeclareFiles(cmd, {"file"}, {"--json"}).Run([options] { RunCal(*options); });
 }
 
 }  // namespace samara::cli

@@ -1,4 +1,4 @@
-// JSON files of the CLI: atomic writes, and reads of the files other
+// JSON files of the CLI: writes through the command's declared outputs, and reads of the files other
 // commands wrote (motor.json, prop.json) with errors that name the file
 // and the key.
 #pragma once
@@ -12,7 +12,12 @@
 
 namespace samara::cli {
 
-/// Writes `value` (pretty-printed, final newline) atomically to `path`.
+/// `value` pretty-printed with a final newline, as every --json file is.
+std::string JsonText(const nlohmann::json& value);
+
+/// Writes JsonText(value) to `path`, an output the running command
+/// declared (see command_io.h: never over an input, an existing file only
+/// with --force and by an atomic rename).
 Status WriteJsonFile(const std::string& path, const nlohmann::json& value);
 
 /// Parses `text`; `source` names it in errors ("motor.json: not valid JSON:

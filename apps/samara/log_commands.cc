@@ -14,7 +14,13 @@
 
 #include <fmt/format.h>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
+#include "apps/samara/sysid_cli_support.h"
+#include "lib/common/text.h"
+#include "lib/bus/lcm_bus.h"
+#include "lib/common/file_io.h"
 #include "lib/logio/log_export.h"
 #include "lib/logio/logger.h"
 
@@ -30,24 +36,22 @@ struct LogOptions {
   std::string channel = ".*";
   int flush_ms = 100;
   std::string rig;
-  bool force = false;
   double status_s = 2.0;
 };
 
 void RunLog(const LogOptions& o) {
+  const CommandFiles& files = *CommandFiles::Active();
   logio::LoggerOptions lo;
   lo.out_path = o.out;
-  lo.overwrite = o.force;
+  lo.overwrite = files.force();
   lo.url = o.url;
   lo.channel_regex = o.channel;
   lo.flush_ms = o.flush_ms;
   if (!o.rig.empty()) {
-    std::ifstream in(o.rig, std::ios::binary);
-    if (!in) throw CommandError{o.rig + ": cannot read the rig file"};
-    std::ostringstream text;
-    text << in.rdbuf();
+    Result<std::string> text = ReadFileToString(o.rig);
+    if (!text.ok()) throw CommandError{text.status().message() + " (--rig: cannot read the rig file)"};
     lo.rig_file_name = o.rig;
-    lo.rig_file_text = text.str();
+    lo.rig_file_text = *text;
   }
   // software_version stays empty: the logger records its version and git revision.
 
@@ -58,38 +62,67 @@ void RunLog(const LogOptions& o) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+  sigaction(SIGQUIT, &sa, nullptr);
+  // A closed pipe on stdout (`samara log ... | head`) must not kill the
+  // recording; the table is then simply not seen.
+  signal(SIGPIPE, SIG_IGN);
 
+  const bool replacing = NameExists(o.out);  // only with --force, checked before
+  const std::string url = o.url.empty() ? bus::DefaultLcmUrl() : o.url;
   auto logger = logio::Logger::Start(lo);
   if (!logger.ok()) throw CommandError{logger.status().message()};
   std::fprintf(stderr, "samara log: recording '%s' from %s into %s (Ctrl-C to stop)\n",
                o.channel.c_str(), (*logger)->url().c_str(), o.out.c_str());
+  auto print_warnings = [&] {
+    for (const std::string& w : (*logger)->TakeWarnings()) {
+      std::fprintf(stderr, "samara log: warning: %s\n", w.c_str());
+    }
+  };
   auto next_status = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.status_s);
   while (g_stop_signal == 0 && (*logger)->health().ok()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    print_warnings();
     if (o.status_s > 0 && std::chrono::steady_clock::now() >= next_status) {
       std::fprintf(stderr, "%s\n", (*logger)->StatusLine().c_str());
       next_status += std::chrono::duration<double>(o.status_s);
     }
   }
+  const double elapsed_s = (*logger)->elapsed_s();
   Status s = (*logger)->Stop();
-  std::fputs((*logger)->SummaryTable().c_str(), stdout);
-  std::fflush(stdout);
+  print_warnings();
   if (!s.ok()) {
+    std::fputs((*logger)->SummaryTable().c_str(), stdout);
+    std::fflush(stdout);
     throw CommandError{s.message() + " (the log keeps everything written before the error)"};
   }
+  if ((*logger)->messages_logged() == 0) {
+    // Nothing to keep: a data-less log would only block the retry.
+    std::string file = fmt::format("{} holds no message", o.out);
+    if ((*logger)->discarded_empty()) {
+      file = replacing ? fmt::format("{} left as it was", o.out)
+                       : fmt::format("no log written ({} not created)", o.out);
+    }
+    throw CommandError{fmt::format("nothing arrived on {} in {:.1f} s (channels '{}'); {}", url,
+                                   elapsed_s, o.channel, file),
+                       kExitNoData};
+  }
+  std::fputs((*logger)->SummaryTable().c_str(), stdout);
+  std::fflush(stdout);
 }
 
 struct ExportCliOptions {
   std::string log;
   std::string out;
-  bool force = false;
 };
 
 void RunExport(const ExportCliOptions& o) {
   logio::ExportOptions eo;
   eo.log_path = o.log;
   eo.out_dir = o.out;
-  eo.overwrite = o.force;
+  const CommandFiles& files = *CommandFiles::Active();
+  eo.overwrite = files.force();
+  eo.inputs = files.InputIdentities();
   auto report = logio::ExportLog(eo);
   if (!report.ok()) {
     const std::string& m = report.status().message();
@@ -98,21 +131,35 @@ void RunExport(const ExportCliOptions& o) {
   for (const std::string& w : report->read_stats.warnings) {
     std::fprintf(stderr, "samara export: warning: %s\n", w.c_str());
   }
+  uint64_t rows = 0;
+  std::vector<std::vector<std::string>> table;
   for (const logio::ChannelExport& c : report->exported) {
-    std::printf("%s (%s): %llu rows, %zu columns -> %s\n",
-                logio::PrintableChannel(c.channel).c_str(), c.type_name.c_str(),
-                static_cast<unsigned long long>(c.rows), c.columns, c.file.c_str());
+    rows += c.rows;
+    table.push_back({logio::PrintableChannel(c.channel), c.type_name, std::to_string(c.rows),
+                     std::to_string(c.columns), c.file});
     if (c.undecodable > 0) {
-      std::fprintf(stderr, "samara export: warning: %s: %llu messages could not be decoded, skipped\n",
+      std::fprintf(stderr, "samara export: warning: %s: %s could not be decoded, skipped\n",
                    logio::PrintableChannel(c.channel).c_str(),
-                   static_cast<unsigned long long>(c.undecodable));
+                   Counted(c.undecodable, "message").c_str());
     }
   }
-  for (const logio::SkippedChannel& c : report->skipped) {
-    std::printf("%s: unknown type (fingerprint %016llx), %llu messages skipped\n",
-                logio::PrintableChannel(c.channel).c_str(),
-                static_cast<unsigned long long>(c.fingerprint),
-                static_cast<unsigned long long>(c.messages));
+  std::printf("samara export: %s -> %s: %s, %s\n", o.log.c_str(), o.out.c_str(),
+              Counted(report->exported.size(), "channel").c_str(), Counted(rows, "row").c_str());
+  std::fputs(FormatTextTable({"channel", "type", "rows", "columns", "file"}, table,
+                             {false, false, true, true, false})
+                 .c_str(),
+             stdout);
+  if (!report->skipped.empty()) {
+    std::vector<std::vector<std::string>> skipped;
+    for (const logio::SkippedChannel& c : report->skipped) {
+      skipped.push_back({logio::PrintableChannel(c.channel),
+                         fmt::format("0x{:016x}", static_cast<unsigned long long>(c.fingerprint)),
+                         std::to_string(c.messages)});
+    }
+    std::printf("skipped, of a type samara does not know:\n");
+    std::fputs(FormatTextTable({"channel", "fingerprint", "messages"}, skipped, {false, false, true})
+                   .c_str(),
+               stdout);
   }
 }
 
@@ -132,19 +179,20 @@ void AddLogCommands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 60000));
   log->add_option("--rig", log_opts->rig, "rig file whose name and text go into the log's header");
-  log->add_flag("--force", log_opts->force, "overwrite FILE if it exists");
   log->add_option("--status-s", log_opts->status_s, "status line period on stderr [s], 0 = none")
       ->capture_default_str();
-  log->callback([log_opts] { RunLog(*log_opts); });
+  DeclareFiles(log, {"--rig"}, {"--out"}).Run([log_opts] { RunLog(*log_opts); });
 
   auto exp_opts = std::make_shared<ExportCliOptions>();
   CLI::App* exp = app.add_subcommand(
       "export", "Write one CSV per channel of an LCM event log (header row names every field, "
                 "utime first); channels of unknown type are reported and skipped");
   exp->add_option("LOG", exp_opts->log, "LCM event log (samara log or lcm-logger)")->required();
-  exp->add_option("--out", exp_opts->out, "output directory (created if missing)")->required();
-  exp->add_flag("--force", exp_opts->force, "overwrite CSV files already in DIR");
-  exp->callback([exp_opts] { RunExport(*exp_opts); });
+  exp->add_option("--out", exp_opts->out,
+                  "output directory (created if missing); a CSV already there is replaced only "
+                  "with --force")
+      ->required();
+  DeclareFiles(exp, {"LOG"}, {}, {"--out"}).Run([exp_opts] { RunExport(*exp_opts); });
 }
 
 }  // namespace samara::cli

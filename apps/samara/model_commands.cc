@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
@@ -137,7 +138,7 @@ void SetupModelWing(CLI::App& model) {
                   "also give thrust and torque at this revolving speed, rad/s")
       ->check(PositiveFiniteNumber());
   cmd->add_option("--json", options->json, "write the results as JSON");
-  cmd->callback([options] { RunModelWing(*options); });
+  DeclareFiles(cmd, {"--geometry"}, {"--json"}).Run([options] { RunModelWing(*options); });
 }
 
 // ---------------------------------------------------------------- prop
@@ -211,7 +212,7 @@ void SetupModelProp(CLI::App& model) {
       ->required()
       ->check(NonNegativeFiniteNumber());
   cmd->add_option("--json", options->json, "write the results as JSON");
-  cmd->callback([options] { RunModelProp(*options); });
+  DeclareFiles(cmd, {"--prop", "--motor"}, {"--json"}).Run([options] { RunModelProp(*options); });
 }
 
 }  // namespace

@@ -14,10 +14,12 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "lcmtypes/channels.h"
 #include "lib/common/csv_writer.h"
 #include "lib/common/file_io.h"
+#include "lib/common/text.h"
 #include "lib/logio/event_log.h"
 #include "lib/reduction/window_reduction.h"
 #include "samara/force_torque_t.hpp"
@@ -201,10 +203,10 @@ void RunReduce(const ReduceOptions& opt) {
                       {"thrust_sd", p.thrust_N.sd}, {"torque", p.torque_Nm.mean},
                       {"torque_sd", p.torque_Nm.sd}, {"n_ft", p.thrust_N.n}});
   }
-  if (Status s = csv.WriteFile(opt.out_path); !s.ok()) throw CommandError{s.message()};
+  WriteOutputOrThrow(opt.out_path, csv.text());
 
-  std::printf("%s: %zu points from %zu load-cell and %zu turntable samples\n",
-              opt.log_path.c_str(), reduced->points.size(), run.wrench.size(), run.rate.size());
+  std::printf("%s: %s from %zu load-cell and %zu turntable samples\n", opt.log_path.c_str(),
+              Counted(reduced->points.size(), "point").c_str(), run.wrench.size(), run.rate.size());
   std::printf("%-10s %5s %12s %12s %12s %12s %7s\n", "config", "step", "omega", "thrust_N",
               "torque_Nm", "thrust_sd", "n");
   for (const auto& p : reduced->points) {
@@ -230,9 +232,7 @@ void RunReduce(const ReduceOptions& opt) {
                         {"bias_drift", drift},
                         {"arm_m", geometry.arm_m},
                         {"n_points", reduced->points.size()}};
-    if (Status s = WriteFileAtomically(opt.json_path, j.dump(2) + "\n"); !s.ok()) {
-      throw CommandError{s.message()};
-    }
+    WriteOutputOrThrow(opt.json_path, j.dump(2) + "\n");
   }
 }
 
@@ -255,7 +255,7 @@ void AddReduceCommand(CLI::App& app) {
       ->check(CLI::IsMember({-1.0, 1.0}));
   cmd->add_option("--discard-s", opt->discard_s, "seconds dropped at the start of each window")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([opt] { RunReduce(*opt); });
+  DeclareFiles(cmd, {"log"}, {"--out", "--json"}).Run([opt] { RunReduce(*opt); });
 }
 
 }  // namespace samara::cli

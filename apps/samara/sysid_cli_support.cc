@@ -1,11 +1,16 @@
 #include "apps/samara/sysid_cli_support.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <optional>
+#include <utility>
 #include <cmath>
 #include <numbers>
 
 #include <fmt/format.h>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/json_output.h"
 
 namespace samara::cli {
@@ -23,6 +28,92 @@ std::size_t DisplayWidth(const std::string& text) {
   std::size_t width = 0;
   for (unsigned char c : text) width += (c & 0xC0) != 0x80;
   return width;
+}
+
+// A cell as FormatValue/FormatSe or a fixed format print it: [-+]digits
+// [.digits][e[-+]digits], decimal only (no hex, no nan/inf).
+struct NumberCell {
+  double value = 0.0;
+  bool integer = true;   // no '.' and no exponent
+  int significant = 0;   // digits shown, leading zeros not counted
+};
+
+std::optional<NumberCell> ParseNumberCell(const std::string& text) {
+  std::size_t i = 0;
+  if (i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
+  NumberCell cell;
+  bool digits = false, leading = true;
+  int shown = 0;
+  for (; i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.'); ++i) {
+    if (text[i] == '.') {
+      if (!cell.integer) return std::nullopt;
+      cell.integer = false;
+      continue;
+    }
+    digits = true;
+    if (text[i] != '0') leading = false;
+    if (!leading) ++shown;
+  }
+  if (!digits) return std::nullopt;
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    cell.integer = false;
+    ++i;
+    if (i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
+    const std::size_t exponent_start = i;
+    while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i;
+    if (i == exponent_start) return std::nullopt;
+  }
+  if (i != text.size()) return std::nullopt;
+  cell.value = std::strtod(text.c_str(), nullptr);
+  if (!std::isfinite(cell.value)) return std::nullopt;
+  cell.significant = std::max(shown, 1);
+  return cell;
+}
+
+// One number format per column: a column whose cells are all numbers (an
+// empty or "-" cell aside) and not all integers is rewritten in one
+// notation with the digits its most precise cell shows: fixed with as many
+// decimals as that cell needs when every value lies in [1e-3, 1e6), else
+// scientific ("1.23457e-04").
+void HarmonizeNumberColumns(std::vector<std::vector<std::string>>* rows, std::size_t columns) {
+  for (std::size_t col = 0; col < columns; ++col) {
+    std::vector<std::pair<std::size_t, NumberCell>> cells;
+    bool numeric = true, all_integer = true;
+    for (std::size_t r = 0; r < rows->size() && numeric; ++r) {
+      if (col >= (*rows)[r].size()) continue;
+      const std::string& text = (*rows)[r][col];
+      if (text.empty() || text == "-") continue;
+      const std::optional<NumberCell> cell = ParseNumberCell(text);
+      if (!cell) {
+        numeric = false;
+        break;
+      }
+      all_integer &= cell->integer;
+      cells.emplace_back(r, *cell);
+    }
+    if (!numeric || all_integer || cells.empty()) continue;
+    int significant = 1;
+    bool fixed = true;
+    int decimals = 0;
+    for (const auto& [r, cell] : cells) {
+      significant = std::max(significant, cell.significant);
+      const double magnitude = std::abs(cell.value);
+      if (magnitude != 0.0 && (magnitude < 1e-3 || magnitude >= 1e6)) fixed = false;
+    }
+    if (fixed) {
+      for (const auto& [r, cell] : cells) {
+        const double magnitude = std::abs(cell.value);
+        if (magnitude == 0.0) continue;
+        const int exponent = static_cast<int>(std::floor(std::log10(magnitude)));
+        decimals = std::max(decimals, cell.significant - 1 - exponent);
+      }
+      decimals = std::min(decimals, 9);
+    }
+    for (const auto& [r, cell] : cells) {
+      (*rows)[r][col] = fixed ? fmt::format("{:.{}f}", cell.value, decimals)
+                              : fmt::format("{:.{}e}", cell.value, significant - 1);
+    }
+  }
 }
 
 }  // namespace
@@ -101,15 +192,17 @@ void RequireRowsOrThrow(const CsvTable& table, std::size_t min_rows, const char*
 
 void WriteJsonOrThrow(const std::string& path, const nlohmann::json& value) {
   if (path.empty()) return;
-  ThrowIfError(WriteJsonFile(path, value));
+  WriteOutputOrThrow(path, JsonText(value));
 }
 
 double DegToRad(double degrees) { return degrees * std::numbers::pi / 180.0; }
 double RadToDeg(double radians) { return radians * 180.0 / std::numbers::pi; }
 
 std::string FormatTextTable(const std::vector<std::string>& header,
-                            const std::vector<std::vector<std::string>>& rows,
+                            const std::vector<std::vector<std::string>>& given_rows,
                             const std::vector<bool>& right, const std::string& indent) {
+  std::vector<std::vector<std::string>> rows = given_rows;
+  HarmonizeNumberColumns(&rows, header.size());
   std::vector<std::size_t> width(header.size(), 0);
   auto measure = [&](const std::vector<std::string>& row) {
     for (std::size_t i = 0; i < row.size() && i < width.size(); ++i) {

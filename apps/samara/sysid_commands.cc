@@ -12,12 +12,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
 #include "apps/samara/sysid_inputs.h"
 #include "lib/common/csv_reader.h"
 #include "lib/common/csv_writer.h"
+#include "lib/common/text.h"
 #include "lib/models/lift_drag.h"
 #include "lib/models/revolving_wing.h"
 #include "lib/sysid/lift_drag_fit.h"
@@ -166,8 +168,8 @@ void RunCtcq(const CtcqOptions& options) {
   out["configs"] = std::move(configs);
   out["outliers"] = std::move(all_outliers);
 
-  fmt::print("samara sysid ctcq: {} ({} points, {} configurations)\n", options.points,
-             table.num_rows(), groups.size());
+  fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points,
+             Counted(table.num_rows(), "point"), Counted(groups.size(), "configuration"));
   fmt::print("method: {} (T = C_T Omega^2, Q = C_Q Omega^2)\n", method);
   fmt::print("{}", FormatTextTable({"config", "wing", "beta_deg", "n", "C_T (N·s²)", "SE",
                                     "C_Q (N·m·s²)", "SE", "RMSE T (N)", "RMSE Q (N·m)"},
@@ -179,7 +181,7 @@ void RunCtcq(const CtcqOptions& options) {
     fmt::print("{}", outlier_text);
   }
   if (!options.out.empty()) {
-    ThrowIfError(csv.WriteFile(options.out));
+    WriteOutputOrThrow(options.out, csv.text());
     fmt::print("wrote {}\n", options.out);
   }
   WriteJsonOrThrow(options.json, out);
@@ -197,7 +199,7 @@ void SetupCtcq(CLI::App& sysid) {
                   "write config,wing,beta_deg,C_T,C_T_se,C_Q,C_Q_se,n as CSV (the input of "
                   "`sysid wing --coeffs`)");
   cmd->add_option("--json", options->json, "write the results as JSON");
-  cmd->callback([options] { RunCtcq(*options); });
+  DeclareFiles(cmd, {"--points"}, {"--out", "--json"}).Run([options] { RunCtcq(*options); });
 }
 
 // ---------------------------------------------------------------- wing
@@ -343,8 +345,9 @@ void RunWing(const WingOptions& options) {
                     {"max_power_factor", peaks.max_power_factor},
                     {"alpha_max_power_factor_deg", RadToDeg(peaks.alpha_max_power_factor_rad)}};
 
-  fmt::print("samara sysid wing: {} ({} configurations, {} wings in {}), rho = {} kg/m³\n",
-             options.coeffs, fit.n, wings.size(), options.geometry, fit.rho_kg_per_m3);
+  fmt::print("samara sysid wing: {} ({}, {} in {}), rho = {} kg/m³\n", options.coeffs,
+             Counted(fit.n, "configuration"), Counted(wings.size(), "wing"), options.geometry,
+             fit.rho_kg_per_m3);
   fmt::print("method: {}\n", fit.method);
   fmt::print("{}", FormatParameterTable({{"C_L0", fit.C_L0.value, fit.C_L0.se, "-"},
                                          {"C_L1", fit.C_L1.value, fit.C_L1.se, "-"},
@@ -404,7 +407,7 @@ void SetupWing(CLI::App& sysid) {
   cmd->add_flag("--cross-check", options->cross_check,
                 "also solve with the other method and report its objective");
   cmd->add_option("--json", options->json, "write the results as JSON");
-  cmd->callback([options] { RunWing(*options); });
+  DeclareFiles(cmd, {"--coeffs", "--geometry"}, {"--json"}).Run([options] { RunWing(*options); });
 }
 
 // ---------------------------------------------------------------- motor
@@ -456,7 +459,7 @@ void SetupMotor(CLI::App& sysid) {
       ->required();
   cmd->add_option("--json", options->json,
                   "write the results as JSON (the --motor input of `sysid prop`)");
-  cmd->callback([options] { RunMotor(*options); });
+  DeclareFiles(cmd, {"--input"}, {"--json"}).Run([options] { RunMotor(*options); });
 }
 
 // ---------------------------------------------------------------- tare
@@ -505,7 +508,7 @@ void SetupTare(CLI::App& sysid) {
                   "CSV with omega,torque (rad/s, N·m; the cell's vertical torque)")
       ->required();
   cmd->add_option("--json", options->json, "write the results as JSON");
-  cmd->callback([options] { RunTare(*options); });
+  DeclareFiles(cmd, {"--input"}, {"--json"}).Run([options] { RunTare(*options); });
 }
 
 // ---------------------------------------------------------------- prop
@@ -693,7 +696,7 @@ void SetupProp(CLI::App& sysid) {
       ->default_str("ceres");
   cmd->add_option("--json", options->json,
                   "write the results as JSON (the --prop input of `samara model prop`)");
-  cmd->callback([options] { RunProp(*options); });
+  DeclareFiles(cmd, {"--input", "--motor"}, {"--json"}).Run([options] { RunProp(*options); });
 }
 
 }  // namespace

@@ -108,4 +108,8 @@ Status CsvWriter::WriteFile(const std::string& path) const {
   return WriteFileAtomically(path, text_);
 }
 
+Status CsvWriter::WriteFile(const std::string& path, ExistingOutput existing) const {
+  return WriteOutputFile(path, text_, existing);
+}
+
 }  // namespace samara

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "lib/common/file_io.h"
 #include "lib/common/status.h"
 
 namespace samara {
@@ -54,6 +55,9 @@ class CsvWriter {
   const std::string& text() const { return text_; }
   /// Writes text() to `path` atomically (see WriteFileAtomically).
   Status WriteFile(const std::string& path) const;
+  /// Writes text() as a new output (see WriteOutputFile): with kRefuse an
+  /// existing file is never replaced.
+  Status WriteFile(const std::string& path, ExistingOutput existing) const;
 
  private:
   void AddField(std::string_view already_formatted);

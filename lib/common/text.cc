@@ -18,4 +18,10 @@ std::string QuoteForMessage(std::string_view bytes, std::size_t max_shown) {
   return out + "'";
 }
 
+std::string Counted(unsigned long long n, std::string_view singular, std::string_view plural) {
+  if (n == 1) return fmt::format("1 {}", singular);
+  if (plural.empty()) return fmt::format("{} {}s", n, singular);
+  return fmt::format("{} {}", n, plural);
+}
+
 }  // namespace samara

@@ -13,4 +13,8 @@ namespace samara {
 /// corrupt the operator's terminal or flood it.
 std::string QuoteForMessage(std::string_view bytes, std::size_t max_shown = 48);
 
+/// "1 configuration", "29 configurations": a count and its noun, singular
+/// for exactly one. `plural` defaults to `singular` + "s".
+std::string Counted(unsigned long long n, std::string_view singular, std::string_view plural = {});
+
 }  // namespace samara

@@ -205,17 +205,21 @@ Result<std::unique_ptr<EventLogWriter>> EventLogWriter::Create(const std::string
   if (fd < 0) {
     int err = errno;
     if (err == EEXIST) {
-      return FailedPreconditionError(path + ": exists; pass --force to overwrite it");
+      return FailedPreconditionError(path + ": exists; pass --force to replace it");
     }
     if (err == ENOENT) return NotFoundError(path + ": directory does not exist");
     return InvalidArgumentError(fmt::format("{}: cannot create: {}", path, std::strerror(err)));
   }
+  return FromFd(fd, path);
+}
+
+Result<std::unique_ptr<EventLogWriter>> EventLogWriter::FromFd(int fd, std::string path) {
   std::FILE* f = ::fdopen(fd, "wb");
   if (f == nullptr) {
     ::close(fd);
     return InternalError(path + ": fdopen failed");
   }
-  return std::unique_ptr<EventLogWriter>(new EventLogWriter(f, path));
+  return std::unique_ptr<EventLogWriter>(new EventLogWriter(f, std::move(path)));
 }
 
 Status EventLogWriter::Write(std::string_view channel, int64_t timestamp_us, const void* data,

@@ -20,6 +20,11 @@ inline constexpr uint32_t kEventSync = 0xEDA1DA01u;
 inline constexpr uint32_t kMaxChannelLength = 1000;  // exclusive, as LCM checks
 inline constexpr size_t kEventHeaderBytes = 28;
 
+// LCM's own liveness message: every LCM instance on a udpm URL publishes
+// one when it starts. It is traffic of the transport, not data: samara
+// never logs, exports or reports it as an unknown type.
+inline constexpr char kLcmSelfTestChannel[] = "LCM_SELF_TEST";
+
 struct LogEvent {
   int64_t event_number = 0;
   int64_t timestamp_us = 0;
@@ -86,7 +91,13 @@ class EventLogWriter {
  public:
   // FailedPrecondition if the file exists and !overwrite; NotFound /
   // InvalidArgument when it cannot be created (missing or unwritable dir).
+  // overwrite truncates in place: for test fixtures and scratch files. A
+  // log of record is made by the Logger, which never replaces a file but
+  // by an atomic rename.
   static Result<std::unique_ptr<EventLogWriter>> Create(const std::string& path, bool overwrite);
+  // Writes to an open, writable `fd`, which it then owns; `path` names it
+  // in errors.
+  static Result<std::unique_ptr<EventLogWriter>> FromFd(int fd, std::string path);
   ~EventLogWriter();
   EventLogWriter(const EventLogWriter&) = delete;
   EventLogWriter& operator=(const EventLogWriter&) = delete;

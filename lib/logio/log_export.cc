@@ -1,6 +1,7 @@
 #include "lib/logio/log_export.h"
 
 #include <cctype>
+#include <cstdlib>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -8,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -41,9 +43,34 @@ struct Channel {
   bool own_utime = false;  // the type's top-level scalar utime leads the row
   size_t utime_member = 0;
   std::string file;
+  std::unique_ptr<PendingFile> pending;  // the CSV under its temporary name
   std::FILE* out = nullptr;
   std::vector<char> buffer;
 };
+
+// The constants of `s` named after integer member `m` (PHASE_* for
+// `phase`), as (value, lower-case name without the prefix).
+std::vector<std::pair<int64_t, std::string>> EnumOf(const LcmStruct& s, const LcmMember& m) {
+  std::vector<std::pair<int64_t, std::string>> out;
+  if (!m.primitive || !m.dims.empty()) return out;
+  switch (*m.primitive) {
+    case Primitive::kInt8: case Primitive::kInt16: case Primitive::kInt32: case Primitive::kInt64: break;
+    default: return out;
+  }
+  std::string prefix;
+  for (char ch : m.name) prefix += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  prefix += '_';
+  for (const LcmConstant& c : s.constants) {
+    if (c.name.size() <= prefix.size() || c.name.compare(0, prefix.size(), prefix) != 0) continue;
+    char* end = nullptr;
+    const long long value = std::strtoll(c.value.c_str(), &end, 0);
+    if (end == c.value.c_str() || *end != '\0') continue;
+    std::string name = c.name.substr(prefix.size());
+    for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    out.emplace_back(value, std::move(name));
+  }
+  return out;
+}
 
 class Flattener {
  public:
@@ -58,10 +85,31 @@ class Flattener {
       const Shape& ms = shape.children.size() > i ? shape.children[i] : empty_;
       const LcmValue* mv = value != nullptr && value->children.size() > i ? &value->children[i] : nullptr;
       Member(m, 0, ms, mv, prefix + m.name, out);
+      const auto& names = Enum(s, i);
+      if (names.empty()) continue;
+      if (!emit_values_) {
+        out->push_back(prefix + m.name + "_name");
+        continue;
+      }
+      std::string name = mv != nullptr ? "unknown" : "";
+      if (mv != nullptr) {
+        char* end = nullptr;
+        const long long v = std::strtoll(mv->text.c_str(), &end, 10);
+        for (const auto& [value_of, n] : names) {
+          if (end != mv->text.c_str() && value_of == v) name = n;
+        }
+      }
+      out->push_back(std::move(name));
     }
   }
 
  private:
+  const std::vector<std::pair<int64_t, std::string>>& Enum(const LcmStruct& s, size_t member) {
+    auto [it, fresh] = enums_.try_emplace({&s, member});
+    if (fresh) it->second = EnumOf(s, s.members[member]);
+    return it->second;
+  }
+
   void Member(const LcmMember& m, size_t dim, const Shape& shape, const LcmValue* value,
               const std::string& name, std::vector<std::string>* out) {
     if (dim < m.dims.size()) {
@@ -84,6 +132,7 @@ class Flattener {
  private:
   const LcmTypeRegistry& types_;
   const Shape empty_;
+  std::map<std::pair<const LcmStruct*, size_t>, std::vector<std::pair<int64_t, std::string>>> enums_;
 };
 
 uint64_t Fingerprint(const LogEvent& e) {
@@ -154,6 +203,7 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
     Result<bool> more = (*reader)->Next(&e);
     if (!more.ok()) return more.status();
     if (!*more) break;
+    if (e.channel == kLcmSelfTestChannel) continue;
     auto [it, fresh] = index.emplace(e.channel, channels.size());
     if (fresh) {
       channels.emplace_back();
@@ -187,6 +237,8 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
 
   // Output files: names that stay inside out_dir and never collide (also
   // not on a case-insensitive file system).
+  std::vector<FileIdentity> inputs = options.inputs;
+  if (std::optional<FileIdentity> log = IdentifyFile(options.log_path)) inputs.push_back(*log);
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (!fs::is_directory(options.out_dir, ec)) {
@@ -207,9 +259,15 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
     for (int n = 2; taken.count(lower(candidate)) != 0; ++n) candidate = fmt::format("{}__{}", stem, n);
     taken.insert(lower(candidate));
     c.file = (fs::path(options.out_dir) / (candidate + ".csv")).string();
-    if (!options.overwrite && fs::exists(c.file, ec)) {
-      return FailedPreconditionError(c.file + ": exists; pass --force to overwrite it");
+    if (std::optional<FileIdentity> id = IdentifyFile(c.file)) {
+      for (const FileIdentity& input : inputs) {
+        if (*id == input) {
+          return FailedPreconditionError(c.file + ": is an input of this export (the same file); "
+                                         "refusing to write over an input, even with --force");
+        }
+      }
     }
+    if (!options.overwrite && NameExists(c.file)) return ExistsError(c.file);
     const LcmStruct& t = *c.type;
     for (size_t i = 0; i < t.members.size(); ++i) {
       if (t.members[i].name == "utime" && t.members[i].dims.empty() && t.members[i].primitive) {
@@ -221,24 +279,26 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
 
   Flattener flat(types);
   std::vector<std::string> cells;
+  // Temporary files until every CSV is complete; then each takes its name.
   auto close_all = [&]() -> Status {
-    Status s;
     for (Channel& c : channels) {
-      if (c.out == nullptr) continue;
-      if (std::fclose(c.out) != 0 && s.ok()) {
-        s = DataLossError(fmt::format("{}: write failed: {}", c.file, std::strerror(errno)));
-      }
+      c.pending.reset();  // removes the temporary file
       c.out = nullptr;
     }
-    return s;
+    return Status::Ok();
   };
   for (Channel& c : channels) {
     if (c.type == nullptr) continue;
-    c.out = std::fopen(c.file.c_str(), "wb");
-    if (c.out == nullptr) {
-      Status s = InvalidArgumentError(fmt::format("{}: cannot create: {}", c.file, std::strerror(errno)));
+    Result<PendingFile> pending = PendingFile::Create(c.file);
+    if (!pending.ok()) {
       (void)close_all();
-      return s;
+      return pending.status();
+    }
+    c.pending = std::make_unique<PendingFile>(std::move(pending).value());
+    c.out = c.pending->stream();
+    if (c.out == nullptr) {
+      (void)close_all();
+      return InternalError(c.file + ": cannot open a stream");
     }
     c.buffer.resize(1 << 16);
     std::setvbuf(c.out, c.buffer.data(), _IOFBF, c.buffer.size());
@@ -263,6 +323,7 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
       return more.status();
     }
     if (!*more) break;
+    if (e.channel == kLcmSelfTestChannel) continue;
     Channel& c = channels[index.at(e.channel)];
     if (c.type == nullptr || Fingerprint(e) != c.fingerprint) continue;
     Result<LcmValue> v = DecodeMessage(types, *c.type, e.data.data(), e.data.size());
@@ -280,7 +341,17 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
       return s;
     }
   }
-  SAMARA_RETURN_IF_ERROR(close_all());
+  const ExistingOutput existing = options.overwrite ? ExistingOutput::kReplace : ExistingOutput::kRefuse;
+  for (Channel& c : channels) {
+    if (c.pending == nullptr) continue;
+    c.out = nullptr;
+    Status s = c.pending->Commit(existing);
+    c.pending.reset();
+    if (!s.ok()) {
+      (void)close_all();
+      return s;
+    }
+  }
   for (Channel& c : channels) {
     if (c.type == nullptr) continue;
     report.exported.push_back({c.name, c.type->full_name(), c.file, c.rows, c.undecodable, c.columns});

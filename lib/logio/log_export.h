@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/common/file_io.h"
 #include "lib/common/status.h"
 #include "lib/logio/event_log.h"
 #include "lib/logio/lcm_schema.h"
@@ -16,7 +17,13 @@ namespace samara::logio {
 struct ExportOptions {
   std::string log_path;
   std::string out_dir;            // created if missing
-  bool overwrite = false;         // replace CSV files already in out_dir
+  // Replace CSV files already in out_dir, each by an atomic rename. Without
+  // it an existing CSV is refused before anything is written, and one that
+  // appears while the export runs is never replaced.
+  bool overwrite = false;
+  // Files no CSV may be written over, even with overwrite (the log itself
+  // always is one).
+  std::vector<FileIdentity> inputs;
   const LcmTypeRegistry* types = nullptr;  // nullptr: SamaraTypes()
 };
 
@@ -41,9 +48,18 @@ struct ExportReport {
   ReadStats read_stats;
 };
 
-// Exports every channel. NotFound/InvalidArgument for an unreadable log or
+// Exports every channel but LCM_SELF_TEST (LCM's own traffic, neither
+// exported nor reported). NotFound/InvalidArgument for an unreadable log or
 // one that is not an LCM event log ("LOG: not an LCM event log"),
-// FailedPrecondition if a CSV exists and !overwrite, DataLoss on a failed write.
+// FailedPrecondition if a CSV exists and !overwrite or is an input,
+// DataLoss on a failed write. Each CSV is written under a temporary name
+// and renamed into place when complete.
+//
+// An integer field with constants named after it in its type (run_marker_t
+// `phase` and PHASE_REST = 0, ...; device_status_t `lifecycle_state` and
+// LIFECYCLE_STATE_*) gets a column `FIELD_name` right after it: the
+// constant's name without the prefix, lower case ("measure"), or
+// "unknown" for a value no constant has.
 Result<ExportReport> ExportLog(const ExportOptions& options);
 
 // The file name (without ".csv") a channel gets before disambiguation: only

@@ -1,8 +1,13 @@
 #include "lib/logio/logger.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -11,6 +16,7 @@
 #include "lcmtypes/channels.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/log_info_t.hpp"
+#include "samara/session_info_t.hpp"
 
 namespace samara::logio {
 namespace {
@@ -32,10 +38,124 @@ size_t FixedSize(Primitive p) {
   return 0;
 }
 
+uint64_t GetU64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+// LCM reports a bad URL or channel regex only on stderr, returning NULL;
+// its words are taken into the one error line instead of a second line.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = std::tmpfile();
+    saved_ = ::dup(STDERR_FILENO);
+    if (file_ != nullptr && saved_ >= 0) ::dup2(::fileno(file_), STDERR_FILENO);
+  }
+  ~StderrCapture() { (void)Finish(); }
+  // What was said, on one line; stderr restored.
+  std::string Finish() {
+    if (saved_ < 0) return text_;
+    std::fflush(stderr);
+    ::dup2(saved_, STDERR_FILENO);
+    ::close(saved_);
+    saved_ = -1;
+    if (file_ == nullptr) return text_;
+    std::rewind(file_);
+    char buffer[512];
+    size_t n;
+    while ((n = std::fread(buffer, 1, sizeof buffer, file_)) > 0 && text_.size() < 2000) {
+      text_.append(buffer, n);
+    }
+    std::fclose(file_);
+    file_ = nullptr;
+    for (char& c : text_) {
+      if (c == '\n' || c == '\r') c = ' ';
+    }
+    while (!text_.empty() && text_.back() == ' ') text_.pop_back();
+    return text_;
+  }
+
+ private:
+  std::FILE* file_ = nullptr;
+  int saved_ = -1;
+  std::string text_;
+};
+
+std::string DescribeSession(const SessionSeen& s) {
+  return fmt::format("session {:016x}: samara {} of rig '{}' on host {}, pid {}",
+                     static_cast<uint64_t>(s.session_id), s.command.empty() ? "?" : s.command,
+                     s.rig_name, s.hostname, s.pid);
+}
+
 }  // namespace
 
+// ------------------------------------------------------------ sequences
+
+bool SequenceTracker::Plausible(const Stream& s, int64_t gap, int64_t dt_us) {
+  if (dt_us < 0) return false;
+  const int64_t span_us = s.last_utime - s.first_utime;
+  if (s.steps <= 0 || span_us <= 0) return gap <= kMaxGapWithoutRate;
+  // Steps the stream's own clock allows in dt: its mean period over its life.
+  const double expected = static_cast<double>(dt_us) * static_cast<double>(s.steps) /
+                          static_cast<double>(span_us);
+  return static_cast<double>(gap) <= 2.0 * expected + 4.0;
+}
+
+void SequenceTracker::Add(int32_t sequence, int64_t utime_us) {
+  ++clock_;
+  Stream* best = nullptr;
+  int64_t best_d = 0;
+  bool late = false;
+  for (Stream& s : streams_) {
+    const int64_t d = static_cast<int32_t>(static_cast<uint32_t>(sequence) -
+                                           static_cast<uint32_t>(s.last_sequence));
+    if (d >= 1 && Plausible(s, d - 1, utime_us - s.last_utime)) {
+      if (best == nullptr || d < best_d) {
+        best = &s;
+        best_d = d;
+      }
+    } else if (d <= 0 && d > -kReorderWindow && utime_us <= s.last_utime) {
+      late = true;  // reordered or repeated: not a loss, not a new source
+    }
+  }
+  if (best != nullptr) {
+    lost_ += static_cast<uint64_t>(best_d - 1);
+    best->steps += best_d;
+    best->last_sequence = sequence;
+    best->last_utime = utime_us;
+    best->last_used = clock_;
+    return;
+  }
+  if (late) {
+    ++late_;
+    return;
+  }
+  if (!streams_.empty()) ++restarts_;
+  if (streams_.size() >= kMaxStreams) {
+    auto oldest = std::min_element(streams_.begin(), streams_.end(),
+                                   [](const Stream& a, const Stream& b) { return a.last_used < b.last_used; });
+    streams_.erase(oldest);
+  }
+  Stream s;
+  s.last_sequence = sequence;
+  s.last_utime = utime_us;
+  s.first_utime = utime_us;
+  s.last_used = clock_;
+  streams_.push_back(s);
+}
+
+// ------------------------------------------------------------ logger
+
 double ChannelStats::mean_rate_hz() const {
-  if (messages < 2 || last_utime <= first_utime) return 0.0;
+  if (messages < 2) return 0.0;
+  if (rig_clock && max_message_utime > min_message_utime) {
+    return static_cast<double>(messages - 1) * 1e6 /
+           static_cast<double>(max_message_utime - min_message_utime);
+  }
+  if (last_utime <= first_utime) return 0.0;
   return static_cast<double>(messages - 1) * 1e6 / static_cast<double>(last_utime - first_utime);
 }
 
@@ -55,14 +175,74 @@ Logger::~Logger() { (void)Stop(); }
 
 Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
   if (options.flush_ms <= 0) return InvalidArgumentError("--flush-ms must be positive");
+  const std::string& out = options.out_path;
+  if (out.empty()) return InvalidArgumentError("no output file given");
   std::unique_ptr<Logger> l(new Logger(options));
   l->url_ = WithReceiveBuffer(options.url.empty() ? bus::DefaultLcmUrl() : options.url);
+  l->started_ = std::chrono::steady_clock::now();
+
+  // 1. The output: free (or to be replaced), in a writable directory. The
+  // creation below is exclusive anyway; this only fails early.
+  if (std::optional<FileIdentity> id = IdentifyFile(out); id && id->directory) {
+    return InvalidArgumentError(out + ": is a directory");
+  }
+  if (!options.overwrite && NameExists(out)) return ExistsError(out);
+  const std::string dir = DirectoryOf(out);
+  if (std::optional<FileIdentity> d = IdentifyFile(dir); !d || !d->directory) {
+    return NotFoundError(fmt::format("{}: cannot create a file in '{}': the directory does not exist", out, dir));
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return InvalidArgumentError(fmt::format("{}: cannot write in '{}': {}", out, dir, std::strerror(errno)));
+  }
+
+  // 2. The URL opens.
+  {
+    StderrCapture said;
+    l->bus_ = std::make_unique<bus::LcmBus>(l->url_);
+    const std::string lcm_said = said.Finish();
+    if (!l->bus_->ok()) {
+      return UnavailableError(l->bus_->status().message() +
+                              (lcm_said.empty() ? "" : " (LCM: " + lcm_said + ")"));
+    }
+  }
+  lcm_t* lcm = l->bus_->raw().getUnderlyingLCM();
+
+  // 3. The channel regex compiles (LCM anchors it and compiles it when
+  // subscribing). Messages wait in LCM's queue until the receive thread runs.
+  {
+    StderrCapture said;
+    auto* sub = lcm_subscribe(
+        lcm, options.channel_regex.c_str(),
+        [](const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
+          OnMessage(rbuf, channel, self);
+        },
+        l.get());
+    std::string lcm_said = said.Finish();
+    if (sub == nullptr) {
+      if (const auto colon = lcm_said.find("lcm_subscribe: "); colon == 0) lcm_said = lcm_said.substr(15);
+      return InvalidArgumentError(fmt::format("--channel '{}' is not a valid regular expression{}",
+                                              options.channel_regex,
+                                              lcm_said.empty() ? "" : ": " + lcm_said));
+    }
+    lcm_subscription_set_queue_capacity(sub, options.lcm_queue_capacity);
+    l->subscription_ = sub;
+  }
+  // Who publishes on the URL, whatever the regex records.
+  auto* session_sub = lcm_subscribe(
+      lcm, channels::kSession,
+      [](const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
+        OnSession(rbuf, channel, self);
+      },
+      l.get());
+  if (session_sub != nullptr) lcm_subscription_set_queue_capacity(session_sub, 1000);
+  l->session_subscription_ = session_sub;
 
   // Types with a scalar int32 `sequence` after fixed-size members only: its
   // offset is the same in every message, so the writer reads it directly.
   const LcmTypeRegistry& types = SamaraTypes();
   for (const std::string& name : types.TypeNames()) {
     const LcmStruct& t = *types.Find(name);
+    l->samara_fingerprints_.push_back(types.Fingerprint(name));
     size_t offset = 8;
     for (const LcmMember& m : t.members) {
       if (!m.primitive || !m.dims.empty() || FixedSize(*m.primitive) == 0) break;
@@ -73,15 +253,10 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
       offset += FixedSize(*m.primitive);
     }
   }
+  std::sort(l->samara_fingerprints_.begin(), l->samara_fingerprints_.end());
 
-  auto writer = EventLogWriter::Create(options.out_path, options.overwrite);
-  if (!writer.ok()) return writer.status();
-  l->writer_ = std::move(writer).value();
-
-  l->bus_ = std::make_unique<bus::LcmBus>(l->url_);
-  if (!l->bus_->ok()) return l->bus_->status();
-  lcm_t* lcm = l->bus_->raw().getUnderlyingLCM();
-
+  // 4. Only now the file, and its header.
+  SAMARA_RETURN_IF_ERROR(l->CreateOutput());
   samara::log_info_t info;
   info.utime = NowUtime();
   info.software_version = options.software_version.empty()
@@ -97,20 +272,12 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
   info.rig_file_toml = options.rig_file_text;
   std::vector<uint8_t> encoded(static_cast<size_t>(info.getEncodedSize()));
   info.encode(encoded.data(), 0, static_cast<int>(encoded.size()));
-  SAMARA_RETURN_IF_ERROR(l->writer_->Write(channels::kLogInfo, info.utime, encoded.data(), encoded.size()));
-  SAMARA_RETURN_IF_ERROR(l->writer_->Flush());
-
-  lcm_subscription_t* sub = lcm_subscribe(
-      lcm, options.channel_regex.c_str(),
-      [](const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
-        OnMessage(rbuf, channel, self);
-      },
-      l.get());
-  if (sub == nullptr) {
-    return InvalidArgumentError("cannot subscribe to channel regex '" + options.channel_regex + "'");
+  Status header = l->writer_->Write(channels::kLogInfo, info.utime, encoded.data(), encoded.size());
+  if (header.ok()) header = l->writer_->Flush();
+  if (!header.ok()) {
+    l->RemoveEmptyLog();  // a failed start leaves no stub
+    return header;
   }
-  lcm_subscription_set_queue_capacity(sub, options.lcm_queue_capacity);
-  l->subscription_ = sub;
 
   l->receiving_ = true;
   l->writing_ = true;
@@ -120,8 +287,60 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
   return l;
 }
 
+Status Logger::CreateOutput() {
+  const std::string& path = options_.out_path;
+  const std::optional<FileIdentity> existing = IdentifyFile(path);
+  int fd = -1;
+  if (existing && !existing->regular) {
+    // A device or FIFO: a stream with nothing to replace.
+    fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return InvalidArgumentError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  } else if (options_.overwrite && NameExists(path)) {
+    Result<PendingFile> pending = PendingFile::Create(path);
+    if (!pending.ok()) return pending.status();
+    fd = ::dup(pending->fd());
+    if (fd < 0) return InternalError(fmt::format("{}: dup failed: {}", path, std::strerror(errno)));
+    pending_file_ = std::make_unique<PendingFile>(std::move(pending).value());
+  } else {
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      const int err = errno;
+      if (err == EEXIST) return ExistsError(path);
+      if (err == ENOENT) return NotFoundError(fmt::format("{}: cannot create a file in '{}': the directory does not exist", path, DirectoryOf(path)));
+      return InvalidArgumentError(fmt::format("{}: cannot create: {}", path, std::strerror(err)));
+    }
+    struct stat info {};
+    ::fstat(fd, &info);
+    created_exclusively_ = true;
+    created_identity_.device = static_cast<uint64_t>(info.st_dev);
+    created_identity_.inode = static_cast<uint64_t>(info.st_ino);
+  }
+  auto writer = EventLogWriter::FromFd(fd, path);
+  if (!writer.ok()) return writer.status();
+  writer_ = std::move(writer).value();
+  return Status::Ok();
+}
+
+void Logger::RemoveEmptyLog() {
+  if (writer_ != nullptr) (void)writer_->Close();
+  if (pending_file_ != nullptr && !pending_file_->published()) {
+    pending_file_->Discard();  // the file it would have replaced stays as it was
+    pending_file_.reset();
+    discarded_empty_ = true;
+  }
+  if (created_exclusively_) {
+    // Only the file this logger made, not one put in its place meanwhile.
+    if (std::optional<FileIdentity> id = IdentifyFile(options_.out_path); id && *id == created_identity_) {
+      ::unlink(options_.out_path.c_str());
+      discarded_empty_ = true;
+    }
+    created_exclusively_ = false;
+  }
+}
+
 void Logger::OnMessage(const void* rbuf_void, const char* channel, void* self_void) {
   // Runs on the receive thread: copy and return, nothing else.
+  if (std::strcmp(channel, kLcmSelfTestChannel) == 0) return;
   auto* self = static_cast<Logger*>(self_void);
   const auto* rbuf = static_cast<const lcm_recv_buf_t*>(rbuf_void);
   const size_t channel_size = std::strlen(channel);
@@ -141,6 +360,29 @@ void Logger::OnMessage(const void* rbuf_void, const char* channel, void* self_vo
   const auto* data = static_cast<const uint8_t*>(rbuf->data);
   b.bytes.insert(b.bytes.end(), data, data + rbuf->data_size);
   b.records.push_back(r);
+}
+
+void Logger::OnSession(const void* rbuf_void, const char*, void* self_void) {
+  // About once a second per session: decoding here costs nothing.
+  auto* self = static_cast<Logger*>(self_void);
+  const auto* rbuf = static_cast<const lcm_recv_buf_t*>(rbuf_void);
+  samara::session_info_t m;
+  if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return;
+  std::lock_guard<std::mutex> lock(self->stats_mutex_);
+  for (SessionSeen& s : self->sessions_) {
+    if (s.session_id == m.session_id) {
+      ++s.announcements;
+      return;
+    }
+  }
+  SessionSeen seen{m.session_id, m.hostname, m.pid, m.command, m.rig_name, 1};
+  if (!self->sessions_.empty()) {
+    self->warnings_.push_back(fmt::format(
+        "{} sessions publish on {}: {} is new beside {}; the log mixes their messages",
+        self->sessions_.size() + 1, self->url_, DescribeSession(seen),
+        DescribeSession(self->sessions_.front())));
+  }
+  self->sessions_.push_back(std::move(seen));
 }
 
 void Logger::ReceiveLoop() {
@@ -164,7 +406,7 @@ Status Logger::health() const {
 }
 
 void Logger::WriteBatch(const Batch& batch) {
-  if (!health().ok()) return;
+  if (!health().ok() || batch.records.empty()) return;
   for (const Record& r : batch.records) {
     std::string_view channel(reinterpret_cast<const char*>(batch.bytes.data() + r.channel_offset),
                              r.channel_size);
@@ -172,6 +414,14 @@ void Logger::WriteBatch(const Batch& batch) {
     Status s = writer_->Write(channel, r.receive_utime, data, r.data_size);
     if (!s.ok()) {
       SetError(s);
+      return;
+    }
+  }
+  if (pending_file_ != nullptr && !pending_file_->published()) {
+    // The first message: the new log takes the old file's name.
+    Status s = pending_file_->Publish(ExistingOutput::kReplace);
+    if (!s.ok()) {
+      SetError(Status(s.code(), s.message() + "; the log so far is in " + pending_file_->temp_path()));
       return;
     }
   }
@@ -189,18 +439,25 @@ void Logger::WriteBatch(const Batch& batch) {
     ++c.stats.messages;
     c.stats.bytes += r.data_size;
     c.stats.last_utime = r.receive_utime;
-    if (r.data_size < 8) continue;
+    if (r.data_size < 16) continue;
     const uint8_t* data = batch.bytes.data() + r.data_offset;
-    uint64_t fp = 0;
-    for (int i = 0; i < 8; ++i) fp = (fp << 8) | data[i];
+    const uint64_t fp = GetU64(data);
+    if (!std::binary_search(samara_fingerprints_.begin(), samara_fingerprints_.end(), fp)) continue;
+    const auto utime = static_cast<int64_t>(GetU64(data + 8));
+    if (!c.stats.rig_clock) {
+      c.stats.rig_clock = true;
+      c.stats.min_message_utime = c.stats.max_message_utime = utime;
+    }
+    c.stats.min_message_utime = std::min(c.stats.min_message_utime, utime);
+    c.stats.max_message_utime = std::max(c.stats.max_message_utime, utime);
     for (const SequenceField& f : sequence_fields_) {
       if (f.fingerprint != fp || r.data_size < f.offset + 4) continue;
       const uint8_t* p = data + f.offset;
-      int32_t seq = static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) |
-                                         (uint32_t{p[2]} << 8) | uint32_t{p[3]});
-      if (c.have_sequence) c.stats.sequence_gaps += SequenceGap(c.last_sequence, seq);
-      c.have_sequence = true;
-      c.last_sequence = seq;
+      const auto seq = static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) |
+                                            (uint32_t{p[2]} << 8) | uint32_t{p[3]});
+      c.sequence.Add(seq, utime);
+      c.stats.sequence_gaps = c.sequence.lost();
+      c.stats.sequence_restarts = c.sequence.restarts();
     }
   }
 }
@@ -247,10 +504,14 @@ Status Logger::Stop() {
   stopped_ = true;
   receiving_ = false;
   if (receive_thread_.joinable()) receive_thread_.join();
-  if (subscription_ != nullptr) {
-    lcm_unsubscribe(bus_->raw().getUnderlyingLCM(), static_cast<lcm_subscription_t*>(subscription_));
-    subscription_ = nullptr;
+  if (bus_ != nullptr) {
+    lcm_t* lcm = bus_->raw().getUnderlyingLCM();
+    if (subscription_ != nullptr) lcm_unsubscribe(lcm, static_cast<lcm_subscription_t*>(subscription_));
+    if (session_subscription_ != nullptr) {
+      lcm_unsubscribe(lcm, static_cast<lcm_subscription_t*>(session_subscription_));
+    }
   }
+  subscription_ = session_subscription_ = nullptr;
   writing_ = false;
   queue_cv_.notify_all();
   if (write_thread_.joinable()) write_thread_.join();
@@ -258,7 +519,31 @@ Status Logger::Stop() {
     Status s = writer_->Close();
     if (!s.ok()) SetError(s);
   }
+  if (!options_.keep_empty_log && messages_logged() == 0) RemoveEmptyLog();
   return health();
+}
+
+uint64_t Logger::messages_logged() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  uint64_t n = 0;
+  for (const auto& [name, c] : channels_) n += c.stats.messages;
+  return n;
+}
+
+double Logger::elapsed_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+}
+
+std::vector<std::string> Logger::TakeWarnings() {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  std::vector<std::string> out;
+  out.swap(warnings_);
+  return out;
+}
+
+std::vector<SessionSeen> Logger::Sessions() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  return sessions_;
 }
 
 std::vector<ChannelStats> Logger::Snapshot() const {
@@ -269,18 +554,24 @@ std::vector<ChannelStats> Logger::Snapshot() const {
 }
 
 std::string Logger::StatusLine() {
-  const int64_t now = NowUtime();
   std::lock_guard<std::mutex> lock(stats_mutex_);
-  const double dt_s = std::max(1e-6, static_cast<double>(now - last_status_utime_) * 1e-6);
-  last_status_utime_ = now;
   std::string line;
   uint64_t total = 0;
   for (auto& [name, c] : channels_) {
-    const double rate = static_cast<double>(c.stats.messages - c.messages_at_status) / dt_s;
+    // Rates on the channel's own clock since the previous line.
+    const int64_t clock = c.stats.rig_clock ? c.stats.max_message_utime : c.stats.last_utime;
+    if (!c.status_clock_set) {
+      c.clock_at_status = c.stats.rig_clock ? c.stats.min_message_utime : c.stats.first_utime;
+      c.messages_at_status = c.stats.messages > 0 ? 1 : 0;
+      c.status_clock_set = true;
+    }
+    const double dt_s = static_cast<double>(clock - c.clock_at_status) * 1e-6;
+    const double rate = dt_s > 0 ? static_cast<double>(c.stats.messages - c.messages_at_status) / dt_s : 0.0;
     c.messages_at_status = c.stats.messages;
+    c.clock_at_status = clock;
     total += c.stats.messages;
     if (!line.empty()) line += " | ";
-    line += fmt::format("{} {} ({:.0f} Hz, {} drop)", name, c.stats.messages, rate,
+    line += fmt::format("{} {} ({:.0f} Hz, {} lost)", name, c.stats.messages, rate,
                         c.stats.sequence_gaps + c.stats.queue_overflows);
   }
   if (line.empty()) line = "no messages yet";
@@ -288,21 +579,39 @@ std::string Logger::StatusLine() {
 }
 
 std::string Logger::SummaryTable() const {
-  std::vector<ChannelStats> stats = Snapshot();
+  const std::vector<ChannelStats> stats = Snapshot();
   size_t width = 7;
   for (const ChannelStats& s : stats) width = std::max(width, s.channel.size());
-  std::string out = fmt::format("{:<{}}  {:>10}  {:>10}  {:>12}  {:>10}  {:>10}\n", "channel", width,
-                                "messages", "rate_Hz", "bytes", "seq_drops", "overflows");
-  uint64_t messages = 0, drops = 0, overflows = 0;
+  std::string out =
+      "rates per second of the rig clock (the messages' own utime); 'receive': a foreign type, "
+      "timed by the host on arrival\n";
+  out += fmt::format("{:<{}}  {:>10}  {:>10}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", "channel", width,
+                     "messages", "rate [Hz]", "clock", "bytes [B]", "lost", "restarts", "overflows");
+  uint64_t messages = 0, bytes = 0, lost = 0, restarts = 0, overflows = 0;
   for (const ChannelStats& s : stats) {
-    out += fmt::format("{:<{}}  {:>10}  {:>10.1f}  {:>12}  {:>10}  {:>10}\n", s.channel, width,
-                       s.messages, s.mean_rate_hz(), s.bytes, s.sequence_gaps, s.queue_overflows);
+    out += fmt::format("{:<{}}  {:>10}  {:>10.1f}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", s.channel,
+                       width, s.messages, s.mean_rate_hz(), s.rig_clock ? "rig" : "receive", s.bytes,
+                       s.sequence_gaps, s.sequence_restarts, s.queue_overflows);
     messages += s.messages;
-    drops += s.sequence_gaps;
+    bytes += s.bytes;
+    lost += s.sequence_gaps;
+    restarts += s.sequence_restarts;
     overflows += s.queue_overflows;
   }
-  out += fmt::format("{:<{}}  {:>10}  {:>10}  {:>12}  {:>10}  {:>10}\n", "total", width, messages, "",
-                     "", drops, overflows);
+  out += fmt::format("{:<{}}  {:>10}  {:>10}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", "total", width,
+                     messages, "", "", bytes, lost, restarts, overflows);
+  if (restarts > 0) {
+    out += fmt::format(
+        "restarts: {} sequence jump{} that no loss explains (a device restarted, or a second "
+        "source publishes on the channel); not counted as lost\n",
+        restarts, restarts == 1 ? "" : "s");
+  }
+  const std::vector<SessionSeen> sessions = Sessions();
+  if (sessions.size() > 1) {
+    out += fmt::format("warning: {} sessions published on {}; the log mixes their messages:\n",
+                       sessions.size(), url_);
+    for (const SessionSeen& s : sessions) out += "  " + DescribeSession(s) + "\n";
+  }
   return out;
 }
 

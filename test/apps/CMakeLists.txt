@@ -1,4 +1,6 @@
-# End-to-end tests of the samara CLI, one folder per command group.
+# End-to-end tests of the samara CLI, one folder per command group, and
+# cli/ for what every command shares (command line, outputs).
+add_subdirectory(cli)
 add_subdirectory(sysid)
 add_subdirectory(cal)
 add_subdirectory(drive)

@@ -1,16 +1,20 @@
 // Runs the samara binary as a user would: record over host-only multicast,
 // stop with SIGINT, export, and the error paths.
 #include <chrono>
+#include <cstring>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "apps/samara/exit_codes.h"
 #include "lcmtypes/channels.h"
 #include "lib/bus/lcm_bus.h"
 #include "lib/logio/event_log.h"
 #include "samara/log_info_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/turntable_state_t.hpp"
+#include "test/apps/sysid/cli_runner.h"
 #include "test/lib/logio/test_util.h"
 
 namespace samara {
@@ -84,6 +88,8 @@ TEST_F(LogCliTest, SigintLeavesAReadableLogAndPrintsTheTable) {
   EXPECT_NE(table.find("SAMARA_TURNTABLE_STATE"), std::string::npos) << table;
   EXPECT_NE(table.find("500"), std::string::npos) << table;
   EXPECT_NE(table.find("SAMARA_POWER"), std::string::npos) << table;
+  EXPECT_NE(table.find("rate [Hz]"), std::string::npos) << table;
+  EXPECT_EQ(table.find("LCM_SELF_TEST"), std::string::npos) << table;
   EXPECT_NE(ReadText(dir_ / "log_err.txt").find("samara log:"), std::string::npos);
 
   logio::ReadStats stats;
@@ -95,8 +101,9 @@ TEST_F(LogCliTest, SigintLeavesAReadableLogAndPrintsTheTable) {
 
   // Export it: one CSV per channel, log_info carries the rig file.
   ASSERT_EQ(Run({"export", log.string(), "--out", (dir_ / "csv").string()}), 0) << Err();
-  EXPECT_NE(Out().find("SAMARA_TURNTABLE_STATE (samara.turntable_state_t): 500 rows"), std::string::npos)
+  EXPECT_NE(Out().find("SAMARA_TURNTABLE_STATE  samara.turntable_state_t   500"), std::string::npos)
       << Out();
+  EXPECT_NE(Out().find("3 channels, 601 rows"), std::string::npos) << Out();
   const std::string csv = ReadText(dir_ / "csv" / "SAMARA_TURNTABLE_STATE.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "utime,receive_utime,angle_rad,rate_rad_per_s,commanded_rate_rad_per_s,fault_flags");
@@ -109,21 +116,129 @@ TEST_F(LogCliTest, SigintLeavesAReadableLogAndPrintsTheTable) {
   EXPECT_EQ(Run({"export", log.string(), "--out", (dir_ / "csv").string(), "--force"}), 0);
 }
 
-TEST_F(LogCliTest, SigtermAlsoStopsCleanly) {
-  const fs::path log = dir_ / "term.log";
-  Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url",
-                "udpm://239.255.76.67:7698?ttl=0", "--status-s", "0"},
-               (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (ReadText(dir_ / "e.txt").find("recording") == std::string::npos &&
+// Waits until `samara log` says it is recording (its subscription exists).
+void WaitForRecording(const fs::path& err) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (ReadText(err).find("recording") == std::string::npos &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  logger.Signal(SIGTERM);
-  EXPECT_EQ(logger.Wait(), 0);
-  EXPECT_NE(ReadText(dir_ / "o.txt").find("total"), std::string::npos);
+}
+
+TEST_F(LogCliTest, SigtermSighupAndSigquitAlsoStopCleanly) {
+  const std::string url = "udpm://239.255.76.67:7698?ttl=0";
+  for (int sig : {SIGTERM, SIGHUP, SIGQUIT}) {
+    SCOPED_TRACE(strsignal(sig));
+    const fs::path log = dir_ / ("term" + std::to_string(sig) + ".log");
+    Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0"},
+                 (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+    WaitForRecording(dir_ / "e.txt");
+    bus::LcmBus bus(url);
+    samara::power_t p{1, 2, 3, 12.0, 0.5};
+    ASSERT_TRUE(bus.Publish(channels::kPower, p).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    logger.Signal(sig);
+    EXPECT_EQ(logger.Wait(), 0) << ReadText(dir_ / "e.txt");
+    EXPECT_NE(ReadText(dir_ / "o.txt").find("total"), std::string::npos);
+    logio::ReadStats stats;
+    EXPECT_EQ(CountEvents(log, channels::kLogInfo, &stats), 1u);
+    EXPECT_EQ(CountEvents(log, channels::kPower, &stats), 1u);
+  }
+}
+
+TEST_F(LogCliTest, NothingArrivedSaysSoAndLeavesNoFile) {
+  const std::string url = "udpm://239.255.76.67:7706?ttl=0";
+  const fs::path log = dir_ / "quiet.log";
+  for (int attempt = 0; attempt < 2; ++attempt) {  // the retry is not blocked
+    Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0"},
+                 (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+    WaitForRecording(dir_ / "e.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    logger.Signal(SIGINT);
+    EXPECT_EQ(logger.Wait(), cli::kExitNoData);
+    const std::vector<std::string> lines = testing::Lines(ReadText(dir_ / "e.txt"));
+    ASSERT_EQ(lines.size(), 2u) << ReadText(dir_ / "e.txt");  // "recording ..." and the verdict
+    EXPECT_EQ(lines[1].rfind("samara: nothing arrived on " + url + " in ", 0), 0u) << lines[1];
+    EXPECT_NE(lines[1].find(" s (channels '.*'); no log written (" + log.string() + " not created)"),
+              std::string::npos)
+        << lines[1];
+    EXPECT_FALSE(fs::exists(log));
+  }
+  // With --force over an existing log, the old one stays as it was.
+  { std::ofstream(log) << "last week's log"; }
+  Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0",
+                "--force"},
+               (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+  WaitForRecording(dir_ / "e.txt");
+  logger.Signal(SIGINT);
+  EXPECT_EQ(logger.Wait(), cli::kExitNoData);
+  EXPECT_NE(ReadText(dir_ / "e.txt").find(log.string() + " left as it was"), std::string::npos);
+  EXPECT_EQ(ReadText(log), "last week's log");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);  // + o, e
+}
+
+TEST_F(LogCliTest, AFailedStartLeavesNoStub) {
+  const fs::path log = dir_ / "retry.log";
+  const std::string url = "udpm://239.255.76.67:7707?ttl=0";
+  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", url, "--channel", "["}), cli::kExitBadInput);
+  ASSERT_EQ(testing::Lines(Err()).size(), 1u) << Err();
+  EXPECT_EQ(Err().rfind("samara: --channel '[' is not a valid regular expression: ", 0), 0u) << Err();
+  EXPECT_FALSE(fs::exists(log));
+  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", "udpm://999.1.1.1:7667"}), cli::kExitBadInput);
+  ASSERT_EQ(testing::Lines(Err()).size(), 1u) << Err();
+  EXPECT_NE(Err().find("999.1.1.1"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(log));
+  // The retry with a good URL and regex starts.
+  Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0"},
+               (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+  WaitForRecording(dir_ / "e.txt");
+  bus::LcmBus bus(url);
+  samara::power_t p{1, 2, 3, 12.0, 0.5};
+  ASSERT_TRUE(bus.Publish(channels::kPower, p).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  logger.Signal(SIGINT);
+  EXPECT_EQ(logger.Wait(), 0) << ReadText(dir_ / "e.txt");
   logio::ReadStats stats;
-  EXPECT_EQ(CountEvents(log, channels::kLogInfo, &stats), 1u);
+  EXPECT_EQ(CountEvents(log, channels::kPower, &stats), 1u);
+  // The log is never written over its own rig file.
+  const fs::path rig = dir_ / "rig.toml";
+  { std::ofstream(rig) << "[rig]\nname = \"bench\"\n"; }
+  EXPECT_EQ(Run({"log", "--out", rig.string(), "--rig", rig.string(), "--force"}), cli::kExitBadInput);
+  EXPECT_NE(Err().find("is the same file as the input"), std::string::npos) << Err();
+  EXPECT_EQ(ReadText(rig), "[rig]\nname = \"bench\"\n");
+}
+
+TEST_F(LogCliTest, RatesAreOnTheRigClockOfASimulatedBench) {
+  // sim_wing's load cell samples at 1 kHz of its clock; at --time-scale 20
+  // it publishes 20 000 messages per wall second.
+  const std::string url = "udpm://239.255.76.67:7708?ttl=0";
+  const fs::path log = dir_ / "sim.log";
+  Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0"},
+               (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+  WaitForRecording(dir_ / "e.txt");
+  EXPECT_EQ(Run({"drive", std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml", "--url", url,
+                 "--time-scale", "20", "--duration", "10", "--quiet"}),
+            0)
+      << Err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  logger.Signal(SIGINT);
+  ASSERT_EQ(logger.Wait(), 0) << ReadText(dir_ / "e.txt");
+  const std::string table = ReadText(dir_ / "o.txt");
+  std::string ft_line;
+  for (const std::string& line : testing::Lines(table)) {
+    if (line.rfind(channels::kForceTorque, 0) == 0 && line[std::strlen(channels::kForceTorque)] == ' ') {
+      ft_line = line;
+    }
+  }
+  ASSERT_FALSE(ft_line.empty()) << table;
+  std::istringstream fields(ft_line);
+  std::string channel, clock;
+  uint64_t messages = 0;
+  double rate = 0;
+  fields >> channel >> messages >> rate >> clock;
+  EXPECT_NEAR(rate, 1000.0, 5.0) << table;
+  EXPECT_EQ(clock, "rig") << table;
+  EXPECT_GT(messages, 9000u) << table;
 }
 
 TEST_F(LogCliTest, ClearErrors) {

@@ -111,7 +111,8 @@ TEST_F(CliCommandsTest, CtcqFitsEachConfigurationAndWritesCsvForSysidWing) {
   // The summary is a table an operator reads.
   EXPECT_NE(run.out.find("A20"), std::string::npos);
   EXPECT_NE(run.out.find("C_T (N·s²)"), std::string::npos);
-  EXPECT_NE(run.out.find(fmt::format("{:.6g}", fit_b.C_T.value)), std::string::npos) << run.out;
+  // One format per column: C_T values of 1e-4 are all in scientific form.
+  EXPECT_NE(run.out.find(fmt::format("{:.5e}", fit_b.C_T.value)), std::string::npos) << run.out;
 
   // --out holds the same numbers, readable by `sysid wing --coeffs`.
   const auto table = CsvTable::ReadFile(dir_.File("C.csv"));
@@ -291,7 +292,7 @@ TEST_F(CliCommandsTest, ModelPropReproducesThePaperLikeStaticPoints) {
   };
   for (const Row& row : {Row{"1.94", 1533.2, 62.9, 1.070}, Row{"2.75", 1932.1, 100.0, 1.700}}) {
     const CliRun run = Run({"model", "prop", "--prop", prop, "--u-m", row.u_m, "--v-s", "0",
-                            "--json", dir_.File("s.json")});
+                            "--json", dir_.File("s.json"), "--force"});
     ExpectOk(run);
     const json s = ReadJson(dir_.File("s.json"));
     EXPECT_NEAR(s["omega"].get<double>(), row.omega, 0.5) << row.u_m;

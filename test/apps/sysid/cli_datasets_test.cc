@@ -23,6 +23,7 @@ class CliDatasetsTest : public ::testing::Test {
   json RunOk(std::vector<std::string> args) {
     args.push_back("--json");
     args.push_back(dir_.File("out.json"));
+    args.push_back("--force");  // each run replaces the previous out.json
     const CliRun run = RunCli(args, dir_);
     EXPECT_EQ(run.exit_code, 0) << run.err;
     EXPECT_EQ(run.err, "");

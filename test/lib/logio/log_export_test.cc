@@ -1,5 +1,6 @@
 #include "lib/logio/log_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -196,9 +197,17 @@ TEST_F(LogExportTest, EverySamaraTypeRoundTripsExactly) {
   EXPECT_EQ(rm_row["wing"], "wing, \"A\"");
   EXPECT_TRUE(std::isnan(D(rm_row["beta_deg"])));
   EXPECT_EQ(rm_row["phase"], "2");
+  // Enum values by name, in a column right after the number.
+  EXPECT_EQ(rm_row["phase_name"], "measure");
+  const Table rm_table = ReadCsv(dir_ / "out" / "SAMARA_RUN_MARKER.csv");
+  const auto phase_at = std::find(rm_table[0].begin(), rm_table[0].end(), "phase");
+  ASSERT_NE(phase_at, rm_table[0].end());
+  EXPECT_EQ(*(phase_at + 1), "phase_name");
   auto ds_row = Row(ReadCsv(dir_ / "out" / "SAMARA_DEVICE_STATUS.csv"), 1);
   EXPECT_EQ(ds_row["last_fault"], "line one\nline two");
   EXPECT_EQ(ds_row["samples"], "1099511627776");
+  EXPECT_EQ(ds_row["lifecycle_state"], "2");
+  EXPECT_EQ(ds_row["lifecycle_state_name"], "active");
   EXPECT_EQ(Row(ReadCsv(dir_ / "out" / "SAMARA_LOG_INFO.csv"), 1)["rig_file_toml"], li.rig_file_toml);
 }
 
@@ -309,6 +318,61 @@ TEST_F(LogExportTest, UnknownTypesAreReportedAndSkipped) {
   EXPECT_EQ(report->skipped[0].fingerprint, 0xdeadbeef00000001u);
   EXPECT_EQ(report->skipped[0].messages, 2u);
   EXPECT_FALSE(fs::exists(dir_ / "out" / "FOREIGN.csv"));
+}
+
+TEST_F(LogExportTest, EnumNamesForEveryValueAndUnknownOnes) {
+  for (int8_t phase : {0, 1, 2, 3, 7}) {
+    samara::run_marker_t rm{};
+    rm.utime = 100 + phase;
+    rm.phase = phase;
+    Put(channels::kRunMarker, rm);
+  }
+  ASSERT_TRUE(Export().ok());
+  const Table t = ReadCsv(dir_ / "out" / "SAMARA_RUN_MARKER.csv");
+  ASSERT_EQ(t.size(), 6u);
+  const std::vector<std::string> names = {"rest", "settle", "measure", "done", "unknown"};
+  for (size_t i = 0; i < names.size(); ++i) EXPECT_EQ(Row(t, i + 1)["phase_name"], names[i]);
+}
+
+TEST_F(LogExportTest, LcmSelfTestIsNeitherExportedNorReported) {
+  // What lcm-logger records when an LCM instance starts on the URL.
+  const uint8_t self_test[] = {'l', 'c', 'm', ' ', 's', 'e', 'l', 'f', ' ', 't', 'e', 's', 't'};
+  ASSERT_TRUE(writer_->Write("LCM_SELF_TEST", 1, self_test, sizeof self_test).ok());
+  samara::tachometer_t m{1, 2, 3.0};
+  Put(channels::kTachometer, m);
+  ASSERT_TRUE(writer_->Write("LCM_SELF_TEST", 3, self_test, sizeof self_test).ok());
+  auto report = Export();
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->exported.size(), 1u);
+  EXPECT_EQ(report->exported[0].channel, channels::kTachometer);
+  EXPECT_TRUE(report->skipped.empty());
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "LCM_SELF_TEST.csv"));
+}
+
+TEST_F(LogExportTest, NoCsvIsWrittenOverAnInputEvenWithOverwrite) {
+  samara::tachometer_t m{1, 2, 3.0};
+  Put(channels::kTachometer, m);
+  ASSERT_TRUE(writer_->Close().ok());
+  fs::create_directories(dir_ / "out");
+  // The log sits where its own CSV would go (a hard link to it).
+  fs::create_hard_link(dir_ / "in.log", dir_ / "out" / "SAMARA_TACH.csv");
+  const std::vector<uint8_t> bytes = testing::ReadAll(dir_ / "in.log");
+  ExportOptions o;
+  o.log_path = (dir_ / "in.log").string();
+  o.out_dir = (dir_ / "out").string();
+  o.overwrite = true;
+  auto report = ExportLog(o);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(report.status().message().find("is an input"), std::string::npos);
+  EXPECT_EQ(testing::ReadAll(dir_ / "in.log"), bytes);
+  // Another input named by the caller is protected the same way.
+  fs::remove(dir_ / "out" / "SAMARA_TACH.csv");
+  testing::WriteAll(dir_ / "rig.toml", {'x'});
+  fs::create_symlink(dir_ / "rig.toml", dir_ / "out" / "SAMARA_TACH.csv");
+  o.inputs = {*IdentifyFile((dir_ / "rig.toml").string())};
+  EXPECT_FALSE(ExportLog(o).ok());
+  EXPECT_EQ(testing::ReadAll(dir_ / "rig.toml"), std::vector<uint8_t>{'x'});
 }
 
 TEST_F(LogExportTest, ErrorsForGarbageEmptyAndExistingFiles) {

@@ -5,15 +5,19 @@
 #include <chrono>
 #include <csignal>
 #include <limits>
+#include <random>
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm.h>
 
 #include "lcmtypes/channels.h"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
 #include "samara/power_t.hpp"
+#include "samara/session_info_t.hpp"
 #include "samara/tachometer_t.hpp"
+#include "samara/turntable_state_t.hpp"
 #include "test/lib/logio/test_util.h"
 
 namespace samara::logio {
@@ -42,6 +46,69 @@ TEST(WithReceiveBufferTest, AddsTheOptionOnlyWhereMissing) {
   EXPECT_EQ(WithReceiveBuffer("udpm://239.255.76.67:7667?recv_buf_size=1000&ttl=1"),
             "udpm://239.255.76.67:7667?recv_buf_size=1000&ttl=1");
   EXPECT_EQ(WithReceiveBuffer("memq://"), "memq://");
+}
+
+// 1 kHz on the rig clock: message i at t0 + i ms.
+constexpr int64_t kT0 = 1'700'000'000'000'000;
+
+TEST(LoggerSequenceTest, CountsLossesWithinOneStream) {
+  SequenceTracker t;
+  int32_t seq = std::numeric_limits<int32_t>::max() - 500;  // crosses the wrap
+  int64_t utime = kT0;
+  for (int i = 0; i < 1000; ++i) {
+    const int lost = i == 100 ? 1 : i == 700 ? 25 : 0;  // real losses: time moves on too
+    seq = static_cast<int32_t>(static_cast<uint32_t>(seq) + 1 + lost);
+    utime += 1000 * (1 + lost);
+    t.Add(seq, utime);
+  }
+  EXPECT_EQ(t.lost(), 26u);
+  EXPECT_EQ(t.restarts(), 0u);
+  EXPECT_EQ(t.streams(), 1u);
+}
+
+TEST(LoggerSequenceTest, TwoInterleavedRigsAreTwoSourcesNotLosses) {
+  // Two rigs on one URL: the second started 3 s later, so its counter is
+  // 3000 behind and its clock 3 s ahead. Counted the old way (every forward
+  // jump a loss) this gave ~3000 "drops" per message.
+  SequenceTracker t;
+  for (int i = 0; i < 20000; ++i) {
+    t.Add(3000 + i, kT0 + 1000 * (3000 + i));
+    t.Add(i, kT0 + 3'000'000 + 1000 * (3000 + i));
+  }
+  EXPECT_EQ(t.lost(), 0u);
+  EXPECT_EQ(t.restarts(), 1u);
+  EXPECT_EQ(t.streams(), 2u);
+}
+
+TEST(LoggerSequenceTest, AJumpTheClockCannotExplainIsARestart) {
+  SequenceTracker t;
+  for (int i = 0; i < 100; ++i) t.Add(i, kT0 + 1000 * i);
+  t.Add(1'000'000, kT0 + 1000 * 100);  // 10^6 messages in 1 ms at 1 kHz: no
+  for (int i = 1; i < 100; ++i) t.Add(1'000'000 + i, kT0 + 1000 * (100 + i));
+  EXPECT_EQ(t.lost(), 0u);
+  EXPECT_EQ(t.restarts(), 1u);
+  // A device restarting from 0 is a restart too, not a loss.
+  t.Add(0, kT0 + 1000 * 300);
+  EXPECT_EQ(t.restarts(), 2u);
+  EXPECT_EQ(t.lost(), 0u);
+}
+
+TEST(LoggerSequenceTest, ReorderedAndRepeatedMessagesAreNotLosses) {
+  SequenceTracker t;
+  for (int i : {0, 1, 2, 4, 3, 5, 5, 6}) t.Add(i, kT0 + 1000 * i);
+  EXPECT_EQ(t.lost(), 1u);  // 3 was late when 4 came; the gap was believed then
+  EXPECT_EQ(t.late(), 2u);
+  EXPECT_EQ(t.restarts(), 0u);
+}
+
+TEST(LoggerSequenceTest, LossesNeverExceedWhatTheClockAllows) {
+  // Garbage sequence numbers at 1 kHz: whatever they claim, the losses stay
+  // within 2 x elapsed time x rate + 4 per message.
+  SequenceTracker t;
+  std::mt19937 rng(11);
+  for (int i = 0; i < 10000; ++i) t.Add(static_cast<int32_t>(rng()), kT0 + 1000 * i);
+  EXPECT_LE(t.lost(), 6u * 10000u);
+  EXPECT_LE(t.streams(), SequenceTracker::kMaxStreams);
 }
 
 class LoggerTest : public ::testing::Test {
@@ -129,7 +196,9 @@ TEST_F(LoggerTest, RecordsEveryMessageAndCountsSequenceGaps) {
   for (auto& [name, c] : stats) EXPECT_EQ(c.queue_overflows, 0u) << name;
   const std::string table = (*logger)->SummaryTable();
   EXPECT_NE(table.find(channels::kForceTorque), std::string::npos);
-  EXPECT_NE(table.find("seq_drops"), std::string::npos);
+  EXPECT_NE(table.find("lost"), std::string::npos);
+  EXPECT_NE(table.find("restarts"), std::string::npos);
+  EXPECT_EQ(stats[channels::kForceTorque].sequence_restarts, 0u);
   EXPECT_NE((*logger)->StatusLine().find("SAMARA_FT 3000"), std::string::npos);
 
   ReadStats rs;
@@ -201,6 +270,200 @@ TEST_F(LoggerTest, RefusesAnExistingFileAndBadOptions) {
   o.flush_ms = 100;
   o.out_path = (dir_ / "missing" / "x.log").string();
   EXPECT_EQ(Logger::Start(o).status().code(), StatusCode::kNotFound);
+}
+
+// Waits until the logger has written `n` messages (or 10 s).
+void WaitForMessages(Logger& logger, uint64_t n) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (logger.messages_logged() < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+TEST_F(LoggerTest, RatesAreOnTheRigClock) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "rates.log").string();
+  o.url = Url(7700);
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok()) << logger.status().ToString();
+  bus::LcmBus bus(Url(7700));
+  // 300 samples of a 1 kHz rig clock sent as fast as the host can (a
+  // simulated bench at --time-scale 20 or more), and a foreign type.
+  for (int i = 0; i < 300; ++i) {
+    samara::turntable_state_t ts{kT0 + 1000 * i, 0, 0.0, 1.0, 1.0, 0};
+    ASSERT_TRUE(bus.Publish(channels::kTurntableState, ts).ok());
+    if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const uint8_t foreign[16] = {0xde, 0xad, 0xbe, 0xef};
+  for (int i = 0; i < 3; ++i) {
+    lcm_publish(bus.raw().getUnderlyingLCM(), "FOREIGN", foreign, sizeof foreign);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  WaitForMessages(**logger, 303);
+  ASSERT_TRUE((*logger)->Stop().ok());
+  std::map<std::string, ChannelStats> stats;
+  for (const ChannelStats& c : (*logger)->Snapshot()) stats[c.channel] = c;
+  ASSERT_EQ(stats[channels::kTurntableState].messages, 300u);
+  EXPECT_TRUE(stats[channels::kTurntableState].rig_clock);
+  EXPECT_DOUBLE_EQ(stats[channels::kTurntableState].mean_rate_hz(), 1000.0);
+  EXPECT_FALSE(stats["FOREIGN"].rig_clock);
+  // 3 messages 20 ms apart on the receive clock: about 50 Hz, not 1 kHz.
+  EXPECT_GT(stats["FOREIGN"].mean_rate_hz(), 5.0);
+  EXPECT_LT(stats["FOREIGN"].mean_rate_hz(), 60.0);
+  const std::string table = (*logger)->SummaryTable();
+  EXPECT_NE(table.find("rig clock"), std::string::npos) << table;
+  EXPECT_NE(table.find("1000.0  rig"), std::string::npos) << table;
+  EXPECT_NE(table.find("receive"), std::string::npos) << table;
+}
+
+TEST_F(LoggerTest, LcmSelfTestIsNotLogged) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "self.log").string();
+  o.url = Url(7701);
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  bus::LcmBus bus(Url(7701));
+  const uint8_t self_test[] = "lcm self test";
+  lcm_t* lcm = bus.raw().getUnderlyingLCM();
+  for (int i = 0; i < 5; ++i) lcm_publish(lcm, "LCM_SELF_TEST", self_test, sizeof self_test);
+  samara::tachometer_t t{1, 2, 3.0};
+  ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
+  WaitForMessages(**logger, 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE((*logger)->Stop().ok());
+  for (const ChannelStats& c : (*logger)->Snapshot()) EXPECT_NE(c.channel, "LCM_SELF_TEST");
+  EXPECT_EQ((*logger)->SummaryTable().find("LCM_SELF_TEST"), std::string::npos);
+  for (const LogEvent& e : ReadLog(dir_ / "self.log")) EXPECT_NE(e.channel, "LCM_SELF_TEST");
+}
+
+TEST_F(LoggerTest, ALogThatReceivedNothingLeavesNoFile) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "nothing.log").string();
+  o.url = Url(7702);
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  EXPECT_TRUE(fs::exists(o.out_path));  // created exclusively at the start
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE((*logger)->Stop().ok());
+  EXPECT_EQ((*logger)->messages_logged(), 0u);
+  EXPECT_TRUE((*logger)->discarded_empty());
+  EXPECT_FALSE(fs::exists(o.out_path));
+  // The retry is not blocked.
+  EXPECT_TRUE(Logger::Start(o).ok());
+}
+
+TEST_F(LoggerTest, AFailedStartLeavesNoFile) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "stub.log").string();
+  o.url = Url(7703);
+  o.channel_regex = "[";
+  auto bad_regex = Logger::Start(o);
+  ASSERT_FALSE(bad_regex.ok());
+  EXPECT_EQ(bad_regex.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_regex.status().message().find("--channel '[' is not a valid regular expression"),
+            std::string::npos)
+      << bad_regex.status().message();
+  EXPECT_FALSE(fs::exists(o.out_path));
+  o.channel_regex = ".*";
+  o.url = "udpm://999.1.1.1:7667";
+  auto bad_url = Logger::Start(o);
+  ASSERT_FALSE(bad_url.ok());
+  EXPECT_NE(bad_url.status().message().find("999.1.1.1"), std::string::npos);
+  EXPECT_FALSE(fs::exists(o.out_path));
+  // Unwritable: a file where the directory should be.
+  testing::WriteAll(dir_ / "plain", {1});
+  o.url = Url(7703);
+  o.out_path = (dir_ / "plain" / "x.log").string();
+  EXPECT_FALSE(Logger::Start(o).ok());
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(LoggerTest, OverwriteKeepsTheOldFileUntilTheFirstMessage) {
+  const fs::path path = dir_ / "old.log";
+  testing::WriteAll(path, {'o', 'l', 'd'});
+  LoggerOptions o;
+  o.out_path = path.string();
+  o.overwrite = true;
+  o.url = Url(7704);
+  {
+    // Nothing arrives: the old file stays as it was, no temporary is left.
+    auto logger = Logger::Start(o);
+    ASSERT_TRUE(logger.ok()) << logger.status().ToString();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_EQ(testing::ReadAll(path), (std::vector<uint8_t>{'o', 'l', 'd'}));
+    ASSERT_TRUE((*logger)->Stop().ok());
+    EXPECT_EQ(testing::ReadAll(path), (std::vector<uint8_t>{'o', 'l', 'd'}));
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+  }
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  bus::LcmBus bus(Url(7704));
+  samara::tachometer_t t{1, 2, 3.0};
+  ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
+  WaitForMessages(**logger, 1);
+  // Renamed over the old file with the first message, still being written.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (testing::ReadAll(path).size() == 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
+  WaitForMessages(**logger, 2);
+  ASSERT_TRUE((*logger)->Stop().ok());
+  const std::vector<LogEvent> events = ReadLog(path);
+  ASSERT_EQ(events.size(), 3u);
+  EXPECT_EQ(events[0].channel, channels::kLogInfo);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(LoggerTest, TwoSessionsOnOneUrlAreReported) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "two.log").string();
+  o.url = Url(7705);
+  o.channel_regex = "SAMARA_FT";  // sessions are watched whatever is recorded
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  bus::LcmBus bus(Url(7705));
+  auto session = [](int64_t id, const char* rig) {
+    samara::session_info_t s{};
+    s.utime = kT0;
+    s.session_id = id;
+    s.hostname = "benchhost";
+    s.pid = static_cast<int32_t>(id);
+    s.command = "drive";
+    s.rig_name = rig;
+    return s;
+  };
+  // Two rigs, their load cells interleaved on one channel.
+  for (int i = 0; i < 400; ++i) {
+    if (i % 100 == 0) {
+      ASSERT_TRUE(bus.Publish(channels::kSession, session(0x1111, "sim_wing")).ok());
+      ASSERT_TRUE(bus.Publish(channels::kSession, session(0x2222, "sim_prop")).ok());
+    }
+    samara::force_torque_t a{}, b{};
+    a.utime = kT0 + 1000 * (5000 + i);
+    a.sequence = 5000 + i;
+    b.utime = kT0 + 1000 * i;
+    b.sequence = i;
+    ASSERT_TRUE(bus.Publish(channels::kForceTorque, a).ok());
+    ASSERT_TRUE(bus.Publish(channels::kForceTorque, b).ok());
+    if (i % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  WaitForMessages(**logger, 800);
+  ASSERT_TRUE((*logger)->Stop().ok());
+  const std::vector<std::string> warnings = (*logger)->TakeWarnings();
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("2 sessions publish on"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("sim_wing"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("sim_prop"), std::string::npos) << warnings[0];
+  EXPECT_EQ((*logger)->Sessions().size(), 2u);
+  const std::vector<ChannelStats> snap = (*logger)->Snapshot();
+  ASSERT_EQ(snap.size(), 1u);  // SAMARA_SESSION watched, not recorded
+  EXPECT_EQ(snap[0].messages, 800u);
+  EXPECT_EQ(snap[0].sequence_gaps, 0u);
+  EXPECT_EQ(snap[0].sequence_restarts, 1u);
+  const std::string table = (*logger)->SummaryTable();
+  EXPECT_NE(table.find("warning: 2 sessions published"), std::string::npos) << table;
+  EXPECT_NE(table.find("restarts: 1 sequence jump"), std::string::npos) << table;
 }
 
 TEST_F(LoggerTest, WriteFailureIsReportedAndKeepsWhatWasWritten) {
