@@ -45,7 +45,49 @@ find_package(Threads REQUIRED)
 # glib, which the C++ API does not need at compile time.
 find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)
+# LCM's tools of the LCM the library comes from (Debian's, in /usr/bin),
+# before whatever is first on PATH: `pip install lcm` puts LCM 1.5's there,
+# and what is built and tested must not change with it. Each is a cache
+# variable, so another LCM's tools can be tested on purpose
+# (-DLCM_LOGGER_EXECUTABLE=...).
+find_program(LCM_GEN_EXECUTABLE lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
+foreach(tool logger logplayer)
+  string(TOUPPER ${tool} TOOL)
+  find_program(LCM_${TOOL}_EXECUTABLE lcm-${tool} PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(LCM_${TOOL}_EXECUTABLE lcm-${tool})
+endforeach()
+# Which LCM a tool belongs to, for the test output: the Debian package that
+# owns it, else the Python package whose entry script it is (pip's lcm).
+function(samara_lcm_tool_version tool out)
+  set(version "unknown LCM")
+  if(tool)
+    file(REAL_PATH "${tool}" real)
+    execute_process(COMMAND dpkg-query -S "${real}" OUTPUT_VARIABLE owner RESULT_VARIABLE rc
+                    ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+    file(READ "${real}" head LIMIT 128)
+    if(rc EQUAL 0 AND owner MATCHES "^([^:]+):")
+      set(package "${CMAKE_MATCH_1}")
+      execute_process(COMMAND dpkg-query -W "-f=\${Version}" "${package}" OUTPUT_VARIABLE v
+                      RESULT_VARIABLE rc ERROR_QUIET)
+      if(rc EQUAL 0)
+        set(version "LCM ${v} (Debian ${package})")
+      endif()
+    elseif(head MATCHES "^#!([^\n ]*python[^\n ]*)")
+      execute_process(COMMAND "${CMAKE_MATCH_1}" -c
+                      "import importlib.metadata as m; print(m.version('lcm'))"
+                      OUTPUT_VARIABLE v RESULT_VARIABLE rc ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+      if(rc EQUAL 0)
+        set(version "LCM ${v} (pip)")
+      endif()
+    endif()
+  endif()
+  set(${out} "${version}" PARENT_SCOPE)
+endfunction()
+samara_lcm_tool_version("${LCM_LOGGER_EXECUTABLE}" LCM_LOGGER_VERSION)
+samara_lcm_tool_version("${LCM_LOGPLAYER_EXECUTABLE}" LCM_LOGPLAYER_VERSION)
+message(STATUS "lcm-logger: ${LCM_LOGGER_EXECUTABLE} (${LCM_LOGGER_VERSION}); "
+               "lcm-logplayer: ${LCM_LOGPLAYER_EXECUTABLE} (${LCM_LOGPLAYER_VERSION})")
 add_library(lcm::lcm UNKNOWN IMPORTED)
 # LCM 1.3's lcm_coretypes.h decodes doubles and floats through int64_t* and
 # int32_t* casts, which breaks strict aliasing: at -O2 GCC may keep a value

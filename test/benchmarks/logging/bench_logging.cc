@@ -139,7 +139,7 @@ Loggers StartLoggers(const std::string& samara_cli, const std::string& url, cons
     const fs::path log = dir / "lcm-logger.log";
     fs::remove(log);
     l.lcm_logger = std::make_unique<Child>(
-        std::vector<std::string>{"lcm-logger", "-q", "-f", "--lcm-url=" + url, log.string()});
+        std::vector<std::string>{LCM_LOGGER_PATH, "-q", "-f", "--lcm-url=" + url, log.string()});
     const uint8_t probe = 0;
     if (!WaitFor([&] {
           lcm_publish(bus.raw().getUnderlyingLCM(), "BENCH_PROBE", &probe, 1);

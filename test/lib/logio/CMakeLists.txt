@@ -29,5 +29,11 @@ foreach(t lcm_schema_test log_export_test)
   target_compile_definitions(${t} PRIVATE SAMARA_TEST_LCM_FILE="${SAMARA_TEST_LCM}"
                              SAMARA_LCMTYPES_DIR="${SAMARA_SOURCE_ROOT}/lcmtypes")
 endforeach()
+# The interop tests run the tools found at configure time (top-level
+# CMakeLists.txt), never whatever is on PATH when they run.
+if(NOT LCM_LOGGER_EXECUTABLE OR NOT LCM_LOGPLAYER_EXECUTABLE)
+  message(FATAL_ERROR "lcm-logger and lcm-logplayer are needed by the tests (Debian: liblcm-bin)")
+endif()
 target_compile_definitions(event_log_test PRIVATE
-  LCM_LOGGER_PATH="lcm-logger" LCM_LOGPLAYER_PATH="lcm-logplayer")
+  LCM_LOGGER_PATH="${LCM_LOGGER_EXECUTABLE}" LCM_LOGGER_VERSION="${LCM_LOGGER_VERSION}"
+  LCM_LOGPLAYER_PATH="${LCM_LOGPLAYER_EXECUTABLE}" LCM_LOGPLAYER_VERSION="${LCM_LOGPLAYER_VERSION}")

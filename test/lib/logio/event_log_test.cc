@@ -238,9 +238,18 @@ TEST_F(EventLogTest, FlushedDataIsReadableWhileTheWriterIsOpen) {
 std::string Url(int port) { return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0"; }
 
 TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
+  // The tool found at configure time (Debian's before PATH's), named in
+  // the test output and the XML report.
+  std::printf("lcm-logger: %s (%s)\n", LCM_LOGGER_PATH, LCM_LOGGER_VERSION);
+  RecordProperty("lcm_logger", std::string(LCM_LOGGER_PATH) + " (" + LCM_LOGGER_VERSION + ")");
   const fs::path log = dir_ / "lcm-logger.log";
   const std::string url = Url(7691);
-  Child logger({LCM_LOGGER_PATH, "-q", "-f", "--flush-interval=10", "--lcm-url=" + url, log.string()});
+  // In a process group of its own, stopped as Ctrl-C stops it: pip's
+  // lcm-logger (LCM 1.5) is a Python script whose subprocess.call() answers
+  // SIGINT by SIGKILLing the real logger, so a signal to the script alone
+  // lost what the logger had not flushed yet (the last event: 199 of 200).
+  Child logger({LCM_LOGGER_PATH, "-q", "-f", "--flush-interval=10", "--lcm-url=" + url, log.string()},
+               "", "", /*own_process_group=*/true);
   ASSERT_TRUE(logger.started());
   bus::LcmBus bus(url);
   ASSERT_TRUE(bus.ok());
@@ -264,8 +273,20 @@ TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
     // thread stalls, which a busy CI machine makes likely at full speed.
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  logger.Signal(SIGINT);
+  // lcm-logger flushes only when it writes an event past its flush
+  // interval, so probes go on until the file holds all 200 events: the
+  // test stops the logger on that condition, not after a guessed delay.
+  auto on_disk = [&] {
+    size_t n = 0;
+    for (const LogEvent& e : ReadEvents(log)) n += e.channel != "PROBE";
+    return n;
+  };
+  deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (on_disk() < events.size() && std::chrono::steady_clock::now() < deadline) {
+    lcm_publish(lcm, "PROBE", &probe, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  logger.SignalGroup(SIGINT);
   logger.Wait();
   ReadStats stats;
   auto got = ReadEvents(log, &stats);
@@ -285,6 +306,8 @@ TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
 }
 
 TEST_F(EventLogTest, LcmLogplayerReplaysOurLog) {
+  std::printf("lcm-logplayer: %s (%s)\n", LCM_LOGPLAYER_PATH, LCM_LOGPLAYER_VERSION);
+  RecordProperty("lcm_logplayer", std::string(LCM_LOGPLAYER_PATH) + " (" + LCM_LOGPLAYER_VERSION + ")");
   const fs::path log = dir_ / "samara.log";
   auto events = SampleEvents(100);
   for (size_t i = 0; i < events.size(); ++i) {
@@ -313,7 +336,7 @@ TEST_F(EventLogTest, LcmLogplayerReplaysOurLog) {
       },
       &received);
   lcm_subscription_set_queue_capacity(sub, 10000);
-  Child player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url, log.string()});
+  Child player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url, log.string()}, "", "", /*own_process_group=*/true);
   ASSERT_TRUE(player.started());
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (received.size() < events.size() && std::chrono::steady_clock::now() < deadline) {

@@ -41,11 +41,20 @@ inline std::string ReadText(const std::filesystem::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// A child process; stdout/stderr go to files when given.
+// A child process; stdout/stderr go to files when given. With
+// `own_process_group` it leads a process group of its own, which
+// SignalGroup() signals as a whole, as Ctrl-C in a terminal does: a wrapper
+// script and the program it runs both get the signal.
 class Child {
  public:
   Child(const std::vector<std::string>& argv, const std::string& stdout_path = "",
-        const std::string& stderr_path = "") {
+        const std::string& stderr_path = "", bool own_process_group = false) {
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    if (own_process_group) {
+      posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+      posix_spawnattr_setpgroup(&attr, 0);
+    }
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     if (!stdout_path.empty()) {
@@ -57,17 +66,20 @@ class Child {
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
-    if (posix_spawnp(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
+    if (posix_spawnp(&pid_, args[0], &fa, &attr, args.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+    own_group_ = own_process_group;
   }
   ~Child() {
     if (pid_ > 0 && !reaped_) {
-      ::kill(pid_, SIGKILL);
+      ::kill(own_group_ ? -pid_ : pid_, SIGKILL);
       Wait();
     }
   }
   bool started() const { return pid_ > 0; }
   void Signal(int sig) { ::kill(pid_, sig); }
+  void SignalGroup(int sig) { ::kill(own_group_ ? -pid_ : pid_, sig); }
   // Exit status, or 128 + signal.
   int Wait() {
     int status = 0;
@@ -79,6 +91,7 @@ class Child {
  private:
   pid_t pid_ = -1;
   bool reaped_ = false;
+  bool own_group_ = false;
 };
 
 }  // namespace samara::logio::testing
