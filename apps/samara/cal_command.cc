@@ -83,7 +83,8 @@ void RunCal(const CalOptions& options) {
     }
     fmt::print("{} matrix in SI, rows {}:\n", block == 0 ? "force" : "torque",
                block == 0 ? "Fx..Fz" : "Tx..Tz");
-    fmt::print("{}", FormatTextTable(header, rows, {false, true, true, true, true, true, true, true}));
+    fmt::print("{}",
+               FormatTextTable(header, rows, {false, true, true, true, true, true, true, true}));
   }
 
   nlohmann::json out;

@@ -21,13 +21,12 @@ const CommandFiles* g_active = nullptr;
 // The spelling-independent name of a path that may not exist yet.
 std::string Normalized(const std::string& path) {
   std::error_code ec;
-  std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+  std::filesystem::path p =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
   return ec ? path : p.lexically_normal().string();
 }
 
-[[noreturn]] void Refuse(const std::string& message) {
-  throw CommandError{message, kExitBadInput};
-}
+[[noreturn]] void Refuse(const std::string& message) { throw CommandError{message, kExitBadInput}; }
 
 }  // namespace
 
@@ -77,7 +76,8 @@ ExistingOutput CommandFiles::existing() const {
   return force_ ? ExistingOutput::kReplace : ExistingOutput::kRefuse;
 }
 
-std::vector<CommandFiles::Named> CommandFiles::Given(const std::vector<CLI::Option*>& options) const {
+std::vector<CommandFiles::Named> CommandFiles::Given(
+    const std::vector<CLI::Option*>& options) const {
   std::vector<Named> given;
   for (const CLI::Option* option : options) {
     for (const std::string& path : option->results()) {
@@ -124,13 +124,15 @@ void CommandFiles::CheckOrThrow() const {
     }
     for (const Known& input : inputs) {
       if (id && input.id && *id == *input.id) {
-        Refuse(fmt::format("{}: {} is the same file as the input {} ({}); refusing to write "
-                           "over an input, even with --force",
-                           output.path, output.option, input.named.path, input.named.option));
+        Refuse(
+            fmt::format("{}: {} is the same file as the input {} ({}); refusing to write "
+                        "over an input, even with --force",
+                        output.path, output.option, input.named.path, input.named.option));
       }
     }
     for (const Known& other : outputs) {
-      if ((id && other.id && *id == *other.id) || Normalized(output.path) == Normalized(other.named.path)) {
+      if ((id && other.id && *id == *other.id) ||
+          Normalized(output.path) == Normalized(other.named.path)) {
         Refuse(fmt::format("{}: given to both {} and {}; each output needs its own file",
                            output.path, other.named.option, output.option));
       }
@@ -150,7 +152,8 @@ void CommandFiles::CheckOrThrow() const {
       const std::string dir = DirectoryOf(target);
       const std::optional<FileIdentity> dir_id = IdentifyFile(dir);
       if (!dir_id || !dir_id->directory) {
-        Refuse(fmt::format("{}: cannot create a file in '{}': the directory does not exist", output.path, dir));
+        Refuse(fmt::format("{}: cannot create a file in '{}': the directory does not exist",
+                           output.path, dir));
       }
       if (::access(dir.c_str(), W_OK) != 0) {
         Refuse(fmt::format("{}: cannot write in '{}': {}", output.path, dir, std::strerror(errno)));

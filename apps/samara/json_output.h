@@ -1,6 +1,5 @@
-// JSON files of the CLI: writes through the command's declared outputs, and reads of the files other
-// commands wrote (motor.json, prop.json) with errors that name the file
-// and the key.
+// JSON files of the CLI: writes through the command's declared outputs, and reads of the files
+// other commands wrote (motor.json, prop.json) with errors that name the file and the key.
 #pragma once
 
 #include <string>

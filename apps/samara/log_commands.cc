@@ -49,7 +49,8 @@ void RunLog(const LogOptions& o) {
   lo.flush_ms = o.flush_ms;
   if (!o.rig.empty()) {
     Result<std::string> text = ReadFileToString(o.rig);
-    if (!text.ok()) throw CommandError{text.status().message() + " (--rig: cannot read the rig file)"};
+    if (!text.ok())
+      throw CommandError{text.status().message() + " (--rig: cannot read the rig file)"};
     lo.rig_file_name = o.rig;
     lo.rig_file_text = *text;
   }
@@ -157,9 +158,10 @@ void RunExport(const ExportCliOptions& o) {
                          std::to_string(c.messages)});
     }
     std::printf("skipped, of a type samara does not know:\n");
-    std::fputs(FormatTextTable({"channel", "fingerprint", "messages"}, skipped, {false, false, true})
-                   .c_str(),
-               stdout);
+    std::fputs(
+        FormatTextTable({"channel", "fingerprint", "messages"}, skipped, {false, false, true})
+            .c_str(),
+        stdout);
   }
 }
 

@@ -107,9 +107,9 @@ int ReportUsageError(const CLI::App& app, const CLI::ParseError& error) {
   if (option != unknown.end()) {
     const std::string name = option->substr(0, option->find('='));
     const std::string closest = Closest(name, OptionNames(cmd));
-    message = closest.empty()
-                  ? fmt::format("unknown option {} (see {})", name, help)
-                  : fmt::format("unknown option {}; did you mean {}? (see {})", name, closest, help);
+    message = closest.empty() ? fmt::format("unknown option {} (see {})", name, help)
+                              : fmt::format("unknown option {}; did you mean {}? (see {})", name,
+                                            closest, help);
   } else if (!unknown.empty() && !commands.empty() && cmd->get_subcommands().empty()) {
     const std::string closest = Closest(unknown.front(), commands);
     message = fmt::format("unknown command '{}'; {}the commands are {}", unknown.front(),
@@ -129,8 +129,9 @@ int ReportUsageError(const CLI::App& app, const CLI::ParseError& error) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"samara — bench data acquisition and system identification for the revolving-wing drone",
-               "samara"};
+  CLI::App app{
+      "samara — bench data acquisition and system identification for the revolving-wing drone",
+      "samara"};
   app.require_subcommand(1);
   app.set_version_flag("--version", SAMARA_VERSION_STRING);
 

@@ -34,8 +34,8 @@ std::size_t DisplayWidth(const std::string& text) {
 // [.digits][e[-+]digits], decimal only (no hex, no nan/inf).
 struct NumberCell {
   double value = 0.0;
-  bool integer = true;   // no '.' and no exponent
-  int significant = 0;   // digits shown, leading zeros not counted
+  bool integer = true;  // no '.' and no exponent
+  int significant = 0;  // digits shown, leading zeros not counted
 };
 
 std::optional<NumberCell> ParseNumberCell(const std::string& text) {
@@ -44,7 +44,8 @@ std::optional<NumberCell> ParseNumberCell(const std::string& text) {
   NumberCell cell;
   bool digits = false, leading = true;
   int shown = 0;
-  for (; i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.'); ++i) {
+  for (; i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.');
+       ++i) {
     if (text[i] == '.') {
       if (!cell.integer) return std::nullopt;
       cell.integer = false;

@@ -168,8 +168,8 @@ void RunCtcq(const CtcqOptions& options) {
   out["configs"] = std::move(configs);
   out["outliers"] = std::move(all_outliers);
 
-  fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points,
-             Counted(table.num_rows(), "point"), Counted(groups.size(), "configuration"));
+  fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points, Counted(table.num_rows(), "point"),
+             Counted(groups.size(), "configuration"));
   fmt::print("method: {} (T = C_T Omega^2, Q = C_Q Omega^2)\n", method);
   fmt::print("{}", FormatTextTable({"config", "wing", "beta_deg", "n", "C_T (N·s²)", "SE",
                                     "C_Q (N·m·s²)", "SE", "RMSE T (N)", "RMSE Q (N·m)"},

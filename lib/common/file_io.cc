@@ -22,7 +22,7 @@ std::string ErrnoText(int error) { return std::strerror(error); }
 // the link keeps naming the data; `path` itself otherwise (also for a
 // dangling link, which the final rename then treats as an existing name).
 std::string ResolveTarget(const std::string& path) {
-  struct stat info {};
+  struct stat info{};
   if (::lstat(path.c_str(), &info) != 0 || !S_ISLNK(info.st_mode)) return path;
   char resolved[PATH_MAX];
   if (::realpath(path.c_str(), resolved) == nullptr) return path;
@@ -86,7 +86,7 @@ Result<std::string> ReadFileToString(const std::string& path, std::size_t max_by
 }
 
 std::optional<FileIdentity> IdentifyFile(const std::string& path) {
-  struct stat info {};
+  struct stat info{};
   if (path.empty() || ::stat(path.c_str(), &info) != 0) return std::nullopt;
   FileIdentity id;
   id.device = static_cast<uint64_t>(info.st_dev);
@@ -97,7 +97,7 @@ std::optional<FileIdentity> IdentifyFile(const std::string& path) {
 }
 
 bool NameExists(const std::string& path) {
-  struct stat info {};
+  struct stat info{};
   return !path.empty() && ::lstat(path.c_str(), &info) == 0;
 }
 
@@ -126,7 +126,8 @@ Result<PendingFile> PendingFile::Create(const std::string& path) {
     const int error = errno;
     if (error == ENOENT || error == ENOTDIR) {
       return NotFoundError(
-          fmt::format("{}: cannot create a file in '{}': the directory does not exist", path, DirectoryOf(target)));
+          fmt::format("{}: cannot create a file in '{}': the directory does not exist", path,
+                      DirectoryOf(target)));
     }
     return InvalidArgumentError(fmt::format("{}: cannot create a file in '{}': {}", path,
                                             DirectoryOf(target), ErrnoText(error)));

@@ -27,7 +27,7 @@ Result<std::string> ReadFileToString(const std::string& path,
 struct FileIdentity {
   uint64_t device = 0;
   uint64_t inode = 0;
-  bool regular = false;    ///< a regular file (not a device, FIFO or socket)
+  bool regular = false;  ///< a regular file (not a device, FIFO or socket)
   bool directory = false;
   friend bool operator==(const FileIdentity& a, const FileIdentity& b) {
     return a.device == b.device && a.inode == b.inode;
@@ -100,8 +100,7 @@ class PendingFile {
 /// Writes `contents` as a new output `path` (see PendingFile). An existing
 /// device or FIFO (e.g. /dev/stdout) is written in place when `existing`
 /// is kReplace; a directory is refused.
-Status WriteOutputFile(const std::string& path, std::string_view contents,
-                       ExistingOutput existing);
+Status WriteOutputFile(const std::string& path, std::string_view contents, ExistingOutput existing);
 
 /// WriteOutputFile(path, contents, kReplace): a reader sees the old file or
 /// the complete new one and a failure never leaves a half-written file.

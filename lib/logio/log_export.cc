@@ -54,8 +54,13 @@ std::vector<std::pair<int64_t, std::string>> EnumOf(const LcmStruct& s, const Lc
   std::vector<std::pair<int64_t, std::string>> out;
   if (!m.primitive || !m.dims.empty()) return out;
   switch (*m.primitive) {
-    case Primitive::kInt8: case Primitive::kInt16: case Primitive::kInt32: case Primitive::kInt64: break;
-    default: return out;
+    case Primitive::kInt8:
+    case Primitive::kInt16:
+    case Primitive::kInt32:
+    case Primitive::kInt64:
+      break;
+    default:
+      return out;
   }
   std::string prefix;
   for (char ch : m.name) prefix += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
@@ -132,7 +137,8 @@ class Flattener {
  private:
   const LcmTypeRegistry& types_;
   const Shape empty_;
-  std::map<std::pair<const LcmStruct*, size_t>, std::vector<std::pair<int64_t, std::string>>> enums_;
+  std::map<std::pair<const LcmStruct*, size_t>, std::vector<std::pair<int64_t, std::string>>>
+      enums_;
 };
 
 uint64_t Fingerprint(const LogEvent& e) {
@@ -262,7 +268,8 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
     if (std::optional<FileIdentity> id = IdentifyFile(c.file)) {
       for (const FileIdentity& input : inputs) {
         if (*id == input) {
-          return FailedPreconditionError(c.file + ": is an input of this export (the same file); "
+          return FailedPreconditionError(c.file +
+                                         ": is an input of this export (the same file); "
                                          "refusing to write over an input, even with --force");
         }
       }
@@ -341,7 +348,8 @@ Result<ExportReport> ExportLog(const ExportOptions& options) {
       return s;
     }
   }
-  const ExistingOutput existing = options.overwrite ? ExistingOutput::kReplace : ExistingOutput::kRefuse;
+  const ExistingOutput existing =
+      options.overwrite ? ExistingOutput::kReplace : ExistingOutput::kRefuse;
   for (Channel& c : channels) {
     if (c.pending == nullptr) continue;
     c.out = nullptr;

@@ -99,8 +99,8 @@ bool SequenceTracker::Plausible(const Stream& s, int64_t gap, int64_t dt_us) {
   const int64_t span_us = s.last_utime - s.first_utime;
   if (s.steps <= 0 || span_us <= 0) return gap <= kMaxGapWithoutRate;
   // Steps the stream's own clock allows in dt: its mean period over its life.
-  const double expected = static_cast<double>(dt_us) * static_cast<double>(s.steps) /
-                          static_cast<double>(span_us);
+  const double expected =
+      static_cast<double>(dt_us) * static_cast<double>(s.steps) / static_cast<double>(span_us);
   return static_cast<double>(gap) <= 2.0 * expected + 4.0;
 }
 
@@ -135,8 +135,9 @@ void SequenceTracker::Add(int32_t sequence, int64_t utime_us) {
   }
   if (!streams_.empty()) ++restarts_;
   if (streams_.size() >= kMaxStreams) {
-    auto oldest = std::min_element(streams_.begin(), streams_.end(),
-                                   [](const Stream& a, const Stream& b) { return a.last_used < b.last_used; });
+    auto oldest = std::min_element(
+        streams_.begin(), streams_.end(),
+        [](const Stream& a, const Stream& b) { return a.last_used < b.last_used; });
     streams_.erase(oldest);
   }
   Stream s;
@@ -189,10 +190,12 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
   if (!options.overwrite && NameExists(out)) return ExistsError(out);
   const std::string dir = DirectoryOf(out);
   if (std::optional<FileIdentity> d = IdentifyFile(dir); !d || !d->directory) {
-    return NotFoundError(fmt::format("{}: cannot create a file in '{}': the directory does not exist", out, dir));
+    return NotFoundError(
+        fmt::format("{}: cannot create a file in '{}': the directory does not exist", out, dir));
   }
   if (::access(dir.c_str(), W_OK) != 0) {
-    return InvalidArgumentError(fmt::format("{}: cannot write in '{}': {}", out, dir, std::strerror(errno)));
+    return InvalidArgumentError(
+        fmt::format("{}: cannot write in '{}': {}", out, dir, std::strerror(errno)));
   }
 
   // 2. The URL opens.
@@ -219,7 +222,8 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
         l.get());
     std::string lcm_said = said.Finish();
     if (sub == nullptr) {
-      if (const auto colon = lcm_said.find("lcm_subscribe: "); colon == 0) lcm_said = lcm_said.substr(15);
+      if (const auto colon = lcm_said.find("lcm_subscribe: "); colon == 0)
+        lcm_said = lcm_said.substr(15);
       return InvalidArgumentError(fmt::format("--channel '{}' is not a valid regular expression{}",
                                               options.channel_regex,
                                               lcm_said.empty() ? "" : ": " + lcm_said));
@@ -294,7 +298,8 @@ Status Logger::CreateOutput() {
   if (existing && !existing->regular) {
     // A device or FIFO: a stream with nothing to replace.
     fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-    if (fd < 0) return InvalidArgumentError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+    if (fd < 0)
+      return InvalidArgumentError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   } else if (options_.overwrite && NameExists(path)) {
     Result<PendingFile> pending = PendingFile::Create(path);
     if (!pending.ok()) return pending.status();
@@ -306,10 +311,13 @@ Status Logger::CreateOutput() {
     if (fd < 0) {
       const int err = errno;
       if (err == EEXIST) return ExistsError(path);
-      if (err == ENOENT) return NotFoundError(fmt::format("{}: cannot create a file in '{}': the directory does not exist", path, DirectoryOf(path)));
+      if (err == ENOENT)
+        return NotFoundError(
+            fmt::format("{}: cannot create a file in '{}': the directory does not exist", path,
+                        DirectoryOf(path)));
       return InvalidArgumentError(fmt::format("{}: cannot create: {}", path, std::strerror(err)));
     }
-    struct stat info {};
+    struct stat info{};
     ::fstat(fd, &info);
     created_exclusively_ = true;
     created_identity_.device = static_cast<uint64_t>(info.st_dev);
@@ -330,7 +338,8 @@ void Logger::RemoveEmptyLog() {
   }
   if (created_exclusively_) {
     // Only the file this logger made, not one put in its place meanwhile.
-    if (std::optional<FileIdentity> id = IdentifyFile(options_.out_path); id && *id == created_identity_) {
+    if (std::optional<FileIdentity> id = IdentifyFile(options_.out_path);
+        id && *id == created_identity_) {
       ::unlink(options_.out_path.c_str());
       discarded_empty_ = true;
     }
@@ -377,10 +386,10 @@ void Logger::OnSession(const void* rbuf_void, const char*, void* self_void) {
   }
   SessionSeen seen{m.session_id, m.hostname, m.pid, m.command, m.rig_name, 1};
   if (!self->sessions_.empty()) {
-    self->warnings_.push_back(fmt::format(
-        "{} sessions publish on {}: {} is new beside {}; the log mixes their messages",
-        self->sessions_.size() + 1, self->url_, DescribeSession(seen),
-        DescribeSession(self->sessions_.front())));
+    self->warnings_.push_back(
+        fmt::format("{} sessions publish on {}: {} is new beside {}; the log mixes their messages",
+                    self->sessions_.size() + 1, self->url_, DescribeSession(seen),
+                    DescribeSession(self->sessions_.front())));
   }
   self->sessions_.push_back(std::move(seen));
 }
@@ -421,7 +430,8 @@ void Logger::WriteBatch(const Batch& batch) {
     // The first message: the new log takes the old file's name.
     Status s = pending_file_->Publish(ExistingOutput::kReplace);
     if (!s.ok()) {
-      SetError(Status(s.code(), s.message() + "; the log so far is in " + pending_file_->temp_path()));
+      SetError(
+          Status(s.code(), s.message() + "; the log so far is in " + pending_file_->temp_path()));
       return;
     }
   }
@@ -506,7 +516,8 @@ Status Logger::Stop() {
   if (receive_thread_.joinable()) receive_thread_.join();
   if (bus_ != nullptr) {
     lcm_t* lcm = bus_->raw().getUnderlyingLCM();
-    if (subscription_ != nullptr) lcm_unsubscribe(lcm, static_cast<lcm_subscription_t*>(subscription_));
+    if (subscription_ != nullptr)
+      lcm_unsubscribe(lcm, static_cast<lcm_subscription_t*>(subscription_));
     if (session_subscription_ != nullptr) {
       lcm_unsubscribe(lcm, static_cast<lcm_subscription_t*>(session_subscription_));
     }
@@ -566,7 +577,8 @@ std::string Logger::StatusLine() {
       c.status_clock_set = true;
     }
     const double dt_s = static_cast<double>(clock - c.clock_at_status) * 1e-6;
-    const double rate = dt_s > 0 ? static_cast<double>(c.stats.messages - c.messages_at_status) / dt_s : 0.0;
+    const double rate =
+        dt_s > 0 ? static_cast<double>(c.stats.messages - c.messages_at_status) / dt_s : 0.0;
     c.messages_at_status = c.stats.messages;
     c.clock_at_status = clock;
     total += c.stats.messages;
@@ -585,13 +597,14 @@ std::string Logger::SummaryTable() const {
   std::string out =
       "rates per second of the rig clock (the messages' own utime); 'receive': a foreign type, "
       "timed by the host on arrival\n";
-  out += fmt::format("{:<{}}  {:>10}  {:>10}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", "channel", width,
-                     "messages", "rate [Hz]", "clock", "bytes [B]", "lost", "restarts", "overflows");
+  out +=
+      fmt::format("{:<{}}  {:>10}  {:>10}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", "channel", width,
+                  "messages", "rate [Hz]", "clock", "bytes [B]", "lost", "restarts", "overflows");
   uint64_t messages = 0, bytes = 0, lost = 0, restarts = 0, overflows = 0;
   for (const ChannelStats& s : stats) {
     out += fmt::format("{:<{}}  {:>10}  {:>10.1f}  {:<7}  {:>12}  {:>8}  {:>8}  {:>9}\n", s.channel,
-                       width, s.messages, s.mean_rate_hz(), s.rig_clock ? "rig" : "receive", s.bytes,
-                       s.sequence_gaps, s.sequence_restarts, s.queue_overflows);
+                       width, s.messages, s.mean_rate_hz(), s.rig_clock ? "rig" : "receive",
+                       s.bytes, s.sequence_gaps, s.sequence_restarts, s.queue_overflows);
     messages += s.messages;
     bytes += s.bytes;
     lost += s.sequence_gaps;

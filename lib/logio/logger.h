@@ -96,7 +96,7 @@ struct ChannelStats {
   // foreign types, whose rate then comes from the receive times.
   bool rig_clock = false;
   int64_t min_message_utime = 0, max_message_utime = 0;
-  uint64_t sequence_gaps = 0;    // messages lost according to a `sequence` field
+  uint64_t sequence_gaps = 0;      // messages lost according to a `sequence` field
   uint64_t sequence_restarts = 0;  // sequence jumps no loss explains (restart, 2nd source)
   uint64_t queue_overflows = 0;  // dropped because the writer fell behind
   // Messages per second on the rig clock where there is one, else per

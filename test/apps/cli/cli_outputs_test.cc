@@ -96,7 +96,8 @@ void WriteRunLog(const std::string& path) {
 }
 
 std::string Expand(std::string text, const std::string& dir) {
-  for (std::size_t at = text.find('@'); at != std::string::npos; at = text.find('@', at + dir.size())) {
+  for (std::size_t at = text.find('@'); at != std::string::npos;
+       at = text.find('@', at + dir.size())) {
     text.replace(at, 1, dir);
   }
   return text;
@@ -109,8 +110,8 @@ struct Writer {
   std::vector<std::pair<std::string, std::string>> texts;   // temp name, contents
   bool run_log = false;                                     // write @/run.lcm
   std::vector<std::string> args;                            // "@" = the temp dir
-  std::string input;   // the input the output is aimed at
-  std::string option;  // the output option
+  std::string input;                                        // the input the output is aimed at
+  std::string option;                                       // the output option
 };
 
 void PrintTo(const Writer& w, std::ostream* os) { *os << w.name; }
@@ -120,32 +121,71 @@ std::vector<Writer> Writers() {
       R"({"c1": 6.23e-8, "c2": 0.535, "c3": 2.32e-10, "kappa_p": 1.2, "radius": 0.02,
           "rho": 1.204, "k_m": 6.58e-4, "R_m": 0.87})";
   return {
-      {"SysidCtcqOut", {{"P.csv", "/sysid/wing/points.csv"}}, {}, false,
-       {"sysid", "ctcq", "--points", "@/P.csv"}, "P.csv", "--out"},
-      {"SysidCtcqJson", {{"P.csv", "/sysid/wing/points.csv"}}, {}, false,
-       {"sysid", "ctcq", "--points", "@/P.csv"}, "P.csv", "--json"},
-      {"SysidWing", {{"C.csv", "/sysid/wing/coeffs.csv"}, {"W.csv", "/sysid/wing/geometry.csv"}},
-       {}, false, {"sysid", "wing", "--coeffs", "@/C.csv", "--geometry", "@/W.csv"}, "W.csv",
+      {"SysidCtcqOut",
+       {{"P.csv", "/sysid/wing/points.csv"}},
+       {},
+       false,
+       {"sysid", "ctcq", "--points", "@/P.csv"},
+       "P.csv",
+       "--out"},
+      {"SysidCtcqJson",
+       {{"P.csv", "/sysid/wing/points.csv"}},
+       {},
+       false,
+       {"sysid", "ctcq", "--points", "@/P.csv"},
+       "P.csv",
        "--json"},
-      {"SysidMotor", {{"M.csv", "/sysid/motor/motor.csv"}}, {}, false,
-       {"sysid", "motor", "--input", "@/M.csv"}, "M.csv", "--json"},
-      {"SysidTare", {{"T.csv", "/sysid/tare/tare.csv"}}, {}, false,
-       {"sysid", "tare", "--input", "@/T.csv"}, "T.csv", "--json"},
+      {"SysidWing",
+       {{"C.csv", "/sysid/wing/coeffs.csv"}, {"W.csv", "/sysid/wing/geometry.csv"}},
+       {},
+       false,
+       {"sysid", "wing", "--coeffs", "@/C.csv", "--geometry", "@/W.csv"},
+       "W.csv",
+       "--json"},
+      {"SysidMotor",
+       {{"M.csv", "/sysid/motor/motor.csv"}},
+       {},
+       false,
+       {"sysid", "motor", "--input", "@/M.csv"},
+       "M.csv",
+       "--json"},
+      {"SysidTare",
+       {{"T.csv", "/sysid/tare/tare.csv"}},
+       {},
+       false,
+       {"sysid", "tare", "--input", "@/T.csv"},
+       "T.csv",
+       "--json"},
       {"SysidProp",
        {{"P.csv", "/sysid/propeller/points.csv"}, {"motor.json", "/sysid/propeller/motor.json"}},
-       {}, false,
+       {},
+       false,
        {"sysid", "prop", "--input", "@/P.csv", "--motor", "@/motor.json", "--radius", "0.02"},
-       "motor.json", "--json"},
-      {"ModelWing", {{"W.csv", "/sysid/wing/geometry.csv"}}, {}, false,
+       "motor.json",
+       "--json"},
+      {"ModelWing",
+       {{"W.csv", "/sysid/wing/geometry.csv"}},
+       {},
+       false,
        {"model", "wing", "--geometry", "@/W.csv", "--wing", "w3", "--beta-deg", "20", "--cl0",
         "0.1", "--cl1", "1.7", "--cd0", "0.04", "--cd1", "1.1"},
-       "W.csv", "--json"},
-      {"ModelProp", {}, {{"prop.json", prop_json}}, false,
-       {"model", "prop", "--prop", "@/prop.json", "--u-m", "2", "--v-s", "0"}, "prop.json",
+       "W.csv",
+       "--json"},
+      {"ModelProp",
+       {},
+       {{"prop.json", prop_json}},
+       false,
+       {"model", "prop", "--prop", "@/prop.json", "--u-m", "2", "--v-s", "0"},
+       "prop.json",
        "--json"},
       {"Cal", {{"FT.cal", "/cal/FT99999.cal"}}, {}, false, {"cal", "@/FT.cal"}, "FT.cal", "--json"},
       {"ReduceOut", {}, {}, true, {"reduce", "@/run.lcm"}, "run.lcm", "--out"},
-      {"ReduceJson", {}, {}, true, {"reduce", "@/run.lcm", "--out", "@/points.csv"}, "run.lcm",
+      {"ReduceJson",
+       {},
+       {},
+       true,
+       {"reduce", "@/run.lcm", "--out", "@/points.csv"},
+       "run.lcm",
        "--json"},
   };
 }
@@ -196,8 +236,8 @@ TEST_P(CliOutputsTest, AnOutputOverItsInputIsRefusedEvenWithForce) {
   // The same path, another spelling of it, a symlink and a hard link to it.
   ASSERT_EQ(::symlink(dir_.File(input).c_str(), dir_.File("symlink").c_str()), 0);
   ASSERT_EQ(::link(dir_.File(input).c_str(), dir_.File("hardlink").c_str()), 0);
-  for (const std::string& output :
-       {dir_.File(input), dir_.path() + "/./" + input, dir_.File("symlink"), dir_.File("hardlink")}) {
+  for (const std::string& output : {dir_.File(input), dir_.path() + "/./" + input,
+                                    dir_.File("symlink"), dir_.File("hardlink")}) {
     for (bool force : {false, true}) {
       SCOPED_TRACE(output + (force ? " --force" : ""));
       ExpectRefused(Run(output, force), "is the same file as the input");
@@ -211,7 +251,7 @@ TEST_P(CliOutputsTest, AnOutputOverItsInputIsRefusedEvenWithForce) {
 TEST_P(CliOutputsTest, AnExistingOutputIsKeptWithoutForceAndReplacedWithIt) {
   const std::string out = dir_.File("precious.out");
   dir_.Write("precious.out", "results of last week\n");
-  struct stat before {};
+  struct stat before{};
   ASSERT_EQ(::stat(out.c_str(), &before), 0);
   ExpectRefused(Run(out, false), out + ": exists; pass --force to replace it");
   EXPECT_EQ(ReadWholeFile(out), "results of last week\n");
@@ -224,10 +264,11 @@ TEST_P(CliOutputsTest, AnExistingOutputIsKeptWithoutForceAndReplacedWithIt) {
   EXPECT_EQ(ReadWholeFile(dir_.File(GetParam().input)), input_bytes_);
   // Replaced by a rename (a new inode), not rewritten in place: a reader of
   // the old file never sees it half-written.
-  struct stat after {};
+  struct stat after{};
   ASSERT_EQ(::stat(out.c_str(), &after), 0);
   EXPECT_NE(after.st_ino, before.st_ino);
-  for (const std::string& name : Entries()) EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+  for (const std::string& name : Entries())
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
 }
 
 TEST_P(CliOutputsTest, AMissingDirectoryFailsBeforeAnyWork) {
@@ -268,8 +309,8 @@ TEST(CliOutputFilesTest, ReduceNeverReplacesItsLog) {
 TEST(CliOutputFilesTest, TwoOutputsOfOneFileAreRefused) {
   TempDir dir;
   fs::copy_file(kData + "/sysid/wing/points.csv", dir.File("P.csv"));
-  const CliRun run = RunCli({"sysid", "ctcq", "--points", dir.File("P.csv"), "--out",
-                             dir.File("x"), "--json", dir.path() + "/./x", "--force"},
+  const CliRun run = RunCli({"sysid", "ctcq", "--points", dir.File("P.csv"), "--out", dir.File("x"),
+                             "--json", dir.path() + "/./x", "--force"},
                             dir);
   EXPECT_EQ(run.exit_code, cli::kExitBadInput);
   EXPECT_NE(run.err.find("given to both --out and --json"), std::string::npos) << run.err;
@@ -280,9 +321,10 @@ TEST(CliOutputFilesTest, AStreamIsWrittenInPlace) {
   // /dev/null exists but holds no data: no --force needed, and it stays a device.
   TempDir dir;
   fs::copy_file(kData + "/sysid/tare/tare.csv", dir.File("T.csv"));
-  const CliRun run = RunCli({"sysid", "tare", "--input", dir.File("T.csv"), "--json", "/dev/null"}, dir);
+  const CliRun run =
+      RunCli({"sysid", "tare", "--input", dir.File("T.csv"), "--json", "/dev/null"}, dir);
   EXPECT_EQ(run.exit_code, cli::kExitOk) << run.err;
-  struct stat info {};
+  struct stat info{};
   ASSERT_EQ(::stat("/dev/null", &info), 0);
   EXPECT_TRUE(S_ISCHR(info.st_mode));
 }
@@ -301,7 +343,8 @@ TEST(CliOutputFilesTest, ExportKeepsExistingCsvAndItsLog) {
     const CliRun run = RunCli(args, dir);
     EXPECT_EQ(run.exit_code, cli::kExitBadInput);
     EXPECT_EQ(Lines(run.err).size(), 1u) << run.err;
-    EXPECT_NE(run.err.find("SAMARA_FT.csv: is an input of this export"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("SAMARA_FT.csv: is an input of this export"), std::string::npos)
+        << run.err;
     EXPECT_EQ(ReadWholeFile(log), bytes);
   }
   const std::string out = dir.File("out");

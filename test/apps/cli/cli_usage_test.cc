@@ -98,11 +98,17 @@ TEST(CliHelpTest, HelpAndVersionExitZero) {
     EXPECT_EQ(run.err, "");
   }
   // Every command that writes a file offers --force.
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"sysid", "ctcq", "--help"}, {"sysid", "wing", "--help"},
-        {"sysid", "motor", "--help"}, {"sysid", "tare", "--help"}, {"sysid", "prop", "--help"},
-        {"model", "wing", "--help"}, {"model", "prop", "--help"}, {"cal", "--help"},
-        {"reduce", "--help"}, {"log", "--help"}, {"export", "--help"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"sysid", "ctcq", "--help"},
+                                               {"sysid", "wing", "--help"},
+                                               {"sysid", "motor", "--help"},
+                                               {"sysid", "tare", "--help"},
+                                               {"sysid", "prop", "--help"},
+                                               {"model", "wing", "--help"},
+                                               {"model", "prop", "--help"},
+                                               {"cal", "--help"},
+                                               {"reduce", "--help"},
+                                               {"log", "--help"},
+                                               {"export", "--help"}}) {
     const CliRun run = RunCli(args, dir);
     EXPECT_NE(run.out.find("--force"), std::string::npos) << args[0] << " " << args[1];
   }

@@ -159,16 +159,19 @@ TEST_F(LogCliTest, NothingArrivedSaysSoAndLeavesNoFile) {
     const std::vector<std::string> lines = testing::Lines(ReadText(dir_ / "e.txt"));
     ASSERT_EQ(lines.size(), 2u) << ReadText(dir_ / "e.txt");  // "recording ..." and the verdict
     EXPECT_EQ(lines[1].rfind("samara: nothing arrived on " + url + " in ", 0), 0u) << lines[1];
-    EXPECT_NE(lines[1].find(" s (channels '.*'); no log written (" + log.string() + " not created)"),
-              std::string::npos)
+    EXPECT_NE(
+        lines[1].find(" s (channels '.*'); no log written (" + log.string() + " not created)"),
+        std::string::npos)
         << lines[1];
     EXPECT_FALSE(fs::exists(log));
   }
   // With --force over an existing log, the old one stays as it was.
-  { std::ofstream(log) << "last week's log"; }
-  Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0",
-                "--force"},
-               (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
+  {
+    std::ofstream(log) << "last week's log";
+  }
+  Child logger(
+      {SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0", "--force"},
+      (dir_ / "o.txt").string(), (dir_ / "e.txt").string());
   WaitForRecording(dir_ / "e.txt");
   logger.Signal(SIGINT);
   EXPECT_EQ(logger.Wait(), cli::kExitNoData);
@@ -180,11 +183,14 @@ TEST_F(LogCliTest, NothingArrivedSaysSoAndLeavesNoFile) {
 TEST_F(LogCliTest, AFailedStartLeavesNoStub) {
   const fs::path log = dir_ / "retry.log";
   const std::string url = "udpm://239.255.76.67:7707?ttl=0";
-  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", url, "--channel", "["}), cli::kExitBadInput);
+  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", url, "--channel", "["}),
+            cli::kExitBadInput);
   ASSERT_EQ(testing::Lines(Err()).size(), 1u) << Err();
-  EXPECT_EQ(Err().rfind("samara: --channel '[' is not a valid regular expression: ", 0), 0u) << Err();
+  EXPECT_EQ(Err().rfind("samara: --channel '[' is not a valid regular expression: ", 0), 0u)
+      << Err();
   EXPECT_FALSE(fs::exists(log));
-  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", "udpm://999.1.1.1:7667"}), cli::kExitBadInput);
+  EXPECT_EQ(Run({"log", "--out", log.string(), "--url", "udpm://999.1.1.1:7667"}),
+            cli::kExitBadInput);
   ASSERT_EQ(testing::Lines(Err()).size(), 1u) << Err();
   EXPECT_NE(Err().find("999.1.1.1"), std::string::npos) << Err();
   EXPECT_FALSE(fs::exists(log));
@@ -202,8 +208,11 @@ TEST_F(LogCliTest, AFailedStartLeavesNoStub) {
   EXPECT_EQ(CountEvents(log, channels::kPower, &stats), 1u);
   // The log is never written over its own rig file.
   const fs::path rig = dir_ / "rig.toml";
-  { std::ofstream(rig) << "[rig]\nname = \"bench\"\n"; }
-  EXPECT_EQ(Run({"log", "--out", rig.string(), "--rig", rig.string(), "--force"}), cli::kExitBadInput);
+  {
+    std::ofstream(rig) << "[rig]\nname = \"bench\"\n";
+  }
+  EXPECT_EQ(Run({"log", "--out", rig.string(), "--rig", rig.string(), "--force"}),
+            cli::kExitBadInput);
   EXPECT_NE(Err().find("is the same file as the input"), std::string::npos) << Err();
   EXPECT_EQ(ReadText(rig), "[rig]\nname = \"bench\"\n");
 }
@@ -226,7 +235,8 @@ TEST_F(LogCliTest, RatesAreOnTheRigClockOfASimulatedBench) {
   const std::string table = ReadText(dir_ / "o.txt");
   std::string ft_line;
   for (const std::string& line : testing::Lines(table)) {
-    if (line.rfind(channels::kForceTorque, 0) == 0 && line[std::strlen(channels::kForceTorque)] == ' ') {
+    if (line.rfind(channels::kForceTorque, 0) == 0 &&
+        line[std::strlen(channels::kForceTorque)] == ' ') {
       ft_line = line;
     }
   }

@@ -103,7 +103,7 @@ TEST_F(FileIoTest, IdentityIsTheFileNotItsName) {
 TEST_F(FileIoTest, RefuseKeepsAnExistingFileAndReplaceRenames) {
   const std::string path = dir_ + "/out.csv";
   ASSERT_TRUE(WriteOutputFile(path, "old", ExistingOutput::kRefuse).ok());
-  struct stat before {};
+  struct stat before{};
   ASSERT_EQ(::stat(path.c_str(), &before), 0);
   const Status refused = WriteOutputFile(path, "new", ExistingOutput::kRefuse);
   EXPECT_EQ(refused.code(), StatusCode::kFailedPrecondition);
@@ -118,7 +118,7 @@ TEST_F(FileIoTest, RefuseKeepsAnExistingFileAndReplaceRenames) {
   EXPECT_EQ(std::string(buffer), "old");
   ::close(reader);
   EXPECT_EQ(*ReadFileToString(path), "new");
-  struct stat after {};
+  struct stat after{};
   ASSERT_EQ(::stat(path.c_str(), &after), 0);
   EXPECT_NE(after.st_ino, before.st_ino);
   EXPECT_EQ(Entries(), std::vector<std::string>{"out.csv"});
@@ -170,7 +170,7 @@ TEST_F(FileIoTest, ASymlinkedOutputReplacesItsTargetAndStaysALink) {
   ASSERT_TRUE(WriteFileAtomically(target, "old").ok());
   ASSERT_EQ(::symlink(target.c_str(), (dir_ + "/link.json").c_str()), 0);
   ASSERT_TRUE(WriteOutputFile(dir_ + "/link.json", "new", ExistingOutput::kReplace).ok());
-  struct stat info {};
+  struct stat info{};
   ASSERT_EQ(::lstat((dir_ + "/link.json").c_str(), &info), 0);
   EXPECT_TRUE(S_ISLNK(info.st_mode));
   EXPECT_EQ(*ReadFileToString(target), "new");
@@ -179,7 +179,7 @@ TEST_F(FileIoTest, ASymlinkedOutputReplacesItsTargetAndStaysALink) {
 TEST_F(FileIoTest, ADeviceIsWrittenInPlace) {
   EXPECT_TRUE(WriteOutputFile("/dev/null", "discarded", ExistingOutput::kReplace).ok());
   EXPECT_TRUE(WriteOutputFile("/dev/null", "discarded", ExistingOutput::kRefuse).ok());
-  struct stat info {};
+  struct stat info{};
   ASSERT_EQ(::stat("/dev/null", &info), 0);
   EXPECT_TRUE(S_ISCHR(info.st_mode));
   EXPECT_EQ(WriteOutputFile(dir_, "x", ExistingOutput::kReplace).code(),

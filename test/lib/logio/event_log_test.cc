@@ -248,8 +248,9 @@ TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
   // lcm-logger (LCM 1.5) is a Python script whose subprocess.call() answers
   // SIGINT by SIGKILLing the real logger, so a signal to the script alone
   // lost what the logger had not flushed yet (the last event: 199 of 200).
-  Child logger({LCM_LOGGER_PATH, "-q", "-f", "--flush-interval=10", "--lcm-url=" + url, log.string()},
-               "", "", /*own_process_group=*/true);
+  Child logger(
+      {LCM_LOGGER_PATH, "-q", "-f", "--flush-interval=10", "--lcm-url=" + url, log.string()}, "",
+      "", /*own_process_group=*/true);
   ASSERT_TRUE(logger.started());
   bus::LcmBus bus(url);
   ASSERT_TRUE(bus.ok());
@@ -307,7 +308,8 @@ TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
 
 TEST_F(EventLogTest, LcmLogplayerReplaysOurLog) {
   std::printf("lcm-logplayer: %s (%s)\n", LCM_LOGPLAYER_PATH, LCM_LOGPLAYER_VERSION);
-  RecordProperty("lcm_logplayer", std::string(LCM_LOGPLAYER_PATH) + " (" + LCM_LOGPLAYER_VERSION + ")");
+  RecordProperty("lcm_logplayer",
+                 std::string(LCM_LOGPLAYER_PATH) + " (" + LCM_LOGPLAYER_VERSION + ")");
   const fs::path log = dir_ / "samara.log";
   auto events = SampleEvents(100);
   for (size_t i = 0; i < events.size(); ++i) {
@@ -336,7 +338,8 @@ TEST_F(EventLogTest, LcmLogplayerReplaysOurLog) {
       },
       &received);
   lcm_subscription_set_queue_capacity(sub, 10000);
-  Child player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url, log.string()}, "", "", /*own_process_group=*/true);
+  Child player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url, log.string()}, "", "",
+               /*own_process_group=*/true);
   ASSERT_TRUE(player.started());
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (received.size() < events.size() && std::chrono::steady_clock::now() < deadline) {
