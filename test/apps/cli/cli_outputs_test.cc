@@ -2,6 +2,7 @@
 // that is the same file as an input (however spelled, a hard link or a
 // symlink) is refused even with --force; an existing output is refused
 // without --force and replaced with it; the input's bytes never change.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -318,15 +319,24 @@ TEST(CliOutputFilesTest, TwoOutputsOfOneFileAreRefused) {
 }
 
 TEST(CliOutputFilesTest, AStreamIsWrittenInPlace) {
-  // /dev/null exists but holds no data: no --force needed, and it stays a device.
+  // A FIFO exists but holds no data: no --force needed, and it stays a
+  // FIFO (a FIFO of the test's own, never a device of the machine).
   TempDir dir;
   fs::copy_file(kData + "/sysid/tare/tare.csv", dir.File("T.csv"));
-  const CliRun run =
-      RunCli({"sysid", "tare", "--input", dir.File("T.csv"), "--json", "/dev/null"}, dir);
+  const std::string fifo = dir.File("results.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // so the writer's open returns
+  ASSERT_GE(reader, 0);
+  const CliRun run = RunCli({"sysid", "tare", "--input", dir.File("T.csv"), "--json", fifo}, dir);
   EXPECT_EQ(run.exit_code, cli::kExitOk) << run.err;
-  struct stat info{};
-  ASSERT_EQ(::stat("/dev/null", &info), 0);
-  EXPECT_TRUE(S_ISCHR(info.st_mode));
+  std::string json;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(reader, buffer, sizeof buffer)) > 0;) json.append(buffer, n);
+  ::close(reader);
+  EXPECT_NE(json.find("\"k_d\""), std::string::npos) << json;
+  struct stat info {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &info), 0);
+  EXPECT_TRUE(S_ISFIFO(info.st_mode));
 }
 
 // export --out DIR: a CSV already in DIR is never replaced without

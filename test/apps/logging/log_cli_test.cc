@@ -1,6 +1,9 @@
 // Runs the samara binary as a user would: record over host-only multicast,
 // stop with SIGINT, export, and the error paths.
+#include <sys/resource.h>
+
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <sstream>
 #include <thread>
@@ -262,8 +265,24 @@ TEST_F(LogCliTest, ClearErrors) {
                  "udpm://239.255.76.67:7699?ttl=0"}), 0);
   EXPECT_NE(Err().find("directory does not exist"), std::string::npos) << Err();
 
-  EXPECT_NE(Run({"log", "--out", "/dev/full", "--force", "--url", "udpm://239.255.76.67:7699?ttl=0"}), 0);
-  EXPECT_NE(Err().find("write failed"), std::string::npos) << Err();
+  {
+    // A full disk: a file-size limit smaller than the log's header, which
+    // the child inherits (with SIGXFSZ ignored, a write past it fails). Not
+    // /dev/full: a regression would rename a file over the machine's device.
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit old{};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    rlimit small = old;
+    small.rlim_cur = 150;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    const int rc = Run({"log", "--out", (dir_ / "full.log").string(), "--url",
+                        "udpm://239.255.76.67:7699?ttl=0"});
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
+    std::signal(SIGXFSZ, SIG_DFL);
+    EXPECT_EQ(rc, cli::kExitBadInput);
+    EXPECT_NE(Err().find("write failed"), std::string::npos) << Err();
+    EXPECT_FALSE(fs::exists(dir_ / "full.log")) << "a failed start leaves no stub";
+  }
 
   EXPECT_NE(Run({"log", "--out", (dir_ / "x.log").string(), "--rig", (dir_ / "nope.toml").string()}), 0);
   EXPECT_NE(Err().find("cannot read the rig file"), std::string::npos) << Err();

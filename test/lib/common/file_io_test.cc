@@ -176,12 +176,24 @@ TEST_F(FileIoTest, ASymlinkedOutputReplacesItsTargetAndStaysALink) {
   EXPECT_EQ(*ReadFileToString(target), "new");
 }
 
-TEST_F(FileIoTest, ADeviceIsWrittenInPlace) {
-  EXPECT_TRUE(WriteOutputFile("/dev/null", "discarded", ExistingOutput::kReplace).ok());
-  EXPECT_TRUE(WriteOutputFile("/dev/null", "discarded", ExistingOutput::kRefuse).ok());
-  struct stat info{};
-  ASSERT_EQ(::stat("/dev/null", &info), 0);
-  EXPECT_TRUE(S_ISCHR(info.st_mode));
+TEST_F(FileIoTest, AFifoIsWrittenInPlace) {
+  // A stream (a FIFO here, /dev/stdout in use) has nothing to replace. The
+  // test's own FIFO, never a device of the machine: a regression would
+  // rename a file over it.
+  const std::string fifo = dir_ + "/stream";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  EXPECT_TRUE(WriteOutputFile(fifo, "one", ExistingOutput::kReplace).ok());
+  EXPECT_TRUE(WriteOutputFile(fifo, "two", ExistingOutput::kRefuse).ok());
+  char buffer[16] = {};
+  EXPECT_EQ(::read(reader, buffer, sizeof buffer), 6);
+  EXPECT_EQ(std::string(buffer), "onetwo");
+  ::close(reader);
+  struct stat info {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &info), 0);
+  EXPECT_TRUE(S_ISFIFO(info.st_mode));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"stream"});
   EXPECT_EQ(WriteOutputFile(dir_, "x", ExistingOutput::kReplace).code(),
             StatusCode::kInvalidArgument);
 }
