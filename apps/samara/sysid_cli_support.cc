@@ -34,8 +34,9 @@ std::size_t DisplayWidth(const std::string& text) {
 // [.digits][e[-+]digits], decimal only (no hex, no nan/inf).
 struct NumberCell {
   double value = 0.0;
-  bool integer = true;  // no '.' and no exponent
-  int significant = 0;  // digits shown, leading zeros not counted
+  bool integer = true;      // no '.' and no exponent
+  bool scientific = false;  // printed with an exponent
+  int significant = 0;      // digits shown, leading zeros not counted
 };
 
 std::optional<NumberCell> ParseNumberCell(const std::string& text) {
@@ -58,6 +59,7 @@ std::optional<NumberCell> ParseNumberCell(const std::string& text) {
   if (!digits) return std::nullopt;
   if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
     cell.integer = false;
+    cell.scientific = true;
     ++i;
     if (i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
     const std::size_t exponent_start = i;
@@ -74,7 +76,8 @@ std::optional<NumberCell> ParseNumberCell(const std::string& text) {
 // One number format per column: a column whose cells are all numbers (an
 // empty or "-" cell aside) and not all integers is rewritten in one
 // notation with the digits its most precise cell shows: fixed with as many
-// decimals as that cell needs when every value lies in [1e-3, 1e6), else
+// decimals as the cells need when no cell was printed with an exponent and
+// every value lies in [1e-3, 1e6) within two decades of the others, else
 // scientific ("1.23457e-04").
 void HarmonizeNumberColumns(std::vector<std::vector<std::string>>* rows, std::size_t columns) {
   for (std::size_t col = 0; col < columns; ++col) {
@@ -96,11 +99,20 @@ void HarmonizeNumberColumns(std::vector<std::vector<std::string>>* rows, std::si
     int significant = 1;
     bool fixed = true;
     int decimals = 0;
+    int min_exponent = 1000, max_exponent = -1000;
     for (const auto& [r, cell] : cells) {
       significant = std::max(significant, cell.significant);
       const double magnitude = std::abs(cell.value);
-      if (magnitude != 0.0 && (magnitude < 1e-3 || magnitude >= 1e6)) fixed = false;
+      if (cell.scientific) fixed = false;  // the caller chose it for some value
+      if (magnitude == 0.0) continue;
+      if (magnitude < 1e-3 || magnitude >= 1e6) fixed = false;
+      const int exponent = static_cast<int>(std::floor(std::log10(magnitude)));
+      min_exponent = std::min(min_exponent, exponent);
+      max_exponent = std::max(max_exponent, exponent);
     }
+    // Over more than two decades, fixed decimals would show the largest
+    // values with digits they do not have.
+    if (max_exponent - min_exponent > 2) fixed = false;
     if (fixed) {
       for (const auto& [r, cell] : cells) {
         const double magnitude = std::abs(cell.value);

@@ -53,8 +53,9 @@ double RadToDeg(double radians);
 /// Columns aligned by display width (UTF-8 aware); `right` marks the
 /// columns to right-align. Every line starts with `indent`. A column of
 /// numbers that are not all integers is printed in one format: fixed with
-/// one number of decimals, or scientific when a value is below 1e-3 or
-/// from 1e6 up (empty and "-" cells left as they are).
+/// one number of decimals, or scientific when a cell has an exponent, a
+/// value is below 1e-3 or from 1e6 up, or the values span more than two
+/// decades (empty and "-" cells left as they are).
 std::string FormatTextTable(const std::vector<std::string>& header,
                             const std::vector<std::vector<std::string>>& rows,
                             const std::vector<bool>& right, const std::string& indent = "  ");

@@ -334,7 +334,7 @@ TEST(CliOutputFilesTest, AStreamIsWrittenInPlace) {
   for (ssize_t n; (n = ::read(reader, buffer, sizeof buffer)) > 0;) json.append(buffer, n);
   ::close(reader);
   EXPECT_NE(json.find("\"k_d\""), std::string::npos) << json;
-  struct stat info {};
+  struct stat info{};
   ASSERT_EQ(::lstat(fifo.c_str(), &info), 0);
   EXPECT_TRUE(S_ISFIFO(info.st_mode));
 }

@@ -275,8 +275,8 @@ TEST_F(LogCliTest, ClearErrors) {
     rlimit small = old;
     small.rlim_cur = 150;
     ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
-    const int rc = Run({"log", "--out", (dir_ / "full.log").string(), "--url",
-                        "udpm://239.255.76.67:7699?ttl=0"});
+    const int rc = Run(
+        {"log", "--out", (dir_ / "full.log").string(), "--url", "udpm://239.255.76.67:7699?ttl=0"});
     ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
     std::signal(SIGXFSZ, SIG_DFL);
     EXPECT_EQ(rc, cli::kExitBadInput);

@@ -190,7 +190,7 @@ TEST_F(FileIoTest, AFifoIsWrittenInPlace) {
   EXPECT_EQ(::read(reader, buffer, sizeof buffer), 6);
   EXPECT_EQ(std::string(buffer), "onetwo");
   ::close(reader);
-  struct stat info {};
+  struct stat info{};
   ASSERT_EQ(::lstat(fifo.c_str(), &info), 0);
   EXPECT_TRUE(S_ISFIFO(info.st_mode));
   EXPECT_EQ(Entries(), std::vector<std::string>{"stream"});
