@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   libeigen3-dev libceres-dev libnlopt-cxx-dev liblcm-dev liblcm-bin
   libfmt-dev libgtest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-  libspdlog-dev libbenchmark-dev python3
+  libspdlog-dev libbenchmark-dev libpugixml-dev python3
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,6 +1,6 @@
 // samara cal FILE.cal [--volts v0,...,v5] [--json F] — reads an ATI
-// calibration file and shows the 6×6 matrix the DAQ path uses, in SI
-// (CLI.md, "Instruments").
+// calibration file (CalFileVersion 1.0 or 1.1) and shows the 6×6 matrix the
+// DAQ path uses, in SI, built as ATIDAQ builds it (CLI.md, "Instruments").
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -13,7 +13,7 @@
 #include "apps/samara/commands.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
-#include "drivers/ati_daq/calibration.h"
+#include "drivers/ati/daq/calibration.h"
 
 namespace samara::cli {
 namespace {
@@ -60,13 +60,43 @@ void RunCal(const CalOptions& options) {
   std::optional<Vector6d> volts;
   if (!options.volts.empty()) volts = ParseVolts(options.volts);
 
-  fmt::print("{}: serial {}, {} {} ({} gauges{}), calibrated {}\n", options.file, cal.serial,
-             cal.body_style.empty() ? "?" : cal.body_style,
-             cal.part_number.empty() ? "" : cal.part_number, cal.num_gages,
-             cal.thermistor ? " + thermistor" : "", cal.cal_date.empty() ? "?" : cal.cal_date);
+  fmt::print("{}: serial {}, {} {} ({} gauges{}), calibrated {}, CalFileVersion {}\n", options.file,
+             cal.serial, cal.body_style.empty() ? "?" : cal.body_style, cal.part_number,
+             cal.num_gages, cal.thermistor ? " + thermistor" : "",
+             cal.cal_date.empty() ? "?" : cal.cal_date,
+             cal.cal_file_version.empty() ? "?" : cal.cal_file_version);
   fmt::print("file units: force {} (×{} → N), torque {} (×{} → N·m), distance {}\n",
              cal.force_units, cal.newtons_per_force_unit, cal.torque_units,
              cal.newton_metres_per_torque_unit, cal.dist_units);
+  const auto& bt = cal.basic_transform;
+  if (cal.matrix_source == "Axis") {
+    fmt::print("matrix: ATIDAQ's construction, Axis rows ÷ scale under BasicTransform "
+               "d = ({:.6g}, {:.6g}, {:.6g}) m, r = ({:.6g}, {:.6g}, {:.6g})°\n",
+               bt.displacement_m[0], bt.displacement_m[1], bt.displacement_m[2], bt.rotation_deg[0],
+               bt.rotation_deg[1], bt.rotation_deg[2]);
+  } else {
+    fmt::print("matrix: the UserAxis rows (the file has no Axis rows)\n");
+  }
+  if (const auto& check = cal.user_axis_check) {
+    const std::string where = fmt::format("row {}, gauge {}: differs by {:.3g} {}/V (tolerance {:.3g})",
+                                          drivers::ati::kAxisNames[check->row], check->gauge,
+                                          check->max_abs_diff,
+                                          check->row < 3 ? cal.force_units : cal.torque_units,
+                                          check->tolerance);
+    if (check->agrees) {
+      fmt::print("UserAxis rows agree with it to their printed digits (largest difference {:.3g})\n",
+                 check->max_abs_diff);
+    } else {
+      fmt::print(stderr, "samara: warning: {}: the UserAxis rows disagree with ATIDAQ's construction "
+                 "from the Axis rows ({}); the construction is used, as ATIDAQ does\n",
+                 options.file, where);
+    }
+  }
+  fmt::print("temperature compensation: {}\n",
+             cal.temperature_compensation_available()
+                 ? fmt::format("in the file (thermistor {} V); on by default on the DAQ path",
+                               cal.thermistor.value_or(0.0))
+                 : std::string("not in the file"));
   // Force rows in N/V, torque rows in N·m/V: one table each, so every
   // column has one unit and one number format.
   for (int block = 0; block < 2; ++block) {
@@ -87,34 +117,33 @@ void RunCal(const CalOptions& options) {
                FormatTextTable(header, rows, {false, true, true, true, true, true, true, true}));
   }
 
-  nlohmann::json out;
-  out["command"] = "cal";
-  out["file"] = options.file;
-  out["serial"] = cal.serial;
-  out["body_style"] = cal.body_style;
-  out["part_number"] = cal.part_number;
-  out["cal_date"] = cal.cal_date;
-  out["file_units"] = {{"force", cal.force_units},
-                       {"torque", cal.torque_units},
-                       {"distance", cal.dist_units}};
+  nlohmann::json out = {{"command", "cal"}, {"file", options.file}, {"serial", cal.serial},
+                        {"body_style", cal.body_style}, {"part_number", cal.part_number},
+                        {"cal_date", cal.cal_date}, {"cal_file_version", cal.cal_file_version},
+                        {"matrix_source", cal.matrix_source}, {"channels", cal.channel_count()},
+                        {"max", cal.max_si}, {"axes", {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"}}};
+  out["file_units"] = {{"force", cal.force_units}, {"torque", cal.torque_units},
+                       {"distance", cal.dist_units}, {"angle", cal.angle_units}};
   out["units"] = {{"force", "N"}, {"torque", "N·m"}, {"matrix_force_rows", "N/V"},
                   {"matrix_torque_rows", "N·m/V"}};
-  out["axes"] = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
   nlohmann::json matrix = nlohmann::json::array();
   for (int i = 0; i < 6; ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int j = 0; j < 6; ++j) row.push_back(cal.matrix(i, j));
-    matrix.push_back(std::move(row));
+    matrix.push_back(std::vector<double>{cal.matrix(i, 0), cal.matrix(i, 1), cal.matrix(i, 2),
+                                         cal.matrix(i, 3), cal.matrix(i, 4), cal.matrix(i, 5)});
   }
   out["matrix"] = std::move(matrix);
-  out["max"] = cal.max_si;
-  out["channels"] = cal.channel_count();
-  out["basic_transform"] = {{"dx", cal.basic_transform.displacement_m[0]},
-                            {"dy", cal.basic_transform.displacement_m[1]},
-                            {"dz", cal.basic_transform.displacement_m[2]},
-                            {"rx_deg", cal.basic_transform.rotation_deg[0]},
-                            {"ry_deg", cal.basic_transform.rotation_deg[1]},
-                            {"rz_deg", cal.basic_transform.rotation_deg[2]}};
+  out["basic_transform"] = {{"dx", bt.displacement_m[0]}, {"dy", bt.displacement_m[1]},
+                            {"dz", bt.displacement_m[2]}, {"rx_deg", bt.rotation_deg[0]},
+                            {"ry_deg", bt.rotation_deg[1]}, {"rz_deg", bt.rotation_deg[2]}};
+  if (const auto& check = cal.user_axis_check) {
+    out["user_axis_check"] = {{"agrees", check->agrees}, {"max_abs_diff", check->max_abs_diff},
+                              {"row", kAxisNames[check->row]}, {"gauge", check->gauge},
+                              {"tolerance", check->tolerance}, {"worst_ratio", check->worst_ratio}};
+  }
+  out["temperature_compensation"] = {{"available", cal.temperature_compensation_available()}};
+  if (cal.bias_slope) out["temperature_compensation"]["bias_slope"] = *cal.bias_slope;
+  if (cal.gain_slope) out["temperature_compensation"]["gain_slope"] = *cal.gain_slope;
+  if (cal.thermistor) out["temperature_compensation"]["thermistor_V"] = *cal.thermistor;
   if (volts) {
     const Vector6d w = cal.Apply(*volts);
     fmt::print("wrench for volts {}: ", options.volts);

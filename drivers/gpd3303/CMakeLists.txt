@@ -13,4 +13,4 @@ add_library(samara::gpd3303 ALIAS samara_gpd3303)
 target_link_libraries(samara_gpd3303
   PUBLIC samara::gpd3303_protocol samara::driver_interfaces samara::serial_io
          tomlplusplus::tomlplusplus
-  PRIVATE samara::serial_backend_settings fmt::fmt)
+  PRIVATE samara::driver_common fmt::fmt)

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "drivers/odrive/serial_backend_settings.h"
+#include "drivers/common/backend_settings.h"
 
 namespace samara::drivers::gpd3303 {
 namespace {
@@ -18,21 +18,18 @@ constexpr std::chrono::milliseconds kMinPollInterval(100);
 constexpr double kPacingMargin = 1.1;
 constexpr std::chrono::milliseconds kPacingGuard(3);
 
-std::chrono::microseconds Seconds(double s) {
-  return std::chrono::microseconds(static_cast<int64_t>(std::llround(s * 1e6)));
-}
-
 }  // namespace
 
 Result<Gpd3303Settings> ParseGpd3303Settings(std::string_view uri, const toml::table& settings) {
-  Result<SerialBackendSettings> parsed = SerialBackendSettings::Parse(
-      uri, "gpd3303://", settings,
+  Result<BackendSettings> parsed = BackendSettings::Parse(
+      uri, settings,
       {"baud", "status_bit_order", "verify_setpoints", "reply_timeout_s", "status_interval_s",
        "response_time_scale"});
   if (!parsed.ok()) return parsed.status();
-  const SerialBackendSettings& r = *parsed;
+  const BackendSettings& r = *parsed;
+  SAMARA_RETURN_IF_ERROR(r.ExpectScheme({"gpd3303"}));
   Gpd3303Settings s;
-  s.device_path = r.device_path();
+  SAMARA_ASSIGN_OR_RETURN(s.device_path, r.DevicePath("/dev/ttyUSB0"));
   int64_t baud = 0;
   SAMARA_ASSIGN_OR_RETURN(baud, r.Int("baud", s.baud, 1, 4000000));
   if (!IsSupportedBaud(static_cast<int>(baud))) {

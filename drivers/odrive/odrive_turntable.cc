@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "drivers/odrive/serial_backend_settings.h"
+#include "drivers/common/backend_settings.h"
 
 namespace samara::drivers::odrive {
 namespace {
@@ -22,22 +22,19 @@ constexpr double kSettledRateRadPerS = 0.05;
 // A feedback velocity this far beyond the device maximum is a corrupt reply.
 constexpr double kImplausibleVelocityFactor = 2.0;
 
-std::chrono::microseconds Seconds(double s) {
-  return std::chrono::microseconds(static_cast<int64_t>(std::llround(s * 1e6)));
-}
-
 }  // namespace
 
 Result<OdriveSettings> ParseOdriveSettings(std::string_view uri, const toml::table& settings) {
-  Result<SerialBackendSettings> parsed = SerialBackendSettings::Parse(
-      uri, "odrive://", settings,
+  Result<BackendSettings> parsed = BackendSettings::Parse(
+      uri, settings,
       {"axis", "baud", "gear_ratio", "use_checksum", "watchdog_timeout_s", "counts_per_rev",
        "allow_host_watchdog_only", "reply_timeout_s", "retries", "state_check_interval_s",
        "closed_loop_timeout_s", "stop_settle_timeout_s", "position_wrap_turns"});
   if (!parsed.ok()) return parsed.status();
-  const SerialBackendSettings& r = *parsed;
+  const BackendSettings& r = *parsed;
+  SAMARA_RETURN_IF_ERROR(r.ExpectScheme({"odrive"}));
   OdriveSettings s;
-  s.device_path = r.device_path();
+  SAMARA_ASSIGN_OR_RETURN(s.device_path, r.DevicePath("/dev/ttyACM0"));
   int64_t axis = 0, baud = 0, retries = 0;
   SAMARA_ASSIGN_OR_RETURN(axis, r.Int("axis", s.axis, 0, kOdriveV3.axis_count - 1));
   SAMARA_ASSIGN_OR_RETURN(baud, r.Int("baud", s.baud, 1, 4000000));
@@ -95,7 +92,15 @@ Status OdriveTurntable::Send(const Result<std::string>& line) {
   if (!port_.is_open()) return FailedPreconditionError(Where() + ": port is not open");
   Status s = port_.WriteAll(*line, Seconds(settings_.reply_timeout_s));
   if (!s.ok()) return Status(s.code(), Where() + ": " + s.message());
+  // v, u and w answer only when they fail: a complaint may still come.
+  ++unanswered_;
   return Status::Ok();
+}
+
+void OdriveTurntable::NoteLateReply(std::string_view text) {
+  ++late_replies_;
+  if (unanswered_ > 0) --unanswered_;
+  spdlog::warn("{}: the device refused an earlier command: '{}'", Where(), text);
 }
 
 template <typename T, typename Parse>
@@ -117,11 +122,37 @@ Result<T> OdriveTurntable::Query(const Result<std::string>& line, Parse parse) {
         if (!n.ok()) break;
       }
       resync_needed_ = false;
+    } else {
+      // Complaints that came already belong to earlier commands: note them.
+      for (;;) {
+        Result<std::string> pending = port_.ReadLine(std::chrono::microseconds(0));
+        if (!pending.ok()) break;
+        Result<std::string_view> text = UnframeReply(*pending, settings_.use_checksum);
+        if (text.ok() && IsErrorReply(*text)) NoteLateReply(*text);
+      }
     }
     if (Status f = port_.FlushInput(); !f.ok()) return Status(f.code(), Where() + ": " + f.message());
     Status w = port_.WriteAll(*line, timeout);
     if (!w.ok()) return Status(w.code(), Where() + ": " + w.message());
     Result<std::string> reply = port_.ReadLine(timeout);
+    // The firmware answers in order: complaints about commands sent before
+    // this one come first. "unknown command" is never the answer to r or f
+    // (this firmware knows them); another complaint is the answer only if
+    // no line follows it.
+    while (reply.ok()) {
+      Result<std::string_view> text = UnframeReply(*reply, settings_.use_checksum);
+      if (!text.ok() || !IsErrorReply(*text)) break;
+      if (IsUnknownCommandReply(*text)) {
+        NoteLateReply(*text);
+        reply = port_.ReadLine(timeout);
+        continue;
+      }
+      if (unanswered_ == 0) break;
+      Result<std::string> next = port_.ReadLine(timeout);
+      if (!next.ok()) break;
+      NoteLateReply(*text);
+      reply = std::move(next);
+    }
     if (!reply.ok()) {
       if (reply.status().code() == StatusCode::kUnavailable) {
         return Status(reply.status().code(), Where() + ": " + reply.status().message());
@@ -137,10 +168,12 @@ Result<T> OdriveTurntable::Query(const Result<std::string>& line, Parse parse) {
                                 std::llround(settings_.reply_timeout_s * 1e3)));
       continue;
     }
+    unanswered_ = 0;  // whatever they had to say came before this reply
     Result<T> value = parse(*reply);
     if (value.ok()) return value;
     if (value.status().code() == StatusCode::kFailedPrecondition) {
       // The firmware understood and refused: asking again will not help.
+      ++refusals_;
       return Status(value.status().code(),
                     fmt::format("{}: '{}': {}", Where(), request, value.status().message()));
     }
@@ -198,21 +231,31 @@ Status OdriveTurntable::SendVelocity(double motor_turns_per_s) {
 Result<Feedback> OdriveTurntable::ReadFeedback() {
   const bool ck = settings_.use_checksum;
   const double per_turn = units_per_turn();
-  const std::string where = Where();
-  Result<Feedback> raw = Query<Feedback>(
-      FormatFeedbackQuery(settings_.axis, line_options()),
-      [ck, per_turn, &where](std::string_view l) -> Result<Feedback> {
-        Result<Feedback> f = ParseFeedbackReply(l, ck);
-        if (!f.ok()) return f;
-        Feedback turns{f->position / per_turn, f->velocity / per_turn};
-        if (std::abs(turns.velocity) >
-            kImplausibleVelocityFactor * kOdriveV3.max_velocity_turns_per_s) {
-          return OutOfRangeError(fmt::format("feedback velocity {} turns/s is implausible",
-                                             turns.velocity));
-        }
-        return turns;
-      });
-  return raw;
+  auto plausible = [](Feedback turns) -> Result<Feedback> {
+    if (std::abs(turns.velocity) > kImplausibleVelocityFactor * kOdriveV3.max_velocity_turns_per_s) {
+      return OutOfRangeError(fmt::format("feedback velocity {} turns/s is implausible", turns.velocity));
+    }
+    return turns;
+  };
+  if (!firmware_.has_feedback_command()) {
+    // 0.4.x has no `f`: two reads, the estimates the firmware keeps.
+    Result<double> pos = ReadFloat(AxisProperty(settings_.axis, "encoder.pos_estimate"));
+    if (!pos.ok()) return pos.status();
+    Result<double> vel = ReadFloat(AxisProperty(settings_.axis, "encoder.vel_estimate"));
+    if (!vel.ok()) return vel.status();
+    return plausible({*pos / per_turn, *vel / per_turn});
+  }
+  return Query<Feedback>(FormatFeedbackQuery(settings_.axis, line_options()),
+                         [ck, per_turn, &plausible](std::string_view l) -> Result<Feedback> {
+                           Result<Feedback> f = ParseFeedbackReply(l, ck);
+                           if (!f.ok()) return f;
+                           return plausible({f->position / per_turn, f->velocity / per_turn});
+                         });
+}
+
+Status OdriveTurntable::FeedWatchdog() {
+  if (!firmware_.has_watchdog_feed_command()) return Status::Ok();  // 0.4.x: no `u`, no watchdog
+  return Send(FormatWatchdogFeed(settings_.axis, line_options()));
 }
 
 Status OdriveTurntable::WaitForState(AxisState wanted, double timeout_s) {
@@ -225,7 +268,7 @@ Status OdriveTurntable::WaitForState(AxisState wanted, double timeout_s) {
     if (state == static_cast<int>(wanted)) return Status::Ok();
     if (Clock::now() >= deadline) break;
     // Keep the watchdog fed while the axis gets there.
-    SAMARA_RETURN_IF_ERROR(Send(FormatWatchdogFeed(settings_.axis, line_options())));
+    SAMARA_RETURN_IF_ERROR(FeedWatchdog());
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   Result<int64_t> error = ReadInteger(AxisProperty(settings_.axis, "error"));
@@ -249,6 +292,7 @@ Status OdriveTurntable::OnConfigure() {
   device_flags_ = kTurntableFaultNone;
   // Whatever the board printed before we opened the port is not a reply.
   resync_needed_ = true;
+  unanswered_ = 0;
 
   Result<int64_t> major = ReadInteger(kFwVersionMajor);
   if (!major.ok()) return major.status();
@@ -310,7 +354,7 @@ Status OdriveTurntable::OnConfigure() {
 Status OdriveTurntable::OnStart() {
   SAMARA_RETURN_IF_ERROR(SendVelocity(0.0));
   commanded_rate_rad_per_s_ = 0.0;
-  SAMARA_RETURN_IF_ERROR(Send(FormatWatchdogFeed(settings_.axis, line_options())));
+  SAMARA_RETURN_IF_ERROR(FeedWatchdog());
   // A watchdog that expired while the axis was idle leaves an error that
   // would refuse closed loop.
   SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "error"), int64_t{0}));

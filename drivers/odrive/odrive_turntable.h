@@ -42,6 +42,12 @@
 //                                        turns (circular setpoints): the
 //                                        driver unwraps it
 //
+// Firmware 0.4.x has no `f` and no `u`: the driver never sends them there
+// (feedback is read from encoder.pos_estimate / vel_estimate with `r`).
+// A complaint that answers an earlier command ("unknown command", or the
+// refusal of a `w`, which has no reply when it succeeds) is set aside and
+// counted (late_replies), never taken as the answer to the query after it.
+//
 // Behaviour: configure opens the port, reads the firmware version, clears
 // the axis errors, sets velocity control and arms the watchdog; start sends
 // `v <axis> 0` and requests closed loop (`w axis<N>.requested_state 8`),
@@ -109,6 +115,12 @@ class OdriveTurntable final : public TurntableDriver {
 
   /// Known after configure.
   const FirmwareVersion& firmware() const { return firmware_; }
+  /// Complaints that answered an earlier command, not the query being read
+  /// ("unknown command", a refused `w`): set aside, never taken as values.
+  uint64_t late_replies() const { return late_replies_; }
+  /// Queries the device answered with a complaint ("not implemented",
+  /// "invalid property"): refusals, not retried, not counted as malformed.
+  uint64_t refusals() const { return refusals_; }
   const OdriveSettings& settings() const { return settings_; }
   /// Platform rad/s per motor turn/s: 2π · gear_ratio.
   double rad_per_motor_turn() const;
@@ -121,6 +133,9 @@ class OdriveTurntable final : public TurntableDriver {
  private:
   // One request without a reply (v, u, w).
   Status Send(const Result<std::string>& line);
+  // `u` where the firmware has it (0.5.x); nothing on 0.4.x.
+  Status FeedWatchdog();
+  void NoteLateReply(std::string_view text);
   // One request and its one-line reply, stale input flushed first; a
   // timeout or a reply the parser rejects is retried `retries` times.
   template <typename T, typename Parse>
@@ -147,6 +162,11 @@ class OdriveTurntable final : public TurntableDriver {
   // A reply timed out: a late reply may still arrive, so the next query
   // drains the line before it sends.
   bool resync_needed_ = false;
+  // Commands without a reply sent since the last answered query: each may
+  // still bring a complaint.
+  int unanswered_ = 0;
+  uint64_t late_replies_ = 0;
+  uint64_t refusals_ = 0;
   std::chrono::steady_clock::time_point next_state_check_{};
   uint32_t device_flags_ = kTurntableFaultNone;
 };

@@ -156,14 +156,16 @@ uint8_t Checksum(std::string_view bytes) {
 }
 
 Result<std::string> FrameCommand(std::string_view body, const LineOptions& options) {
-  if (body.empty() || !IsPrintable(body) || body.find_first_of("*;") != std::string_view::npos) {
+  // '!' ends a line in the firmware's reader, as CR and LF do: inside a
+  // body or a comment it would cut the line in two.
+  if (body.empty() || !IsPrintable(body) || body.find_first_of("*;!") != std::string_view::npos) {
     return InvalidArgumentError(fmt::format("odrive: command body {} is empty or has control "
-                                            "characters, '*' or ';'", QuoteForMessage(body)));
+                                            "characters, '*', ';' or '!'", QuoteForMessage(body)));
   }
   if (!IsPrintable(options.comment) ||
-      options.comment.find_first_of("*;") != std::string_view::npos) {
+      options.comment.find_first_of("*;!") != std::string_view::npos) {
     return InvalidArgumentError(
-        fmt::format("odrive: comment {} has control characters, '*' or ';'",
+        fmt::format("odrive: comment {} has control characters, '*', ';' or '!'",
                     QuoteForMessage(options.comment)));
   }
   std::string line(body);
@@ -290,8 +292,11 @@ Result<std::string_view> UnframeReply(std::string_view line, bool expect_checksu
 bool IsErrorReply(std::string_view text) {
   text = Trim(text);
   return text.starts_with("invalid") || text.starts_with("unknown") ||
-         text.starts_with("Invalid") || text.starts_with("Unknown");
+         text.starts_with("Invalid") || text.starts_with("Unknown") ||
+         text.starts_with("not implemented");
 }
+
+bool IsUnknownCommandReply(std::string_view text) { return Trim(text) == "unknown command"; }
 
 Result<Feedback> ParseFeedbackReply(std::string_view line, bool expect_checksum) {
   Result<std::string_view> text = ReplyText(line, expect_checksum);

@@ -6,7 +6,11 @@
 //   reply    `text*CK\r\n`                only when the request had a CK
 // A request whose checksum does not match is dropped silently by the
 // firmware, so a missing reply is the only symptom. There is no echo; `v`,
-// `u` and a successful `w` have no reply at all.
+// `u` and a successful `w` have no reply at all, but a failed one has
+// ("invalid property", "not implemented", "invalid motor 3"), so such a
+// complaint can arrive while the host waits for the reply to its next
+// query. The firmware's line reader ends a line at CR, LF or '!'
+// (ASCII_protocol_parse_stream), so '!' can never be sent inside a line.
 //
 // Units are the firmware's: turns and turns/s from 0.5.0 on, encoder counts
 // and counts/s on 0.4.x. This layer never converts; the driver does.
@@ -76,6 +80,12 @@ struct FirmwareVersion {
   /// 0.4.x never arms the watchdog for commands arriving over ASCII: `v`
   /// does not feed it, and `enable_watchdog` does not exist.
   bool arms_watchdog_over_ascii() const { return !(major == 0 && minor < 5); }
+  /// `f` (feedback) and `u` (watchdog feed) came with 0.5.0: 0.4.x answers
+  /// both with "unknown command" (ascii_protocol.cpp of 0.4.x knows p, v,
+  /// c, t, h, i, r, w only). There, feedback is read with `r` of
+  /// encoder.pos_estimate and encoder.vel_estimate.
+  bool has_feedback_command() const { return !(major == 0 && minor < 5); }
+  bool has_watchdog_feed_command() const { return !(major == 0 && minor < 5); }
   std::string ToString() const;
 };
 /// Validates three integer replies into a version (each 0..255, as the
@@ -96,12 +106,14 @@ uint8_t Checksum(std::string_view bytes);
 
 struct LineOptions {
   bool checksum = false;
-  /// Appended as ` ; comment`; printable ASCII without `*`, `;` or newline.
+  /// Appended as ` ; comment`; printable ASCII without `*`, `;`, `!` or
+  /// newline.
   std::string_view comment;
 };
 
 /// Frames an already formatted command body: `body *CK ; comment\n`.
-/// kInvalidArgument for a body or comment with control characters, and
+/// kInvalidArgument for a body or comment with control characters, `*`,
+/// `;` or `!` (which would end the line early in the firmware), and
 /// kOutOfRange when the line would not fit the firmware's buffer.
 Result<std::string> FrameCommand(std::string_view body, const LineOptions& options = {});
 
@@ -138,8 +150,15 @@ std::string FormatNumber(double value);
 Result<std::string_view> UnframeReply(std::string_view line, bool expect_checksum);
 
 /// True for the firmware's complaints ("invalid property", "unknown
-/// command", "invalid motor 3", "invalid command format", ...).
+/// command", "invalid motor 3", "invalid command format", "not
+/// implemented" for a `w` whose value was refused or an `r` whose value
+/// could not be printed, ...). Parsing a complaint as a value gives
+/// kFailedPrecondition: a refusal, never a malformed number.
 bool IsErrorReply(std::string_view text);
+/// True for "unknown command": never the answer to a command this firmware
+/// knows, so a host that gets it while waiting for an `r` or `f` reply is
+/// reading a late answer to an earlier line.
+bool IsUnknownCommandReply(std::string_view text);
 
 struct Feedback {
   double position = 0.0;  // turns (0.5.x) or counts (0.4.x)

@@ -1,11 +1,3 @@
-# samara::sensor_config — device URIs and typo-checked TOML settings, shared
-# by the power-module and tachometer backends.
-add_library(samara_sensor_config sensor_config.cc)
-add_library(samara::sensor_config ALIAS samara_sensor_config)
-target_link_libraries(samara_sensor_config
-  PUBLIC samara::common tomlplusplus::tomlplusplus
-  PRIVATE fmt::fmt)
-
 # samara::power_module_protocol — pure line protocol (PROTOCOL.md), scaling,
 # sequence and clock bookkeeping; fuzzed by test/fuzz/power_module.
 add_library(samara_power_module_protocol protocol.cc)
@@ -18,11 +10,11 @@ add_library(samara_current_transducer transducer_settings.cc)
 add_library(samara::current_transducer ALIAS samara_current_transducer)
 target_link_libraries(samara_current_transducer
   PUBLIC samara::power_module_protocol tomlplusplus::tomlplusplus
-  PRIVATE samara::sensor_config fmt::fmt)
+  PRIVATE samara::driver_common fmt::fmt)
 
 # samara::power_module — the PowerSensor backend (powermod://, powermod+udp://).
 add_library(samara_power_module power_module_sensor.cc)
 add_library(samara::power_module ALIAS samara_power_module)
 target_link_libraries(samara_power_module
-  PUBLIC samara::power_module_protocol samara::driver_interfaces tomlplusplus::tomlplusplus
-  PRIVATE samara::sensor_config samara::serial_io samara::net_io fmt::fmt)
+  PUBLIC samara::power_module_protocol samara::driver_interfaces samara::driver_common tomlplusplus::tomlplusplus
+  PRIVATE samara::serial_io samara::net_io fmt::fmt)

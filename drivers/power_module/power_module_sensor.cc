@@ -8,7 +8,7 @@
 
 #include "drivers/io/net/udp_socket.h"
 #include "drivers/io/serial/serial_port.h"
-#include "drivers/power_module/sensor_config.h"
+#include "drivers/common/backend_settings.h"
 
 namespace samara::power_module {
 namespace {
@@ -102,56 +102,41 @@ class UdpLineTransport final : public LineTransport {
 
 }  // namespace
 
-Result<PowerModuleSettings> PowerModuleSettings::FromToml(const toml::table& table,
-                                                          std::string_view device) {
-  sensors::SettingsReader r(table, std::string(device));
+Result<PowerModuleSettings> PowerModuleSettings::FromSettings(const drivers::BackendSettings& r) {
   PowerModuleSettings s;
-#define SAMARA_TAKE(dst, expr)              \
-  do {                                      \
-    auto v_ = (expr);                       \
-    if (!v_.ok()) return v_.status();       \
-    dst = *v_;                              \
-  } while (0)
   std::string time_base;
-  SAMARA_TAKE(time_base, r.String("time_base", "module"));
+  SAMARA_ASSIGN_OR_RETURN(time_base, r.String("time_base", "module"));
   if (time_base == "module") {
     s.time_base = TimeBase::kModuleClock;
   } else if (time_base == "receive") {
     s.time_base = TimeBase::kReceiveTime;
   } else {
-    return InvalidArgumentError(
-        fmt::format("{}: time_base '{}' is neither \"module\" nor \"receive\"", device, time_base));
+    return InvalidArgumentError(fmt::format("{}: '{}' is neither \"module\" nor \"receive\"",
+                                            r.Where("time_base"), time_base));
   }
   int64_t max_gap = 0, reorder = 0, bits = 0;
-  SAMARA_TAKE(s.max_drift_ppm, r.Double("max_drift_ppm", s.max_drift_ppm));
-  SAMARA_TAKE(max_gap, r.Int("max_gap", s.max_gap));
-  SAMARA_TAKE(reorder, r.Int("reorder_window", s.reorder_window));
-  SAMARA_TAKE(s.limits.min_voltage_V, r.Double("min_voltage_V", s.limits.min_voltage_V));
-  SAMARA_TAKE(s.limits.max_voltage_V, r.Double("max_voltage_V", s.limits.max_voltage_V));
-  SAMARA_TAKE(s.limits.max_abs_current_A,
-              r.Double("max_abs_current_A", s.limits.max_abs_current_A));
-  SAMARA_TAKE(s.current_offset_A, r.Double("current_offset_A", s.current_offset_A));
-  SAMARA_TAKE(s.adc.full_scale_V, r.Double("adc_full_scale_V", s.adc.full_scale_V));
-  SAMARA_TAKE(bits, r.Int("adc_bits", s.adc.bits));
-  SAMARA_TAKE(s.adc.is_signed, r.Bool("adc_signed", s.adc.is_signed));
-  SAMARA_TAKE(s.adc.divider_ratio, r.Double("divider_ratio", s.adc.divider_ratio));
-  SAMARA_TAKE(s.adc.current.sensitivity_V_per_A,
-              r.Double("current_sensitivity_V_per_A", s.adc.current.sensitivity_V_per_A));
-  SAMARA_TAKE(s.adc.current.offset_V, r.Double("current_zero_V", s.adc.current.offset_V));
-  SAMARA_TAKE(s.adc.current.range_A, r.Double("current_range_A", s.adc.current.range_A));
-#undef SAMARA_TAKE
-  SAMARA_RETURN_IF_ERROR(r.Finish());
-  if (max_gap < 1 || max_gap > (int64_t{1} << 30) || reorder < 0 || reorder > (int64_t{1} << 30)) {
-    return InvalidArgumentError(fmt::format("{}: max_gap or reorder_window out of range", device));
-  }
-  if (bits < 2 || bits > 32) {
-    return InvalidArgumentError(fmt::format("{}: adc_bits {} not in [2, 32]", device, bits));
-  }
+  constexpr int64_t kMaxCount = int64_t{1} << 30;
+  SAMARA_ASSIGN_OR_RETURN(s.max_drift_ppm, r.Double("max_drift_ppm", s.max_drift_ppm));
+  SAMARA_ASSIGN_OR_RETURN(max_gap, r.Int("max_gap", s.max_gap, 1, kMaxCount));
+  SAMARA_ASSIGN_OR_RETURN(reorder, r.Int("reorder_window", s.reorder_window, 0, kMaxCount));
+  SAMARA_ASSIGN_OR_RETURN(s.limits.min_voltage_V, r.Double("min_voltage_V", s.limits.min_voltage_V));
+  SAMARA_ASSIGN_OR_RETURN(s.limits.max_voltage_V, r.Double("max_voltage_V", s.limits.max_voltage_V));
+  SAMARA_ASSIGN_OR_RETURN(s.limits.max_abs_current_A,
+                          r.Double("max_abs_current_A", s.limits.max_abs_current_A));
+  SAMARA_ASSIGN_OR_RETURN(s.current_offset_A, r.Double("current_offset_A", s.current_offset_A));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.full_scale_V, r.Double("adc_full_scale_V", s.adc.full_scale_V));
+  SAMARA_ASSIGN_OR_RETURN(bits, r.Int("adc_bits", s.adc.bits, 2, 32));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.is_signed, r.Bool("adc_signed", s.adc.is_signed));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.divider_ratio, r.Double("divider_ratio", s.adc.divider_ratio));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.current.sensitivity_V_per_A,
+                          r.Double("current_sensitivity_V_per_A", s.adc.current.sensitivity_V_per_A));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.current.offset_V, r.Double("current_zero_V", s.adc.current.offset_V));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.current.range_A, r.Double("current_range_A", s.adc.current.range_A));
   s.max_gap = static_cast<uint32_t>(max_gap);
   s.reorder_window = static_cast<uint32_t>(reorder);
   s.adc.bits = static_cast<int>(bits);
   Status valid = s.Validate();
-  if (!valid.ok()) return Status(valid.code(), fmt::format("{}: {}", device, valid.message()));
+  if (!valid.ok()) return Status(valid.code(), fmt::format("{}: {}", r.uri().text, valid.message()));
   return s;
 }
 
@@ -354,29 +339,37 @@ Result<ZeroCurrentCalibration> PowerModuleSensor::MeasureZeroCurrent(int samples
 
 Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_view uri_text,
                                                                  const toml::table& table) {
-  Result<sensors::DeviceUri> uri = sensors::ParseDeviceUri(uri_text);
-  if (!uri.ok()) return uri.status();
+  Result<drivers::BackendSettings> r = drivers::BackendSettings::Parse(
+      uri_text, table,
+      {"baud", "time_base", "max_drift_ppm", "max_gap", "reorder_window", "min_voltage_V",
+       "max_voltage_V", "max_abs_current_A", "current_offset_A", "adc_full_scale_V", "adc_bits",
+       "adc_signed", "divider_ratio", "current_sensitivity_V_per_A", "current_zero_V",
+       "current_range_A"});
+  if (!r.ok()) return r.status();
+  SAMARA_RETURN_IF_ERROR(r->ExpectScheme({"powermod", "powermod+udp"}));
   const std::string name(uri_text);
-  Result<PowerModuleSettings> settings = PowerModuleSettings::FromToml(table, name);
+  Result<PowerModuleSettings> settings = PowerModuleSettings::FromSettings(*r);
   if (!settings.ok()) return settings.status();
   std::unique_ptr<LineTransport> transport;
-  if (uri->scheme == "powermod") {
-    SAMARA_RETURN_IF_ERROR(sensors::CheckQueryKeys(*uri, {"baud"}));
-    Result<int64_t> baud = sensors::QueryInt(*uri, "baud", 115200);
-    if (!baud.ok()) return baud.status();
-    if (*baud <= 0 || *baud > 4000000 || !io::IsSupportedBaud(static_cast<int>(*baud))) {
-      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", name, *baud));
+  if (r->scheme() == "powermod") {
+    std::string path;
+    SAMARA_ASSIGN_OR_RETURN(path, r->DevicePath("/dev/ttyACM1"));
+    int64_t baud = 0;
+    SAMARA_ASSIGN_OR_RETURN(baud, r->Int("baud", 115200, 1, 4000000));
+    if (!io::IsSupportedBaud(static_cast<int>(baud))) {
+      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", r->Where("baud"), baud));
     }
-    transport = std::make_unique<SerialLineTransport>(uri->path, static_cast<int>(*baud));
-  } else if (uri->scheme == "powermod+udp") {
-    SAMARA_RETURN_IF_ERROR(sensors::CheckQueryKeys(*uri, {}));
+    transport = std::make_unique<SerialLineTransport>(path, static_cast<int>(baud));
+  } else {
+    if (r->Has("baud")) return InvalidArgumentError(r->Where("baud") + ": not a setting of powermod+udp://");
     // Port 0 (an ephemeral port, for tests) is allowed here: this is the
     // local end that binds, not a peer.
-    const size_t colon = uri->path.rfind(':');
+    const std::string& path = r->path();
+    const size_t colon = path.rfind(':');
     int port = -1;
     if (colon != std::string::npos && colon > 0) {
-      const char* first = uri->path.data() + colon + 1;
-      const char* last = uri->path.data() + uri->path.size();
+      const char* first = path.data() + colon + 1;
+      const char* last = path.data() + path.size();
       auto [end, ec] = std::from_chars(first, last, port);
       if (ec != std::errc() || end != last) port = -1;
     }
@@ -384,11 +377,7 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
       return InvalidArgumentError(
           fmt::format("{}: expected HOST:PORT with PORT in 0..65535", name));
     }
-    transport = std::make_unique<UdpLineTransport>(uri->path.substr(0, colon),
-                                                   static_cast<uint16_t>(port));
-  } else {
-    return InvalidArgumentError(
-        fmt::format("'{}': scheme is neither powermod:// nor powermod+udp://", uri_text));
+    transport = std::make_unique<UdpLineTransport>(path.substr(0, colon), static_cast<uint16_t>(port));
   }
   return std::make_unique<PowerModuleSensor>(name, std::move(transport),
                                              std::move(settings).value());

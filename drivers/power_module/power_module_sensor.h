@@ -16,6 +16,7 @@
 
 #include <toml++/toml.h>
 
+#include "drivers/common/backend_settings.h"
 #include "drivers/interfaces/devices.h"
 #include "drivers/power_module/protocol.h"
 #include "lib/common/status.h"
@@ -59,7 +60,7 @@ struct PowerModuleSettings {
   double current_offset_A = 0.0;
   AdcScaling adc;
 
-  static Result<PowerModuleSettings> FromToml(const toml::table& table, std::string_view device);
+  static Result<PowerModuleSettings> FromSettings(const drivers::BackendSettings& settings);
   Status Validate() const;
 };
 

@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 
-#include "drivers/power_module/sensor_config.h"
+#include "drivers/common/toml_settings.h"
 
 namespace samara::power_module {
 
 Result<CurrentTransducer> CurrentTransducerFromToml(const toml::table& table,
                                                     std::string_view device) {
-  sensors::SettingsReader r(table, std::string(device));
+  const std::string source = table.source().path ? *table.source().path : std::string("settings");
+  SAMARA_RETURN_IF_ERROR(drivers::CheckKeys(table, source, std::string(device),
+                                            {"preset", "sensitivity_V_per_A", "offset_V", "range_A"}));
+  const drivers::SettingsReader r(table, source, std::string(device));
   Result<std::string> preset = r.String("preset", "lem_ghs_10_sme");
   if (!preset.ok()) return preset.status();
   CurrentTransducer t;
@@ -31,7 +34,6 @@ Result<CurrentTransducer> CurrentTransducerFromToml(const toml::table& table,
   if (!offset.ok()) return offset.status();
   Result<double> range = r.Double("range_A", t.range_A);
   if (!range.ok()) return range.status();
-  SAMARA_RETURN_IF_ERROR(r.Finish());
   t.sensitivity_V_per_A = *sensitivity;
   t.offset_V = *offset;
   t.range_A = *range;

@@ -2,8 +2,8 @@
 // its [devices.NAME] table without the keys drivers/runtime owns (kind,
 // uri, publish_rate_Hz, sensor_timeout_s), so a backend that refuses
 // unknown keys sees only its own.
-#include "drivers/ati_daq/daq_sensor.h"
-#include "drivers/ati_netft/netft_sensor.h"
+#include "drivers/ati/daq/daq_sensor.h"
+#include "drivers/ati/netft/netft_sensor.h"
 #include "drivers/gpd3303/gpd3303_supply.h"
 #include "drivers/odrive/odrive_turntable.h"
 #include "drivers/power_module/power_module_sensor.h"

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "drivers/sim/toml_settings.h"
+#include "drivers/common/toml_settings.h"
 
 namespace samara::runtime {
 

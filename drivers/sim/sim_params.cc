@@ -4,7 +4,7 @@
 #include <initializer_list>
 #include <numbers>
 
-#include "drivers/sim/toml_settings.h"
+#include "drivers/common/toml_settings.h"
 
 namespace samara::sim {
 

@@ -10,4 +10,4 @@ add_library(samara_tachometer tachometer.cc)
 add_library(samara::tachometer ALIAS samara_tachometer)
 target_link_libraries(samara_tachometer
   PUBLIC samara::tachometer_protocol samara::driver_interfaces tomlplusplus::tomlplusplus
-  PRIVATE samara::sensor_config samara::serial_io samara::io_fd fmt::fmt)
+  PRIVATE samara::driver_common samara::serial_io samara::io_fd fmt::fmt)

@@ -13,7 +13,7 @@
 
 #include "drivers/io/serial/serial_port.h"
 #include "drivers/io/unique_fd.h"
-#include "drivers/power_module/sensor_config.h"
+#include "drivers/common/backend_settings.h"
 
 namespace samara::tachometer {
 namespace {
@@ -305,74 +305,68 @@ namespace samara::drivers {
 Result<std::unique_ptr<Tachometer>> CreateTachometer(std::string_view uri_text,
                                                      const toml::table& table) {
   using namespace samara::tachometer;
-  Result<sensors::DeviceUri> uri = sensors::ParseDeviceUri(uri_text);
-  if (!uri.ok()) return uri.status();
+  Result<BackendSettings> parsed = BackendSettings::Parse(
+      uri_text, table, {"baud", "unit", "accept_held", "overflow_rpm", "latency_us", "max_rad_per_s"});
+  if (!parsed.ok()) return parsed.status();
+  const BackendSettings& settings = *parsed;
+  SAMARA_RETURN_IF_ERROR(settings.ExpectScheme({"ut372", "ut372+serial", "tachline"}));
   const std::string name(uri_text);
-  sensors::SettingsReader settings(table, name);
+  std::string path;
+  SAMARA_ASSIGN_OR_RETURN(path, settings.DevicePath(settings.scheme() == "ut372" ? "/dev/hidraw0"
+                                                                                 : "/dev/ttyUSB0"));
+  auto only_for = [&](std::string_view key, std::string_view schemes) -> Status {
+    if (!settings.Has(key)) return Status::Ok();
+    return InvalidArgumentError(fmt::format("{}: only {} take it", settings.Where(key), schemes));
+  };
   auto baud_of = [&](int64_t fallback) -> Result<int> {
-    Result<int64_t> baud = sensors::QueryInt(*uri, "baud", fallback);
-    if (!baud.ok()) return baud.status();
-    if (*baud <= 0 || *baud > 4000000 || !io::IsSupportedBaud(static_cast<int>(*baud))) {
-      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", name, *baud));
+    int64_t baud = 0;
+    SAMARA_ASSIGN_OR_RETURN(baud, settings.Int("baud", fallback, 1, 4000000));
+    if (!io::IsSupportedBaud(static_cast<int>(baud))) {
+      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", settings.Where("baud"), baud));
     }
-    return static_cast<int>(*baud);
+    return static_cast<int>(baud);
   };
   auto latency_of = [&](int64_t fallback) -> Result<int64_t> {
-    Result<int64_t> latency = settings.Int("latency_us", fallback);
-    if (latency.ok() && (*latency < 0 || *latency > 10'000'000)) {
-      return InvalidArgumentError(fmt::format("{}: latency_us {} not in [0, 1e7]", name, *latency));
-    }
-    return latency;
+    return settings.Int("latency_us", fallback, 0, 10'000'000);
   };
 
-  if (uri->scheme == "ut372" || uri->scheme == "ut372+serial") {
-    const bool hid = uri->scheme == "ut372";
-    SAMARA_RETURN_IF_ERROR(hid ? sensors::CheckQueryKeys(*uri, {})
-                               : sensors::CheckQueryKeys(*uri, {"baud"}));
+  if (settings.scheme() == "ut372" || settings.scheme() == "ut372+serial") {
+    const bool hid = settings.scheme() == "ut372";
+    if (hid) SAMARA_RETURN_IF_ERROR(only_for("baud", "ut372+serial:// and tachline://"));
+    SAMARA_RETURN_IF_ERROR(only_for("unit", "tachline://"));
+    SAMARA_RETURN_IF_ERROR(only_for("max_rad_per_s", "tachline://"));
     Ut372Policy policy;
-    Result<bool> held = settings.Bool("accept_held", policy.accept_held);
-    if (!held.ok()) return held.status();
-    Result<double> overflow = settings.Double("overflow_rpm", policy.overflow_rpm);
-    if (!overflow.ok()) return overflow.status();
-    if (!(*overflow > 0.0)) return InvalidArgumentError(name + ": overflow_rpm must be positive");
-    policy.accept_held = *held;
-    policy.overflow_rpm = *overflow;
+    SAMARA_ASSIGN_OR_RETURN(policy.accept_held, settings.Bool("accept_held", policy.accept_held));
+    SAMARA_ASSIGN_OR_RETURN(policy.overflow_rpm, settings.PositiveDouble("overflow_rpm", policy.overflow_rpm));
     // A 27-byte packet at 10 bits a byte takes this long on the wire.
-    Result<int64_t> latency = latency_of(27 * 10 * 1'000'000 / kUt372Baud);
-    if (!latency.ok()) return latency.status();
-    SAMARA_RETURN_IF_ERROR(settings.Finish());
+    int64_t latency = 0;
+    SAMARA_ASSIGN_OR_RETURN(latency, latency_of(27 * 10 * 1'000'000 / kUt372Baud));
     std::unique_ptr<ByteTransport> transport;
     if (hid) {
-      transport = MakeHidrawTransport(uri->path);
+      transport = MakeHidrawTransport(path);
     } else {
-      Result<int> baud = baud_of(kUt372Baud);
-      if (!baud.ok()) return baud.status();
-      transport = MakeSerialTransport(uri->path, *baud);
+      int baud = 0;
+      SAMARA_ASSIGN_OR_RETURN(baud, baud_of(kUt372Baud));
+      transport = MakeSerialTransport(path, baud);
     }
     return std::unique_ptr<Tachometer>(
-        std::make_unique<Ut372Tachometer>(name, std::move(transport), policy, *latency));
+        std::make_unique<Ut372Tachometer>(name, std::move(transport), policy, latency));
   }
-  if (uri->scheme == "tachline") {
-    SAMARA_RETURN_IF_ERROR(sensors::CheckQueryKeys(*uri, {"baud", "unit"}));
-    auto unit_it = uri->query.find("unit");
-    if (unit_it == uri->query.end()) {
-      return InvalidArgumentError(name + ": tachline needs ?unit=rpm|rad/s|hz");
-    }
-    Result<SpeedUnit> unit = ParseSpeedUnit(unit_it->second);
-    if (!unit.ok()) return Status(unit.status().code(), name + ": " + unit.status().message());
-    Result<int> baud = baud_of(115200);
-    if (!baud.ok()) return baud.status();
-    Result<double> max_omega = settings.Double("max_rad_per_s", 20000.0);
-    if (!max_omega.ok()) return max_omega.status();
-    if (!(*max_omega > 0.0)) return InvalidArgumentError(name + ": max_rad_per_s must be positive");
-    Result<int64_t> latency = latency_of(0);
-    if (!latency.ok()) return latency.status();
-    SAMARA_RETURN_IF_ERROR(settings.Finish());
-    return std::unique_ptr<Tachometer>(std::make_unique<LineTachometer>(
-        name, uri->path, *baud, *unit, *max_omega, *latency));
-  }
-  return InvalidArgumentError(
-      fmt::format("'{}': scheme is none of ut372://, ut372+serial://, tachline://", uri_text));
+  SAMARA_RETURN_IF_ERROR(only_for("accept_held", "ut372:// and ut372+serial://"));
+  SAMARA_RETURN_IF_ERROR(only_for("overflow_rpm", "ut372:// and ut372+serial://"));
+  if (!settings.Has("unit")) return InvalidArgumentError(name + ": tachline needs ?unit=rpm|rad/s|hz");
+  std::string unit_text;
+  SAMARA_ASSIGN_OR_RETURN(unit_text, settings.String("unit", ""));
+  Result<SpeedUnit> unit = ParseSpeedUnit(unit_text);
+  if (!unit.ok()) return Status(unit.status().code(), name + ": " + unit.status().message());
+  int baud = 0;
+  SAMARA_ASSIGN_OR_RETURN(baud, baud_of(115200));
+  double max_omega = 0;
+  SAMARA_ASSIGN_OR_RETURN(max_omega, settings.PositiveDouble("max_rad_per_s", 20000.0));
+  int64_t latency = 0;
+  SAMARA_ASSIGN_OR_RETURN(latency, latency_of(0));
+  return std::unique_ptr<Tachometer>(
+      std::make_unique<LineTachometer>(name, path, baud, *unit, max_omega, latency));
 }
 
 }  // namespace samara::drivers

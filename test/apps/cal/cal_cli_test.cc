@@ -1,8 +1,12 @@
-// End-to-end tests of `samara cal` on the fictitious example calibration.
+// End-to-end tests of `samara cal` on the constructed calibration files
+// (datasets/cal/, test/drivers/ati/daq/fixtures/) against ATIDAQ's
+// construction computed by an independent script.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -59,33 +63,115 @@ class CalCliTest : public ::testing::Test {
   const std::string cal_ = std::string(SAMARA_DATASETS_DIR) + "/cal/FT99999.cal";
 };
 
-TEST_F(CalCliTest, PrintsSerialUnitsAndSiMatrixAndWritesJson) {
-  const std::string json_path = (dir_ / "cal.json").string();
-  CliRun r = Samara(fmt::format("cal '{}' --json '{}'", cal_, json_path));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("FT99999"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("lbf-in"), std::string::npos) << r.out;
-  auto j = nlohmann::json::parse(Slurp(json_path));
-  EXPECT_EQ(j["serial"], "FT99999");
-  ASSERT_EQ(j["matrix"].size(), 6u);
-  ASSERT_EQ(j["matrix"][0].size(), 6u);
-  // Row Fx, column 3: -6.41930 lbf/V in the file.
-  EXPECT_DOUBLE_EQ(j["matrix"][0][3].get<double>(), -6.41930 * 4.44822);
-  // Row Tz, column 1: -6.73210 lbf·in/V.
-  EXPECT_DOUBLE_EQ(j["matrix"][5][1].get<double>(), -6.73210 * 0.112985);
-  EXPECT_FALSE(j.contains("wrench"));
+// ATIDAQ's matrices and wrenches as test/drivers/ati/daq/atidaq_reference.py
+// computes them, independently of the C++ (atidaq_reference_is_current
+// checks the JSON is that script's output).
+nlohmann::json Reference() {
+  return nlohmann::json::parse(
+      Slurp(fs::path(SAMARA_DATASETS_DIR) / ".." / "test/drivers/ati/daq/atidaq_reference.json"));
 }
 
-TEST_F(CalCliTest, VoltsGiveTheWrench) {
-  const std::string json_path = (dir_ / "w.json").string();
-  CliRun r = Samara(fmt::format("cal '{}' --volts 0.1,0,0,0,0,-0.2 --json '{}'", cal_, json_path));
+double LargestAbs(const nlohmann::json& values) {
+  double m = 0;
+  for (const auto& v : values) m = std::max(m, v.is_array() ? LargestAbs(v) : std::abs(v.get<double>()));
+  return m;
+}
+
+TEST_F(CalCliTest, EveryFileGivesAtidaqsMatrixInSiWithAndWithoutVolts) {
+  const nlohmann::json ref = Reference();
+  const auto& volts = ref["volts"];
+  const std::string volts_arg =
+      fmt::format("{},{},{},{},{},{}", volts[0].get<double>(), volts[1].get<double>(),
+                  volts[2].get<double>(), volts[3].get<double>(), volts[4].get<double>(),
+                  volts[5].get<double>());
+  ASSERT_GE(ref["files"].size(), 4u);
+  for (const auto& [file, expected] : ref["files"].items()) {
+    const std::string path = (fs::path(SAMARA_DATASETS_DIR) / ".." / file).string();
+    for (bool with_volts : {false, true}) {
+      const std::string json_path = (dir_ / "cal.json").string();
+      CliRun r = Samara(fmt::format("cal '{}' {} --json '{}'", path,
+                                    with_volts ? "--volts " + volts_arg : "", json_path));
+      ASSERT_EQ(r.exit_code, 0) << file << ": " << r.err;
+      auto j = nlohmann::json::parse(Slurp(json_path));
+      fs::remove(json_path);
+      const double scale = LargestAbs(expected["matrix"]);
+      double worst = 0;
+      for (int row = 0; row < 6; ++row) {
+        for (int col = 0; col < 6; ++col) {
+          worst = std::max(worst, std::abs(j["matrix"][row][col].get<double>() -
+                                           expected["matrix"][row][col].get<double>()));
+        }
+      }
+      EXPECT_LE(worst / scale, 1e-9) << file << ": matrix off by " << worst / scale;
+      if (!with_volts) {
+        EXPECT_FALSE(j.contains("wrench"));
+        continue;
+      }
+      const double wscale = LargestAbs(expected["wrench"]);
+      double wworst = 0;
+      for (int k = 0; k < 6; ++k) {
+        wworst = std::max(wworst, std::abs(j["wrench"][k].get<double>() - expected["wrench"][k].get<double>()));
+      }
+      EXPECT_LE(wworst / wscale, 1e-9) << file << ": wrench off by " << wworst / wscale;
+      std::printf("%s: matrix agrees with ATIDAQ to %.2e, wrench to %.2e (relative to the largest element)\n",
+                  file.c_str(), worst / scale, wworst / wscale);
+    }
+  }
+}
+
+TEST_F(CalCliTest, Version10FilesAreReadAndSaySo) {
+  const std::string json_path = (dir_ / "v10.json").string();
+  CliRun r = Samara(fmt::format("cal '{}/cal/FT10001.cal' --json '{}'", SAMARA_DATASETS_DIR, json_path));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("wrench"), std::string::npos);
+  EXPECT_NE(r.out.find("CalFileVersion 1.0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ATIDAQ's construction"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("temperature compensation: in the file"), std::string::npos) << r.out;
   auto j = nlohmann::json::parse(Slurp(json_path));
-  ASSERT_EQ(j["wrench"].size(), 6u);
-  // Fz = 0.1·3.41107 − 0.2·(−0.02218) lbf.
-  EXPECT_NEAR(j["wrench"][2].get<double>(), (0.1 * 3.41107 - 0.2 * -0.02218) * 4.44822, 1e-12);
-  EXPECT_NEAR(j["wrench"][5].get<double>(), (0.1 * 0.12733 - 0.2 * -6.71893) * 0.112985, 1e-12);
+  EXPECT_EQ(j["cal_file_version"], "1.0");
+  EXPECT_EQ(j["matrix_source"], "Axis");
+  EXPECT_FALSE(j.contains("user_axis_check"));
+  EXPECT_TRUE(j["temperature_compensation"]["available"].get<bool>());
+  EXPECT_EQ(j["channels"], 7);
+  // Nano17 SI-12-0.12: 17 N on Fz, 120 N·mm = 0.12 N·m on the torques.
+  EXPECT_DOUBLE_EQ(j["max"][2].get<double>(), 17.0);
+  EXPECT_DOUBLE_EQ(j["max"][3].get<double>(), 0.12);
+}
+
+TEST_F(CalCliTest, UserAxisRowsAreCheckedAgainstTheConstruction) {
+  const std::string json_path = (dir_ / "ua.json").string();
+  CliRun good = Samara(fmt::format("cal '{}' --json '{}'", cal_, json_path));
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("UserAxis rows agree"), std::string::npos) << good.out;
+  EXPECT_TRUE(good.err.empty()) << good.err;
+  auto j = nlohmann::json::parse(Slurp(json_path));
+  EXPECT_EQ(j["cal_file_version"], "1.1");
+  EXPECT_TRUE(j["user_axis_check"]["agrees"].get<bool>());
+  EXPECT_LE(j["user_axis_check"]["worst_ratio"].get<double>(), 1.0);
+
+  // One UserAxis number 0.001 off: reported, and the construction is used.
+  const std::string mismatch = (fs::path(SAMARA_DATASETS_DIR) / ".." /
+                                "test/drivers/ati/daq/fixtures/FT99998-mismatch.cal").string();
+  CliRun bad = Samara(fmt::format("cal '{}' --json '{}'", mismatch, json_path));
+  ASSERT_EQ(bad.exit_code, 0) << bad.err;
+  EXPECT_NE(bad.err.find("warning"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("row Tx, gauge 2"), std::string::npos) << bad.err;
+  auto m = nlohmann::json::parse(Slurp(json_path));
+  EXPECT_FALSE(m["user_axis_check"]["agrees"].get<bool>());
+  EXPECT_NEAR(m["user_axis_check"]["max_abs_diff"].get<double>(), 0.001, 2e-5);
+  EXPECT_EQ(m["matrix"], j["matrix"]);
+
+  // A file with UserAxis rows only: they are the matrix.
+  const std::string user_only = Write("user_only.cal",
+      "<FTSensor Serial=\"U1\"><Calibration ForceUnits=\"N\" TorqueUnits=\"N-mm\" DistUnits=\"mm\">\n"
+      "<UserAxis Name=\"Fx\" values=\"2 0 0 0 0 0\"/><UserAxis Name=\"Fy\" values=\"0 2 0 0 0 0\"/>\n"
+      "<UserAxis Name=\"Fz\" values=\"0 0 2 0 0 0\"/><UserAxis Name=\"Tx\" values=\"0 0 0 3 0 0\"/>\n"
+      "<UserAxis Name=\"Ty\" values=\"0 0 0 0 3 0\"/><UserAxis Name=\"Tz\" values=\"0 0 0 0 0 3\"/>\n"
+      "</Calibration></FTSensor>\n");
+  CliRun u = Samara(fmt::format("cal '{}' --json '{}'", user_only, json_path));
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  auto uj = nlohmann::json::parse(Slurp(json_path));
+  EXPECT_EQ(uj["matrix_source"], "UserAxis");
+  EXPECT_DOUBLE_EQ(uj["matrix"][3][3].get<double>(), 0.003);
 }
 
 TEST_F(CalCliTest, BadInputFailsWithOneClearMessage) {
@@ -99,7 +185,7 @@ TEST_F(CalCliTest, BadInputFailsWithOneClearMessage) {
   const std::string broken = Write("broken.cal",
                                    "<?xml version=\"1.0\"?>\n<FTSensor Serial=\"X\">\n"
                                    "  <Calibration ForceUnits=\"N\" TorqueUnits=\"N-m\" DistUnits=\"m\">\n"
-                                   "    <UserAxis Name=\"Fx\" values=\"1 2 3\"/>\n"
+                                   "    <Axis Name=\"Fx\" values=\"1 2 3\"/>\n"
                                    "  </Calibration>\n</FTSensor>\n");
   r = Samara(fmt::format("cal '{}'", broken));
   EXPECT_NE(r.exit_code, 0);

@@ -358,6 +358,51 @@ TEST_F(OdriveTurntableTest, LegacyFirmwareSpeaksCounts) {
   EXPECT_EQ(emulator_->watchdog_expiries(), 0u);
   ASSERT_TRUE(driver_->Stop().ok());
   EXPECT_TRUE(Eventually([&] { return emulator_->axis_state(0) == static_cast<int>(AxisState::kIdle); }));
+  // 0.4.x has neither `f` nor `u`: not one was sent, so no "unknown
+  // command" was ever in the way of a reply.
+  EXPECT_EQ(emulator_->commands('f'), 0u);
+  EXPECT_EQ(emulator_->commands('u'), 0u);
+  EXPECT_GT(emulator_->commands('r'), 0u);
+  EXPECT_EQ(odrive().late_replies(), 0u);
+}
+
+TEST_F(OdriveTurntableTest, LegacyUnprintableValueIsARefusalNotGarbage) {
+  // The 0.4.x firmware prints a property into a 10-byte buffer and answers
+  // "not implemented" when the value does not fit: 8192.000000 counts/s.
+  toml::table settings = FastSettings();
+  settings.insert_or_assign("counts_per_rev", 8192.0);
+  settings.insert_or_assign("allow_host_watchdog_only", true);
+  ConfigureAndStart(settings, {.firmware = {0, 4, 12}, .max_property_chars = 9});
+  ASSERT_TRUE(driver_->CommandRate(kTwoPi).ok());
+  std::this_thread::sleep_for(milliseconds(120));
+  const uint64_t reads_before = emulator_->commands('r');
+  Result<TurntableState> s = driver_->ReadState();
+  ASSERT_TRUE(s.ok());
+  EXPECT_NE(s->fault_flags & kTurntableFaultNoFeedback, 0u);
+  EXPECT_TRUE(std::isnan(s->rate_rad_per_s));
+  EXPECT_TRUE(std::isnan(s->angle_rad));
+  // A refusal: counted as one, never retried, never taken for a bad number.
+  EXPECT_GE(odrive().refusals(), 1u);
+  EXPECT_EQ(driver_->counters().malformed, 0u);
+  EXPECT_LE(emulator_->commands('r') - reads_before, 3u);  // pos, then vel refused, then state
+}
+
+TEST_F(OdriveTurntableTest, LateUnknownCommandIsNeverTheAnswerToTheNextQuery) {
+  ConfigureAndStart();
+  ASSERT_TRUE(driver_->CommandRate(1.0).ok());
+  std::this_thread::sleep_for(milliseconds(100));
+  // A late "unknown command" (an earlier line's answer) comes just before
+  // the reply to the feedback query, then before an axis-state reply.
+  emulator_->InjectFault(OdriveFault::kLateUnknownCommand, 2);
+  for (int i = 0; i < 3; ++i) {
+    Result<TurntableState> s = driver_->ReadState();
+    ASSERT_TRUE(s.ok());
+    EXPECT_EQ(s->fault_flags, kTurntableFaultNone) << i;
+    EXPECT_NEAR(s->rate_rad_per_s, 1.0, 0.02) << i;
+  }
+  EXPECT_EQ(odrive().late_replies(), 2u);
+  EXPECT_EQ(odrive().refusals(), 0u);
+  EXPECT_EQ(driver_->counters().malformed, 0u);
 }
 
 // --- Position unwrapping ---------------------------------------------------

@@ -122,13 +122,33 @@ TEST(OdriveReply, NonFiniteIsOutOfRange) {
 }
 
 TEST(OdriveReply, FirmwareComplaintsAreErrors) {
+  // ascii_protocol.cpp answers a `w` its endpoint refuses (set_string
+  // fails) and an `r` it cannot print (get_string fails) with "not
+  // implemented": a refusal, not a malformed number to retry.
   for (const char* line : {"invalid property", "unknown command", "invalid motor 3",
-                           "invalid command format"}) {
-    EXPECT_EQ(ParseFloatReply(line, false).status().code(), StatusCode::kFailedPrecondition);
-    EXPECT_EQ(ParseFeedbackReply(line, false).status().code(), StatusCode::kFailedPrecondition);
+                           "invalid command format", "not implemented", "not implemented\r\n"}) {
+    EXPECT_EQ(ParseFloatReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
+    EXPECT_EQ(ParseIntegerReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
+    EXPECT_EQ(ParseBoolReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
+    EXPECT_EQ(ParseFeedbackReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
   }
+  EXPECT_EQ(ParseFloatReply("not implemented*59", true).status().code(), StatusCode::kFailedPrecondition);
   EXPECT_TRUE(IsErrorReply("invalid property"));
+  EXPECT_TRUE(IsErrorReply("not implemented"));
   EXPECT_FALSE(IsErrorReply("0.5 1.0"));
+  EXPECT_TRUE(IsUnknownCommandReply("unknown command"));
+  EXPECT_FALSE(IsUnknownCommandReply("not implemented"));
+  EXPECT_FALSE(IsUnknownCommandReply("invalid property"));
+}
+
+TEST(OdriveFormat, ExclamationMarkNeverGoesOnTheWire) {
+  // The firmware's reader ends a line at '!', so "w x 1 ; done!" would be
+  // a command and then a stray line.
+  EXPECT_EQ(FrameCommand("r vbus_voltage!").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(FrameCommand("r vbus_voltage", {.checksum = false, .comment = "careful!"}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(FormatRead("vbus!voltage").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(FrameCommand("r vbus_voltage", {.checksum = true, .comment = "careful"}).ok());
 }
 
 TEST(OdriveReply, ScalarProperties) {
@@ -145,10 +165,14 @@ TEST(OdriveFirmware, VersionDifferences) {
   FirmwareVersion legacy = *MakeFirmwareVersion(0, 4, 12);
   EXPECT_TRUE(legacy.uses_encoder_counts());
   EXPECT_FALSE(legacy.arms_watchdog_over_ascii());
+  EXPECT_FALSE(legacy.has_feedback_command());
+  EXPECT_FALSE(legacy.has_watchdog_feed_command());
   EXPECT_EQ(legacy.ToString(), "0.4.12");
   FirmwareVersion current = *MakeFirmwareVersion(0, 5, 6);
   EXPECT_FALSE(current.uses_encoder_counts());
   EXPECT_TRUE(current.arms_watchdog_over_ascii());
+  EXPECT_TRUE(current.has_feedback_command());
+  EXPECT_TRUE(current.has_watchdog_feed_command());
   EXPECT_FALSE(MakeFirmwareVersion(0, -1, 0).ok());
   EXPECT_FALSE(MakeFirmwareVersion(256, 0, 0).ok());
 }

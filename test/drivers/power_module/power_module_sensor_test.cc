@@ -428,17 +428,22 @@ TEST(PowerModuleFactoryTest, RejectsBadUrisAndSettings) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
                                                   toml::table{{"adc_bits", 1}})),
-            StatusCode::kInvalidArgument);
+            StatusCode::kOutOfRange);
   const toml::table zero_sensitivity{{"current_sensitivity_V_per_A", 0.0}};
   EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", zero_sensitivity)),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
                                                   toml::table{{"max_voltage_V", "high"}})),
             StatusCode::kInvalidArgument);
-  // Identity keys of the rig file are not settings errors.
-  EXPECT_TRUE(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
-                                               toml::table{{"uri", "x"}, {"name", "power"}})
+  // The runtime's keys of the rig file are not settings errors.
+  EXPECT_TRUE(drivers::CreatePowerModuleSensor(
+                  "powermod:///dev/ttyACM1",
+                  toml::table{{"uri", "x"}, {"kind", "power"}, {"sensor_timeout_s", 1.0}})
                   .ok());
+  // The baud rate may come from the table too, and a serial key on UDP is an error.
+  EXPECT_TRUE(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", toml::table{{"baud", 9600}}).ok());
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod+udp://127.0.0.1:0", toml::table{{"baud", 9600}})),
+            StatusCode::kInvalidArgument);
   auto missing = drivers::CreatePowerModuleSensor("powermod:///dev/samara-no-such-tty", none);
   ASSERT_TRUE(missing.ok());
   Status s = (*missing)->Configure();

@@ -40,7 +40,7 @@ TEST(TransducerSettingsTest, RejectsBadSettings) {
   EXPECT_EQ(code(toml::table{{"offset_V", "2.5"}}), StatusCode::kInvalidArgument);
   Result<CurrentTransducer> r =
       CurrentTransducerFromToml(toml::table{{"gain", 1.0}}, "daq.current");
-  EXPECT_NE(r.status().message().find("daq.current: unknown setting 'gain'"), std::string::npos)
+  EXPECT_NE(r.status().message().find("daq.current.gain: unknown key"), std::string::npos)
       << r.status().message();
 }
 

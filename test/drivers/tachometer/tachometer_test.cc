@@ -234,9 +234,14 @@ TEST(TachometerFactoryTest, RejectsBadUrisAndSettings) {
             StatusCode::kInvalidArgument);
   const toml::table negative_latency{{"latency_us", -1}};
   EXPECT_EQ(code(drivers::CreateTachometer("ut372:///dev/hidraw0", negative_latency)),
-            StatusCode::kInvalidArgument);
+            StatusCode::kOutOfRange);
   EXPECT_EQ(code(drivers::CreateTachometer("tachline:///dev/ttyUSB1?unit=hz",
                                            toml::table{{"max_rad_per_s", 0.0}})),
+            StatusCode::kOutOfRange);
+  // A setting of another scheme is an error, not ignored.
+  EXPECT_EQ(code(drivers::CreateTachometer("ut372:///dev/hidraw0", toml::table{{"unit", "rpm"}})),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(drivers::CreateTachometer("ut372:///dev/hidraw0?latency_us=x", none)),
             StatusCode::kInvalidArgument);
   auto missing = drivers::CreateTachometer("ut372:///dev/samara-no-such-hidraw", none);
   ASSERT_TRUE(missing.ok());

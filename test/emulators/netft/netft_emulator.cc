@@ -1,12 +1,13 @@
 #include "test/emulators/netft/netft_emulator.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
 
-#include "drivers/ati_daq/units.h"
+#include "drivers/ati/common/units.h"
 
 namespace samara::emulators {
 
@@ -25,6 +26,13 @@ Result<std::unique_ptr<NetFtEmulator>> NetFtEmulator::Start(NetFtEmulatorOptions
   if (options.rate_hz <= 0 || options.records_per_datagram <= 0 ||
       options.calinfo.counts_per_force == 0 || options.calinfo.counts_per_torque == 0) {
     return InvalidArgumentError("netft emulator: rate, records per datagram and counts must be positive");
+  }
+  if (!options.configurations.empty()) {
+    if (options.active_configuration < 0 ||
+        options.active_configuration >= static_cast<int>(options.configurations.size())) {
+      return InvalidArgumentError("netft emulator: active configuration out of range");
+    }
+    options.calinfo = options.configurations[options.active_configuration];
   }
   std::unique_ptr<NetFtEmulator> e(new NetFtEmulator(std::move(options)));
   auto udp = io::UdpSocket::Bind("127.0.0.1", 0);
@@ -74,19 +82,23 @@ std::array<int32_t, 6> NetFtEmulator::CountsFor(const std::array<double, 6>& wre
   return out;
 }
 
-std::string NetFtEmulator::Xml() const {
+std::string NetFtEmulator::Xml(int index) const {
   std::lock_guard lock(mu_);
   if (options_.faults.xml_override) return *options_.faults.xml_override;
+  const bool several = !options_.configurations.empty();
+  if (several && (index < 0 || index >= static_cast<int>(options_.configurations.size()))) index = 0;
+  const drivers::netft::CalInfo& c = several ? options_.configurations[index] : options_.calinfo;
   return fmt::format(
       "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<netft>\n"
       "<prodname>Net F/T emulator &amp; friends</prodname>\n"
+      "<setcfgsel>{}</setcfgsel>\n<cfgnam>config {}</cfgnam>\n"
       "<cfgcalsn>FT00000</cfgcalsn>\n"
       "<scfgfu>{}</scfgfu><scfgtu>{}</scfgtu>\n"
       "<cfgcpf>{}</cfgcpf><cfgcpt>{}</cfgcpt>\n"
       "<comrdtrate>{}</comrdtrate>\n</netft>\n",
-      drivers::ati::NetFtForceCodeName(options_.calinfo.force_units),
-      drivers::ati::NetFtTorqueCodeName(options_.calinfo.torque_units),
-      options_.calinfo.counts_per_force, options_.calinfo.counts_per_torque, options_.rate_hz);
+      options_.active_configuration, index, drivers::ati::NetFtForceCodeName(c.force_units),
+      drivers::ati::NetFtTorqueCodeName(c.torque_units), c.counts_per_force, c.counts_per_torque,
+      options_.rate_hz);
 }
 
 bool NetFtEmulator::WaitForCommands(RdtCommand command, int count,
@@ -119,8 +131,19 @@ void NetFtEmulator::HandleRequest(std::span<const uint8_t> bytes, const io::Endp
   switch (req->command) {
     case RdtCommand::kStartRealtime:
     case RdtCommand::kStartBuffered:
+      if (options_.faults.lose_start_commands > 0) {
+        --options_.faults.lose_start_commands;
+        --commands_[static_cast<uint16_t>(req->command) & 0xFF];  // it never arrived
+        ++lost_starts_;
+        break;
+      }
+      if (options_.faults.sticky_client && have_sticky_client_ &&
+          (from.host != client_.host || from.port != client_.port)) {
+        break;  // a box in the field ignores a client on another port
+      }
       // One client at a time: a new start takes the stream.
       client_ = from;
+      have_sticky_client_ = true;
       streaming_ = true;
       buffered_ = req->command == RdtCommand::kStartBuffered;
       remaining_ = req->sample_count;
@@ -271,10 +294,17 @@ void NetFtEmulator::HttpLoop() {
       not_found = options_.faults.http_404;
     }
     std::string reply;
-    if (not_found || request.rfind("GET /netftapi2.xml ", 0) != 0) {
+    int index = 0;
+    bool page = request.rfind("GET /netftapi2.xml ", 0) == 0;
+    if (!page && request.rfind("GET /netftapi2.xml?index=", 0) == 0) {
+      const char* first = request.data() + 25;
+      auto [end, ec] = std::from_chars(first, request.data() + request.size(), index);
+      page = ec == std::errc() && *end == ' ';
+    }
+    if (not_found || !page) {
       reply = "HTTP/1.0 404 Not Found\r\nContent-Length: 0\r\n\r\n";
     } else {
-      const std::string body = Xml();
+      const std::string body = Xml(index);
       reply = fmt::format("HTTP/1.0 200 OK\r\nContent-Type: text/xml\r\nContent-Length: {}\r\n\r\n{}",
                           body.size(), body);
     }

@@ -15,8 +15,9 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
-#include "drivers/ati_netft/protocol.h"
+#include "drivers/ati/netft/protocol.h"
 #include "drivers/io/net/tcp.h"
 #include "drivers/io/net/udp_socket.h"
 #include "lib/common/status.h"
@@ -42,10 +43,21 @@ struct NetFtFaults {
   /// Serve this instead of the generated netftapi2.xml.
   std::optional<std::string> xml_override;
   bool http_404 = false;
+  /// The next this many start commands are lost on the way (a UDP start
+  /// can be: the driver must resend it).
+  int lose_start_commands = 0;
+  /// As a box in the field: once streaming to a client, it never streams to
+  /// another port (a reconfigured client on a new port gets nothing).
+  bool sticky_client = false;
 };
 
 struct NetFtEmulatorOptions {
   drivers::netft::CalInfo calinfo;  ///< units, counts per force / torque
+  /// The box's configurations, as netftapi2.xml?index=N serves them; when
+  /// given, `calinfo` becomes configurations[active_configuration] (what
+  /// READCALINFO answers and the stream is scaled with).
+  std::vector<drivers::netft::CalInfo> configurations;
+  int active_configuration = 0;
   int rate_hz = 2000;               ///< RDT record rate
   int records_per_datagram = 4;     ///< in buffered mode
   uint32_t first_sequence = 1;
@@ -68,8 +80,11 @@ class NetFtEmulator {
   void SetFaults(const NetFtFaults& faults);
   /// Counts that the current wrench produces (before the box's bias).
   std::array<int32_t, 6> CountsFor(const std::array<double, 6>& wrench) const;
-  /// The netftapi2.xml the HTTP server returns.
-  std::string Xml() const;
+  /// The netftapi2.xml the HTTP server returns for configuration `index`
+  /// (a plain /netftapi2.xml is configuration 0's page).
+  std::string Xml(int index = 0) const;
+  /// Start commands lost so far (lose_start_commands).
+  int lost_start_commands() const { return lost_starts_.load(); }
 
   /// Blocks until `count` commands of this kind have arrived in total.
   bool WaitForCommands(drivers::netft::RdtCommand command, int count,
@@ -109,6 +124,8 @@ class NetFtEmulator {
   std::optional<std::array<uint8_t, drivers::netft::kRdtRecordBytes>> held_;  // for swaps
   std::atomic<uint64_t> records_sent_{0};
   std::atomic<int> malformed_requests_{0};
+  std::atomic<int> lost_starts_{0};
+  bool have_sticky_client_ = false;
 };
 
 }  // namespace samara::emulators

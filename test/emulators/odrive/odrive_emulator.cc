@@ -158,28 +158,41 @@ void OdriveEmulator::Serve(std::stop_token stop) {
       }
       continue;
     }
-    ++lines_received_;
-    {
-      std::lock_guard lock(mutex_);
-      if (fault_ == OdriveFault::kSilent && fault_count_ != 0) {
-        if (fault_count_ > 0) --fault_count_;
-        continue;
-      }
+    // The firmware's reader ends a line at '!' too.
+    std::string_view rest(*line);
+    for (;;) {
+      const size_t bang = rest.find('!');
+      HandleLine(rest.substr(0, bang));
+      if (bang == std::string_view::npos) break;
+      rest.remove_prefix(bang + 1);
     }
-    Result<Command> command = drivers::odrive::ParseCommandLine(*line);
-    if (!command.ok()) {
-      // The firmware drops a line failing its checksum without a word.
-      if (command.status().code() == StatusCode::kDataLoss) ++checksum_failures_;
-      continue;
-    }
-    if (command->had_checksum) ++checksummed_lines_;
-    std::string reply;
-    {
-      std::lock_guard lock(mutex_);
-      reply = Handle(*command);
-    }
-    if (!reply.empty()) Reply(reply, command->had_checksum, command->op == 'f');
   }
+}
+
+void OdriveEmulator::HandleLine(std::string_view line) {
+  if (line.empty()) return;
+  ++lines_received_;
+  {
+    std::lock_guard lock(mutex_);
+    if (fault_ == OdriveFault::kSilent && fault_count_ != 0) {
+      if (fault_count_ > 0) --fault_count_;
+      return;
+    }
+  }
+  Result<Command> command = drivers::odrive::ParseCommandLine(line);
+  if (!command.ok()) {
+    // The firmware drops a line failing its checksum without a word.
+    if (command.status().code() == StatusCode::kDataLoss) ++checksum_failures_;
+    return;
+  }
+  ++op_counts_[static_cast<unsigned char>(command->op)];
+  if (command->had_checksum) ++checksummed_lines_;
+  std::string reply;
+  {
+    std::lock_guard lock(mutex_);
+    reply = Handle(*command);
+  }
+  if (!reply.empty()) Reply(reply, command->had_checksum, command->op == 'f');
 }
 
 std::string OdriveEmulator::Handle(const Command& c) {
@@ -192,6 +205,7 @@ std::string OdriveEmulator::Handle(const Command& c) {
     return "";
   };
   std::optional<int> axis;
+  const bool has_f_and_u = options_.firmware.has_feedback_command();
   switch (c.op) {
     case 'v': {
       if (c.args.size() < 2 || c.args.size() > 3) return "invalid command format";
@@ -208,12 +222,14 @@ std::string OdriveEmulator::Handle(const Command& c) {
       return "";
     }
     case 'u': {
+      if (!has_f_and_u) return "unknown command";
       if (c.args.size() != 1) return "invalid command format";
       if (std::string e = axis_arg(&axis); !e.empty()) return e;
       axes_[*axis].last_feed = Clock::now();
       return "";
     }
     case 'f': {
+      if (!has_f_and_u) return "unknown command";
       if (c.args.size() != 1) return "invalid command format";
       if (std::string e = axis_arg(&axis); !e.empty()) return e;
       const Axis& a = axes_[*axis];
@@ -224,9 +240,15 @@ std::string OdriveEmulator::Handle(const Command& c) {
       }
       return fmt::format("{:.6f} {:.6f}", pos * units(), a.vel * units());
     }
-    case 'r':
+    case 'r': {
       if (c.args.size() != 1) return "invalid command format";
-      return ReadProperty(c.args[0]);
+      std::string value = ReadProperty(c.args[0]);
+      if (options_.max_property_chars > 0 && value.size() > options_.max_property_chars &&
+          value != "invalid property") {
+        return "not implemented";
+      }
+      return value;
+    }
     case 'w':
       if (c.args.size() != 2) return "invalid command format";
       return WriteProperty(c.args[0], c.args[1]);
@@ -269,7 +291,7 @@ std::string OdriveEmulator::WriteProperty(const std::string& name, const std::st
   const bool legacy = options_.firmware.uses_encoder_counts();
   if (p == "requested_state") {
     std::optional<int64_t> s = ToInt(value);
-    if (!s) return "invalid value";
+    if (!s) return "not implemented";
     // Calibration sequences are not modelled: the axis is calibrated.
     if (*s == kClosedLoop && a.error == 0) {
       a.state = kClosedLoop;
@@ -282,26 +304,26 @@ std::string OdriveEmulator::WriteProperty(const std::string& name, const std::st
   }
   if (p == "error" || p == "motor.error" || p == "encoder.error" || p == "controller.error") {
     std::optional<int64_t> e = ToInt(value);
-    if (!e) return "invalid value";
+    if (!e) return "not implemented";
     if (p == "error") a.error = static_cast<uint32_t>(*e);
     return "";
   }
   if (p == "config.watchdog_timeout") {
     std::optional<double> t = ToDouble(value);
-    if (!t) return "invalid value";
+    if (!t) return "not implemented";
     a.watchdog_timeout = static_cast<float>(*t);  // the firmware stores float32
     return "";
   }
   if (p == "config.enable_watchdog" && !legacy) {
     std::optional<bool> b = ToBool(value);
-    if (!b) return "invalid value";
+    if (!b) return "not implemented";
     a.enable_watchdog = *b;
     a.last_feed = Clock::now();
     return "";
   }
   if (p == "controller.config.control_mode") {
     std::optional<int64_t> m = ToInt(value);
-    if (!m) return "invalid value";
+    if (!m) return "not implemented";
     a.control_mode = static_cast<int>(*m);
     return "";
   }
@@ -358,6 +380,10 @@ void OdriveEmulator::Reply(const std::string& text, bool checksum, bool is_feedb
     case OdriveFault::kDelayed:
       std::this_thread::sleep_for(delay);
       out = drivers::odrive::FrameReply(text, checksum);
+      break;
+    case OdriveFault::kLateUnknownCommand:
+      out = drivers::odrive::FrameReply("unknown command", checksum) +
+            drivers::odrive::FrameReply(text, checksum);
       break;
   }
   (void)pty_.master().WriteAll(out, std::chrono::milliseconds(200));

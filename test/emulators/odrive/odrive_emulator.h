@@ -7,13 +7,16 @@
 // idle), position integrated exactly, and the 0.5.x watchdog (fed by `v`
 // and `u`, armed by config.enable_watchdog; on expiry the axis goes idle
 // with axis.error 0x800). Firmware 0.4.x: positions and velocities are in
-// encoder counts, `enable_watchdog` does not exist and the watchdog is never
-// armed for ASCII commands, as on the real boards.
+// encoder counts, `enable_watchdog` does not exist, the watchdog is never
+// armed for ASCII commands, and `f` and `u` are unknown commands, as on the
+// real boards. As the firmware's line reader does, '!' ends a line like CR
+// and LF; a refused `w` value is answered "not implemented".
 //
 // Faults are injected per reply (see OdriveFault) and counted down, so a
 // test can say "the next two replies are garbage".
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -38,6 +41,10 @@ struct OdriveEmulatorOptions {
   double position_wrap_turns = 0.0;
   // Seed of the generator that makes garbage bytes.
   uint64_t seed = 1;
+  // > 0: an `r` whose value prints longer than this answers "not
+  // implemented", as firmware formatting into a small response buffer
+  // (ascii_protocol.cpp: char response[10]) does.
+  size_t max_property_chars = 0;
 };
 
 enum class OdriveFault {
@@ -50,6 +57,7 @@ enum class OdriveFault {
   kHugeFeedback,   // `f` replies with an absurd velocity (1e30)
   kPartialLine,    // the reply is sent without its terminator
   kDelayed,        // the reply is sent after reply_delay
+  kLateUnknownCommand,  // "unknown command" (a late answer to an earlier line) comes first
 };
 
 class OdriveEmulator {
@@ -90,6 +98,8 @@ class OdriveEmulator {
   uint64_t watchdog_expiries() const { return watchdog_expiries_.load(); }
   /// Requests with a checksum (the driver's use_checksum).
   uint64_t checksummed_lines() const { return checksummed_lines_.load(); }
+  /// Lines by their command letter ('f', 'u', …), '!' splits included.
+  uint64_t commands(char op) const { return op_counts_[static_cast<unsigned char>(op)].load(); }
 
  private:
   struct Axis {
@@ -114,6 +124,7 @@ class OdriveEmulator {
   std::string ReadProperty(const std::string& name);             // needs mutex_
   std::string WriteProperty(const std::string& name, const std::string& value);
   void Reply(const std::string& text, bool checksum, bool is_feedback);
+  void HandleLine(std::string_view line);
   double units() const;  // per turn on the wire
 
   io::PtyPair pty_;
@@ -131,6 +142,7 @@ class OdriveEmulator {
   std::atomic<uint64_t> checksum_failures_{0};
   std::atomic<uint64_t> watchdog_expiries_{0};
   std::atomic<uint64_t> checksummed_lines_{0};
+  std::array<std::atomic<uint64_t>, 256> op_counts_{};
   std::jthread thread_;
 };
 

@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "drivers/ati_netft/protocol.h"
+#include "drivers/ati/netft/protocol.h"
 
 using namespace samara::drivers::netft;
 
