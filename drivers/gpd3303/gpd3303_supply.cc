@@ -167,6 +167,16 @@ Result<SupplyStatus> Gpd3303Supply::QueryStatus() {
     return s.status();
   });
   if (!reply.ok()) return reply.status();
+  if (status.legacy_form) {
+    // Two more lines follow the old form: take them off the line now, so
+    // that they can never pass for the next reply.
+    const auto timeout = std::chrono::duration_cast<std::chrono::microseconds>(ResponseTime(Kind::kQuery)) +
+                         Seconds(settings_.reply_timeout_s);
+    for (int i = 0; i < kLegacyStatusExtraLines; ++i) {
+      Result<std::string> extra = port_.ReadLine(timeout);
+      if (!extra.ok()) break;
+    }
+  }
   status_ = status;
   status_time_ = Clock::now();
   return status;
@@ -207,16 +217,17 @@ Status Gpd3303Supply::OnConfigure() {
   Result<SupplyStatus> status = QueryStatus();
   if (status.status().code() == StatusCode::kInvalidArgument) {
     return InvalidArgumentError(status.status().message() +
-                                " (is status_bit_order right? \"manual\" or \"firmware\")");
+                                " (is status_bit_order right? \"manual\" or \"reversed\")");
   }
   if (!status.ok()) return status.status();
-  // The port's baud is known, so the baud field checks the bit order.
-  if (status->baud != settings_.baud) {
+  // The port's baud is known, so the baud field checks the bit order (the
+  // old form does not report it).
+  if (status->baud && *status->baud != settings_.baud) {
     return FailedPreconditionError(fmt::format(
         "{}: STATUS? decoded in '{}' bit order reports {} baud while the port runs at {}: set "
         "status_bit_order = \"{}\"",
-        Where(), StatusBitOrderName(settings_.status_bit_order), status->baud, settings_.baud,
-        settings_.status_bit_order == StatusBitOrder::kManual ? "firmware" : "manual"));
+        Where(), StatusBitOrderName(settings_.status_bit_order), *status->baud, settings_.baud,
+        settings_.status_bit_order == StatusBitOrder::kManual ? "reversed" : "manual"));
   }
   for (int ch = 1; ch <= model_->channels; ++ch) {
     Result<double> v = QueryReading(Reading::kSetVoltage, ch);

@@ -8,11 +8,18 @@
 // sensor_timeout_s belong to drivers/runtime; any other key is an error):
 //   baud                 int     9600      115200, 57600 or 9600, as set on
 //                                          the instrument (BAUD0/1/2)
-//   status_bit_order     string  "firmware" how STATUS? is decoded:
-//                                          "manual" (bit 0 first, as the
-//                                          programming manual says) or
-//                                          "firmware" (bit 7 first, as units
-//                                          in the field send it)
+//   status_bit_order     string  "manual"  how STATUS? is decoded:
+//                                          "manual" (bit 0 = CH1 CC/CV first,
+//                                          the sixth character the output, as
+//                                          the programming manual, libsigrok
+//                                          and PyGPD3303S read it) or
+//                                          "reversed" (bit 7 first; no public
+//                                          source, kept for a unit shown to
+//                                          need it: configure fails naming
+//                                          this key when the decoded baud
+//                                          contradicts the port's).
+//                                          "firmware" is the old name of
+//                                          "reversed".
 //   verify_setpoints     bool    true      read every setpoint back (VSET?,
 //                                          ISET?, STATUS?) and fail when the
 //                                          instrument ignored it
@@ -30,7 +37,9 @@
 // minimum response time (set 70 ms, query 80 ms, STATUS? 400 ms) has
 // passed; a channel is polled at most at 10 Hz. Before every query stale
 // input is flushed, and a query that times out or gets an unparsable reply
-// is retried once.
+// is retried once. Firmware below about 2.00 answers STATUS? in an older
+// form followed by two more lines (libsigrok gwinstek-gpd): it is decoded,
+// and the two lines are read and set aside.
 #pragma once
 
 #include <array>
@@ -51,7 +60,7 @@ namespace samara::drivers::gpd3303 {
 struct Gpd3303Settings {
   std::string device_path;  // "/dev/ttyUSB0"
   int baud = 9600;
-  StatusBitOrder status_bit_order = StatusBitOrder::kFirmware;
+  StatusBitOrder status_bit_order = StatusBitOrder::kManual;
   bool verify_setpoints = true;
   double reply_timeout_s = 0.5;
   double status_interval_s = 2.0;

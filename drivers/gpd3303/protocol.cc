@@ -182,25 +182,30 @@ Result<double> ParseReadingReply(const ModelInfo& model, Reading reading, std::s
 
 Result<StatusBitOrder> ParseStatusBitOrder(std::string_view name) {
   if (name == "manual") return StatusBitOrder::kManual;
-  if (name == "firmware") return StatusBitOrder::kFirmware;
+  if (name == "reversed" || name == "firmware") return StatusBitOrder::kReversed;
   return InvalidArgumentError(fmt::format(
-      "gpd3303: status_bit_order {} is not 'manual' or 'firmware'", QuoteForMessage(name)));
+      "gpd3303: status_bit_order {} is not 'manual' or 'reversed'", QuoteForMessage(name)));
 }
 
 const char* StatusBitOrderName(StatusBitOrder order) {
-  return order == StatusBitOrder::kManual ? "manual" : "firmware";
+  return order == StatusBitOrder::kManual ? "manual" : "reversed";
 }
 
-Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder order) {
-  Result<std::string_view> text = UnframeReply(line);
-  if (!text.ok()) return text.status();
-  if (text->size() != 8 || text->find_first_not_of("01") != std::string_view::npos) {
-    return InvalidArgumentError(
-        fmt::format("gpd3303: STATUS? reply {} is not eight 0/1 characters", QuoteForMessage(*text)));
-  }
-  auto bit = [&](int i) {
-    return (*text)[order == StatusBitOrder::kManual ? i : 7 - i] == '1';
-  };
+namespace {
+
+// sscanf's "%1u" after optional whitespace: one digit, or -1.
+int ScanDigit(std::string_view* text) {
+  size_t i = 0;
+  while (i < text->size() && ((*text)[i] == ' ' || (*text)[i] == '\t')) ++i;
+  if (i >= text->size() || (*text)[i] < '0' || (*text)[i] > '9') return -1;
+  const int d = (*text)[i] - '0';
+  text->remove_prefix(i + 1);
+  return d;
+}
+
+Result<SupplyStatus> DecodeStatusBits(const std::array<int, 8>& bits, std::string_view text,
+                                      const char* form) {
+  auto bit = [&](int i) { return bits[i] == 1; };
   SupplyStatus status;
   status.ch1_constant_voltage = bit(0);
   status.ch2_constant_voltage = bit(1);
@@ -211,24 +216,76 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
   } else if (bit(2) && !bit(3)) {
     status.tracking = TrackingMode::kParallel;
   } else {
-    return InvalidArgumentError(fmt::format(
-        "gpd3303: STATUS? reply {} has tracking code 00 (decoded in {} bit order)", QuoteForMessage(*text),
-        StatusBitOrderName(order)));
+    return InvalidArgumentError(fmt::format("gpd3303: STATUS? reply {} has tracking code 00 ({})",
+                                            QuoteForMessage(text), form));
   }
   status.beep = bit(4);
   status.output_on = bit(5);
-  if (!bit(6) && !bit(7)) {
+  if (bits[6] < 0) {
+    status.baud.reset();
+  } else if (!bit(6) && !bit(7)) {
     status.baud = 115200;
   } else if (!bit(6) && bit(7)) {
     status.baud = 57600;
   } else if (bit(6) && !bit(7)) {
     status.baud = 9600;
   } else {
-    return InvalidArgumentError(fmt::format(
-        "gpd3303: STATUS? reply {} has baud code 11 (decoded in {} bit order)", QuoteForMessage(*text),
-        StatusBitOrderName(order)));
+    return InvalidArgumentError(fmt::format("gpd3303: STATUS? reply {} has baud code 11 ({})",
+                                            QuoteForMessage(text), form));
   }
   return status;
+}
+
+}  // namespace
+
+Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder order) {
+  Result<std::string_view> text = UnframeReply(line);
+  if (!text.ok()) return text.status();
+  std::array<int, 8> digits{};
+  std::string_view rest = *text;
+  int n = 0;
+  while (n < 8) {
+    const int d = ScanDigit(&rest);
+    if (d < 0) break;
+    digits[n++] = d;
+  }
+  auto binary = [&](int count) {
+    for (int i = 0; i < count; ++i) {
+      if (digits[i] > 1) return false;
+    }
+    return true;
+  };
+  if (n == 8 && Trim(rest).empty()) {
+    if (!binary(8)) {
+      return InvalidArgumentError(
+          fmt::format("gpd3303: STATUS? reply {} has a digit that is not 0 or 1", QuoteForMessage(*text)));
+    }
+    std::array<int, 8> bits{};
+    for (int i = 0; i < 8; ++i) bits[i] = digits[order == StatusBitOrder::kManual ? i : 7 - i];
+    return DecodeStatusBits(bits, *text,
+                            order == StatusBitOrder::kManual ? "decoded in the manual's bit order"
+                                                             : "decoded in reversed bit order");
+  }
+  // The old form: five digits, 'X', the output digit, then an 'X' that
+  // sscanf's count does not depend on.
+  if (n == 5 && binary(5)) {
+    std::string_view after = rest;
+    while (!after.empty() && (after.front() == ' ' || after.front() == '\t')) after.remove_prefix(1);
+    if (!after.empty() && after.front() == 'X') {
+      after.remove_prefix(1);
+      const int output = ScanDigit(&after);
+      if (output == 0 || output == 1) {
+        const std::array<int, 8> bits = {digits[0], digits[1], digits[2], digits[3], digits[4], output, -1, -1};
+        Result<SupplyStatus> s = DecodeStatusBits(bits, *text, "old form");
+        if (s.ok()) s->legacy_form = true;
+        return s;
+      }
+    }
+  }
+  return InvalidArgumentError(fmt::format(
+      "gpd3303: STATUS? reply {} is neither eight 0/1 digits nor the old form "
+      "\"%1u %1u %1u %1u %1u X %1u X\"",
+      QuoteForMessage(*text)));
 }
 
 std::string FormatStatus(const SupplyStatus& status, StatusBitOrder order) {
@@ -246,6 +303,14 @@ std::string FormatStatus(const SupplyStatus& status, StatusBitOrder order) {
     out[order == StatusBitOrder::kManual ? i : 7 - i] = bits[i] ? '1' : '0';
   }
   return out;
+}
+
+std::string FormatLegacyStatus(const SupplyStatus& status) {
+  return fmt::format("{} {} {} {} {} X {} X", status.ch1_constant_voltage ? 1 : 0,
+                     status.ch2_constant_voltage ? 1 : 0,
+                     status.tracking != TrackingMode::kIndependent ? 1 : 0,
+                     status.tracking != TrackingMode::kParallel ? 1 : 0, status.beep ? 1 : 0,
+                     status.output_on ? 1 : 0);
 }
 
 Result<Identity> ParseIdentityReply(std::string_view line) {

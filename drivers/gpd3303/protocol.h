@@ -83,11 +83,19 @@ Result<std::string_view> UnframeReply(std::string_view line);
 /// kOutOfRange for NaN/inf or a value far outside the model's range.
 Result<double> ParseReadingReply(const ModelInfo& model, Reading reading, std::string_view line);
 
-/// STATUS? bit order. The manual lists bit 0 as the first character; the
-/// firmware of at least some units sends the string the other way round
-/// (bit 7 first). Which one a unit uses is a driver setting.
-enum class StatusBitOrder { kManual, kFirmware };
-Result<StatusBitOrder> ParseStatusBitOrder(std::string_view name);  // "manual" | "firmware"
+/// STATUS? bit order. The programming manual numbers bit 0 as the first
+/// character (CH1 CC/CV) and bit 5, the sixth, as the output state; libsigrok
+/// (gwinstek-gpd: sscanf "%1u%1u%1u%1u%1u%1u%1u%1u" into cc_cv_ch1, cc_cv_ch2,
+/// track1, track2, beep, output_enabled, baud1, baud2) and PyGPD3303S read
+/// it that way, so kManual is the default. kReversed (bit 7 first) is kept
+/// as a setting only: an earlier note in the project's device facts said
+/// the firmware of some units sends it reversed, with no public source; a
+/// unit whose reported baud contradicts its port (the driver checks) is the
+/// evidence to look for before choosing it.
+enum class StatusBitOrder { kManual, kReversed };
+/// "manual" | "reversed" ("firmware", the reversed order's earlier name, is
+/// still accepted).
+Result<StatusBitOrder> ParseStatusBitOrder(std::string_view name);
 const char* StatusBitOrderName(StatusBitOrder order);
 
 /// STATUS? contents. Bits (manual numbering): 0 CH1 CV(1)/CC(0), 1 CH2 CV/CC,
@@ -99,13 +107,26 @@ struct SupplyStatus {
   TrackingMode tracking = TrackingMode::kIndependent;
   bool beep = false;
   bool output_on = false;
-  int baud = 115200;
+  /// Absent in the old form, which does not report it.
+  std::optional<int> baud = 115200;
+  /// The reply was the old form (firmware below about 2.00), which two more
+  /// lines follow.
+  bool legacy_form = false;
 };
-/// Eight '0'/'1' characters decoded in `order`; kInvalidArgument for other
-/// text and for the unused codes (tracking 00, baud 11).
+/// Lines that follow an old-form STATUS? reply (libsigrok reads and ignores
+/// them).
+inline constexpr int kLegacyStatusExtraLines = 2;
+/// Eight '0'/'1' characters (whitespace between them allowed, as sscanf's
+/// %1u skips it) decoded in `order`; or the old form of firmware below
+/// about 2.00, "%1u %1u %1u %1u %1u X %1u X" (CH1, CH2, track, track, beep,
+/// X, output, X, in the manual's order whatever `order` says), as libsigrok
+/// parses it. kInvalidArgument for other text and for the unused codes
+/// (tracking 00, baud 11).
 Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder order);
 /// Device side: the eight characters (no terminator).
 std::string FormatStatus(const SupplyStatus& status, StatusBitOrder order);
+/// Device side: the old form's first line, "1 1 0 1 0 X 1 X".
+std::string FormatLegacyStatus(const SupplyStatus& status);
 
 /// *IDN? reply `GW INSTEK,GPD-3303S,SN:EM812345,V1.00`.
 struct Identity {

@@ -201,23 +201,49 @@ INSTANTIATE_TEST_SUITE_P(
     Variants, Gpd3303VariantTest,
     ::testing::Values(Variant{ReplyTerminator::kCr, StatusBitOrder::kManual, true, 9600},
                       Variant{ReplyTerminator::kCrLf, StatusBitOrder::kManual, false, 57600},
-                      Variant{ReplyTerminator::kCr, StatusBitOrder::kFirmware, false, 115200},
-                      Variant{ReplyTerminator::kCrLf, StatusBitOrder::kFirmware, true, 9600}));
+                      Variant{ReplyTerminator::kCr, StatusBitOrder::kReversed, false, 115200},
+                      Variant{ReplyTerminator::kCrLf, StatusBitOrder::kReversed, true, 9600}));
 
 TEST_F(Gpd3303SupplyTest, WrongBitOrderSettingIsCaughtAtConfigure) {
-  for (StatusBitOrder device : {StatusBitOrder::kManual, StatusBitOrder::kFirmware}) {
+  for (StatusBitOrder device : {StatusBitOrder::kManual, StatusBitOrder::kReversed}) {
     Gpd3303EmulatorOptions options = FastEmulator();
     options.status_bit_order = device;
     StartEmulator(options);
     toml::table settings = FastSettings();
     settings.insert_or_assign(
         "status_bit_order",
-        StatusBitOrderName(device == StatusBitOrder::kManual ? StatusBitOrder::kFirmware
+        StatusBitOrderName(device == StatusBitOrder::kManual ? StatusBitOrder::kReversed
                                                              : StatusBitOrder::kManual));
     MakeDriver(settings);
     Status s = driver_->Configure();
     EXPECT_FALSE(s.ok());
     EXPECT_NE(s.message().find("status_bit_order"), std::string::npos) << s.ToString();
+  }
+}
+
+TEST_F(Gpd3303SupplyTest, OldFirmwareStatusFormAndItsTwoLinesAreHandled) {
+  // Firmware below about 2.00 (libsigrok): "%1u %1u %1u %1u %1u X %1u X"
+  // and two more lines. Neither may pass for a later reply.
+  for (ReplyTerminator term : {ReplyTerminator::kCr, ReplyTerminator::kCrLf}) {
+    Gpd3303EmulatorOptions options = FastEmulator();
+    options.legacy_status = true;
+    options.terminator = term;
+    options.identity = "GW INSTEK,GPD-3303S,SN:EM000002,V1.10";
+    ConfigureAndStart(FastSettings(), options);
+    EXPECT_TRUE(supply().status().legacy_form);
+    EXPECT_FALSE(supply().status().baud.has_value());
+    ASSERT_TRUE(driver_->SetVoltage(1, 2.5).ok());
+    ASSERT_TRUE(driver_->SetCurrentLimit(1, 1.0).ok());
+    ASSERT_TRUE(driver_->SetOutput(true).ok());  // verified through the old form
+    EXPECT_TRUE(supply().status().output_on);
+    EXPECT_TRUE(emulator_->output_on());
+    Result<SupplyChannelState> c = driver_->ReadChannel(1);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    EXPECT_DOUBLE_EQ(c->measured_voltage_V, 2.5);
+    ASSERT_TRUE(driver_->Stop().ok());
+    EXPECT_FALSE(emulator_->output_on());
+    EXPECT_EQ(driver_->counters().malformed, 0u);
+    EXPECT_EQ(driver_->counters().timeouts, 0u);
   }
 }
 
@@ -388,7 +414,8 @@ TEST(Gpd3303SettingsTest, DefaultsUriAndErrors) {
   ASSERT_TRUE(s.ok());
   EXPECT_EQ(s->device_path, "/dev/ttyUSB0");
   EXPECT_EQ(s->baud, 9600);
-  EXPECT_EQ(s->status_bit_order, StatusBitOrder::kFirmware);
+  // The manual's order (libsigrok, PyGPD3303S) by default.
+  EXPECT_EQ(s->status_bit_order, StatusBitOrder::kManual);
   EXPECT_TRUE(s->verify_setpoints);
   EXPECT_DOUBLE_EQ(s->response_time_scale, 1.0);
 
@@ -400,8 +427,11 @@ TEST(Gpd3303SettingsTest, DefaultsUriAndErrors) {
 
   EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0?baud=38400", {}).status().code(),
             StatusCode::kInvalidArgument);
+  EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0", toml::table{{"status_bit_order", "reversed"}})
+                ->status_bit_order,
+            StatusBitOrder::kReversed);
   EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0",
-                                 toml::table{{"status_bit_order", "reversed"}}).status().code(),
+                                 toml::table{{"status_bit_order", "lsb"}}).status().code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0",
                                  toml::table{{"response_time_scale", 2.0}}).status().code(),

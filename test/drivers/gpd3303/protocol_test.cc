@@ -87,11 +87,11 @@ TEST(GpdReply, OutOfRangeAndNanReadings) {
 }
 
 // Output on, beep on, CH1 CV, CH2 CC, independent, 115200 baud. Manual order
-// (bit 0 first): bits 0..7 = 1 0 0 1 1 1 0 0 -> "10011100"; the firmware
-// order is the same string reversed, "00111001".
+// (bit 0 first, as libsigrok and PyGPD3303S read it): bits 0..7 =
+// 1 0 0 1 1 1 0 0 -> "10011100"; the reversed order is "00111001".
 TEST(GpdStatus, BothBitOrders) {
   for (auto [text, order] : {std::pair{"10011100", StatusBitOrder::kManual},
-                             std::pair{"00111001", StatusBitOrder::kFirmware}}) {
+                             std::pair{"00111001", StatusBitOrder::kReversed}}) {
     Result<SupplyStatus> s = ParseStatusReply(text, order);
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     EXPECT_TRUE(s->ch1_constant_voltage);
@@ -105,7 +105,7 @@ TEST(GpdStatus, BothBitOrders) {
   // Decoded in the wrong order the same string means something else: here
   // "10011100" read bit 7 first has output off, series tracking (bits 2,3
   // are characters 5,4 = 1,1) and 57600 baud (bit 7 is character 0).
-  Result<SupplyStatus> wrong = ParseStatusReply("10011100", StatusBitOrder::kFirmware);
+  Result<SupplyStatus> wrong = ParseStatusReply("10011100", StatusBitOrder::kReversed);
   ASSERT_TRUE(wrong.ok());
   EXPECT_FALSE(wrong->output_on);
   EXPECT_EQ(wrong->tracking, TrackingMode::kSeries);
@@ -113,7 +113,7 @@ TEST(GpdStatus, BothBitOrders) {
 }
 
 TEST(GpdStatus, EveryFieldRoundTripsInBothOrders) {
-  for (StatusBitOrder order : {StatusBitOrder::kManual, StatusBitOrder::kFirmware}) {
+  for (StatusBitOrder order : {StatusBitOrder::kManual, StatusBitOrder::kReversed}) {
     for (TrackingMode tracking :
          {TrackingMode::kIndependent, TrackingMode::kSeries, TrackingMode::kParallel}) {
       for (int baud : kBaudRates) {
@@ -140,7 +140,7 @@ TEST(GpdStatus, EveryFieldRoundTripsInBothOrders) {
 }
 
 TEST(GpdStatus, RejectsMalformedAndUnusedCodes) {
-  for (const char* line : {"", "1001110", "100111000", "1001110x", "10 11100"}) {
+  for (const char* line : {"", "1001110", "100111000", "1001110x", "10011102", "1 1 0 1 0 1 X"}) {
     EXPECT_EQ(ParseStatusReply(line, StatusBitOrder::kManual).status().code(),
               StatusCode::kInvalidArgument) << line;
   }
@@ -148,8 +148,51 @@ TEST(GpdStatus, RejectsMalformedAndUnusedCodes) {
   EXPECT_FALSE(ParseStatusReply("00000000", StatusBitOrder::kManual).ok());
   // Baud bits 6,7 = 11.
   EXPECT_FALSE(ParseStatusReply("00010011", StatusBitOrder::kManual).ok());
-  EXPECT_EQ(*ParseStatusBitOrder("firmware"), StatusBitOrder::kFirmware);
-  EXPECT_FALSE(ParseStatusBitOrder("reversed").ok());
+  EXPECT_EQ(*ParseStatusBitOrder("reversed"), StatusBitOrder::kReversed);
+  EXPECT_EQ(*ParseStatusBitOrder("firmware"), StatusBitOrder::kReversed);  // its old name
+  EXPECT_EQ(*ParseStatusBitOrder("manual"), StatusBitOrder::kManual);
+  EXPECT_FALSE(ParseStatusBitOrder("msb").ok());
+}
+
+TEST(GpdStatus, ManualOrderIsWhatLibsigrokReads) {
+  // libsigrok's sscanf("%1u%1u%1u%1u%1u%1u%1u%1u", &cc_cv_ch1, &cc_cv_ch2,
+  // &track1, &track2, &beep, &output_enabled, &baud1, &baud2): the first
+  // character is CH1 CC/CV, the sixth the output; %1u skips blanks.
+  Result<SupplyStatus> s = ParseStatusReply("0101 0100\r", StatusBitOrder::kManual);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_FALSE(s->ch1_constant_voltage);  // CH1 in CC
+  EXPECT_TRUE(s->ch2_constant_voltage);
+  EXPECT_EQ(s->tracking, TrackingMode::kIndependent);
+  EXPECT_FALSE(s->beep);
+  EXPECT_TRUE(s->output_on);
+  EXPECT_EQ(s->baud, 115200);
+  EXPECT_FALSE(s->legacy_form);
+}
+
+TEST(GpdStatus, OldFirmwareFormIsParsedAsLibsigrokDoes) {
+  // Firmware below about 2.00: "%1u %1u %1u %1u %1u X %1u X", then two
+  // more lines. CH1 CV, CH2 CC, series tracking, beep off, output on.
+  for (const char* line : {"1 0 1 1 0 X 1 X\r\n", "10110X1X", "1 0 1 1 0 X 1", " 1 0 1 1 0 X 1 X"}) {
+    Result<SupplyStatus> s = ParseStatusReply(line, StatusBitOrder::kManual);
+    ASSERT_TRUE(s.ok()) << line << ": " << s.status().ToString();
+    EXPECT_TRUE(s->legacy_form);
+    EXPECT_TRUE(s->ch1_constant_voltage);
+    EXPECT_FALSE(s->ch2_constant_voltage);
+    EXPECT_EQ(s->tracking, TrackingMode::kSeries);
+    EXPECT_FALSE(s->beep);
+    EXPECT_TRUE(s->output_on);
+    EXPECT_FALSE(s->baud.has_value());  // the old form does not say
+    // The old form is in the manual's order whatever the setting.
+    EXPECT_TRUE(ParseStatusReply(line, StatusBitOrder::kReversed)->output_on);
+  }
+  SupplyStatus off;
+  off.output_on = false;
+  EXPECT_EQ(FormatLegacyStatus(off), "1 1 0 1 0 X 0 X");
+  EXPECT_FALSE(ParseStatusReply(FormatLegacyStatus(off), StatusBitOrder::kManual)->output_on);
+  for (const char* bad : {"1 0 1 1 0 Y 1 X", "1 0 1 1 0 X X", "1 0 1 1 X 1 X", "1 0 0 0 0 X 1 X"}) {
+    EXPECT_EQ(ParseStatusReply(bad, StatusBitOrder::kManual).status().code(),
+              StatusCode::kInvalidArgument) << bad;
+  }
 }
 
 TEST(GpdIdentity, ParsesTheFourFields) {

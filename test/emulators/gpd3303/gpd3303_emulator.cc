@@ -187,6 +187,12 @@ std::string Gpd3303Emulator::Handle(const Command& c, std::chrono::milliseconds*
       s.beep = beep_;
       s.output_on = output_;
       s.baud = options_.baud;
+      if (options_.legacy_status) {
+        const std::string term =
+            options_.terminator == drivers::gpd3303::ReplyTerminator::kCr ? "\r" : "\r\n";
+        return drivers::gpd3303::FormatLegacyStatus(s) + term + "legacy status line 2" + term +
+               "legacy status line 3";
+      }
       return drivers::gpd3303::FormatStatus(s, options_.status_bit_order);
     }
     case Command::Kind::kIdentify:

@@ -33,7 +33,11 @@ namespace samara::emulators {
 struct Gpd3303EmulatorOptions {
   std::string identity = "GW INSTEK,GPD-3303S,SN:EM000001,V1.00";
   drivers::gpd3303::ReplyTerminator terminator = drivers::gpd3303::ReplyTerminator::kCrLf;
-  drivers::gpd3303::StatusBitOrder status_bit_order = drivers::gpd3303::StatusBitOrder::kFirmware;
+  drivers::gpd3303::StatusBitOrder status_bit_order = drivers::gpd3303::StatusBitOrder::kManual;
+  // Firmware below about 2.00: STATUS? answers "%1u %1u %1u %1u %1u X %1u X"
+  // and two more lines (libsigrok reads and ignores them; their content is
+  // not documented, so these are placeholders of the emulator's own).
+  bool legacy_status = false;
   bool unit_suffix = true;  // "5.000V" rather than "5.000"
   int baud = 9600;          // reported in STATUS?
   double time_scale = 1.0;  // multiplies the instrument's busy times

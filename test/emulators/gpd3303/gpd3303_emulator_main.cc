@@ -23,10 +23,10 @@ int main(int argc, char** argv) {
   const std::map<std::string, ReplyTerminator> terminators{{"cr", ReplyTerminator::kCr},
                                                            {"crlf", ReplyTerminator::kCrLf}};
   const std::map<std::string, StatusBitOrder> orders{{"manual", StatusBitOrder::kManual},
-                                                     {"firmware", StatusBitOrder::kFirmware}};
+                                                     {"reversed", StatusBitOrder::kReversed}};
   app.add_option("--terminator", opts.terminator, "reply terminator: cr | crlf")
       ->transform(CLI::CheckedTransformer(terminators));
-  app.add_option("--status-bit-order", opts.status_bit_order, "manual | firmware")
+  app.add_option("--status-bit-order", opts.status_bit_order, "manual | reversed")
       ->transform(CLI::CheckedTransformer(orders));
   app.add_option("--baud", opts.baud, "baud reported in STATUS?")->check(CLI::IsMember({9600, 57600, 115200}));
   app.add_option("--time-scale", opts.time_scale, "scales the response times")

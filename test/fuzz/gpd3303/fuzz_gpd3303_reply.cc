@@ -24,9 +24,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       FUZZ_CHECK(std::isfinite(*v) && *v >= -0.05 * max && *v <= 1.05 * max);
     }
   }
-  for (StatusBitOrder order : {StatusBitOrder::kManual, StatusBitOrder::kFirmware}) {
+  for (StatusBitOrder order : {StatusBitOrder::kManual, StatusBitOrder::kReversed}) {
     samara::Result<SupplyStatus> s = ParseStatusReply(line, order);
-    if (s.ok()) {
+    if (s.ok() && s->legacy_form) {
+      // The old form carries no baud; it round-trips through its own format.
+      samara::Result<SupplyStatus> again = ParseStatusReply(FormatLegacyStatus(*s), order);
+      FUZZ_CHECK(again.ok() && again->legacy_form && !again->baud && again->output_on == s->output_on);
+    } else if (s.ok()) {
       samara::Result<SupplyStatus> again = ParseStatusReply(FormatStatus(*s, order), order);
       FUZZ_CHECK(again.ok());
       FUZZ_CHECK(again->output_on == s->output_on && again->baud == s->baud &&
