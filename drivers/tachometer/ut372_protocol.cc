@@ -118,6 +118,22 @@ Result<Ut372Reading> ParseUt372Packet(std::span<const uint8_t> packet, Ut372Erro
                             flags2));
   }
 
+  // The overload display: an "L" glyph with only "0" glyphs (and blanks)
+  // before it, "0L". Not a digit, and not a bad one either.
+  {
+    bool has_l = false, only_zeros = true;
+    for (int i = 0; i < 5; ++i) {
+      const uint8_t segments = static_cast<uint8_t>(pairs[i]) & ~kUt372DecimalPoint;
+      if (segments == kUt372GlyphL) {
+        has_l = true;
+      } else if (segments != kUt372Segments[0] && segments != kUt372BlankDigit) {
+        only_zeros = false;
+      }
+    }
+    if (has_l && only_zeros) {
+      return Fail(Ut372Error::kOverflow, error, "bytes 1-10: the display shows 0L (overload)");
+    }
+  }
   // Most significant digit first, so leading blanks can be told from holes.
   int64_t value = 0;
   int decimal_points = 0;
@@ -200,6 +216,19 @@ std::array<uint8_t, kUt372PacketBytes> EncodeUt372Packet(double rpm, int decimal
   p[24] = f2[1];
   p[25] = '\r';
   p[26] = '\n';
+  return p;
+}
+
+std::array<uint8_t, kUt372PacketBytes> EncodeUt372OverloadPacket(uint8_t flags2) {
+  std::array<uint8_t, kUt372PacketBytes> p = EncodeUt372Packet(0.0, 0, 0, flags2);
+  // Least significant digit first: "L" in digit 0, "0" in digit 1, blanks.
+  const uint8_t digits[5] = {kUt372GlyphL, kUt372Segments[0], kUt372BlankDigit, kUt372BlankDigit,
+                             kUt372BlankDigit};
+  for (int i = 0; i < 5; ++i) {
+    const auto pair = EncodeUt372Pair(digits[i]);
+    p[1 + 2 * i] = pair[0];
+    p[2 + 2 * i] = pair[1];
+  }
   return p;
 }
 

@@ -34,6 +34,10 @@ inline constexpr std::array<uint8_t, 10> kUt372Segments = {0x7B, 0x60, 0x5E, 0x7
                                                            0x3D, 0x3F, 0x70, 0x7F, 0x7D};
 inline constexpr uint8_t kUt372DecimalPoint = 0x80;
 inline constexpr uint8_t kUt372BlankDigit = 0x00;  // leading blank
+/// The glyph "L" in the same segment coding (segments d, e and f: the bits
+/// that 0 = 0x7B has and 1 = 0x60, 7 = 0x70, 3 = 0x7C tell apart): with a
+/// "0" glyph before it, the meter's "0L" overload display.
+inline constexpr uint8_t kUt372GlyphL = 0x0B;
 
 /// Why a packet or report was rejected; counted per reason by the driver.
 enum class Ut372Error {
@@ -45,7 +49,7 @@ enum class Ut372Error {
   kNotMeasuring,   // neither RPM nor COUNT: the meter is in its setup menu
   kCountMode,      // COUNT mode shows revolutions, not a speed
   kHeldValue,      // HOLD/MAX/MIN/AVE shows a stored value, not the live speed
-  kOverflow,       // the display saturated (≥ the configured overflow)
+  kOverflow,       // the display saturated (≥ the configured overflow) or shows "0L"
   kCount_,
 };
 inline constexpr int kUt372ErrorCount = static_cast<int>(Ut372Error::kCount_);
@@ -94,8 +98,10 @@ struct Ut372Reading {
 };
 
 /// Decodes one packet (exactly 27 bytes ending CR LF). Reports kBadLength,
-/// kBadPair, kBadDigit or kNotMeasuring; it does not apply driver policy
-/// (count mode, held values, overflow) — see CheckUt372Speed.
+/// kBadPair, kBadDigit or kNotMeasuring, and kOverflow (kOutOfRange) for
+/// the "0L" overload display, which is no bad digit; it does not apply
+/// driver policy (count mode, held values, the overflow_rpm threshold) —
+/// see Ut372SpeedRpm.
 Result<Ut372Reading> ParseUt372Packet(std::span<const uint8_t> packet,
                                       Ut372Error* error = nullptr);
 
@@ -108,6 +114,8 @@ struct Ut372Policy {
 Result<double> Ut372SpeedRpm(const Ut372Reading& reading, const Ut372Policy& policy,
                              Ut372Error* error = nullptr);
 
+/// The packet of the "0L" overload display (for emulators and tests).
+std::array<uint8_t, kUt372PacketBytes> EncodeUt372OverloadPacket(uint8_t flags2 = 0x01);
 /// Builds the packet the meter sends for `rpm` shown with `decimals` digits
 /// after the point (for emulators and tests). `flags2` defaults to RPM.
 std::array<uint8_t, kUt372PacketBytes> EncodeUt372Packet(double rpm, int decimals = 0,

@@ -111,6 +111,21 @@ TEST(Ut372TachometerTest, SerialCountsEveryFault) {
   ExpectFaultsCounted(*tach, *emulator);
 }
 
+TEST(Ut372TachometerTest, ZeroLOverloadIsCountedAsAnOverflow) {
+  auto emulator = Ut372Emulator::OpenPty();
+  ASSERT_TRUE(emulator.ok());
+  auto tach = Create("ut372+serial://" + emulator->slave_path());
+  ASSERT_TRUE(emulator->SendBytes(Bytes("\r\n")).ok());  // line sync
+  ASSERT_TRUE(emulator->SendReading(600.0).ok());
+  ASSERT_TRUE(emulator->SendRejected(EncodeUt372OverloadPacket()).ok());  // the meter shows "0L"
+  ASSERT_TRUE(emulator->SendReading(900.0).ok());
+  auto out = ReadUntil(*tach, 2, 1);
+  ASSERT_EQ(out.size(), 2u);
+  const auto& reasons = dynamic_cast<Ut372Tachometer&>(*tach).stats().malformed_by_reason;
+  EXPECT_EQ(reasons[static_cast<int>(Ut372Error::kOverflow)], 1u);
+  EXPECT_EQ(reasons[static_cast<int>(Ut372Error::kBadDigit)], 0u);
+}
+
 TEST(Ut372TachometerTest, HidReportsOneAndSevenBytesAtATime) {
   for (size_t per_report : {1u, 7u}) {
     auto emulator = Ut372Emulator::OpenHidSocket(per_report);

@@ -172,6 +172,25 @@ TEST(Ut372PacketTest, OverflowDisplayIsRejected) {
   EXPECT_EQ(*Ut372SpeedRpm(*below, Ut372Policy{}), 99998.0);
 }
 
+TEST(Ut372PacketTest, ZeroLOverloadIsAnOverflowNotABadDigit) {
+  // "0L": digit 0 (least significant) is the L glyph, segments d e f =
+  // 0x0B, sent as "0;"; digit 1 is the 0 glyph 0x7B, sent as "7;".
+  const std::string zero_l = Packet("0;7;000000");
+  Ut372Error reason = Ut372Error::kNone;
+  auto r = ParseUt372Packet(Bytes(zero_l), &reason);
+  EXPECT_EQ(r.status().code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(reason, Ut372Error::kOverflow);
+  EXPECT_NE(r.status().message().find("0L"), std::string::npos) << r.status().message();
+  const auto built = EncodeUt372OverloadPacket();
+  EXPECT_EQ(std::string(built.begin(), built.end()), zero_l);
+  // The L glyph beside real digits is no overload: a bad digit.
+  EXPECT_EQ(ParseReason(Packet("0;60000000")), Ut372Error::kBadDigit);
+  // The 0 glyph alone is a reading of zero.
+  auto zero = ParseUt372Packet(Bytes(Packet("7;00000000")));
+  ASSERT_TRUE(zero.ok());
+  EXPECT_EQ(zero->value, 0.0);
+}
+
 TEST(Ut372PacketTest, MalformedPackets) {
   std::string good = Packet("3=657<5>60");
   EXPECT_EQ(ParseReason(good.substr(0, 26)), Ut372Error::kBadLength);
