@@ -14,6 +14,7 @@
 #   sim/          the simulated bench (sim://), driven by lib/models
 #   runtime/      rig files, backend selection by URI, safety limits,
 #                 watchdog, publishing on LCM (`samara drive`)
+#   doctor/       rig bring-up checks without moving anything (`samara doctor`)
 add_subdirectory(interfaces)
 add_subdirectory(io)
 add_subdirectory(common)
@@ -24,3 +25,4 @@ add_subdirectory(tachometer)
 add_subdirectory(power_module)
 add_subdirectory(sim)
 add_subdirectory(runtime)
+add_subdirectory(doctor)

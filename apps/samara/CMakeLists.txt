@@ -14,6 +14,9 @@ target_link_libraries(samara PRIVATE samara::sysid samara::models)
 # Instruments.
 target_sources(samara PRIVATE cal_command.cc)
 target_link_libraries(samara PRIVATE samara::ati_calibration)
+# Rig bring-up.
+target_sources(samara PRIVATE doctor_command.cc)
+target_link_libraries(samara PRIVATE samara::doctor)
 # Recording.
 target_sources(samara PRIVATE drive_command.cc stop_signals.cc)
 target_link_libraries(samara PRIVATE samara::driver_runtime)

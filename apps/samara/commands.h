@@ -22,5 +22,6 @@ void AddCalCommand(CLI::App& app);     // cal_command.cc: cal
 void AddDriveCommand(CLI::App& app);   // drive_command.cc: drive
 void AddLogCommands(CLI::App& app);    // log_commands.cc: log, export
 void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
+void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
 
 }  // namespace samara::cli

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
   samara::cli::AddDriveCommand(app);
   samara::cli::AddLogCommands(app);
   samara::cli::AddReduceCommand(app);
+  samara::cli::AddDoctorCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

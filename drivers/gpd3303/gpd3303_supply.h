@@ -33,6 +33,9 @@
 //                                          for emulators: below 1 a real unit
 //                                          drops commands
 //
+// Configure only asks (*IDN?, STATUS?, VSET?, ISET?): it sets nothing, so
+// `samara doctor` uses it to identify the unit without touching its outputs.
+//
 // Timing (DEVICES.md): a command is sent only after the previous one's
 // minimum response time (set 70 ms, query 80 ms, STATUS? 400 ms) has
 // passed; a channel is polled at most at 10 Hz. Before every query stale

@@ -278,6 +278,39 @@ Status OdriveTurntable::WaitForState(AxisState wanted, double timeout_s) {
       error.ok() ? fmt::format("0x{:x}", *error) : error.status().message()));
 }
 
+Result<OdriveProbe> OdriveTurntable::Probe() {
+  if (state() != LifecycleState::kUnconfigured) {
+    return FailedPreconditionError(Where() + ": probe only while unconfigured");
+  }
+  io::SerialOptions options;
+  options.baud = settings_.baud;
+  Result<io::SerialPort> port = io::SerialPort::Open(settings_.device_path, options);
+  if (!port.ok()) return Status(port.status().code(), Where() + ": " + port.status().message());
+  port_ = std::move(*port);
+  port_.set_max_line_bytes(kOdriveV3.max_line_length);
+  resync_needed_ = true;
+  unanswered_ = 0;
+  auto probe = [&]() -> Result<OdriveProbe> {
+    OdriveProbe p;
+    int64_t major = 0, minor = 0, revision = 0, state = 0, error = 0;
+    SAMARA_ASSIGN_OR_RETURN(major, ReadInteger(kFwVersionMajor));
+    SAMARA_ASSIGN_OR_RETURN(minor, ReadInteger(kFwVersionMinor));
+    SAMARA_ASSIGN_OR_RETURN(revision, ReadInteger(kFwVersionRevision));
+    Result<FirmwareVersion> version = MakeFirmwareVersion(major, minor, revision);
+    if (!version.ok()) return Status(version.status().code(), Where() + ": " + version.status().message());
+    p.firmware = *version;
+    SAMARA_ASSIGN_OR_RETURN(state, ReadInteger(AxisProperty(settings_.axis, "current_state")));
+    SAMARA_ASSIGN_OR_RETURN(error, ReadInteger(AxisProperty(settings_.axis, "error")));
+    SAMARA_ASSIGN_OR_RETURN(p.vbus_voltage_V, ReadFloat("vbus_voltage"));
+    p.axis_state = static_cast<int>(state);
+    p.axis_error = static_cast<uint32_t>(error);
+    return p;
+  };
+  Result<OdriveProbe> p = probe();
+  port_.Close();
+  return p;
+}
+
 Status OdriveTurntable::OnConfigure() {
   io::SerialOptions options;
   options.baud = settings_.baud;

@@ -94,6 +94,14 @@ struct OdriveSettings {
 /// name the key and, for rig files, its file:line:column.
 Result<OdriveSettings> ParseOdriveSettings(std::string_view uri, const toml::table& settings);
 
+/// What a read-only look at the board finds (`samara doctor`).
+struct OdriveProbe {
+  FirmwareVersion firmware;
+  int axis_state = 0;
+  uint32_t axis_error = 0;
+  double vbus_voltage_V = 0.0;
+};
+
 class OdriveTurntable final : public TurntableDriver {
  public:
   OdriveTurntable(std::string name, OdriveSettings settings);
@@ -112,6 +120,11 @@ class OdriveTurntable final : public TurntableDriver {
   /// port is gone.
   Result<TurntableState> ReadState() override;
   DeviceCounters counters() const override { return counters_; }
+
+  /// Opens the port and reads the firmware version, the axis state and
+  /// error and the bus voltage: `r` only, nothing written, nothing moves.
+  /// Only while unconfigured; the port is closed again.
+  Result<OdriveProbe> Probe();
 
   /// Known after configure.
   const FirmwareVersion& firmware() const { return firmware_; }

@@ -8,6 +8,7 @@ add_subdirectory(tachometer)
 add_subdirectory(power_module)
 add_subdirectory(sim)
 add_subdirectory(runtime)
+add_subdirectory(doctor)
 
 # No instrument family includes a sibling (issue 8 §4): checked on the sources.
 add_test(NAME driver_include_layers

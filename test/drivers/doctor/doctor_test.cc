@@ -1,0 +1,100 @@
+#include "drivers/doctor/doctor.h"
+
+#include <grp.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "drivers/io/serial/pty.h"
+
+namespace samara::doctor {
+namespace {
+
+io::Credentials Nobody() { return {.uid = 65534, .gid = 65534, .groups = {65534}, .name = "nobody"}; }
+
+TEST(DeviceNodeTest, AnAccountWithoutRightsGetsTheFix) {
+  auto pty = io::PtyPair::Open();
+  ASSERT_TRUE(pty.ok()) << pty.status().ToString();
+  const std::string path = pty->slave_path();
+  // Readable and writable by its owner only: nobody else, whatever groups.
+  ASSERT_EQ(::chmod(path.c_str(), 0600), 0);
+  io::NodeAccess a = io::CheckNodeAccess(path, Nobody());
+  EXPECT_EQ(a.verdict, io::NodeAccess::Verdict::kDenied);
+  std::string fix = io::DescribeNodeProblem(a, Nobody());
+  EXPECT_NE(fix.find("not readable and writable by nobody"), std::string::npos) << fix;
+  EXPECT_NE(fix.find("datasets/udev/99-samara.rules"), std::string::npos) << fix;
+  // Group dialout, mode 0660: the fix is the group (chown needs root).
+  const group* dialout = ::getgrnam("dialout");
+  if (dialout != nullptr && ::geteuid() == 0) {
+    ASSERT_EQ(::chown(path.c_str(), ::geteuid(), dialout->gr_gid), 0);
+    ASSERT_EQ(::chmod(path.c_str(), 0660), 0);
+    a = io::CheckNodeAccess(path, Nobody());
+    EXPECT_EQ(a.verdict, io::NodeAccess::Verdict::kDenied);
+    fix = io::DescribeNodeProblem(a, Nobody());
+    EXPECT_NE(fix.find("sudo usermod -aG dialout nobody"), std::string::npos) << fix;
+    io::Credentials member = Nobody();
+    member.groups.push_back(dialout->gr_gid);
+    EXPECT_EQ(io::CheckNodeAccess(path, member).verdict, io::NodeAccess::Verdict::kOk);
+  }
+  // World-writable: anyone.
+  ASSERT_EQ(::chmod(path.c_str(), 0666), 0);
+  EXPECT_EQ(io::CheckNodeAccess(path, Nobody()).verdict, io::NodeAccess::Verdict::kOk);
+  // uid 0 may open anything, as the kernel lets it.
+  ASSERT_EQ(::chmod(path.c_str(), 0600), 0);
+  io::Credentials root{.uid = 0, .gid = 0, .groups = {0}, .name = "root"};
+  EXPECT_EQ(io::CheckNodeAccess(path, root).verdict, io::NodeAccess::Verdict::kOk);
+}
+
+TEST(DeviceNodeTest, MissingNodesAndFilesAreNamed) {
+  io::NodeAccess a = io::CheckNodeAccess("/dev/samara-no-such-device");
+  EXPECT_EQ(a.verdict, io::NodeAccess::Verdict::kMissing);
+  EXPECT_NE(io::DescribeNodeProblem(a, Nobody()).find("plugged in"), std::string::npos);
+  a = io::CheckNodeAccess("/etc/hostname");
+  EXPECT_EQ(a.verdict, io::NodeAccess::Verdict::kNotADevice);
+  EXPECT_EQ(io::Credentials::ForUser("65534")->uid, 65534u);
+  EXPECT_EQ(io::Credentials::ForUser("samara-no-such-user").status().code(), StatusCode::kNotFound);
+}
+
+TEST(DoctorClockTest, SynchronizationMattersWhereHostsAreMerged) {
+  const ClockState synced{.synchronized = true, .offset_s = 12e-6, .est_error_s = 40e-6, .max_error_s = 1e-3};
+  const ClockState free_running{};
+  Check c = ClassifyClock(synced, true);
+  EXPECT_EQ(c.status, Verdict::kPass);
+  EXPECT_NE(c.message.find("offset 12 µs"), std::string::npos) << c.message;
+  c = ClassifyClock(free_running, true);
+  EXPECT_EQ(c.status, Verdict::kWarn);
+  EXPECT_NE(c.message.find("chrony"), std::string::npos) << c.message;
+  EXPECT_EQ(ClassifyClock(free_running, false).status, Verdict::kPass);
+  EXPECT_EQ(ClassifyClock(Result<ClockState>(UnavailableError("no adjtimex")), true).status, Verdict::kWarn);
+  // This host's own state reads (whatever it is).
+  EXPECT_TRUE(ReadClockState().ok());
+}
+
+TEST(DoctorLcmTest, UrlsAndTheInProcessSelfTest) {
+  auto u = ParseLcmUrl("udpm://239.255.76.67:7667?ttl=0");
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->group, "239.255.76.67");
+  EXPECT_EQ(u->port, 7667);
+  EXPECT_EQ(u->ttl, 0);
+  EXPECT_EQ(ParseLcmUrl("udpm://239.255.76.67:7667?ttl=1")->ttl, 1);
+  EXPECT_FALSE(ParseLcmUrl("udpm://239.255.76.67:x").ok());
+  EXPECT_FALSE(ParseLcmUrl("udpm://239.255.76.67:7667?ttl=300").ok());
+  EXPECT_FALSE(ParseLcmUrl("239.255.76.67").ok());
+  std::vector<Check> memq = CheckLcm("memq://", std::chrono::milliseconds(500));
+  ASSERT_EQ(memq.size(), 1u);
+  EXPECT_EQ(memq[0].check, "self-test");
+  EXPECT_EQ(memq[0].status, Verdict::kPass) << memq[0].message;
+}
+
+TEST(DoctorLcmTest, MulticastSelfTestOnThisHost) {
+  // Needs the multicast route scripts/netns-run.sh sets up.
+  std::vector<Check> udpm = CheckLcm("udpm://239.255.76.67:7667?ttl=0", std::chrono::milliseconds(1000));
+  ASSERT_FALSE(udpm.empty());
+  if (udpm[0].status == Verdict::kFail) GTEST_SKIP() << "no multicast route here: " << udpm[0].message;
+  ASSERT_EQ(udpm.size(), 3u);
+  for (const Check& c : udpm) EXPECT_EQ(c.status, Verdict::kPass) << c.check << ": " << c.message;
+}
+
+}  // namespace
+}  // namespace samara::doctor
