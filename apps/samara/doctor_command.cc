@@ -8,9 +8,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
-#include "apps/samara/json_output.h"
+#include "apps/samara/sysid_cli_support.h"
 #include "drivers/doctor/doctor.h"
 #include "lib/bus/lcm_bus.h"
 
@@ -52,8 +53,7 @@ void RunDoctorCommand(const DoctorCommandOptions& o) {
     nlohmann::json out = {{"command", "doctor"}, {"rig", o.rig_path}, {"lcm_url", options.lcm_url},
                           {"checks", std::move(list)},
                           {"summary", {{"pass", counts[0]}, {"warn", counts[1]}, {"fail", counts[2]}}}};
-    Status s = WriteJsonFile(o.json, out);
-    if (!s.ok()) throw CommandError{s.message(), kExitBadInput};
+    WriteJsonOrThrow(o.json, out);
   }
   if (counts[2] > 0) {
     throw CommandError{fmt::format("{} check{} failed: the fix is on each FAIL line", counts[2],
@@ -74,7 +74,7 @@ void AddDoctorCommand(CLI::App& app) {
   cmd->add_option("--as-user", o->as_user,
                   "check the device nodes for this account (a login name or uid), e.g. the operator's when run by root");
   cmd->add_option("--timeout-ms", o->timeout_ms, "per network request (default 1000)")->check(CLI::Range(1, 60000));
-  cmd->callback([o] { RunDoctorCommand(*o); });
+  DeclareFiles(cmd, {"rig"}, {"--json"}).Run([o] { RunDoctorCommand(*o); });
 }
 
 }  // namespace samara::cli

@@ -151,11 +151,12 @@ TEST_F(CalCliTest, UserAxisRowsAreCheckedAgainstTheConstruction) {
   // One UserAxis number 0.001 off: reported, and the construction is used.
   const std::string mismatch = (fs::path(SAMARA_DATASETS_DIR) / ".." /
                                 "test/drivers/ati/daq/fixtures/FT99998-mismatch.cal").string();
-  CliRun bad = Samara(fmt::format("cal '{}' --json '{}'", mismatch, json_path));
+  const std::string mismatch_json = (dir_ / "mismatch.json").string();
+  CliRun bad = Samara(fmt::format("cal '{}' --json '{}'", mismatch, mismatch_json));
   ASSERT_EQ(bad.exit_code, 0) << bad.err;
   EXPECT_NE(bad.err.find("warning"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("row Tx, gauge 2"), std::string::npos) << bad.err;
-  auto m = nlohmann::json::parse(Slurp(json_path));
+  auto m = nlohmann::json::parse(Slurp(mismatch_json));
   EXPECT_FALSE(m["user_axis_check"]["agrees"].get<bool>());
   EXPECT_NEAR(m["user_axis_check"]["max_abs_diff"].get<double>(), 0.001, 2e-5);
   EXPECT_EQ(m["matrix"], j["matrix"]);
@@ -167,9 +168,10 @@ TEST_F(CalCliTest, UserAxisRowsAreCheckedAgainstTheConstruction) {
       "<UserAxis Name=\"Fz\" values=\"0 0 2 0 0 0\"/><UserAxis Name=\"Tx\" values=\"0 0 0 3 0 0\"/>\n"
       "<UserAxis Name=\"Ty\" values=\"0 0 0 0 3 0\"/><UserAxis Name=\"Tz\" values=\"0 0 0 0 0 3\"/>\n"
       "</Calibration></FTSensor>\n");
-  CliRun u = Samara(fmt::format("cal '{}' --json '{}'", user_only, json_path));
+  const std::string user_json = (dir_ / "user_only.json").string();
+  CliRun u = Samara(fmt::format("cal '{}' --json '{}'", user_only, user_json));
   ASSERT_EQ(u.exit_code, 0) << u.err;
-  auto uj = nlohmann::json::parse(Slurp(json_path));
+  auto uj = nlohmann::json::parse(Slurp(user_json));
   EXPECT_EQ(uj["matrix_source"], "UserAxis");
   EXPECT_DOUBLE_EQ(uj["matrix"][3][3].get<double>(), 0.003);
 }
