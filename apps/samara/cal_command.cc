@@ -1,13 +1,13 @@
 // samara cal FILE.cal [--volts v0,...,v5] [--json F] — reads an ATI
 // calibration file (CalFileVersion 1.0 or 1.1) and shows the 6×6 matrix the
 // DAQ path uses, in SI, built as ATIDAQ builds it (CLI.md, "Instruments").
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
@@ -70,24 +70,26 @@ void RunCal(const CalOptions& options) {
              cal.newton_metres_per_torque_unit, cal.dist_units);
   const auto& bt = cal.basic_transform;
   if (cal.matrix_source == "Axis") {
-    fmt::print("matrix: ATIDAQ's construction, Axis rows ÷ scale under BasicTransform "
-               "d = ({:.6g}, {:.6g}, {:.6g}) m, r = ({:.6g}, {:.6g}, {:.6g})°\n",
-               bt.displacement_m[0], bt.displacement_m[1], bt.displacement_m[2], bt.rotation_deg[0],
-               bt.rotation_deg[1], bt.rotation_deg[2]);
+    fmt::print(
+        "matrix: ATIDAQ's construction, Axis rows ÷ scale under BasicTransform "
+        "d = ({:.6g}, {:.6g}, {:.6g}) m, r = ({:.6g}, {:.6g}, {:.6g})°\n",
+        bt.displacement_m[0], bt.displacement_m[1], bt.displacement_m[2], bt.rotation_deg[0],
+        bt.rotation_deg[1], bt.rotation_deg[2]);
   } else {
     fmt::print("matrix: the UserAxis rows (the file has no Axis rows)\n");
   }
   if (const auto& check = cal.user_axis_check) {
-    const std::string where = fmt::format("row {}, gauge {}: differs by {:.3g} {}/V (tolerance {:.3g})",
-                                          drivers::ati::kAxisNames[check->row], check->gauge,
-                                          check->max_abs_diff,
-                                          check->row < 3 ? cal.force_units : cal.torque_units,
-                                          check->tolerance);
+    const std::string where =
+        fmt::format("row {}, gauge {}: differs by {:.3g} {}/V (tolerance {:.3g})",
+                    drivers::ati::kAxisNames[check->row], check->gauge, check->max_abs_diff,
+                    check->row < 3 ? cal.force_units : cal.torque_units, check->tolerance);
     if (check->agrees) {
-      fmt::print("UserAxis rows agree with it to their printed digits (largest difference {:.3g})\n",
-                 check->max_abs_diff);
+      fmt::print(
+          "UserAxis rows agree with it to their printed digits (largest difference {:.3g})\n",
+          check->max_abs_diff);
     } else {
-      fmt::print(stderr, "samara: warning: {}: the UserAxis rows disagree with ATIDAQ's construction "
+      fmt::print(stderr,
+                 "samara: warning: {}: the UserAxis rows disagree with ATIDAQ's construction "
                  "from the Axis rows ({}); the construction is used, as ATIDAQ does\n",
                  options.file, where);
     }
@@ -117,14 +119,24 @@ void RunCal(const CalOptions& options) {
                FormatTextTable(header, rows, {false, true, true, true, true, true, true, true}));
   }
 
-  nlohmann::json out = {{"command", "cal"}, {"file", options.file}, {"serial", cal.serial},
-                        {"body_style", cal.body_style}, {"part_number", cal.part_number},
-                        {"cal_date", cal.cal_date}, {"cal_file_version", cal.cal_file_version},
-                        {"matrix_source", cal.matrix_source}, {"channels", cal.channel_count()},
-                        {"max", cal.max_si}, {"axes", {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"}}};
-  out["file_units"] = {{"force", cal.force_units}, {"torque", cal.torque_units},
-                       {"distance", cal.dist_units}, {"angle", cal.angle_units}};
-  out["units"] = {{"force", "N"}, {"torque", "N·m"}, {"matrix_force_rows", "N/V"},
+  nlohmann::json out = {{"command", "cal"},
+                        {"file", options.file},
+                        {"serial", cal.serial},
+                        {"body_style", cal.body_style},
+                        {"part_number", cal.part_number},
+                        {"cal_date", cal.cal_date},
+                        {"cal_file_version", cal.cal_file_version},
+                        {"matrix_source", cal.matrix_source},
+                        {"channels", cal.channel_count()},
+                        {"max", cal.max_si},
+                        {"axes", {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"}}};
+  out["file_units"] = {{"force", cal.force_units},
+                       {"torque", cal.torque_units},
+                       {"distance", cal.dist_units},
+                       {"angle", cal.angle_units}};
+  out["units"] = {{"force", "N"},
+                  {"torque", "N·m"},
+                  {"matrix_force_rows", "N/V"},
                   {"matrix_torque_rows", "N·m/V"}};
   nlohmann::json matrix = nlohmann::json::array();
   for (int i = 0; i < 6; ++i) {
@@ -132,13 +144,14 @@ void RunCal(const CalOptions& options) {
                                          cal.matrix(i, 3), cal.matrix(i, 4), cal.matrix(i, 5)});
   }
   out["matrix"] = std::move(matrix);
-  out["basic_transform"] = {{"dx", bt.displacement_m[0]}, {"dy", bt.displacement_m[1]},
-                            {"dz", bt.displacement_m[2]}, {"rx_deg", bt.rotation_deg[0]},
+  out["basic_transform"] = {{"dx", bt.displacement_m[0]},   {"dy", bt.displacement_m[1]},
+                            {"dz", bt.displacement_m[2]},   {"rx_deg", bt.rotation_deg[0]},
                             {"ry_deg", bt.rotation_deg[1]}, {"rz_deg", bt.rotation_deg[2]}};
   if (const auto& check = cal.user_axis_check) {
-    out["user_axis_check"] = {{"agrees", check->agrees}, {"max_abs_diff", check->max_abs_diff},
-                              {"row", kAxisNames[check->row]}, {"gauge", check->gauge},
-                              {"tolerance", check->tolerance}, {"worst_ratio", check->worst_ratio}};
+    out["user_axis_check"] = {
+        {"agrees", check->agrees},       {"max_abs_diff", check->max_abs_diff},
+        {"row", kAxisNames[check->row]}, {"gauge", check->gauge},
+        {"tolerance", check->tolerance}, {"worst_ratio", check->worst_ratio}};
   }
   out["temperature_compensation"] = {{"available", cal.temperature_compensation_available()}};
   if (cal.bias_slope) out["temperature_compensation"]["bias_slope"] = *cal.bias_slope;

@@ -2,11 +2,11 @@
 // rig without moving anything and prints one PASS/WARN/FAIL line per item
 // (CLI.md, "Rig bring-up"); exit 0 when nothing FAILs, 4 (device fault)
 // when something does.
-#include <cstdio>
-#include <string>
-
 #include <fmt/format.h>
+
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
@@ -44,15 +44,21 @@ void RunDoctorCommand(const DoctorCommandOptions& o) {
   for (const doctor::Check& c : checks) {
     ++counts[static_cast<int>(c.status)];
     fmt::print("{}  {}: {}: {}\n", doctor::VerdictName(c.status), c.device, c.check, c.message);
-    list.push_back({{"device", c.device}, {"check", c.check},
-                    {"status", doctor::VerdictName(c.status)}, {"message", c.message}});
+    list.push_back({{"device", c.device},
+                    {"check", c.check},
+                    {"status", doctor::VerdictName(c.status)},
+                    {"message", c.message}});
   }
-  fmt::print("{}: {} passed, {} warnings, {} failed\n", o.rig_path, counts[0], counts[1], counts[2]);
+  fmt::print("{}: {} passed, {} warnings, {} failed\n", o.rig_path, counts[0], counts[1],
+             counts[2]);
   std::fflush(stdout);
   if (!o.json.empty()) {
-    nlohmann::json out = {{"command", "doctor"}, {"rig", o.rig_path}, {"lcm_url", options.lcm_url},
-                          {"checks", std::move(list)},
-                          {"summary", {{"pass", counts[0]}, {"warn", counts[1]}, {"fail", counts[2]}}}};
+    nlohmann::json out = {
+        {"command", "doctor"},
+        {"rig", o.rig_path},
+        {"lcm_url", options.lcm_url},
+        {"checks", std::move(list)},
+        {"summary", {{"pass", counts[0]}, {"warn", counts[1]}, {"fail", counts[2]}}}};
     WriteJsonOrThrow(o.json, out);
   }
   if (counts[2] > 0) {
@@ -67,13 +73,18 @@ void RunDoctorCommand(const DoctorCommandOptions& o) {
 void AddDoctorCommand(CLI::App& app) {
   auto o = std::make_shared<DoctorCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "doctor", "Check a rig without moving anything: device nodes, Net F/T, supply, ODrive, LCM, clock");
+      "doctor",
+      "Check a rig without moving anything: device nodes, Net F/T, supply, ODrive, LCM, clock");
   cmd->add_option("rig", o->rig_path, "the rig file")->required();
   cmd->add_option("--json", o->json, "write the checks as JSON (key checks)");
-  cmd->add_option("--url", o->url, "the LCM URL to check (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
+  cmd->add_option(
+      "--url", o->url,
+      "the LCM URL to check (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   cmd->add_option("--as-user", o->as_user,
-                  "check the device nodes for this account (a login name or uid), e.g. the operator's when run by root");
-  cmd->add_option("--timeout-ms", o->timeout_ms, "per network request (default 1000)")->check(CLI::Range(1, 60000));
+                  "check the device nodes for this account (a login name or uid), e.g. the "
+                  "operator's when run by root");
+  cmd->add_option("--timeout-ms", o->timeout_ms, "per network request (default 1000)")
+      ->check(CLI::Range(1, 60000));
   DeclareFiles(cmd, {"rig"}, {"--json"}).Run([o] { RunDoctorCommand(*o); });
 }
 

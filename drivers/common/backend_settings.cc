@@ -1,9 +1,9 @@
 #include "drivers/common/backend_settings.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
-
-#include <fmt/format.h>
 
 namespace samara::drivers {
 namespace {
@@ -12,7 +12,8 @@ void InsertQueryValue(toml::table& t, std::string_view key, std::string_view tex
   int64_t i = 0;
   double d = 0.0;
   const char* end = text.data() + text.size();
-  if (auto [p, ec] = std::from_chars(text.data(), end, i); ec == std::errc() && p == end && !text.empty()) {
+  if (auto [p, ec] = std::from_chars(text.data(), end, i);
+      ec == std::errc() && p == end && !text.empty()) {
     t.insert_or_assign(key, i);
   } else if (auto [p2, ec2] = std::from_chars(text.data(), end, d);
              ec2 == std::errc() && p2 == end && !text.empty()) {
@@ -54,7 +55,9 @@ Result<BackendSettings> BackendSettings::Parse(std::string_view uri, const toml:
   if (!parsed.ok()) return parsed.status();
   const std::string backend = parsed->scheme;
   const std::string known = fmt::format("{}", fmt::join(keys, ", "));
-  auto is_key = [&](std::string_view k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
+  auto is_key = [&](std::string_view k) {
+    return std::find(keys.begin(), keys.end(), k) != keys.end();
+  };
   auto is_runtime_key = [&](std::string_view k) {
     return std::find(std::begin(kRuntimeDeviceKeys), std::end(kRuntimeDeviceKeys), k) !=
            std::end(kRuntimeDeviceKeys);
@@ -70,8 +73,9 @@ Result<BackendSettings> BackendSettings::Parse(std::string_view uri, const toml:
     InsertQueryValue(options, key, value);
     if (const toml::node* existing = settings.get(key);
         existing != nullptr && !SameValue(*existing, *options.get(key))) {
-      return InvalidArgumentError(fmt::format("{}{}.{}: has another value than '{}' in the URI '{}'",
-                                              WhereIs(existing, source), backend, key, value, uri));
+      return InvalidArgumentError(
+          fmt::format("{}{}.{}: has another value than '{}' in the URI '{}'",
+                      WhereIs(existing, source), backend, key, value, uri));
     }
   }
   for (const auto& [key, node] : settings) {
@@ -92,8 +96,8 @@ Status BackendSettings::ExpectScheme(std::initializer_list<std::string_view> sch
   for (std::string_view s : schemes) {
     if (uri_.scheme == s) return Status::Ok();
   }
-  return InvalidArgumentError(fmt::format("'{}': scheme is not {}://", uri_.text,
-                                          fmt::join(schemes, ":// or ")));
+  return InvalidArgumentError(
+      fmt::format("'{}': scheme is not {}://", uri_.text, fmt::join(schemes, ":// or ")));
 }
 
 const toml::table* BackendSettings::Table(std::string_view key) const {

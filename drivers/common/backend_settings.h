@@ -3,13 +3,13 @@
 // instrument backend parses its URI and settings through this one class.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "drivers/common/device_uri.h"
 #include "drivers/common/toml_settings.h"
@@ -48,13 +48,16 @@ class BackendSettings {
   Result<std::optional<double>> OptionalDouble(std::string_view key) const {
     return Reader(key).OptionalDouble(key);
   }
-  Result<double> PositiveDouble(std::string_view key, double fallback, bool allow_zero = false) const {
+  Result<double> PositiveDouble(std::string_view key, double fallback,
+                                bool allow_zero = false) const {
     return Reader(key).PositiveDouble(key, fallback, allow_zero);
   }
   Result<int64_t> Int(std::string_view key, int64_t fallback, int64_t min, int64_t max) const {
     return Reader(key).Int(key, fallback, min, max);
   }
-  Result<bool> Bool(std::string_view key, bool fallback) const { return Reader(key).Bool(key, fallback); }
+  Result<bool> Bool(std::string_view key, bool fallback) const {
+    return Reader(key).Bool(key, fallback);
+  }
   Result<std::string> String(std::string_view key, std::string fallback) const {
     return Reader(key).String(key, std::move(fallback));
   }

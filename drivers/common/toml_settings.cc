@@ -1,9 +1,9 @@
 #include "drivers/common/toml_settings.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 namespace samara::drivers {
 
@@ -32,7 +32,9 @@ std::string SettingsReader::Where(std::string_view key) const {
   return where + (prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key));
 }
 
-std::string SettingsReader::WhereTable() const { return WhereIs(&table_, source_) + "[" + prefix_ + "]"; }
+std::string SettingsReader::WhereTable() const {
+  return WhereIs(&table_, source_) + "[" + prefix_ + "]";
+}
 
 static std::optional<double> AsNumber(const toml::node& node) {
   if (auto v = node.value_exact<double>()) return *v;
@@ -60,7 +62,8 @@ Result<double> SettingsReader::PositiveDouble(std::string_view key, double fallb
   auto v = Double(key, fallback);
   if (!v.ok()) return v;
   if (*v < 0.0 || (!allow_zero && *v == 0.0)) {
-    return OutOfRangeError(Where(key) + fmt::format(": must be {} 0, got {}", allow_zero ? ">=" : ">", *v));
+    return OutOfRangeError(Where(key) +
+                           fmt::format(": must be {} 0, got {}", allow_zero ? ">=" : ">", *v));
   }
   return v;
 }
@@ -95,7 +98,8 @@ Result<std::string> SettingsReader::String(std::string_view key, std::string fal
 
 Result<std::vector<double>> SettingsReader::DoubleArray(std::string_view key) const {
   const toml::node* node = table_.get(key);
-  if (node == nullptr) return NotFoundError(WhereTable() + ": missing key '" + std::string(key) + "'");
+  if (node == nullptr)
+    return NotFoundError(WhereTable() + ": missing key '" + std::string(key) + "'");
   const toml::array* arr = node->as_array();
   if (arr == nullptr) return InvalidArgumentError(Where(key) + ": expected an array of numbers");
   std::vector<double> out;

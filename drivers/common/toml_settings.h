@@ -4,14 +4,14 @@
 // (drivers/<instrument>, drivers/sim) and drivers/runtime.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "lib/common/status.h"
 
@@ -36,7 +36,8 @@ class SettingsReader {
   Result<double> Double(std::string_view key, double fallback) const;
   Result<std::optional<double>> OptionalDouble(std::string_view key) const;
   // > 0 (or ≥ 0 when allow_zero).
-  Result<double> PositiveDouble(std::string_view key, double fallback, bool allow_zero = false) const;
+  Result<double> PositiveDouble(std::string_view key, double fallback,
+                                bool allow_zero = false) const;
   Result<int64_t> Int(std::string_view key, int64_t fallback, int64_t min, int64_t max) const;
   Result<bool> Bool(std::string_view key, bool fallback) const;
   Result<std::string> String(std::string_view key, std::string fallback) const;
@@ -65,9 +66,9 @@ using drivers::WhereIs;
 }  // namespace samara::sim
 
 // Assigns the value of a Result expression to lhs or returns its Status.
-#define SAMARA_ASSIGN_OR_RETURN(lhs, expr)              \
-  do {                                                  \
-    auto samara_result_ = (expr);                       \
+#define SAMARA_ASSIGN_OR_RETURN(lhs, expr)                    \
+  do {                                                        \
+    auto samara_result_ = (expr);                             \
     if (!samara_result_.ok()) return samara_result_.status(); \
-    lhs = std::move(*samara_result_);                   \
+    lhs = std::move(*samara_result_);                         \
   } while (0)

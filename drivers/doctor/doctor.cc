@@ -1,13 +1,12 @@
 #include "drivers/doctor/doctor.h"
 
+#include <fmt/format.h>
 #include <sys/timex.h>
 #include <unistd.h>
 
 #include <charconv>
 #include <cstring>
 #include <random>
-
-#include <fmt/format.h>
 
 #include "drivers/ati/daq/calibration.h"
 #include "drivers/ati/netft/netft_sensor.h"
@@ -38,8 +37,9 @@ bool CheckNode(const DeviceSpec& d, const std::string& path, const DoctorOptions
   const io::NodeAccess a = io::CheckNodeAccess(path, o.as_user);
   const io::Credentials who = o.as_user ? *o.as_user : io::Credentials::Current();
   if (a.verdict == io::NodeAccess::Verdict::kOk) {
-    out->push_back(Pass(d, "node", fmt::format("{} ({}:{} {:04o}) is readable and writable by {}",
-                                               path, a.owner, a.group, a.mode, who.name)));
+    out->push_back(Pass(d, "node",
+                        fmt::format("{} ({}:{} {:04o}) is readable and writable by {}", path,
+                                    a.owner, a.group, a.mode, who.name)));
     return true;
   }
   out->push_back(Fail(d, "node", io::DescribeNodeProblem(a, who)));
@@ -53,7 +53,8 @@ void CheckNetFt(const DeviceSpec& d, const DoctorOptions& o, std::vector<Check>*
     return;
   }
   if (config->calinfo_source == drivers::netft::CalInfoSource::kSettings) {
-    out->push_back(Pass(d, "configuration", "counts and units come from the rig file (calinfo_source = \"settings\")"));
+    out->push_back(Pass(d, "configuration",
+                        "counts and units come from the rig file (calinfo_source = \"settings\")"));
   }
   auto active = drivers::netft::ReadActiveConfiguration(config->host, config->http_port, o.timeout);
   if (!active.ok()) {
@@ -65,15 +66,18 @@ void CheckNetFt(const DeviceSpec& d, const DoctorOptions& o, std::vector<Check>*
                     config->host, config->http_port, active.status().message(), config->host)));
     return;
   }
-  out->push_back(Pass(d, "address", fmt::format("answers at {} (netftapi2.xml on port {})",
-                                                config->host, config->http_port)));
+  out->push_back(Pass(
+      d, "address",
+      fmt::format("answers at {} (netftapi2.xml on port {})", config->host, config->http_port)));
   const drivers::netft::Scaling& s = *active;
-  const std::string name = s.configuration_name.empty() ? "" : fmt::format(" '{}'", s.configuration_name);
-  std::string message = fmt::format(
-      "active configuration {}{}: {} counts/{}, {} counts/{}{}", s.configuration, name,
-      s.counts_per_force, s.force_unit_name, s.counts_per_torque, s.torque_unit_name,
-      s.rdt_rate_hz > 0 ? fmt::format(", RDT {} Hz", s.rdt_rate_hz) : std::string());
-  if (config->counts_per_force || config->counts_per_torque || config->force_units || config->torque_units) {
+  const std::string name =
+      s.configuration_name.empty() ? "" : fmt::format(" '{}'", s.configuration_name);
+  std::string message =
+      fmt::format("active configuration {}{}: {} counts/{}, {} counts/{}{}", s.configuration, name,
+                  s.counts_per_force, s.force_unit_name, s.counts_per_torque, s.torque_unit_name,
+                  s.rdt_rate_hz > 0 ? fmt::format(", RDT {} Hz", s.rdt_rate_hz) : std::string());
+  if (config->counts_per_force || config->counts_per_torque || config->force_units ||
+      config->torque_units) {
     out->push_back(Warn(d, "configuration", message + "; the rig file overrides some of these"));
   } else {
     out->push_back(Pass(d, "configuration", message));
@@ -84,7 +88,8 @@ void CheckCalibration(const DeviceSpec& d, std::vector<Check>* out) {
   const toml::node* node = d.settings.get("cal_file");
   const auto path = node != nullptr ? node->value<std::string>() : std::nullopt;
   if (!path) {
-    out->push_back(Fail(d, "calibration", "the setting 'cal_file' (the sensor's .cal file) is missing"));
+    out->push_back(
+        Fail(d, "calibration", "the setting 'cal_file' (the sensor's .cal file) is missing"));
     return;
   }
   auto cal = drivers::ati::LoadCalibrationFile(*path);
@@ -92,16 +97,15 @@ void CheckCalibration(const DeviceSpec& d, std::vector<Check>* out) {
     out->push_back(Fail(d, "calibration", cal.status().message()));
     return;
   }
-  const std::string what = fmt::format("{}: serial {}, {} {}, CalFileVersion {}{}", *path, cal->serial,
-                                       cal->body_style, cal->part_number,
-                                       cal->cal_file_version.empty() ? "?" : cal->cal_file_version,
-                                       cal->temperature_compensation_available()
-                                           ? ", temperature compensation in the file"
-                                           : "");
+  const std::string what = fmt::format(
+      "{}: serial {}, {} {}, CalFileVersion {}{}", *path, cal->serial, cal->body_style,
+      cal->part_number, cal->cal_file_version.empty() ? "?" : cal->cal_file_version,
+      cal->temperature_compensation_available() ? ", temperature compensation in the file" : "");
   if (cal->user_axis_check && !cal->user_axis_check->agrees) {
     out->push_back(Warn(d, "calibration",
-                        what + "; its UserAxis rows disagree with ATIDAQ's construction from the Axis "
-                               "rows (samara cal shows where): the construction is used"));
+                        what +
+                            "; its UserAxis rows disagree with ATIDAQ's construction from the Axis "
+                            "rows (samara cal shows where): the construction is used"));
   } else {
     out->push_back(Pass(d, "calibration", what));
   }
@@ -109,7 +113,8 @@ void CheckCalibration(const DeviceSpec& d, std::vector<Check>* out) {
 
 void CheckReadableFile(const DeviceSpec& d, const std::string& path, std::vector<Check>* out) {
   if (::access(path.c_str(), R_OK) != 0) {
-    out->push_back(Fail(d, "recording", fmt::format("{}: cannot read it ({})", path, std::strerror(errno))));
+    out->push_back(
+        Fail(d, "recording", fmt::format("{}: cannot read it ({})", path, std::strerror(errno))));
   } else {
     out->push_back(Pass(d, "recording", fmt::format("{} is readable", path)));
   }
@@ -130,14 +135,17 @@ void CheckOdrive(const DeviceSpec& d, std::vector<Check>* out) {
     return;
   }
   const int axis = odrive->settings().axis;
-  std::string message = fmt::format(
-      "ODrive firmware {}, axis{} {} (error 0x{:x}), bus {:.1f} V", probe->firmware.ToString(), axis,
-      drivers::odrive::AxisStateName(probe->axis_state), probe->axis_error, probe->vbus_voltage_V);
+  std::string message = fmt::format("ODrive firmware {}, axis{} {} (error 0x{:x}), bus {:.1f} V",
+                                    probe->firmware.ToString(), axis,
+                                    drivers::odrive::AxisStateName(probe->axis_state),
+                                    probe->axis_error, probe->vbus_voltage_V);
   if (!probe->firmware.arms_watchdog_over_ascii()) {
-    out->push_back(Warn(d, "identify", message + ": 0.4.x firmware arms no device watchdog for ASCII "
-                                                 "commands; upgrade to 0.5.x"));
+    out->push_back(Warn(d, "identify",
+                        message + ": 0.4.x firmware arms no device watchdog for ASCII "
+                                  "commands; upgrade to 0.5.x"));
   } else if (probe->axis_error != 0) {
-    out->push_back(Warn(d, "identify", message + ": the axis reports an error (configure clears it)"));
+    out->push_back(
+        Warn(d, "identify", message + ": the axis reports an error (configure clears it)"));
   } else {
     out->push_back(Pass(d, "identify", message));
   }
@@ -153,17 +161,19 @@ void CheckGpd(const DeviceSpec& d, std::vector<Check>* out) {
   // they are.
   Status s = (*driver)->Configure();
   if (!s.ok()) {
-    out->push_back(Fail(d, "identify", fmt::format("{} (is it the GPD-3303S, at the baud rate set on "
-                                                   "its front panel?)",
-                                                   s.message())));
+    out->push_back(Fail(d, "identify",
+                        fmt::format("{} (is it the GPD-3303S, at the baud rate set on "
+                                    "its front panel?)",
+                                    s.message())));
     return;
   }
   const auto& supply = static_cast<drivers::gpd3303::Gpd3303Supply&>(**driver);
   const auto& id = supply.identity();
-  std::string message = fmt::format("{} {}, serial {}, firmware {}; STATUS? {}", id.manufacturer, id.model,
-                                    id.serial, id.firmware,
-                                    supply.status().legacy_form ? "in the old form (firmware < 2.00)"
-                                                                : "in the manual's bit order as set");
+  std::string message =
+      fmt::format("{} {}, serial {}, firmware {}; STATUS? {}", id.manufacturer, id.model, id.serial,
+                  id.firmware,
+                  supply.status().legacy_form ? "in the old form (firmware < 2.00)"
+                                              : "in the manual's bit order as set");
   if (supply.status().output_on) {
     out->push_back(Warn(d, "identify", message + "; its outputs are ON now"));
   } else {
@@ -184,8 +194,9 @@ void CheckUdpPort(const DeviceSpec& d, const std::string& path, std::vector<Chec
   }
   auto socket = io::UdpSocket::Bind(path.substr(0, colon), static_cast<uint16_t>(port));
   if (!socket.ok()) {
-    out->push_back(Fail(d, "port", fmt::format("cannot bind {}: {} (another program on the port?)", path,
-                                               socket.status().message())));
+    out->push_back(Fail(d, "port",
+                        fmt::format("cannot bind {}: {} (another program on the port?)", path,
+                                    socket.status().message())));
   } else {
     out->push_back(Pass(d, "port", fmt::format("{} is free to bind", path)));
   }
@@ -237,9 +248,12 @@ struct SelfTest {
 
 const char* VerdictName(Verdict v) {
   switch (v) {
-    case Verdict::kPass: return "PASS";
-    case Verdict::kWarn: return "WARN";
-    case Verdict::kFail: return "FAIL";
+    case Verdict::kPass:
+      return "PASS";
+    case Verdict::kWarn:
+      return "WARN";
+    case Verdict::kFail:
+      return "FAIL";
   }
   return "?";
 }
@@ -318,7 +332,8 @@ std::vector<Check> CheckLcm(const std::string& url, std::chrono::milliseconds ti
   }
   SelfTest test;
   std::random_device seed;
-  test.nonce = fmt::format("samara doctor {} {:016x}", ::getpid(), (uint64_t{seed()} << 32) | seed());
+  test.nonce =
+      fmt::format("samara doctor {} {:016x}", ::getpid(), (uint64_t{seed()} << 32) | seed());
   const std::string channel = fmt::format("SAMARA_DOCTOR_{}", ::getpid());
   lcm::Subscription* sub = bus.raw().subscribeFunction(channel, &SelfTest::Handle, &test);
   if (sub == nullptr || bus.raw().publish(channel, test.nonce.data(), test.nonce.size()) != 0) {
@@ -336,11 +351,12 @@ std::vector<Check> CheckLcm(const std::string& url, std::chrono::milliseconds ti
     out.push_back(LcmCheck("self-test", Verdict::kPass,
                            fmt::format("a message published on {} came back", url)));
   } else {
-    out.push_back(LcmCheck("self-test", Verdict::kFail,
-                           fmt::format("a message published on {} did not come back within {} ms: "
-                                       "a firewall dropping multicast, or no multicast on the "
-                                       "route's interface (ip maddr; sudo ip link set lo multicast on)",
-                                       url, timeout.count())));
+    out.push_back(
+        LcmCheck("self-test", Verdict::kFail,
+                 fmt::format("a message published on {} did not come back within {} ms: "
+                             "a firewall dropping multicast, or no multicast on the "
+                             "route's interface (ip maddr; sudo ip link set lo multicast on)",
+                             url, timeout.count())));
   }
   return out;
 }

@@ -52,7 +52,7 @@ struct LcmUrl {
   std::string scheme;  ///< "udpm", "memq", "file", …
   std::string group;   ///< udpm: the multicast group
   uint16_t port = 0;
-  int ttl = 0;         ///< udpm: 0 = this host only (LCM's default)
+  int ttl = 0;  ///< udpm: 0 = this host only (LCM's default)
 };
 Result<LcmUrl> ParseLcmUrl(const std::string& url);
 

@@ -1,11 +1,11 @@
 #include "drivers/gpd3303/gpd3303_supply.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <functional>
 #include <thread>
 #include <utility>
-
-#include <fmt/format.h>
 
 #include "drivers/common/backend_settings.h"
 
@@ -21,10 +21,10 @@ constexpr std::chrono::milliseconds kPacingGuard(3);
 }  // namespace
 
 Result<Gpd3303Settings> ParseGpd3303Settings(std::string_view uri, const toml::table& settings) {
-  Result<BackendSettings> parsed = BackendSettings::Parse(
-      uri, settings,
-      {"baud", "status_bit_order", "verify_setpoints", "reply_timeout_s", "status_interval_s",
-       "response_time_scale"});
+  Result<BackendSettings> parsed =
+      BackendSettings::Parse(uri, settings,
+                             {"baud", "status_bit_order", "verify_setpoints", "reply_timeout_s",
+                              "status_interval_s", "response_time_scale"});
   if (!parsed.ok()) return parsed.status();
   const BackendSettings& r = *parsed;
   SAMARA_RETURN_IF_ERROR(r.ExpectScheme({"gpd3303"}));
@@ -170,8 +170,9 @@ Result<SupplyStatus> Gpd3303Supply::QueryStatus() {
   if (status.legacy_form) {
     // Two more lines follow the old form: take them off the line now, so
     // that they can never pass for the next reply.
-    const auto timeout = std::chrono::duration_cast<std::chrono::microseconds>(ResponseTime(Kind::kQuery)) +
-                         Seconds(settings_.reply_timeout_s);
+    const auto timeout =
+        std::chrono::duration_cast<std::chrono::microseconds>(ResponseTime(Kind::kQuery)) +
+        Seconds(settings_.reply_timeout_s);
     for (int i = 0; i < kLegacyStatusExtraLines; ++i) {
       Result<std::string> extra = port_.ReadLine(timeout);
       if (!extra.ok()) break;

@@ -257,8 +257,8 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
   };
   if (n == 8 && Trim(rest).empty()) {
     if (!binary(8)) {
-      return InvalidArgumentError(
-          fmt::format("gpd3303: STATUS? reply {} has a digit that is not 0 or 1", QuoteForMessage(*text)));
+      return InvalidArgumentError(fmt::format(
+          "gpd3303: STATUS? reply {} has a digit that is not 0 or 1", QuoteForMessage(*text)));
     }
     std::array<int, 8> bits{};
     for (int i = 0; i < 8; ++i) bits[i] = digits[order == StatusBitOrder::kManual ? i : 7 - i];
@@ -270,22 +270,24 @@ Result<SupplyStatus> ParseStatusReply(std::string_view line, StatusBitOrder orde
   // sscanf's count does not depend on.
   if (n == 5 && binary(5)) {
     std::string_view after = rest;
-    while (!after.empty() && (after.front() == ' ' || after.front() == '\t')) after.remove_prefix(1);
+    while (!after.empty() && (after.front() == ' ' || after.front() == '\t'))
+      after.remove_prefix(1);
     if (!after.empty() && after.front() == 'X') {
       after.remove_prefix(1);
       const int output = ScanDigit(&after);
       if (output == 0 || output == 1) {
-        const std::array<int, 8> bits = {digits[0], digits[1], digits[2], digits[3], digits[4], output, -1, -1};
+        const std::array<int, 8> bits = {digits[0], digits[1], digits[2], digits[3],
+                                         digits[4], output,    -1,        -1};
         Result<SupplyStatus> s = DecodeStatusBits(bits, *text, "old form");
         if (s.ok()) s->legacy_form = true;
         return s;
       }
     }
   }
-  return InvalidArgumentError(fmt::format(
-      "gpd3303: STATUS? reply {} is neither eight 0/1 digits nor the old form "
-      "\"%1u %1u %1u %1u %1u X %1u X\"",
-      QuoteForMessage(*text)));
+  return InvalidArgumentError(
+      fmt::format("gpd3303: STATUS? reply {} is neither eight 0/1 digits nor the old form "
+                  "\"%1u %1u %1u %1u %1u X %1u X\"",
+                  QuoteForMessage(*text)));
 }
 
 std::string FormatStatus(const SupplyStatus& status, StatusBitOrder order) {

@@ -1,5 +1,6 @@
 #include "drivers/io/device_node.h"
 
+#include <fmt/format.h>
 #include <grp.h>
 #include <pwd.h>
 #include <sys/stat.h>
@@ -9,8 +10,6 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
-
-#include <fmt/format.h>
 
 namespace samara::io {
 namespace {
@@ -53,7 +52,8 @@ Credentials Credentials::Current() {
 Result<Credentials> Credentials::ForUser(std::string_view name_or_uid) {
   Credentials c;
   uid_t uid = 0;
-  const auto [end, ec] = std::from_chars(name_or_uid.data(), name_or_uid.data() + name_or_uid.size(), uid);
+  const auto [end, ec] =
+      std::from_chars(name_or_uid.data(), name_or_uid.data() + name_or_uid.size(), uid);
   const bool numeric = ec == std::errc() && end == name_or_uid.data() + name_or_uid.size();
   const std::string name(name_or_uid);
   const passwd* pw = numeric ? ::getpwuid(uid) : ::getpwnam(name.c_str());
@@ -119,21 +119,23 @@ std::string DescribeNodeProblem(const NodeAccess& a, const Credentials& who) {
     case NodeAccess::Verdict::kOk:
       return "";
     case NodeAccess::Verdict::kMissing:
-      return fmt::format("{} does not exist ({}): is the device plugged in and powered? "
-                         "ls -l /dev/serial/by-id/ lists serial devices; with the udev rule "
-                         "datasets/udev/99-samara.rules they also appear as /dev/samara-*",
-                         a.path, a.detail);
+      return fmt::format(
+          "{} does not exist ({}): is the device plugged in and powered? "
+          "ls -l /dev/serial/by-id/ lists serial devices; with the udev rule "
+          "datasets/udev/99-samara.rules they also appear as /dev/samara-*",
+          a.path, a.detail);
     case NodeAccess::Verdict::kNotADevice:
-      return fmt::format("{} is not a character device (mode {:o}): the rig file names the wrong path",
-                         a.path, a.mode);
+      return fmt::format(
+          "{} is not a character device (mode {:o}): the rig file names the wrong path", a.path,
+          a.mode);
     case NodeAccess::Verdict::kDenied:
       break;
   }
   const std::string node = fmt::format("{} is {}:{} mode {:04o}, not readable and writable by {}",
                                        a.path, a.owner, a.group, a.mode, who.name);
   if ((a.mode & 0060) == 0060 && !a.in_group) {
-    return fmt::format("{}: add {} to group {} (sudo usermod -aG {} {}), then log in again",
-                       node, who.name, a.group, a.group, who.name);
+    return fmt::format("{}: add {} to group {} (sudo usermod -aG {} {}), then log in again", node,
+                       who.name, a.group, a.group, who.name);
   }
   return fmt::format("{}: {}", node, kRule);
 }

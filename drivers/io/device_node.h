@@ -32,17 +32,18 @@ struct NodeAccess {
   enum class Verdict { kOk, kMissing, kNotADevice, kDenied };
   Verdict verdict = Verdict::kOk;
   std::string path;
-  std::string group;        ///< the node's group name ("dialout"), or its number
-  std::string owner;        ///< the node's owner name, or its number
-  unsigned mode = 0;        ///< permission bits, e.g. 0660
-  bool in_group = false;    ///< the account is in the node's group
-  std::string detail;       ///< errno text for kMissing / a denied check
+  std::string group;      ///< the node's group name ("dialout"), or its number
+  std::string owner;      ///< the node's owner name, or its number
+  unsigned mode = 0;      ///< permission bits, e.g. 0660
+  bool in_group = false;  ///< the account is in the node's group
+  std::string detail;     ///< errno text for kMissing / a denied check
 };
 
 /// Checks `path`. Without `who`, the process's own access (access(2), which
 /// also honours ACLs); with it, the classic owner/group/other bits for that
 /// account (uid 0 may do anything, as the kernel lets it).
-NodeAccess CheckNodeAccess(const std::string& path, const std::optional<Credentials>& who = std::nullopt);
+NodeAccess CheckNodeAccess(const std::string& path,
+                           const std::optional<Credentials>& who = std::nullopt);
 
 /// One line: what is wrong and the fix (the dialout group, or the udev rule
 /// shipped in datasets/udev/99-samara.rules). Empty for kOk.

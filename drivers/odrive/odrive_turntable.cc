@@ -1,14 +1,14 @@
 #include "drivers/odrive/odrive_turntable.h"
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <thread>
 #include <utility>
-
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "drivers/common/backend_settings.h"
 
@@ -232,8 +232,10 @@ Result<Feedback> OdriveTurntable::ReadFeedback() {
   const bool ck = settings_.use_checksum;
   const double per_turn = units_per_turn();
   auto plausible = [](Feedback turns) -> Result<Feedback> {
-    if (std::abs(turns.velocity) > kImplausibleVelocityFactor * kOdriveV3.max_velocity_turns_per_s) {
-      return OutOfRangeError(fmt::format("feedback velocity {} turns/s is implausible", turns.velocity));
+    if (std::abs(turns.velocity) >
+        kImplausibleVelocityFactor * kOdriveV3.max_velocity_turns_per_s) {
+      return OutOfRangeError(
+          fmt::format("feedback velocity {} turns/s is implausible", turns.velocity));
     }
     return turns;
   };
@@ -297,7 +299,8 @@ Result<OdriveProbe> OdriveTurntable::Probe() {
     SAMARA_ASSIGN_OR_RETURN(minor, ReadInteger(kFwVersionMinor));
     SAMARA_ASSIGN_OR_RETURN(revision, ReadInteger(kFwVersionRevision));
     Result<FirmwareVersion> version = MakeFirmwareVersion(major, minor, revision);
-    if (!version.ok()) return Status(version.status().code(), Where() + ": " + version.status().message());
+    if (!version.ok())
+      return Status(version.status().code(), Where() + ": " + version.status().message());
     p.firmware = *version;
     SAMARA_ASSIGN_OR_RETURN(state, ReadInteger(AxisProperty(settings_.axis, "current_state")));
     SAMARA_ASSIGN_OR_RETURN(error, ReadInteger(AxisProperty(settings_.axis, "error")));

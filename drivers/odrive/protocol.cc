@@ -159,8 +159,10 @@ Result<std::string> FrameCommand(std::string_view body, const LineOptions& optio
   // '!' ends a line in the firmware's reader, as CR and LF do: inside a
   // body or a comment it would cut the line in two.
   if (body.empty() || !IsPrintable(body) || body.find_first_of("*;!") != std::string_view::npos) {
-    return InvalidArgumentError(fmt::format("odrive: command body {} is empty or has control "
-                                            "characters, '*', ';' or '!'", QuoteForMessage(body)));
+    return InvalidArgumentError(
+        fmt::format("odrive: command body {} is empty or has control "
+                    "characters, '*', ';' or '!'",
+                    QuoteForMessage(body)));
   }
   if (!IsPrintable(options.comment) ||
       options.comment.find_first_of("*;!") != std::string_view::npos) {

@@ -1,14 +1,14 @@
 #include "drivers/power_module/power_module_sensor.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
 #include <deque>
 
-#include <fmt/format.h>
-
+#include "drivers/common/backend_settings.h"
 #include "drivers/io/net/udp_socket.h"
 #include "drivers/io/serial/serial_port.h"
-#include "drivers/common/backend_settings.h"
 
 namespace samara::power_module {
 namespace {
@@ -119,8 +119,10 @@ Result<PowerModuleSettings> PowerModuleSettings::FromSettings(const drivers::Bac
   SAMARA_ASSIGN_OR_RETURN(s.max_drift_ppm, r.Double("max_drift_ppm", s.max_drift_ppm));
   SAMARA_ASSIGN_OR_RETURN(max_gap, r.Int("max_gap", s.max_gap, 1, kMaxCount));
   SAMARA_ASSIGN_OR_RETURN(reorder, r.Int("reorder_window", s.reorder_window, 0, kMaxCount));
-  SAMARA_ASSIGN_OR_RETURN(s.limits.min_voltage_V, r.Double("min_voltage_V", s.limits.min_voltage_V));
-  SAMARA_ASSIGN_OR_RETURN(s.limits.max_voltage_V, r.Double("max_voltage_V", s.limits.max_voltage_V));
+  SAMARA_ASSIGN_OR_RETURN(s.limits.min_voltage_V,
+                          r.Double("min_voltage_V", s.limits.min_voltage_V));
+  SAMARA_ASSIGN_OR_RETURN(s.limits.max_voltage_V,
+                          r.Double("max_voltage_V", s.limits.max_voltage_V));
   SAMARA_ASSIGN_OR_RETURN(s.limits.max_abs_current_A,
                           r.Double("max_abs_current_A", s.limits.max_abs_current_A));
   SAMARA_ASSIGN_OR_RETURN(s.current_offset_A, r.Double("current_offset_A", s.current_offset_A));
@@ -128,15 +130,19 @@ Result<PowerModuleSettings> PowerModuleSettings::FromSettings(const drivers::Bac
   SAMARA_ASSIGN_OR_RETURN(bits, r.Int("adc_bits", s.adc.bits, 2, 32));
   SAMARA_ASSIGN_OR_RETURN(s.adc.is_signed, r.Bool("adc_signed", s.adc.is_signed));
   SAMARA_ASSIGN_OR_RETURN(s.adc.divider_ratio, r.Double("divider_ratio", s.adc.divider_ratio));
-  SAMARA_ASSIGN_OR_RETURN(s.adc.current.sensitivity_V_per_A,
-                          r.Double("current_sensitivity_V_per_A", s.adc.current.sensitivity_V_per_A));
-  SAMARA_ASSIGN_OR_RETURN(s.adc.current.offset_V, r.Double("current_zero_V", s.adc.current.offset_V));
-  SAMARA_ASSIGN_OR_RETURN(s.adc.current.range_A, r.Double("current_range_A", s.adc.current.range_A));
+  SAMARA_ASSIGN_OR_RETURN(
+      s.adc.current.sensitivity_V_per_A,
+      r.Double("current_sensitivity_V_per_A", s.adc.current.sensitivity_V_per_A));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.current.offset_V,
+                          r.Double("current_zero_V", s.adc.current.offset_V));
+  SAMARA_ASSIGN_OR_RETURN(s.adc.current.range_A,
+                          r.Double("current_range_A", s.adc.current.range_A));
   s.max_gap = static_cast<uint32_t>(max_gap);
   s.reorder_window = static_cast<uint32_t>(reorder);
   s.adc.bits = static_cast<int>(bits);
   Status valid = s.Validate();
-  if (!valid.ok()) return Status(valid.code(), fmt::format("{}: {}", r.uri().text, valid.message()));
+  if (!valid.ok())
+    return Status(valid.code(), fmt::format("{}: {}", r.uri().text, valid.message()));
   return s;
 }
 
@@ -357,11 +363,13 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
     int64_t baud = 0;
     SAMARA_ASSIGN_OR_RETURN(baud, r->Int("baud", 115200, 1, 4000000));
     if (!io::IsSupportedBaud(static_cast<int>(baud))) {
-      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", r->Where("baud"), baud));
+      return InvalidArgumentError(
+          fmt::format("{}: unsupported baud rate {}", r->Where("baud"), baud));
     }
     transport = std::make_unique<SerialLineTransport>(path, static_cast<int>(baud));
   } else {
-    if (r->Has("baud")) return InvalidArgumentError(r->Where("baud") + ": not a setting of powermod+udp://");
+    if (r->Has("baud"))
+      return InvalidArgumentError(r->Where("baud") + ": not a setting of powermod+udp://");
     // Port 0 (an ephemeral port, for tests) is allowed here: this is the
     // local end that binds, not a peer.
     const std::string& path = r->path();
@@ -377,7 +385,8 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
       return InvalidArgumentError(
           fmt::format("{}: expected HOST:PORT with PORT in 0..65535", name));
     }
-    transport = std::make_unique<UdpLineTransport>(path.substr(0, colon), static_cast<uint16_t>(port));
+    transport =
+        std::make_unique<UdpLineTransport>(path.substr(0, colon), static_cast<uint16_t>(port));
   }
   return std::make_unique<PowerModuleSensor>(name, std::move(transport),
                                              std::move(settings).value());

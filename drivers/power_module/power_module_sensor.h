@@ -6,6 +6,8 @@
 //                                           (port 0 = ephemeral, tests)
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <array>
 #include <chrono>
 #include <functional>
@@ -13,8 +15,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "drivers/common/backend_settings.h"
 #include "drivers/interfaces/devices.h"

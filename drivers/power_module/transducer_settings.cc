@@ -9,8 +9,9 @@ namespace samara::power_module {
 Result<CurrentTransducer> CurrentTransducerFromToml(const toml::table& table,
                                                     std::string_view device) {
   const std::string source = table.source().path ? *table.source().path : std::string("settings");
-  SAMARA_RETURN_IF_ERROR(drivers::CheckKeys(table, source, std::string(device),
-                                            {"preset", "sensitivity_V_per_A", "offset_V", "range_A"}));
+  SAMARA_RETURN_IF_ERROR(
+      drivers::CheckKeys(table, source, std::string(device),
+                         {"preset", "sensitivity_V_per_A", "offset_V", "range_A"}));
   const drivers::SettingsReader r(table, source, std::string(device));
   Result<std::string> preset = r.String("preset", "lem_ghs_10_sme");
   if (!preset.ok()) return preset.status();

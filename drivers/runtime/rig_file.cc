@@ -1,11 +1,11 @@
 #include "drivers/runtime/rig_file.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "drivers/common/toml_settings.h"
 

@@ -1,11 +1,11 @@
 #include "drivers/sim/sim_devices.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "drivers/common/toml_settings.h"
 

@@ -1,6 +1,7 @@
 #include "drivers/tachometer/tachometer.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <linux/hidraw.h>
 #include <poll.h>
 #include <sys/ioctl.h>
@@ -9,11 +10,9 @@
 #include <cerrno>
 #include <cmath>
 
-#include <fmt/format.h>
-
+#include "drivers/common/backend_settings.h"
 #include "drivers/io/serial/serial_port.h"
 #include "drivers/io/unique_fd.h"
-#include "drivers/common/backend_settings.h"
 
 namespace samara::tachometer {
 namespace {
@@ -306,14 +305,15 @@ Result<std::unique_ptr<Tachometer>> CreateTachometer(std::string_view uri_text,
                                                      const toml::table& table) {
   using namespace samara::tachometer;
   Result<BackendSettings> parsed = BackendSettings::Parse(
-      uri_text, table, {"baud", "unit", "accept_held", "overflow_rpm", "latency_us", "max_rad_per_s"});
+      uri_text, table,
+      {"baud", "unit", "accept_held", "overflow_rpm", "latency_us", "max_rad_per_s"});
   if (!parsed.ok()) return parsed.status();
   const BackendSettings& settings = *parsed;
   SAMARA_RETURN_IF_ERROR(settings.ExpectScheme({"ut372", "ut372+serial", "tachline"}));
   const std::string name(uri_text);
   std::string path;
-  SAMARA_ASSIGN_OR_RETURN(path, settings.DevicePath(settings.scheme() == "ut372" ? "/dev/hidraw0"
-                                                                                 : "/dev/ttyUSB0"));
+  SAMARA_ASSIGN_OR_RETURN(
+      path, settings.DevicePath(settings.scheme() == "ut372" ? "/dev/hidraw0" : "/dev/ttyUSB0"));
   auto only_for = [&](std::string_view key, std::string_view schemes) -> Status {
     if (!settings.Has(key)) return Status::Ok();
     return InvalidArgumentError(fmt::format("{}: only {} take it", settings.Where(key), schemes));
@@ -322,7 +322,8 @@ Result<std::unique_ptr<Tachometer>> CreateTachometer(std::string_view uri_text,
     int64_t baud = 0;
     SAMARA_ASSIGN_OR_RETURN(baud, settings.Int("baud", fallback, 1, 4000000));
     if (!io::IsSupportedBaud(static_cast<int>(baud))) {
-      return InvalidArgumentError(fmt::format("{}: unsupported baud rate {}", settings.Where("baud"), baud));
+      return InvalidArgumentError(
+          fmt::format("{}: unsupported baud rate {}", settings.Where("baud"), baud));
     }
     return static_cast<int>(baud);
   };
@@ -337,7 +338,8 @@ Result<std::unique_ptr<Tachometer>> CreateTachometer(std::string_view uri_text,
     SAMARA_RETURN_IF_ERROR(only_for("max_rad_per_s", "tachline://"));
     Ut372Policy policy;
     SAMARA_ASSIGN_OR_RETURN(policy.accept_held, settings.Bool("accept_held", policy.accept_held));
-    SAMARA_ASSIGN_OR_RETURN(policy.overflow_rpm, settings.PositiveDouble("overflow_rpm", policy.overflow_rpm));
+    SAMARA_ASSIGN_OR_RETURN(policy.overflow_rpm,
+                            settings.PositiveDouble("overflow_rpm", policy.overflow_rpm));
     // A 27-byte packet at 10 bits a byte takes this long on the wire.
     int64_t latency = 0;
     SAMARA_ASSIGN_OR_RETURN(latency, latency_of(27 * 10 * 1'000'000 / kUt372Baud));
@@ -354,7 +356,8 @@ Result<std::unique_ptr<Tachometer>> CreateTachometer(std::string_view uri_text,
   }
   SAMARA_RETURN_IF_ERROR(only_for("accept_held", "ut372:// and ut372+serial://"));
   SAMARA_RETURN_IF_ERROR(only_for("overflow_rpm", "ut372:// and ut372+serial://"));
-  if (!settings.Has("unit")) return InvalidArgumentError(name + ": tachline needs ?unit=rpm|rad/s|hz");
+  if (!settings.Has("unit"))
+    return InvalidArgumentError(name + ": tachline needs ?unit=rpm|rad/s|hz");
   std::string unit_text;
   SAMARA_ASSIGN_OR_RETURN(unit_text, settings.String("unit", ""));
   Result<SpeedUnit> unit = ParseSpeedUnit(unit_text);

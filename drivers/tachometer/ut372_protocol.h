@@ -42,14 +42,14 @@ inline constexpr uint8_t kUt372GlyphL = 0x0B;
 /// Why a packet or report was rejected; counted per reason by the driver.
 enum class Ut372Error {
   kNone = 0,
-  kBadReport,      // HID report with a bad length byte
-  kBadLength,      // a line that is not 27 bytes ending CR LF
-  kBadPair,        // a character outside the 0x30..0x3F hex alphabet
-  kBadDigit,       // a segment pattern that is no digit (setup screens, "----")
-  kNotMeasuring,   // neither RPM nor COUNT: the meter is in its setup menu
-  kCountMode,      // COUNT mode shows revolutions, not a speed
-  kHeldValue,      // HOLD/MAX/MIN/AVE shows a stored value, not the live speed
-  kOverflow,       // the display saturated (≥ the configured overflow) or shows "0L"
+  kBadReport,     // HID report with a bad length byte
+  kBadLength,     // a line that is not 27 bytes ending CR LF
+  kBadPair,       // a character outside the 0x30..0x3F hex alphabet
+  kBadDigit,      // a segment pattern that is no digit (setup screens, "----")
+  kNotMeasuring,  // neither RPM nor COUNT: the meter is in its setup menu
+  kCountMode,     // COUNT mode shows revolutions, not a speed
+  kHeldValue,     // HOLD/MAX/MIN/AVE shows a stored value, not the live speed
+  kOverflow,      // the display saturated (≥ the configured overflow) or shows "0L"
   kCount_,
 };
 inline constexpr int kUt372ErrorCount = static_cast<int>(Ut372Error::kCount_);

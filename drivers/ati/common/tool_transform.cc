@@ -1,22 +1,20 @@
 #include "drivers/ati/common/tool_transform.h"
 
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <string>
-
-#include <Eigen/Geometry>
-#include <fmt/format.h>
-
 
 namespace samara::drivers::ati {
 
 Matrix6d ToolTransformMatrix(const ToolTransform& t) {
   const double k = std::numbers::pi / 180.0;
-  const Eigen::Matrix3d r =
-      (Eigen::AngleAxisd(t.rotation_deg[0] * k, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(t.rotation_deg[1] * k, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(t.rotation_deg[2] * k, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(t.rotation_deg[0] * k, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(t.rotation_deg[1] * k, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(t.rotation_deg[2] * k, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
   const Eigen::Vector3d d(t.displacement_m[0], t.displacement_m[1], t.displacement_m[2]);
   Eigen::Matrix3d d_cross;  // d_cross · F = d × F
   d_cross << 0, -d.z(), d.y(), d.z(), 0, -d.x(), -d.y(), d.x(), 0;
@@ -35,7 +33,8 @@ Result<std::optional<ToolTransform>> ParseToolTransform(const BackendSettings& s
                                 ": must be a table { dx, dy, dz, rx, ry, rz }");
   }
   const std::string prefix = settings.backend() + ".tool_transform";
-  SAMARA_RETURN_IF_ERROR(CheckKeys(*table, settings.source(), prefix, {"dx", "dy", "dz", "rx", "ry", "rz"}));
+  SAMARA_RETURN_IF_ERROR(
+      CheckKeys(*table, settings.source(), prefix, {"dx", "dy", "dz", "rx", "ry", "rz"}));
   const SettingsReader r(*table, settings.source(), prefix);
   ToolTransform t;
   const char* keys[6] = {"dx", "dy", "dz", "rx", "ry", "rz"};

@@ -9,11 +9,11 @@
 // d is given in sensor coordinates. No axis is ever flipped implicitly.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <optional>
 #include <string_view>
 
-#include <Eigen/Core>
 #include "drivers/common/backend_settings.h"
 #include "lib/common/status.h"
 

@@ -1,8 +1,8 @@
 #include "drivers/ati/common/units.h"
 
-#include <string>
-
 #include <fmt/format.h>
+
+#include <string>
 
 namespace samara::drivers::ati {
 namespace {
@@ -76,7 +76,10 @@ Result<double> TorqueUnitToNewtonMetres(std::string_view name) {
 
 Result<double> DistanceUnitToMetres(std::string_view name) {
   return Lookup(name,
-                {{"m", 1.0}, {"mm", 0.001}, {"cm", 0.01}, {"in", kMetresPerInch},
+                {{"m", 1.0},
+                 {"mm", 0.001},
+                 {"cm", 0.01},
+                 {"in", kMetresPerInch},
                  {"ft", 12.0 * kMetresPerInch}},
                 "distance");
 }
@@ -94,24 +97,36 @@ Result<double> AngleUnitToDegrees(std::string_view name) {
 
 Result<double> NetFtForceCodeToNewtons(int code) {
   switch (code) {
-    case 1: return kNewtonsPerLbf;
-    case 2: return 1.0;
-    case 3: return 1000.0 * kNewtonsPerLbf;
-    case 4: return 1000.0;
-    case 5: return kStandardGravity;
-    case 6: return kStandardGravity / 1000.0;
+    case 1:
+      return kNewtonsPerLbf;
+    case 2:
+      return 1.0;
+    case 3:
+      return 1000.0 * kNewtonsPerLbf;
+    case 4:
+      return 1000.0;
+    case 5:
+      return kStandardGravity;
+    case 6:
+      return kStandardGravity / 1000.0;
   }
   return InvalidArgumentError(fmt::format("unknown Net F/T force unit code {}", code));
 }
 
 Result<double> NetFtTorqueCodeToNewtonMetres(int code) {
   switch (code) {
-    case 1: return kNewtonMetresPerLbfIn;
-    case 2: return kNewtonMetresPerLbfFt;
-    case 3: return 1.0;
-    case 4: return 0.001;
-    case 5: return kStandardGravity / 100.0;
-    case 6: return 1000.0;
+    case 1:
+      return kNewtonMetresPerLbfIn;
+    case 2:
+      return kNewtonMetresPerLbfFt;
+    case 3:
+      return 1.0;
+    case 4:
+      return 0.001;
+    case 5:
+      return kStandardGravity / 100.0;
+    case 6:
+      return 1000.0;
   }
   return InvalidArgumentError(fmt::format("unknown Net F/T torque unit code {}", code));
 }

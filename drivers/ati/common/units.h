@@ -12,11 +12,12 @@ namespace samara::drivers::ati {
 // gravity). DEVICES.md rounds them to 4.44822 N and 0.112985 N·m, which is
 // 4e-7 off: too coarse to reproduce ATIDAQ's matrices to 1e-9. ATIDAQ's
 // ftconfig.c prints 4.44822161526 and 0.112984829028.
-inline constexpr double kStandardGravity = 9.80665;            // m/s² per kgf
+inline constexpr double kStandardGravity = 9.80665;  // m/s² per kgf
 inline constexpr double kKilogramsPerPound = 0.45359237;
 inline constexpr double kNewtonsPerLbf = kKilogramsPerPound * kStandardGravity;  // 4.4482216152605
 inline constexpr double kMetresPerInch = 0.0254;
-inline constexpr double kNewtonMetresPerLbfIn = kNewtonsPerLbf * kMetresPerInch;  // 0.11298482902762
+inline constexpr double kNewtonMetresPerLbfIn =
+    kNewtonsPerLbf * kMetresPerInch;  // 0.11298482902762
 inline constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
 
 // Every spelling ATIDAQ's ftconfig.c accepts (ForceConv, TorqueConv,

@@ -1,11 +1,11 @@
 #include "drivers/ati/common/xml.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
-#include <tuple>
-
-#include <fmt/format.h>
 #include <pugixml.hpp>
+#include <tuple>
 
 namespace samara::drivers::ati {
 namespace {
@@ -39,8 +39,8 @@ class Reader {
     // The buffer is parsed without entity expansion: pugixml leaves an
     // unknown reference as text, so the references are decoded (and the
     // unknown ones refused) below, where their position is known.
-    constexpr unsigned kOptions = (pugi::parse_default & ~pugi::parse_escapes) | pugi::parse_doctype |
-                                  pugi::parse_comments | pugi::parse_fragment;
+    constexpr unsigned kOptions = (pugi::parse_default & ~pugi::parse_escapes) |
+                                  pugi::parse_doctype | pugi::parse_comments | pugi::parse_fragment;
     pugi::xml_document doc;
     const pugi::xml_parse_result parsed =
         doc.load_buffer(text_.data(), text_.size(), kOptions, pugi::encoding_utf8);
@@ -85,15 +85,24 @@ class Reader {
                "another name)";
       case pugi::status_bad_attribute:
         return "malformed attribute (values must be quoted, attributes separated by whitespace)";
-      case pugi::status_bad_comment: return "unterminated comment";
-      case pugi::status_bad_cdata: return "unterminated CDATA section";
-      case pugi::status_bad_pi: return "malformed processing instruction or XML declaration";
-      case pugi::status_bad_doctype: return "malformed DTD (DTDs are not supported)";
-      case pugi::status_unrecognized_tag: return "not a tag: expected an element name";
-      case pugi::status_bad_start_element: return "malformed start tag";
-      case pugi::status_bad_end_element: return "malformed end tag";
-      case pugi::status_bad_pcdata: return "malformed text";
-      case pugi::status_no_document_element: return "no root element";
+      case pugi::status_bad_comment:
+        return "unterminated comment";
+      case pugi::status_bad_cdata:
+        return "unterminated CDATA section";
+      case pugi::status_bad_pi:
+        return "malformed processing instruction or XML declaration";
+      case pugi::status_bad_doctype:
+        return "malformed DTD (DTDs are not supported)";
+      case pugi::status_unrecognized_tag:
+        return "not a tag: expected an element name";
+      case pugi::status_bad_start_element:
+        return "malformed start tag";
+      case pugi::status_bad_end_element:
+        return "malformed end tag";
+      case pugi::status_bad_pcdata:
+        return "malformed text";
+      case pugi::status_no_document_element:
+        return "no root element";
       default: {
         pugi::xml_parse_result r;
         r.status = status;
@@ -107,7 +116,7 @@ class Reader {
   size_t Markup(const pugi::xml_node& n) const {
     const ptrdiff_t at = n.offset_debug();
     if (at < 0) return 0;
-    const size_t back = n.type() == pugi::node_element  ? 1
+    const size_t back = n.type() == pugi::node_element   ? 1
                         : n.type() == pugi::node_comment ? 4
                         : n.type() == pugi::node_cdata   ? 9
                                                          : 0;
@@ -177,7 +186,7 @@ class Reader {
         uint32_t cp = 0;
         bool ok = !digits.empty();
         for (char c : digits) {
-          const int d = c >= '0' && c <= '9'            ? c - '0'
+          const int d = c >= '0' && c <= '9'          ? c - '0'
                         : hex && c >= 'a' && c <= 'f' ? c - 'a' + 10
                         : hex && c >= 'A' && c <= 'F' ? c - 'A' + 10
                                                       : -1;
@@ -202,7 +211,8 @@ class Reader {
 
   Status Convert(const pugi::xml_node& n, int depth, XmlElement* el) const {
     const size_t at = Markup(n);
-    if (depth > max_depth_) return ErrorAt(at, fmt::format("elements nested deeper than {}", max_depth_));
+    if (depth > max_depth_)
+      return ErrorAt(at, fmt::format("elements nested deeper than {}", max_depth_));
     std::tie(el->line, el->column) = LineColumn(at);
     el->name = n.name();
     for (pugi::xml_attribute a : n.attributes()) {

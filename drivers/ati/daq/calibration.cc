@@ -1,13 +1,13 @@
 #include "drivers/ati/daq/calibration.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <algorithm>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "drivers/ati/common/units.h"
 #include "drivers/ati/common/xml.h"
@@ -19,8 +19,8 @@ class Where {
  public:
   explicit Where(std::string_view source) : source_(source) {}
   Status Error(const XmlElement& el, std::string_view what) const {
-    return InvalidArgumentError(fmt::format("{}:{}:{}: <{}>: {}", source_, el.line, el.column,
-                                            el.name, what));
+    return InvalidArgumentError(
+        fmt::format("{}:{}:{}: <{}>: {}", source_, el.line, el.column, el.name, what));
   }
 
  private:
@@ -93,7 +93,8 @@ Result<SixValues> SixNumbers(const XmlElement& el, std::string_view key, const W
     const std::string_view token = rest.substr(0, end);
     auto v = ParseDouble(token);
     if (!v.ok()) {
-      return w.Error(el, fmt::format("attribute '{}', number {}: {}", key, n + 1, v.status().message()));
+      return w.Error(
+          el, fmt::format("attribute '{}', number {}: {}", key, n + 1, v.status().message()));
     }
     out.v[n] = *v;
     out.decimals[n] = PrintedDecimals(TrimXmlSpace(token));
@@ -125,8 +126,8 @@ Status CollectRow(const XmlElement& row, Rows* rows, const Where& w) {
   }
   if (index < 0) return w.Error(row, fmt::format("unknown axis Name '{}' (Fx..Tz)", *name));
   if (rows->el[index] != nullptr) {
-    return w.Error(row, fmt::format("axis {} appears twice (first at line {})", *name,
-                                    rows->el[index]->line));
+    return w.Error(
+        row, fmt::format("axis {} appears twice (first at line {})", *name, rows->el[index]->line));
   }
   rows->el[index] = &row;
   ++rows->count;
@@ -158,12 +159,14 @@ Result<Calibration> ParseCalibration(std::string_view text, std::string_view sou
     cal.serial = *serial;
     if (const auto* v = root.Attribute("BodyStyle")) cal.body_style = *v;
     if (const auto* v = root.Attribute("Family")) cal.family = *v;
-    if (const auto* v = root.Attribute("CalFileVersion")) cal.cal_file_version = std::string(TrimXmlSpace(*v));
+    if (const auto* v = root.Attribute("CalFileVersion"))
+      cal.cal_file_version = std::string(TrimXmlSpace(*v));
     if (root.Attribute("NumGages") != nullptr) {
       auto g = NumberAttribute(root, "NumGages", w);
       if (!g.ok()) return g.status();
       if (*g != 6) {
-        return w.Error(root, fmt::format("NumGages={} (only six-gauge transducers are supported)", *g));
+        return w.Error(root,
+                       fmt::format("NumGages={} (only six-gauge transducers are supported)", *g));
       }
     }
   }
@@ -261,9 +264,10 @@ Result<Calibration> ParseCalibration(std::string_view text, std::string_view sou
     return w.Error(*c, "no <Axis> rows (nor <UserAxis>): the file holds no calibration matrix");
   }
 
-  const std::array<double, 6> to_si = {cal.newtons_per_force_unit,        cal.newtons_per_force_unit,
-                                       cal.newtons_per_force_unit,        cal.newton_metres_per_torque_unit,
-                                       cal.newton_metres_per_torque_unit, cal.newton_metres_per_torque_unit};
+  const std::array<double, 6> to_si = {
+      cal.newtons_per_force_unit,        cal.newtons_per_force_unit,
+      cal.newtons_per_force_unit,        cal.newton_metres_per_torque_unit,
+      cal.newton_metres_per_torque_unit, cal.newton_metres_per_torque_unit};
   std::array<SixValues, 6> printed{};
   if (user.count != 0) {
     Matrix6d u;

@@ -1,10 +1,10 @@
 #include "drivers/ati/daq/daq_sensor.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 #include <span>
-
-#include <fmt/format.h>
 
 #include "drivers/common/backend_settings.h"
 
@@ -51,7 +51,8 @@ Status DaqForceTorqueSensor::Convert(const DaqFrame& frame, ForceTorqueSample* s
   }
   s->time.receive_utime = HostUtimeNow();
   s->time.sample_utime =
-      host_origin_utime_ + static_cast<int64_t>(std::llround((frame.time_s - source_origin_s_) * 1e6));
+      host_origin_utime_ +
+      static_cast<int64_t>(std::llround((frame.time_s - source_origin_s_) * 1e6));
   s->sequence = sequence_;
   s->ft_sequence = sequence_;
   ++sequence_;
@@ -65,8 +66,8 @@ Status DaqForceTorqueSensor::Convert(const DaqFrame& frame, ForceTorqueSample* s
   Vector6d bias_free;
   if (options_.temperature_compensation) {
     if (!frame.thermistor_V) {
-      return DataLossError(fmt::format("{}: frame at t = {} s has no thermistor voltage", name(),
-                                       frame.time_s));
+      return DataLossError(
+          fmt::format("{}: frame at t = {} s has no thermistor voltage", name(), frame.time_s));
     }
     bias_free = calibration_.Compensate(v, *frame.thermistor_V) - compensated_bias_V_;
   } else {
@@ -85,8 +86,9 @@ Status DaqForceTorqueSensor::Convert(const DaqFrame& frame, ForceTorqueSample* s
   if (options_.gauge_limit_V > 0) {
     for (int i = 0; i < 6; ++i) {
       if (std::abs(v[i]) >= options_.gauge_limit_V) {
-        return OutOfRangeError(fmt::format("{}: gauge {} saturated ({:.4f} V, limit {:.4f} V) at t = {} s",
-                                           name(), i, v[i], options_.gauge_limit_V, frame.time_s));
+        return OutOfRangeError(
+            fmt::format("{}: gauge {} saturated ({:.4f} V, limit {:.4f} V) at t = {} s", name(), i,
+                        v[i], options_.gauge_limit_V, frame.time_s));
       }
     }
   }
@@ -135,8 +137,8 @@ Status DaqForceTorqueSensor::Bias() {
         deadline - std::chrono::steady_clock::now());
     if (remaining.count() <= 0) {
       held_.assign(frames.begin(), frames.end());
-      return DeadlineExceededError(fmt::format("{}: bias: {} of {} frames", name(), frames.size(),
-                                               options_.bias_samples));
+      return DeadlineExceededError(
+          fmt::format("{}: bias: {} of {} frames", name(), frames.size(), options_.bias_samples));
     }
     Status s = source_->Read(remaining, &frames);
     if (!s.ok()) {
@@ -171,23 +173,24 @@ Status DaqForceTorqueSensor::Bias() {
 
 Result<std::unique_ptr<ForceTorqueSensor>> CreateDaqForceTorqueSensor(std::string_view uri,
                                                                       const toml::table& settings) {
-  auto r = BackendSettings::Parse(uri, settings,
-                                  {"cal_file", "temperature_compensation", "tool_transform",
-                                   "bias_samples", "replay", "gauge_limit_V", "wrench", "bias_V",
-                                   "noise_V", "rate_hz", "seed", "thermistor_V"});
+  auto r = BackendSettings::Parse(
+      uri, settings,
+      {"cal_file", "temperature_compensation", "tool_transform", "bias_samples", "replay",
+       "gauge_limit_V", "wrench", "bias_V", "noise_V", "rate_hz", "seed", "thermistor_V"});
   if (!r.ok()) return r.status();
   SAMARA_RETURN_IF_ERROR(r->ExpectScheme({"atidaq+file", "atidaq+sim"}));
   const bool is_file = r->scheme() == "atidaq+file";
   if (!r->uri().query.empty()) {
     return InvalidArgumentError(fmt::format("'{}': atidaq URIs take no query options", uri));
   }
-  static constexpr std::string_view kSimOnly[] = {"wrench", "bias_V", "noise_V", "rate_hz", "seed",
-                                                  "thermistor_V"};
+  static constexpr std::string_view kSimOnly[] = {"wrench",  "bias_V", "noise_V",
+                                                  "rate_hz", "seed",   "thermistor_V"};
   static constexpr std::string_view kFileOnly[] = {"replay"};
   for (std::string_view key : is_file ? std::span<const std::string_view>(kSimOnly)
                                       : std::span<const std::string_view>(kFileOnly)) {
     if (r->Has(key)) {
-      return InvalidArgumentError(fmt::format("{}: not a setting of {}://", r->Where(key), r->scheme()));
+      return InvalidArgumentError(
+          fmt::format("{}: not a setting of {}://", r->Where(key), r->scheme()));
     }
   }
   if (!r->Has("cal_file")) {
@@ -204,15 +207,18 @@ Result<std::unique_ptr<ForceTorqueSensor>> CreateDaqForceTorqueSensor(std::strin
   SAMARA_ASSIGN_OR_RETURN(bias, r->Int("bias_samples", 100, 1, 10'000'000));
   options.bias_samples = static_cast<int>(bias);
   const double default_limit =
-      cal->output_range_V > 0 ? (cal->output_bipolar ? cal->output_range_V / 2 : cal->output_range_V)
-                              : 0.0;
-  SAMARA_ASSIGN_OR_RETURN(options.gauge_limit_V, r->PositiveDouble("gauge_limit_V", default_limit, true));
-  SAMARA_ASSIGN_OR_RETURN(options.temperature_compensation,
-                          r->Bool("temperature_compensation", cal->temperature_compensation_available()));
+      cal->output_range_V > 0
+          ? (cal->output_bipolar ? cal->output_range_V / 2 : cal->output_range_V)
+          : 0.0;
+  SAMARA_ASSIGN_OR_RETURN(options.gauge_limit_V,
+                          r->PositiveDouble("gauge_limit_V", default_limit, true));
+  SAMARA_ASSIGN_OR_RETURN(
+      options.temperature_compensation,
+      r->Bool("temperature_compensation", cal->temperature_compensation_available()));
   if (options.temperature_compensation && !cal->temperature_compensation_available()) {
-    return InvalidArgumentError(fmt::format(
-        "{}: {} has no BiasSlope or GainSlope to compensate with", r->Where("temperature_compensation"),
-        cal_path));
+    return InvalidArgumentError(
+        fmt::format("{}: {} has no BiasSlope or GainSlope to compensate with",
+                    r->Where("temperature_compensation"), cal_path));
   }
 
   std::unique_ptr<DaqSource> source;
@@ -221,9 +227,11 @@ Result<std::unique_ptr<ForceTorqueSensor>> CreateDaqForceTorqueSensor(std::strin
     std::string replay;
     SAMARA_ASSIGN_OR_RETURN(replay, r->String("replay", "realtime"));
     if (replay != "realtime" && replay != "fast") {
-      return InvalidArgumentError(fmt::format("{}: '{}' (realtime or fast)", r->Where("replay"), replay));
+      return InvalidArgumentError(
+          fmt::format("{}: '{}' (realtime or fast)", r->Where("replay"), replay));
     }
-    source = std::make_unique<FileDaqSource>(r->path(), replay == "fast" ? Replay::kFast : Replay::kRealtime);
+    source = std::make_unique<FileDaqSource>(r->path(),
+                                             replay == "fast" ? Replay::kFast : Replay::kRealtime);
   } else {
     if (!r->path().empty()) return InvalidArgumentError(fmt::format("'{}': takes no path", uri));
     SimulatedDaqSource::Options sim;
@@ -234,7 +242,8 @@ Result<std::unique_ptr<ForceTorqueSensor>> CreateDaqForceTorqueSensor(std::strin
       if (values.size() != 6) {
         return InvalidArgumentError(r->Where(key) + ": must be an array of six numbers");
       }
-      for (size_t i = 0; i < 6; ++i) (std::string_view(key) == "wrench" ? sim.wrench_si : sim.bias_V)[i] = values[i];
+      for (size_t i = 0; i < 6; ++i)
+        (std::string_view(key) == "wrench" ? sim.wrench_si : sim.bias_V)[i] = values[i];
     }
     SAMARA_ASSIGN_OR_RETURN(sim.noise_V, r->PositiveDouble("noise_V", 0.0, true));
     SAMARA_ASSIGN_OR_RETURN(sim.rate_hz, r->PositiveDouble("rate_hz", 1000.0));

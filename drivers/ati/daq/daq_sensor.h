@@ -29,14 +29,14 @@
 //                   (default: the file's Thermistor value, when it has one)
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <chrono>
 #include <deque>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "drivers/ati/common/tool_transform.h"
 #include "drivers/ati/daq/calibration.h"
@@ -55,8 +55,8 @@ struct DaqSensorOptions {
 
 class DaqForceTorqueSensor : public ForceTorqueSensor {
  public:
-  DaqForceTorqueSensor(std::string name, Calibration calibration,
-                       std::unique_ptr<DaqSource> source, DaqSensorOptions options);
+  DaqForceTorqueSensor(std::string name, Calibration calibration, std::unique_ptr<DaqSource> source,
+                       DaqSensorOptions options);
 
   Status Read(std::chrono::microseconds timeout, std::vector<ForceTorqueSample>* out) override;
   /// Averages bias_samples frames taken at rest as v_bias. The frames are

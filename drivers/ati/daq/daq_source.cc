@@ -1,10 +1,10 @@
 #include "drivers/ati/daq/daq_source.h"
 
-#include <cmath>
-#include <thread>
+#include <fmt/format.h>
 
 #include <Eigen/LU>
-#include <fmt/format.h>
+#include <cmath>
+#include <thread>
 
 #include "lib/common/csv_reader.h"
 
@@ -28,8 +28,9 @@ Status FileDaqSource::Open() {
   frames_.reserve(time->size());
   for (size_t r = 0; r < time->size(); ++r) {
     if (r > 0 && !((*time)[r] > (*time)[r - 1])) {
-      return InvalidArgumentError(fmt::format("{}: column 'time': {} does not increase (previous {})",
-                                              table->Where(r), (*time)[r], (*time)[r - 1]));
+      return InvalidArgumentError(
+          fmt::format("{}: column 'time': {} does not increase (previous {})", table->Where(r),
+                      (*time)[r], (*time)[r - 1]));
     }
     DaqFrame f;
     f.time_s = (*time)[r];
@@ -78,7 +79,8 @@ SimulatedDaqSource::SimulatedDaqSource(const Calibration& calibration, Options o
     : inverse_(calibration.matrix.inverse()), options_(options), rng_(options.seed) {}
 
 Status SimulatedDaqSource::Open() {
-  if (!inverse_.allFinite()) return InvalidArgumentError("simulated DAQ: singular calibration matrix");
+  if (!inverse_.allFinite())
+    return InvalidArgumentError("simulated DAQ: singular calibration matrix");
   if (!(options_.rate_hz > 0)) return InvalidArgumentError("simulated DAQ: rate must be positive");
   produced_ = 0;
   running_ = false;

@@ -18,7 +18,7 @@ namespace samara::drivers::ati {
 
 /// One scan of the card: six gauge voltages and, when wired, the thermistor.
 struct DaqFrame {
-  double time_s = 0.0;           ///< source time base, seconds
+  double time_s = 0.0;  ///< source time base, seconds
   std::array<double, 6> gauge_V{};
   std::optional<double> thermistor_V;
 };

@@ -1,9 +1,9 @@
 #include "drivers/ati/netft/netft_sensor.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <cmath>
 
 #include "drivers/ati/common/units.h"
 #include "drivers/common/backend_settings.h"
@@ -32,7 +32,8 @@ Result<NetFtConfig> ParseNetFtConfig(std::string_view uri, const toml::table& se
   const BackendSettings& r = *parsed;
   SAMARA_RETURN_IF_ERROR(r.ExpectScheme({"netft"}));
   if (!r.uri().query.empty() || r.path().find_first_of("/?#") != std::string::npos) {
-    return InvalidArgumentError(fmt::format("'{}': netft URIs take no path or query (netft://HOST[:PORT])", uri));
+    return InvalidArgumentError(
+        fmt::format("'{}': netft URIs take no path or query (netft://HOST[:PORT])", uri));
   }
   auto ep = io::ParseHostPort(r.path(), kRdtPort);
   if (!ep.ok()) return InvalidArgumentError(fmt::format("'{}': {}", uri, ep.status().message()));
@@ -62,7 +63,8 @@ Result<NetFtConfig> ParseNetFtConfig(std::string_view uri, const toml::table& se
     return InvalidArgumentError(
         fmt::format("{}: '{}' (expected realtime or buffered)", r.Where("streaming"), streaming));
   }
-  for (const char* key : {"counts_per_force", "counts_per_torque", "max_force_N", "max_torque_Nm"}) {
+  for (const char* key :
+       {"counts_per_force", "counts_per_torque", "max_force_N", "max_torque_Nm"}) {
     if (!r.Has(key)) continue;
     double v = 0;
     SAMARA_ASSIGN_OR_RETURN(v, r.PositiveDouble(key, 0.0));
@@ -76,14 +78,18 @@ Result<NetFtConfig> ParseNetFtConfig(std::string_view uri, const toml::table& se
     std::string u;
     SAMARA_ASSIGN_OR_RETURN(u, r.String("force_units", ""));
     auto f = ati::ForceUnitToNewtons(u);
-    if (!f.ok()) return InvalidArgumentError(fmt::format("{}: {}", r.Where("force_units"), f.status().message()));
+    if (!f.ok())
+      return InvalidArgumentError(
+          fmt::format("{}: {}", r.Where("force_units"), f.status().message()));
     c.force_units = u;
   }
   if (r.Has("torque_units")) {
     std::string u;
     SAMARA_ASSIGN_OR_RETURN(u, r.String("torque_units", ""));
     auto t = ati::TorqueUnitToNewtonMetres(u);
-    if (!t.ok()) return InvalidArgumentError(fmt::format("{}: {}", r.Where("torque_units"), t.status().message()));
+    if (!t.ok())
+      return InvalidArgumentError(
+          fmt::format("{}: {}", r.Where("torque_units"), t.status().message()));
     c.torque_units = u;
   }
   if (c.calinfo_source == CalInfoSource::kSettings &&
@@ -177,7 +183,8 @@ Result<Scaling> NetFtSensor::ReadScaling() {
     case CalInfoSource::kXml: {
       auto active = ReadActiveConfiguration(config_.host, config_.http_port, config_.timeout);
       if (!active.ok()) {
-        return Status(active.status().code(), fmt::format("{}: {}", name(), active.status().message()));
+        return Status(active.status().code(),
+                      fmt::format("{}: {}", name(), active.status().message()));
       }
       s = *active;
       break;
@@ -262,10 +269,10 @@ Status NetFtSensor::OnStart() {
     wait *= 2;
   }
   extra_.last_start_attempts = config_.start_attempts;
-  return Status(last.code() == StatusCode::kDeadlineExceeded ? StatusCode::kUnavailable : last.code(),
-                fmt::format("{}: no RDT record after {} start command{} ({})", name(),
-                            config_.start_attempts, config_.start_attempts == 1 ? "" : "s",
-                            last.message()));
+  return Status(
+      last.code() == StatusCode::kDeadlineExceeded ? StatusCode::kUnavailable : last.code(),
+      fmt::format("{}: no RDT record after {} start command{} ({})", name(), config_.start_attempts,
+                  config_.start_attempts == 1 ? "" : "s", last.message()));
 }
 
 Status NetFtSensor::OnStop() {
@@ -302,7 +309,8 @@ Status NetFtSensor::ProcessDatagram(std::span<const uint8_t> datagram, int64_t r
     // Records of a buffered datagram were sampled one period apart, the last
     // just before the datagram left the box.
     s.time.sample_utime =
-        receive_utime - static_cast<int64_t>(std::llround(period_us * static_cast<double>(n - 1 - i)));
+        receive_utime -
+        static_cast<int64_t>(std::llround(period_us * static_cast<double>(n - 1 - i)));
     s.sequence = r.rdt_sequence;
     s.ft_sequence = r.ft_sequence;
     s.status = r.status;
@@ -315,9 +323,9 @@ Status NetFtSensor::ProcessDatagram(std::span<const uint8_t> datagram, int64_t r
       const std::optional<double>& limit = k < 3 ? config_.max_force_N : config_.max_torque_Nm;
       if (limit && std::abs(w[k]) > *limit) {
         static const char* kAxes[6] = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
-        fault = OutOfRangeError(fmt::format("{}: {} = {:.6g} {} exceeds the rating {:.6g} (rdt_sequence {})",
-                                            name(), kAxes[k], w[k], k < 3 ? "N" : "N·m", *limit,
-                                            r.rdt_sequence));
+        fault = OutOfRangeError(
+            fmt::format("{}: {} = {:.6g} {} exceeds the rating {:.6g} (rdt_sequence {})", name(),
+                        kAxes[k], w[k], k < 3 ? "N" : "N·m", *limit, r.rdt_sequence));
       }
     }
     if (has_tool_) w = tool_ * w;
@@ -388,16 +396,17 @@ Status NetFtSensor::Read(std::chrono::microseconds timeout, std::vector<ForceTor
       if (have) break;
       if (waited || remaining.count() == 0) {
         ++counters_.timeouts;
-        return DeadlineExceededError(fmt::format(
-            "{}: no RDT record within {} ms (the sensor stopped answering?)", name(),
-            timeout.count() / 1000));
+        return DeadlineExceededError(
+            fmt::format("{}: no RDT record within {} ms (the sensor stopped answering?)", name(),
+                        timeout.count() / 1000));
       }
       waited = true;
       continue;
     }
     const size_t len = std::min(*n, buffer_.size());
-    Status f = ProcessDatagram(std::span<const uint8_t>(buffer_.data(), *n > buffer_.size() ? 0 : len),
-                               HostUtimeNow(), out);
+    Status f =
+        ProcessDatagram(std::span<const uint8_t>(buffer_.data(), *n > buffer_.size() ? 0 : len),
+                        HostUtimeNow(), out);
     if (fault.ok() && !f.ok()) fault = f;
   }
   counters_.dropped = tracker_.dropped();

@@ -42,6 +42,8 @@
 // are counted and skipped. Counts are never flipped or re-signed.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -49,8 +51,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "drivers/ati/common/tool_transform.h"
 #include "drivers/ati/netft/protocol.h"
@@ -96,9 +96,9 @@ Result<Scaling> ReadActiveConfiguration(const std::string& host, uint16_t http_p
 /// Counters beyond DeviceCounters.
 struct NetFtCounters {
   uint64_t datagrams = 0;
-  uint64_t reordered = 0;     ///< late records that filled a gap (delivered)
-  uint64_t duplicates = 0;    ///< repeats (not delivered)
-  uint64_t restarts = 0;      ///< stream restarts seen in rdt_sequence
+  uint64_t reordered = 0;   ///< late records that filled a gap (delivered)
+  uint64_t duplicates = 0;  ///< repeats (not delivered)
+  uint64_t restarts = 0;    ///< stream restarts seen in rdt_sequence
   uint64_t monitor_warnings = 0;
   uint64_t serious_status = 0;
   /// Start commands the last start took until records arrived (1 when the

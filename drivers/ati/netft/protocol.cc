@@ -1,9 +1,9 @@
 #include "drivers/ati/netft/protocol.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "drivers/ati/common/units.h"
 #include "drivers/ati/common/xml.h"
@@ -44,8 +44,8 @@ Result<RdtRequest> DecodeRdtRequest(std::span<const uint8_t> bytes) {
     return InvalidArgumentError(fmt::format("RDT request of {} bytes, expected 8", bytes.size()));
   }
   if (GetU16(&bytes[0]) != kRdtHeader) {
-    return InvalidArgumentError(fmt::format("RDT request header 0x{:04x}, expected 0x1234",
-                                            GetU16(&bytes[0])));
+    return InvalidArgumentError(
+        fmt::format("RDT request header 0x{:04x}, expected 0x1234", GetU16(&bytes[0])));
   }
   RdtRequest r;
   r.command = static_cast<RdtCommand>(GetU16(&bytes[2]));
@@ -64,9 +64,8 @@ std::array<uint8_t, kRdtRecordBytes> EncodeRdtRecord(const RdtRecord& record) {
 
 Status DecodeRdtRecords(std::span<const uint8_t> datagram, std::vector<RdtRecord>* out) {
   if (datagram.empty() || datagram.size() % kRdtRecordBytes != 0) {
-    return InvalidArgumentError(
-        fmt::format("RDT datagram of {} bytes is not a whole number of 36-byte records",
-                    datagram.size()));
+    return InvalidArgumentError(fmt::format(
+        "RDT datagram of {} bytes is not a whole number of 36-byte records", datagram.size()));
   }
   for (size_t off = 0; off < datagram.size(); off += kRdtRecordBytes) {
     const uint8_t* p = datagram.data() + off;
@@ -135,7 +134,8 @@ std::string DescribeStatus(uint32_t status) {
     }
   }
   for (int i = 31; i >= 0; --i) {
-    if (rest & (1u << i)) names += fmt::format("{}bit 0x{:08x}", names.empty() ? "" : ", ", 1u << i);
+    if (rest & (1u << i))
+      names += fmt::format("{}bit 0x{:08x}", names.empty() ? "" : ", ", 1u << i);
   }
   return fmt::format("0x{:08x} ({})", status, names);
 }
@@ -151,7 +151,8 @@ Status CheckCalInfoRequest(std::span<const uint8_t> bytes) {
     return InvalidArgumentError(fmt::format("TCP command of {} bytes, expected 20", bytes.size()));
   }
   if (bytes[0] != 1) {
-    return InvalidArgumentError(fmt::format("TCP command byte {}, expected 1 (READCALINFO)", bytes[0]));
+    return InvalidArgumentError(
+        fmt::format("TCP command byte {}, expected 1 (READCALINFO)", bytes[0]));
   }
   return Status::Ok();
 }
@@ -172,8 +173,8 @@ Result<CalInfo> DecodeCalInfoReply(std::span<const uint8_t> bytes) {
     return DataLossError(fmt::format("READCALINFO reply of {} bytes, expected 24", bytes.size()));
   }
   if (GetU16(&bytes[0]) != kRdtHeader) {
-    return DataLossError(fmt::format("READCALINFO reply header 0x{:04x}, expected 0x1234",
-                                     GetU16(&bytes[0])));
+    return DataLossError(
+        fmt::format("READCALINFO reply header 0x{:04x}, expected 0x1234", GetU16(&bytes[0])));
   }
   CalInfo info;
   info.force_units = bytes[2];
@@ -281,18 +282,20 @@ Result<int> ParseActiveConfiguration(std::string_view xml, std::string_view sour
   if (!doc.ok()) return doc.status();
   const ati::XmlElement* el = doc->Child("setcfgsel");
   if (el == nullptr) {
-    return InvalidArgumentError(fmt::format("{}:{}:{}: <{}>: no <setcfgsel> element (the active "
-                                            "configuration)",
-                                            source, doc->line, doc->column, doc->name));
+    return InvalidArgumentError(
+        fmt::format("{}:{}:{}: <{}>: no <setcfgsel> element (the active "
+                    "configuration)",
+                    source, doc->line, doc->column, doc->name));
   }
   const std::string_view t = ati::TrimXmlSpace(el->text);
   int index = -1;
   auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), index);
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size() || index < 0 ||
       index >= kMaxConfigurations) {
-    return InvalidArgumentError(fmt::format("{}:{}:{}: <setcfgsel>: '{}' is not a configuration "
-                                            "index (0..{})",
-                                            source, el->line, el->column, t, kMaxConfigurations - 1));
+    return InvalidArgumentError(
+        fmt::format("{}:{}:{}: <setcfgsel>: '{}' is not a configuration "
+                    "index (0..{})",
+                    source, el->line, el->column, t, kMaxConfigurations - 1));
   }
   return index;
 }

@@ -1,6 +1,8 @@
 // End-to-end tests of `samara cal` on the constructed calibration files
 // (datasets/cal/, test/drivers/ati/daq/fixtures/) against ATIDAQ's
 // construction computed by an independent script.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,12 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -73,17 +72,17 @@ nlohmann::json Reference() {
 
 double LargestAbs(const nlohmann::json& values) {
   double m = 0;
-  for (const auto& v : values) m = std::max(m, v.is_array() ? LargestAbs(v) : std::abs(v.get<double>()));
+  for (const auto& v : values)
+    m = std::max(m, v.is_array() ? LargestAbs(v) : std::abs(v.get<double>()));
   return m;
 }
 
 TEST_F(CalCliTest, EveryFileGivesAtidaqsMatrixInSiWithAndWithoutVolts) {
   const nlohmann::json ref = Reference();
   const auto& volts = ref["volts"];
-  const std::string volts_arg =
-      fmt::format("{},{},{},{},{},{}", volts[0].get<double>(), volts[1].get<double>(),
-                  volts[2].get<double>(), volts[3].get<double>(), volts[4].get<double>(),
-                  volts[5].get<double>());
+  const std::string volts_arg = fmt::format(
+      "{},{},{},{},{},{}", volts[0].get<double>(), volts[1].get<double>(), volts[2].get<double>(),
+      volts[3].get<double>(), volts[4].get<double>(), volts[5].get<double>());
   ASSERT_GE(ref["files"].size(), 4u);
   for (const auto& [file, expected] : ref["files"].items()) {
     const std::string path = (fs::path(SAMARA_DATASETS_DIR) / ".." / file).string();
@@ -110,18 +109,22 @@ TEST_F(CalCliTest, EveryFileGivesAtidaqsMatrixInSiWithAndWithoutVolts) {
       const double wscale = LargestAbs(expected["wrench"]);
       double wworst = 0;
       for (int k = 0; k < 6; ++k) {
-        wworst = std::max(wworst, std::abs(j["wrench"][k].get<double>() - expected["wrench"][k].get<double>()));
+        wworst = std::max(
+            wworst, std::abs(j["wrench"][k].get<double>() - expected["wrench"][k].get<double>()));
       }
       EXPECT_LE(wworst / wscale, 1e-9) << file << ": wrench off by " << wworst / wscale;
-      std::printf("%s: matrix agrees with ATIDAQ to %.2e, wrench to %.2e (relative to the largest element)\n",
-                  file.c_str(), worst / scale, wworst / wscale);
+      std::printf(
+          "%s: matrix agrees with ATIDAQ to %.2e, wrench to %.2e (relative to the largest "
+          "element)\n",
+          file.c_str(), worst / scale, wworst / wscale);
     }
   }
 }
 
 TEST_F(CalCliTest, Version10FilesAreReadAndSaySo) {
   const std::string json_path = (dir_ / "v10.json").string();
-  CliRun r = Samara(fmt::format("cal '{}/cal/FT10001.cal' --json '{}'", SAMARA_DATASETS_DIR, json_path));
+  CliRun r =
+      Samara(fmt::format("cal '{}/cal/FT10001.cal' --json '{}'", SAMARA_DATASETS_DIR, json_path));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("CalFileVersion 1.0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("ATIDAQ's construction"), std::string::npos) << r.out;
@@ -149,8 +152,9 @@ TEST_F(CalCliTest, UserAxisRowsAreCheckedAgainstTheConstruction) {
   EXPECT_LE(j["user_axis_check"]["worst_ratio"].get<double>(), 1.0);
 
   // One UserAxis number 0.001 off: reported, and the construction is used.
-  const std::string mismatch = (fs::path(SAMARA_DATASETS_DIR) / ".." /
-                                "test/drivers/ati/daq/fixtures/FT99998-mismatch.cal").string();
+  const std::string mismatch =
+      (fs::path(SAMARA_DATASETS_DIR) / ".." / "test/drivers/ati/daq/fixtures/FT99998-mismatch.cal")
+          .string();
   const std::string mismatch_json = (dir_ / "mismatch.json").string();
   CliRun bad = Samara(fmt::format("cal '{}' --json '{}'", mismatch, mismatch_json));
   ASSERT_EQ(bad.exit_code, 0) << bad.err;
@@ -163,11 +167,15 @@ TEST_F(CalCliTest, UserAxisRowsAreCheckedAgainstTheConstruction) {
 
   // A file with UserAxis rows only: they are the matrix.
   const std::string user_only = Write("user_only.cal",
-      "<FTSensor Serial=\"U1\"><Calibration ForceUnits=\"N\" TorqueUnits=\"N-mm\" DistUnits=\"mm\">\n"
-      "<UserAxis Name=\"Fx\" values=\"2 0 0 0 0 0\"/><UserAxis Name=\"Fy\" values=\"0 2 0 0 0 0\"/>\n"
-      "<UserAxis Name=\"Fz\" values=\"0 0 2 0 0 0\"/><UserAxis Name=\"Tx\" values=\"0 0 0 3 0 0\"/>\n"
-      "<UserAxis Name=\"Ty\" values=\"0 0 0 0 3 0\"/><UserAxis Name=\"Tz\" values=\"0 0 0 0 0 3\"/>\n"
-      "</Calibration></FTSensor>\n");
+                                      "<FTSensor Serial=\"U1\"><Calibration ForceUnits=\"N\" "
+                                      "TorqueUnits=\"N-mm\" DistUnits=\"mm\">\n"
+                                      "<UserAxis Name=\"Fx\" values=\"2 0 0 0 0 0\"/><UserAxis "
+                                      "Name=\"Fy\" values=\"0 2 0 0 0 0\"/>\n"
+                                      "<UserAxis Name=\"Fz\" values=\"0 0 2 0 0 0\"/><UserAxis "
+                                      "Name=\"Tx\" values=\"0 0 0 3 0 0\"/>\n"
+                                      "<UserAxis Name=\"Ty\" values=\"0 0 0 0 3 0\"/><UserAxis "
+                                      "Name=\"Tz\" values=\"0 0 0 0 0 3\"/>\n"
+                                      "</Calibration></FTSensor>\n");
   const std::string user_json = (dir_ / "user_only.json").string();
   CliRun u = Samara(fmt::format("cal '{}' --json '{}'", user_only, user_json));
   ASSERT_EQ(u.exit_code, 0) << u.err;
@@ -184,11 +192,12 @@ TEST_F(CalCliTest, BadInputFailsWithOneClearMessage) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("not a finite number"), std::string::npos) << r.err;
 
-  const std::string broken = Write("broken.cal",
-                                   "<?xml version=\"1.0\"?>\n<FTSensor Serial=\"X\">\n"
-                                   "  <Calibration ForceUnits=\"N\" TorqueUnits=\"N-m\" DistUnits=\"m\">\n"
-                                   "    <Axis Name=\"Fx\" values=\"1 2 3\"/>\n"
-                                   "  </Calibration>\n</FTSensor>\n");
+  const std::string broken =
+      Write("broken.cal",
+            "<?xml version=\"1.0\"?>\n<FTSensor Serial=\"X\">\n"
+            "  <Calibration ForceUnits=\"N\" TorqueUnits=\"N-m\" DistUnits=\"m\">\n"
+            "    <Axis Name=\"Fx\" values=\"1 2 3\"/>\n"
+            "  </Calibration>\n</FTSensor>\n");
   r = Samara(fmt::format("cal '{}'", broken));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("broken.cal:4:5"), std::string::npos) << r.err;

@@ -1,6 +1,8 @@
 // `samara doctor` on an emulated rig: a Net F/T, an ODrive and a GPD-3303S
 // emulator, good and broken (a node without permission, an unreachable
 // Net F/T, a namespace without the multicast route).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,12 +10,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "drivers/io/net/tcp.h"
 #include "test/emulators/gpd3303/gpd3303_emulator.h"
@@ -93,14 +92,15 @@ kind = "supply"
 uri = "gpd3303://{}"
 response_time_scale = 0.05
 )",
-                       netft_->rdt_port(), http_port, netft_->tcp_port(), odrive_->path(), gpd_->path());
+                       netft_->rdt_port(), http_port, netft_->tcp_port(), odrive_->path(),
+                       gpd_->path());
   }
 
   // Runs `prefix samara doctor ARGS` with the output in files.
   CliRun Doctor(const std::string& args, const std::string& prefix = "") {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = fmt::format("{} '{}' doctor {} >'{}' 2>'{}'", prefix, SAMARA_CLI_PATH, args,
-                                        out.string(), err.string());
+    const std::string cmd = fmt::format("{} '{}' doctor {} >'{}' 2>'{}'", prefix, SAMARA_CLI_PATH,
+                                        args, out.string(), err.string());
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -129,7 +129,8 @@ response_time_scale = 0.05
 TEST_F(DoctorCliTest, AnEmulatedRigPassesAndNothingMoves) {
   const std::string rig = Write("rig.toml", Rig(netft_->http_port()));
   const std::string json = (dir_ / "doctor.json").string();
-  CliRun r = Doctor(fmt::format("'{}' --json '{}' --url 'udpm://239.255.76.67:7667?ttl=0'", rig, json));
+  CliRun r =
+      Doctor(fmt::format("'{}' --json '{}' --url 'udpm://239.255.76.67:7667?ttl=0'", rig, json));
   std::printf("%s", r.out.c_str());
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   auto j = nlohmann::json::parse(Slurp(json));
@@ -141,7 +142,8 @@ TEST_F(DoctorCliTest, AnEmulatedRigPassesAndNothingMoves) {
   // Which configuration is active, read as ATI's demo does.
   const nlohmann::json* config = Find(j, "load_cell", "configuration");
   ASSERT_NE(config, nullptr);
-  EXPECT_NE(config->at("message").get<std::string>().find("active configuration 1"), std::string::npos);
+  EXPECT_NE(config->at("message").get<std::string>().find("active configuration 1"),
+            std::string::npos);
   EXPECT_NE(config->at("message").get<std::string>().find("2500 counts/lbf"), std::string::npos);
   const nlohmann::json* odrive = Find(j, "turntable", "identify");
   ASSERT_NE(odrive, nullptr);
@@ -156,7 +158,8 @@ TEST_F(DoctorCliTest, AnEmulatedRigPassesAndNothingMoves) {
   }
   ASSERT_NE(Find(j, "clock", "sync"), nullptr);
   // One line per check, then the summary.
-  EXPECT_EQ(static_cast<size_t>(std::count(r.out.begin(), r.out.end(), '\n')), j["checks"].size() + 1);
+  EXPECT_EQ(static_cast<size_t>(std::count(r.out.begin(), r.out.end(), '\n')),
+            j["checks"].size() + 1);
   // Nothing moved: the ODrive was only read, the supply only asked, the Net
   // F/T never told to stream.
   EXPECT_EQ(odrive_->commands('w'), 0u);
@@ -180,9 +183,10 @@ TEST_F(DoctorCliTest, BrokenItemsFailWithTheirFix) {
   ASSERT_EQ(::chmod(gpd_->path().c_str(), 0600), 0);
   ASSERT_EQ(::chmod(odrive_->path().c_str(), 0666), 0);
   const std::string json = (dir_ / "broken.json").string();
-  CliRun r = Doctor(fmt::format("'{}' --json '{}' --as-user 65534 --timeout-ms 300 "
-                                "--url 'udpm://239.255.76.67:7667?ttl=0'",
-                                rig, json));
+  CliRun r =
+      Doctor(fmt::format("'{}' --json '{}' --as-user 65534 --timeout-ms 300 "
+                         "--url 'udpm://239.255.76.67:7667?ttl=0'",
+                         rig, json));
   std::printf("%s", r.out.c_str());
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;  // kExitDeviceFault
   EXPECT_NE(r.err.find("2 checks failed"), std::string::npos) << r.err;
@@ -196,7 +200,8 @@ TEST_F(DoctorCliTest, BrokenItemsFailWithTheirFix) {
   const nlohmann::json* node = Find(j, "supply", "node");
   ASSERT_NE(node, nullptr);
   EXPECT_EQ(node->at("status"), "FAIL");
-  EXPECT_NE(node->at("message").get<std::string>().find("not readable and writable by"), std::string::npos);
+  EXPECT_NE(node->at("message").get<std::string>().find("not readable and writable by"),
+            std::string::npos);
   EXPECT_NE(node->at("message").get<std::string>().find("99-samara.rules"), std::string::npos);
   EXPECT_EQ(Find(j, "supply", "identify"), nullptr);  // never opened
   EXPECT_EQ(Find(j, "turntable", "node")->at("status"), "PASS");
@@ -211,9 +216,10 @@ TEST_F(DoctorCliTest, ANamespaceWithoutTheMulticastRouteFailsTheLcmChecks) {
   const std::string rig = std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml";
   const std::string json = (dir_ / "route.json").string();
   // Loopback up, and no 224.0.0.0/4 route: what a fresh lab PC often has.
-  CliRun r = Doctor(fmt::format("'{}' --json '{}' --url 'udpm://239.255.76.67:7667?ttl=0'", rig, json),
-                    fmt::format("'{}' -n sh -c \"'{}' link set lo up && exec \\\"\\$0\\\" \\\"\\$@\\\"\"",
-                                UNSHARE_PATH, IP_PATH));
+  CliRun r =
+      Doctor(fmt::format("'{}' --json '{}' --url 'udpm://239.255.76.67:7667?ttl=0'", rig, json),
+             fmt::format("'{}' -n sh -c \"'{}' link set lo up && exec \\\"\\$0\\\" \\\"\\$@\\\"\"",
+                         UNSHARE_PATH, IP_PATH));
   std::printf("%s", r.out.c_str());
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   auto j = nlohmann::json::parse(Slurp(json));

@@ -1,17 +1,18 @@
 #include "drivers/doctor/doctor.h"
 
 #include <grp.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include "drivers/io/serial/pty.h"
 
 namespace samara::doctor {
 namespace {
 
-io::Credentials Nobody() { return {.uid = 65534, .gid = 65534, .groups = {65534}, .name = "nobody"}; }
+io::Credentials Nobody() {
+  return {.uid = 65534, .gid = 65534, .groups = {65534}, .name = "nobody"};
+}
 
 TEST(DeviceNodeTest, AnAccountWithoutRightsGetsTheFix) {
   auto pty = io::PtyPair::Open();
@@ -57,7 +58,8 @@ TEST(DeviceNodeTest, MissingNodesAndFilesAreNamed) {
 }
 
 TEST(DoctorClockTest, SynchronizationMattersWhereHostsAreMerged) {
-  const ClockState synced{.synchronized = true, .offset_s = 12e-6, .est_error_s = 40e-6, .max_error_s = 1e-3};
+  const ClockState synced{
+      .synchronized = true, .offset_s = 12e-6, .est_error_s = 40e-6, .max_error_s = 1e-3};
   const ClockState free_running{};
   Check c = ClassifyClock(synced, true);
   EXPECT_EQ(c.status, Verdict::kPass);
@@ -66,7 +68,8 @@ TEST(DoctorClockTest, SynchronizationMattersWhereHostsAreMerged) {
   EXPECT_EQ(c.status, Verdict::kWarn);
   EXPECT_NE(c.message.find("chrony"), std::string::npos) << c.message;
   EXPECT_EQ(ClassifyClock(free_running, false).status, Verdict::kPass);
-  EXPECT_EQ(ClassifyClock(Result<ClockState>(UnavailableError("no adjtimex")), true).status, Verdict::kWarn);
+  EXPECT_EQ(ClassifyClock(Result<ClockState>(UnavailableError("no adjtimex")), true).status,
+            Verdict::kWarn);
   // This host's own state reads (whatever it is).
   EXPECT_TRUE(ReadClockState().ok());
 }
@@ -89,9 +92,11 @@ TEST(DoctorLcmTest, UrlsAndTheInProcessSelfTest) {
 
 TEST(DoctorLcmTest, MulticastSelfTestOnThisHost) {
   // Needs the multicast route scripts/netns-run.sh sets up.
-  std::vector<Check> udpm = CheckLcm("udpm://239.255.76.67:7667?ttl=0", std::chrono::milliseconds(1000));
+  std::vector<Check> udpm =
+      CheckLcm("udpm://239.255.76.67:7667?ttl=0", std::chrono::milliseconds(1000));
   ASSERT_FALSE(udpm.empty());
-  if (udpm[0].status == Verdict::kFail) GTEST_SKIP() << "no multicast route here: " << udpm[0].message;
+  if (udpm[0].status == Verdict::kFail)
+    GTEST_SKIP() << "no multicast route here: " << udpm[0].message;
   ASSERT_EQ(udpm.size(), 3u);
   for (const Check& c : udpm) EXPECT_EQ(c.status, Verdict::kPass) << c.check << ": " << c.message;
 }

@@ -427,11 +427,13 @@ TEST(Gpd3303SettingsTest, DefaultsUriAndErrors) {
 
   EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0?baud=38400", {}).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0", toml::table{{"status_bit_order", "reversed"}})
-                ->status_bit_order,
-            StatusBitOrder::kReversed);
-  EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0",
-                                 toml::table{{"status_bit_order", "lsb"}}).status().code(),
+  EXPECT_EQ(
+      ParseGpd3303Settings("gpd3303:///dev/ttyUSB0", toml::table{{"status_bit_order", "reversed"}})
+          ->status_bit_order,
+      StatusBitOrder::kReversed);
+  EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0", toml::table{{"status_bit_order", "lsb"}})
+                .status()
+                .code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(ParseGpd3303Settings("gpd3303:///dev/ttyUSB0",
                                  toml::table{{"response_time_scale", 2.0}}).status().code(),

@@ -172,7 +172,8 @@ TEST(GpdStatus, ManualOrderIsWhatLibsigrokReads) {
 TEST(GpdStatus, OldFirmwareFormIsParsedAsLibsigrokDoes) {
   // Firmware below about 2.00: "%1u %1u %1u %1u %1u X %1u X", then two
   // more lines. CH1 CV, CH2 CC, series tracking, beep off, output on.
-  for (const char* line : {"1 0 1 1 0 X 1 X\r\n", "10110X1X", "1 0 1 1 0 X 1", " 1 0 1 1 0 X 1 X"}) {
+  for (const char* line :
+       {"1 0 1 1 0 X 1 X\r\n", "10110X1X", "1 0 1 1 0 X 1", " 1 0 1 1 0 X 1 X"}) {
     Result<SupplyStatus> s = ParseStatusReply(line, StatusBitOrder::kManual);
     ASSERT_TRUE(s.ok()) << line << ": " << s.status().ToString();
     EXPECT_TRUE(s->legacy_form);
@@ -191,7 +192,8 @@ TEST(GpdStatus, OldFirmwareFormIsParsedAsLibsigrokDoes) {
   EXPECT_FALSE(ParseStatusReply(FormatLegacyStatus(off), StatusBitOrder::kManual)->output_on);
   for (const char* bad : {"1 0 1 1 0 Y 1 X", "1 0 1 1 0 X X", "1 0 1 1 X 1 X", "1 0 0 0 0 X 1 X"}) {
     EXPECT_EQ(ParseStatusReply(bad, StatusBitOrder::kManual).status().code(),
-              StatusCode::kInvalidArgument) << bad;
+              StatusCode::kInvalidArgument)
+        << bad;
   }
 }
 

@@ -127,12 +127,16 @@ TEST(OdriveReply, FirmwareComplaintsAreErrors) {
   // implemented": a refusal, not a malformed number to retry.
   for (const char* line : {"invalid property", "unknown command", "invalid motor 3",
                            "invalid command format", "not implemented", "not implemented\r\n"}) {
-    EXPECT_EQ(ParseFloatReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
-    EXPECT_EQ(ParseIntegerReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
+    EXPECT_EQ(ParseFloatReply(line, false).status().code(), StatusCode::kFailedPrecondition)
+        << line;
+    EXPECT_EQ(ParseIntegerReply(line, false).status().code(), StatusCode::kFailedPrecondition)
+        << line;
     EXPECT_EQ(ParseBoolReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
-    EXPECT_EQ(ParseFeedbackReply(line, false).status().code(), StatusCode::kFailedPrecondition) << line;
+    EXPECT_EQ(ParseFeedbackReply(line, false).status().code(), StatusCode::kFailedPrecondition)
+        << line;
   }
-  EXPECT_EQ(ParseFloatReply("not implemented*59", true).status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(ParseFloatReply("not implemented*59", true).status().code(),
+            StatusCode::kFailedPrecondition);
   EXPECT_TRUE(IsErrorReply("invalid property"));
   EXPECT_TRUE(IsErrorReply("not implemented"));
   EXPECT_FALSE(IsErrorReply("0.5 1.0"));
@@ -145,8 +149,9 @@ TEST(OdriveFormat, ExclamationMarkNeverGoesOnTheWire) {
   // The firmware's reader ends a line at '!', so "w x 1 ; done!" would be
   // a command and then a stray line.
   EXPECT_EQ(FrameCommand("r vbus_voltage!").status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(FrameCommand("r vbus_voltage", {.checksum = false, .comment = "careful!"}).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      FrameCommand("r vbus_voltage", {.checksum = false, .comment = "careful!"}).status().code(),
+      StatusCode::kInvalidArgument);
   EXPECT_EQ(FormatRead("vbus!voltage").status().code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(FrameCommand("r vbus_voltage", {.checksum = true, .comment = "careful"}).ok());
 }

@@ -441,8 +441,11 @@ TEST(PowerModuleFactoryTest, RejectsBadUrisAndSettings) {
                   toml::table{{"uri", "x"}, {"kind", "power"}, {"sensor_timeout_s", 1.0}})
                   .ok());
   // The baud rate may come from the table too, and a serial key on UDP is an error.
-  EXPECT_TRUE(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", toml::table{{"baud", 9600}}).ok());
-  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod+udp://127.0.0.1:0", toml::table{{"baud", 9600}})),
+  EXPECT_TRUE(
+      drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", toml::table{{"baud", 9600}})
+          .ok());
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod+udp://127.0.0.1:0",
+                                                  toml::table{{"baud", 9600}})),
             StatusCode::kInvalidArgument);
   auto missing = drivers::CreatePowerModuleSensor("powermod:///dev/samara-no-such-tty", none);
   ASSERT_TRUE(missing.ok());

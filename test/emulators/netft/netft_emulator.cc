@@ -1,11 +1,11 @@
 #include "test/emulators/netft/netft_emulator.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "drivers/ati/common/units.h"
 
@@ -86,7 +86,8 @@ std::string NetFtEmulator::Xml(int index) const {
   std::lock_guard lock(mu_);
   if (options_.faults.xml_override) return *options_.faults.xml_override;
   const bool several = !options_.configurations.empty();
-  if (several && (index < 0 || index >= static_cast<int>(options_.configurations.size()))) index = 0;
+  if (several && (index < 0 || index >= static_cast<int>(options_.configurations.size())))
+    index = 0;
   const drivers::netft::CalInfo& c = several ? options_.configurations[index] : options_.calinfo;
   return fmt::format(
       "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<netft>\n"

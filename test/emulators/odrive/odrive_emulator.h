@@ -49,14 +49,14 @@ struct OdriveEmulatorOptions {
 
 enum class OdriveFault {
   kNone,
-  kGarbage,        // the reply line is replaced by random bytes
-  kGarbagePrefix,  // random bytes without terminator, then the reply
-  kBadChecksum,    // a checksummed reply carries checksum + 1
-  kSilent,         // requests are read and ignored: the device stops answering
-  kNanFeedback,    // `f` replies "nan nan"
-  kHugeFeedback,   // `f` replies with an absurd velocity (1e30)
-  kPartialLine,    // the reply is sent without its terminator
-  kDelayed,        // the reply is sent after reply_delay
+  kGarbage,             // the reply line is replaced by random bytes
+  kGarbagePrefix,       // random bytes without terminator, then the reply
+  kBadChecksum,         // a checksummed reply carries checksum + 1
+  kSilent,              // requests are read and ignored: the device stops answering
+  kNanFeedback,         // `f` replies "nan nan"
+  kHugeFeedback,        // `f` replies with an absurd velocity (1e30)
+  kPartialLine,         // the reply is sent without its terminator
+  kDelayed,             // the reply is sent after reply_delay
   kLateUnknownCommand,  // "unknown command" (a late answer to an earlier line) comes first
 };
 

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "drivers/ati/daq/calibration.h"
 #include "drivers/ati/common/xml.h"
+#include "drivers/ati/daq/calibration.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -29,7 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (s.ok() && s->legacy_form) {
       // The old form carries no baud; it round-trips through its own format.
       samara::Result<SupplyStatus> again = ParseStatusReply(FormatLegacyStatus(*s), order);
-      FUZZ_CHECK(again.ok() && again->legacy_form && !again->baud && again->output_on == s->output_on);
+      FUZZ_CHECK(again.ok() && again->legacy_form && !again->baud &&
+                 again->output_on == s->output_on);
     } else if (s.ok()) {
       samara::Result<SupplyStatus> again = ParseStatusReply(FormatStatus(*s, order), order);
       FUZZ_CHECK(again.ok());

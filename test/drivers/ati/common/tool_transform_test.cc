@@ -1,8 +1,8 @@
 #include "drivers/ati/common/tool_transform.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace samara::drivers::ati {
 namespace {
@@ -31,12 +31,14 @@ TEST(ToolTransformTest, RotationsFollowAtiConvention) {
   ToolTransform rz;
   rz.rotation_deg = {0, 0, 90};
   // Tool x = sensor y, tool y = −sensor x.
-  EXPECT_TRUE((ToolTransformMatrix(rz) * Wrench(1, 0, 0, 0, 0, 5)).isApprox(Wrench(0, -1, 0, 0, 0, 5), 1e-12));
+  EXPECT_TRUE((ToolTransformMatrix(rz) * Wrench(1, 0, 0, 0, 0, 5))
+                  .isApprox(Wrench(0, -1, 0, 0, 0, 5), 1e-12));
   ToolTransform rx;
   rx.rotation_deg = {180, 0, 0};
   // A flip about x negates y and z of force and torque: an explicit,
   // configured flip, never an implicit one.
-  EXPECT_TRUE((ToolTransformMatrix(rx) * Wrench(1, 2, 3, 4, 5, 6)).isApprox(Wrench(1, -2, -3, 4, -5, -6), 1e-12));
+  EXPECT_TRUE((ToolTransformMatrix(rx) * Wrench(1, 2, 3, 4, 5, 6))
+                  .isApprox(Wrench(1, -2, -3, 4, -5, -6), 1e-12));
   // Composition order: R = Rx · Ry · Rz.
   ToolTransform both;
   both.rotation_deg = {90, 0, 90};

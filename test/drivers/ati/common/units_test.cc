@@ -23,33 +23,44 @@ TEST(UnitsTest, EverySpellingAtidaqAccepts) {
     const char* name;
     double atidaq_per_reference;  // ForceConv / TorqueConv / DistConv of ftconfig.c
   };
-  const Case forces[] = {{"lb", 1}, {"lbf", 1}, {"klb", 0.001}, {"klbf", 0.001},
-                         {"N", 4.44822161526}, {"kN", 0.00444822161526},
+  const Case forces[] = {{"lb", 1},          {"lbf", 1},           {"klb", 0.001},
+                         {"klbf", 0.001},    {"N", 4.44822161526}, {"kN", 0.00444822161526},
                          {"kg", 0.45359237}, {"g", 453.59237}};
   for (const Case& c : forces) {
     auto f = ForceUnitToNewtons(c.name);
     ASSERT_TRUE(f.ok()) << c.name;
     EXPECT_NEAR(*f, kAtidaqNewtonsPerLbf / c.atidaq_per_reference, 1e-10 * *f) << c.name;
   }
-  const Case torques[] = {{"in-lb", 1},  {"in-lbf", 1},  {"lb-in", 1},  {"lbf-in", 1},
-                          {"ft-lb", 0.08333333333}, {"lb-ft", 0.08333333333},
-                          {"ft-lbf", 0.08333333333}, {"lbf-ft", 0.08333333333},
-                          {"N-m", 0.112984829028},  {"Nm", 0.112984829028},
-                          {"N-mm", 112.984829028},  {"Nmm", 112.984829028},
-                          {"kg-cm", 1.1521246198},  {"kgcm", 1.1521246198},
-                          {"kN-m", 0.000112984829028}, {"kNm", 0.000112984829028}};
+  const Case torques[] = {{"in-lb", 1},
+                          {"in-lbf", 1},
+                          {"lb-in", 1},
+                          {"lbf-in", 1},
+                          {"ft-lb", 0.08333333333},
+                          {"lb-ft", 0.08333333333},
+                          {"ft-lbf", 0.08333333333},
+                          {"lbf-ft", 0.08333333333},
+                          {"N-m", 0.112984829028},
+                          {"Nm", 0.112984829028},
+                          {"N-mm", 112.984829028},
+                          {"Nmm", 112.984829028},
+                          {"kg-cm", 1.1521246198},
+                          {"kgcm", 1.1521246198},
+                          {"kN-m", 0.000112984829028},
+                          {"kNm", 0.000112984829028}};
   for (const Case& c : torques) {
     auto t = TorqueUnitToNewtonMetres(c.name);
     ASSERT_TRUE(t.ok()) << c.name;
     EXPECT_NEAR(*t, kAtidaqNewtonMetresPerLbfIn / c.atidaq_per_reference, 1e-9 * *t) << c.name;
   }
-  const Case distances[] = {{"in", 1}, {"m", 0.0254}, {"cm", 2.54}, {"mm", 25.4}, {"ft", 0.08333333333}};
+  const Case distances[] = {
+      {"in", 1}, {"m", 0.0254}, {"cm", 2.54}, {"mm", 25.4}, {"ft", 0.08333333333}};
   for (const Case& c : distances) {
     auto d = DistanceUnitToMetres(c.name);
     ASSERT_TRUE(d.ok()) << c.name;
     EXPECT_NEAR(*d, kMetresPerInch / c.atidaq_per_reference, 1e-9 * *d) << c.name;
   }
-  for (const char* deg : {"deg", "degree", "degrees"}) EXPECT_DOUBLE_EQ(*AngleUnitToDegrees(deg), 1.0);
+  for (const char* deg : {"deg", "degree", "degrees"})
+    EXPECT_DOUBLE_EQ(*AngleUnitToDegrees(deg), 1.0);
   for (const char* rad : {"rad", "radian", "radians"}) {
     EXPECT_DOUBLE_EQ(*AngleUnitToDegrees(rad), 180.0 / 3.14159265358979323846);
   }

@@ -1,8 +1,8 @@
 #include "drivers/ati/daq/calibration.h"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "drivers/ati/common/units.h"
 
@@ -64,7 +64,8 @@ TEST(CalibrationTest, ReadsTheVersion11ExampleAndBuildsAtidaqsMatrix) {
 TEST(CalibrationTest, RotationsAndAngleUnitsFollowAtidaq) {
   // Rz = 90°: ATIDAQ's R maps the tool x axis onto the sensor's y, so the
   // tool's Fx row is the sensor's Fy row and its Fy row the sensor's −Fx.
-  const std::string text = R"(<FTSensor Serial="R1"><Calibration ForceUnits="N" TorqueUnits="N-m" DistUnits="m" AngleUnits="rad">
+  const std::string text =
+      R"(<FTSensor Serial="R1"><Calibration ForceUnits="N" TorqueUnits="N-m" DistUnits="m" AngleUnits="rad">
     <Axis Name="Fx" values="1 0 0 0 0 0"/><Axis Name="Fy" values="0 2 0 0 0 0"/>
     <Axis Name="Fz" values="0 0 3 0 0 0"/><Axis Name="Tx" values="0 0 0 4 0 0"/>
     <Axis Name="Ty" values="0 0 0 0 5 0"/><Axis Name="Tz" values="0 0 0 0 0 6"/>
@@ -83,7 +84,8 @@ TEST(CalibrationTest, TemperatureCompensationIsAtidaqsTempComp) {
   // By hand, for BiasSlope 0.01, GainSlope 0.001 and T0 = 1.0 V: at
   // T = 2.0 V a gauge at 0.5 V reads (0.5 + 0.01·1) / (1 − 0.001·1)
   // = 0.51 / 0.999 = 0.510510510510…
-  const std::string text = R"(<FTSensor Serial="T1"><Calibration ForceUnits="N" TorqueUnits="N-m" DistUnits="m">
+  const std::string text =
+      R"(<FTSensor Serial="T1"><Calibration ForceUnits="N" TorqueUnits="N-m" DistUnits="m">
     <Axis Name="Fx" values="1 0 0 0 0 0"/><Axis Name="Fy" values="0 1 0 0 0 0"/>
     <Axis Name="Fz" values="0 0 1 0 0 0"/><Axis Name="Tx" values="0 0 0 1 0 0"/>
     <Axis Name="Ty" values="0 0 0 0 1 0"/><Axis Name="Tz" values="0 0 0 0 0 1"/>
@@ -131,7 +133,8 @@ TEST(CalibrationTest, SiUnitsAndAnyRowOrder) {
   EXPECT_DOUBLE_EQ(cal->max_si[3], 0.12);
   EXPECT_EQ(cal->channel_count(), 6);
   // Rows are placed by Name, not by position.
-  std::string swapped = Variant("Name=\"Fx\" values=\"1 0 0 0 0 0\"", "Name=\"Fy\" values=\"1 0 0 0 0 0\"");
+  std::string swapped =
+      Variant("Name=\"Fx\" values=\"1 0 0 0 0 0\"", "Name=\"Fy\" values=\"1 0 0 0 0 0\"");
   const size_t second = swapped.find("Name=\"Fy\" values=\"0 1");
   swapped.replace(second, 9, "Name=\"Fx\"");
   auto s = ParseCalibration(swapped, "s.cal");

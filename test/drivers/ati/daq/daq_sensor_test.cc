@@ -1,14 +1,14 @@
 #include "drivers/ati/daq/daq_sensor.h"
 
-#include <filesystem>
-#include <fstream>
-#include <random>
-#include <sstream>
-
-#include <Eigen/LU>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
 
 namespace samara::drivers::ati {
 namespace {
@@ -138,8 +138,9 @@ TEST(DaqSensorTest, ToolTransformIsApplied) {
 
 TEST(DaqSensorTest, SaturatedGaugeFaultsNamingTheChannel) {
   TempDir dir;
-  const std::string csv = dir.Write(
-      "sat.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0.001,0,0,0,10.0,0,0\n0.002,0,0,0,0,0,0\n");
+  const std::string csv =
+      dir.Write("sat.csv",
+                "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0.001,0,0,0,10.0,0,0\n0.002,0,0,0,0,0,0\n");
   auto made = CreateDaqForceTorqueSensor("atidaq+file://" + csv, FastSettings());
   ASSERT_TRUE(made.ok());
   ASSERT_TRUE((*made)->Configure().ok());
@@ -161,14 +162,16 @@ TEST(DaqSensorTest, BadRecordingsAndSettingsAreReported) {
   EXPECT_EQ(st.code(), StatusCode::kNotFound);
   EXPECT_NE(st.message().find("v5"), std::string::npos) << st.message();
 
-  const std::string bad = dir.Write("b.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0.001,0,x,0,0,0,0\n");
+  const std::string bad =
+      dir.Write("b.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0.001,0,x,0,0,0,0\n");
   auto b = CreateDaqForceTorqueSensor("atidaq+file://" + bad, FastSettings());
   ASSERT_TRUE(b.ok());
   st = (*b)->Configure();
   EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(st.message().find("b.csv:3"), std::string::npos) << st.message();
 
-  const std::string back = dir.Write("t.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n");
+  const std::string back =
+      dir.Write("t.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n");
   auto c = CreateDaqForceTorqueSensor("atidaq+file://" + back, FastSettings());
   st = (*c)->Configure();
   EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
@@ -212,10 +215,11 @@ TEST(DaqSensorTest, RealtimeReplayIsPacedByTheTimeColumn) {
   const Calibration cal = LoadCal();
   TempDir dir;
   // 60 frames at 1 kHz: the replay takes about 59 ms.
-  const std::string csv =
-      dir.Write("rt.csv", MakeRecording(cal, Vector6d::Zero(), Vector6d::Zero(), 60, 0, 0.0, false));
+  const std::string csv = dir.Write(
+      "rt.csv", MakeRecording(cal, Vector6d::Zero(), Vector6d::Zero(), 60, 0, 0.0, false));
   auto made = CreateDaqForceTorqueSensor(
-      "atidaq+file://" + csv, toml::table{{"cal_file", kCalPath}, {"temperature_compensation", false}});
+      "atidaq+file://" + csv,
+      toml::table{{"cal_file", kCalPath}, {"temperature_compensation", false}});
   ASSERT_TRUE(made.ok());
   ASSERT_TRUE((*made)->Configure().ok());
   ASSERT_TRUE((*made)->Start().ok());
@@ -253,8 +257,8 @@ TEST(DaqSensorTest, SimulatedSourceRecoversTheWrenchAfterBias) {
   got.clear();
   ASSERT_TRUE(sensor->Read(100ms, &got).ok());
   EXPECT_NEAR(got.back().force_N[2], 0.0, 1e-9);
-  Vector6d expected_bias =
-      sensor->calibration().matrix.inverse() * (Vector6d() << 0.5, 1.0, -3.0, 0.01, 0.02, -0.03).finished();
+  Vector6d expected_bias = sensor->calibration().matrix.inverse() *
+                           (Vector6d() << 0.5, 1.0, -3.0, 0.01, 0.02, -0.03).finished();
   expected_bias += (Vector6d() << 0.1, 0.2, 0.3, -0.1, -0.2, -0.3).finished();
   EXPECT_TRUE(sensor->bias_V().isApprox(expected_bias, 1e-9));
 }
@@ -275,7 +279,8 @@ std::string TemperatureRecording(const nlohmann::json& tc, int n_bias, int n_loa
     const auto& v = bias ? tc["bias_V"] : tc["volts"];
     csv += fmt::format("{:.6f}", i * 0.001);
     for (int k = 0; k < 6; ++k) csv += fmt::format(",{:.17g}", v[k].get<double>());
-    csv += fmt::format(",{:.17g}\n", (bias ? tc["bias_thermistor_V"] : tc["thermistor_V"]).get<double>());
+    csv += fmt::format(",{:.17g}\n",
+                       (bias ? tc["bias_thermistor_V"] : tc["thermistor_V"]).get<double>());
   }
   return csv;
 }
@@ -324,21 +329,25 @@ TEST(DaqSensorTest, TemperatureCompensationIsOnByDefaultAndMatchesAtidaq) {
 TEST(DaqSensorTest, TemperatureCompensationNeedsItsChannelAndItsSlopes) {
   TempDir dir;
   const std::string csv = dir.Write("nt.csv", "time,v0,v1,v2,v3,v4,v5\n0,0,0,0,0,0,0\n");
-  auto made = CreateDaqForceTorqueSensor("atidaq+file://" + csv, toml::table{{"cal_file", kCalPath}});
+  auto made =
+      CreateDaqForceTorqueSensor("atidaq+file://" + csv, toml::table{{"cal_file", kCalPath}});
   ASSERT_TRUE(made.ok()) << made.status().ToString();
   Status st = (*made)->Configure();
   EXPECT_EQ(st.code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(st.message().find("temperature_compensation = false"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("temperature_compensation = false"), std::string::npos)
+      << st.message();
   // A file without slopes cannot be compensated.
   auto no_slopes = CreateDaqForceTorqueSensor(
-      "atidaq+file://" + csv, toml::table{{"cal_file", std::string(SAMARA_DATASETS_DIR) + "/cal/FT10002.cal"},
-                                          {"temperature_compensation", true}});
+      "atidaq+file://" + csv,
+      toml::table{{"cal_file", std::string(SAMARA_DATASETS_DIR) + "/cal/FT10002.cal"},
+                  {"temperature_compensation", true}});
   EXPECT_EQ(no_slopes.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(no_slopes.status().message().find("no BiasSlope or GainSlope"), std::string::npos)
       << no_slopes.status().message();
   // Without slopes it is off by default, and a recording needs no thermistor.
   auto plain = CreateDaqForceTorqueSensor(
-      "atidaq+file://" + csv, toml::table{{"cal_file", std::string(SAMARA_DATASETS_DIR) + "/cal/FT10002.cal"}});
+      "atidaq+file://" + csv,
+      toml::table{{"cal_file", std::string(SAMARA_DATASETS_DIR) + "/cal/FT10002.cal"}});
   ASSERT_TRUE(plain.ok());
   EXPECT_TRUE((*plain)->Configure().ok());
 }

@@ -1,11 +1,11 @@
 #include "drivers/ati/netft/netft_sensor.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "drivers/ati/common/units.h"
 #include "test/emulators/netft/netft_emulator.h"
@@ -61,15 +61,17 @@ Status ReadAtLeast(NetFtSensor& s, size_t n, std::vector<ForceTorqueSample>* out
 
 void ExpectWrench(const ForceTorqueSample& s, const std::array<double, 6>& expected, double tol) {
   for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(s.force_N[k], expected[k], tol) << "F" << "xyz"[k];
-    EXPECT_NEAR(s.torque_Nm[k], expected[k + 3], tol) << "T" << "xyz"[k];
+    EXPECT_NEAR(s.force_N[k], expected[k], tol) << "F"
+                                                << "xyz"[k];
+    EXPECT_NEAR(s.torque_Nm[k], expected[k + 3], tol) << "T"
+                                                      << "xyz"[k];
   }
 }
 
 std::array<double, 6> ImperialToSi(const std::array<double, 6>& w) {
-  return {w[0] * ati::kNewtonsPerLbf, w[1] * ati::kNewtonsPerLbf, w[2] * ati::kNewtonsPerLbf,
-          w[3] * ati::kNewtonMetresPerLbfIn, w[4] * ati::kNewtonMetresPerLbfIn,
-          w[5] * ati::kNewtonMetresPerLbfIn};
+  return {w[0] * ati::kNewtonsPerLbf,        w[1] * ati::kNewtonsPerLbf,
+          w[2] * ati::kNewtonsPerLbf,        w[3] * ati::kNewtonMetresPerLbfIn,
+          w[4] * ati::kNewtonMetresPerLbfIn, w[5] * ati::kNewtonMetresPerLbfIn};
 }
 
 TEST(NetFtSensorTest, TcpCalInfoScalesNonSiUnitsAndCountsNotOneMillion) {
@@ -133,11 +135,11 @@ TEST(NetFtSensorTest, RigFileOverridesTheBoxCounts) {
 
   // calinfo_source = "settings" never asks the box.
   auto t = MakeSensor(*emu, toml::table{{"calinfo_source", "settings"},
-                             {"counts_per_force", 2500},
-                             {"counts_per_torque", 400},
-                             {"force_units", "lbf"},
-                             {"torque_units", "lbf-in"},
-                             {"tcp_port", 1}});
+                                        {"counts_per_force", 2500},
+                                        {"counts_per_torque", 400},
+                                        {"force_units", "lbf"},
+                                        {"torque_units", "lbf-in"},
+                                        {"tcp_port", 1}});
   ASSERT_TRUE(t->Configure().ok()) << t->last_fault().ToString();
 }
 
@@ -473,7 +475,8 @@ TEST(NetFtSensorTest, LostStartCommandsAreResentUntilRecordsCome) {
   ASSERT_TRUE(t->Configure().ok());
   Status st = t->Start();
   EXPECT_EQ(st.code(), StatusCode::kUnavailable) << st.ToString();
-  EXPECT_NE(st.message().find("no RDT record after 3 start commands"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("no RDT record after 3 start commands"), std::string::npos)
+      << st.message();
   EXPECT_EQ(t->netft_counters().last_start_attempts, 3);
 }
 

@@ -1,11 +1,11 @@
 #include "drivers/ati/netft/protocol.h"
 
-#include "drivers/ati/common/units.h"
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <vector>
 
-#include <gtest/gtest.h>
+#include "drivers/ati/common/units.h"
 
 namespace samara::drivers::netft {
 namespace {
@@ -40,10 +40,10 @@ TEST(RdtRequestTest, DecodeRoundTripsAndRejectsBadHeaders) {
 TEST(RdtRecordTest, DecodesBigEndianSignedCounts) {
   // rdt 0x01020304, ft 5, status 0x80010000, Fx = -1, Fy = 1000000,
   // Fz = INT32_MIN, Tx = 0x7fffffff, Ty = -1000, Tz = 0.
-  const std::vector<uint8_t> bytes = {
-      0x01, 0x02, 0x03, 0x04, 0, 0, 0, 5, 0x80, 0x01, 0x00, 0x00,
-      0xFF, 0xFF, 0xFF, 0xFF, 0x00, 0x0F, 0x42, 0x40, 0x80, 0x00, 0x00, 0x00,
-      0x7F, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC, 0x18, 0, 0, 0, 0};
+  const std::vector<uint8_t> bytes = {0x01, 0x02, 0x03, 0x04, 0,    0,    0,    5,    0x80,
+                                      0x01, 0x00, 0x00, 0xFF, 0xFF, 0xFF, 0xFF, 0x00, 0x0F,
+                                      0x42, 0x40, 0x80, 0x00, 0x00, 0x00, 0x7F, 0xFF, 0xFF,
+                                      0xFF, 0xFF, 0xFF, 0xFC, 0x18, 0,    0,    0,    0};
   std::vector<RdtRecord> out;
   ASSERT_TRUE(DecodeRdtRecords(bytes, &out).ok());
   ASSERT_EQ(out.size(), 1u);
@@ -140,9 +140,9 @@ TEST(StatusWordTest, NamesFaultsAndSeparatesTheMonitorWarning) {
   EXPECT_EQ(DescribeStatus(0x40000000u), "0x40000000 (CPU/RAM error)");
   const std::string all = DescribeStatus(0x20000000u | 0x10000000u | 0x00100000u | 0x00004000u |
                                          0x200u | 0x100u | 0x4u | 0x2u | 0x8u);
-  for (const char* name : {"digital board", "analog board", "RDT communication", "watchdog",
-                           "excitation high", "excitation low", "temperature", "HTTP failure",
-                           "bit 0x00000008"}) {
+  for (const char* name :
+       {"digital board", "analog board", "RDT communication", "watchdog", "excitation high",
+        "excitation low", "temperature", "HTTP failure", "bit 0x00000008"}) {
     EXPECT_NE(all.find(name), std::string::npos) << name << " in " << all;
   }
 }
@@ -198,7 +198,8 @@ TEST(NetFtApiXmlTest, ParsesCalibrationFields) {
   EXPECT_NEAR(s->ForceN(2500), ati::kNewtonsPerLbf, 1e-12);
   EXPECT_NEAR(s->TorqueNm(400), ati::kNewtonMetresPerLbfIn, 1e-12);
   auto nm = ParseNetFtApiXml(
-      "<netft><scfgfu>N</scfgfu><scfgtu>Nmm</scfgtu><cfgcpf>1e6</cfgcpf><cfgcpt>1000</cfgcpt></netft>",
+      "<netft><scfgfu>N</scfgfu><scfgtu>Nmm</scfgtu><cfgcpf>1e6</cfgcpf><cfgcpt>1000</cfgcpt></"
+      "netft>",
       "x");
   ASSERT_TRUE(nm.ok());
   EXPECT_NEAR(nm->TorqueNm(1000), 0.001, 1e-15);
@@ -210,17 +211,20 @@ TEST(NetFtApiXmlTest, ErrorsNameTheElement) {
   EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(missing.status().message().find("cfgcpt"), std::string::npos);
   auto bad = ParseNetFtApiXml(
-      "<netft>\n<scfgfu>N</scfgfu><scfgtu>Nm</scfgtu>\n<cfgcpf>12x</cfgcpf><cfgcpt>1</cfgcpt></netft>",
+      "<netft>\n<scfgfu>N</scfgfu><scfgtu>Nm</scfgtu>\n<cfgcpf>12x</cfgcpf><cfgcpt>1</cfgcpt></"
+      "netft>",
       "box.xml");
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(bad.status().message().find("box.xml:3:1: <cfgcpf>"), std::string::npos)
       << bad.status().message();
   auto units = ParseNetFtApiXml(
-      "<netft><scfgfu>furlongs</scfgfu><scfgtu>Nm</scfgtu><cfgcpf>1</cfgcpf><cfgcpt>1</cfgcpt></netft>",
+      "<netft><scfgfu>furlongs</scfgfu><scfgtu>Nm</scfgtu><cfgcpf>1</cfgcpf><cfgcpt>1</cfgcpt></"
+      "netft>",
       "box.xml");
   EXPECT_NE(units.status().message().find("furlongs"), std::string::npos);
   auto zero = ParseNetFtApiXml(
-      "<netft><scfgfu>N</scfgfu><scfgtu>Nm</scfgtu><cfgcpf>0</cfgcpf><cfgcpt>1</cfgcpt></netft>", "b");
+      "<netft><scfgfu>N</scfgfu><scfgtu>Nm</scfgtu><cfgcpf>0</cfgcpf><cfgcpt>1</cfgcpt></netft>",
+      "b");
   EXPECT_EQ(zero.status().code(), StatusCode::kOutOfRange);
   EXPECT_EQ(ParseNetFtApiXml("<netft><cfgcpf>1</netft>", "b").status().code(),
             StatusCode::kInvalidArgument);
@@ -228,15 +232,18 @@ TEST(NetFtApiXmlTest, ErrorsNameTheElement) {
 
 TEST(NetFtApiXmlTest, ActiveConfigurationAndItsPage) {
   EXPECT_EQ(NetFtApiPath(3), "/netftapi2.xml?index=3");
-  auto active = ParseActiveConfiguration("<netft><setcfgsel> 2 </setcfgsel><cfgcpf>1</cfgcpf></netft>", "p");
+  auto active =
+      ParseActiveConfiguration("<netft><setcfgsel> 2 </setcfgsel><cfgcpf>1</cfgcpf></netft>", "p");
   ASSERT_TRUE(active.ok()) << active.status().ToString();
   EXPECT_EQ(*active, 2);
   auto none = ParseActiveConfiguration("<netft><cfgcpf>1</cfgcpf></netft>", "p");
   EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(none.status().message().find("setcfgsel"), std::string::npos);
-  for (const char* bad : {"<netft><setcfgsel>x</setcfgsel></netft>", "<netft><setcfgsel>-1</setcfgsel></netft>",
-                          "<netft><setcfgsel>16</setcfgsel></netft>"}) {
-    EXPECT_EQ(ParseActiveConfiguration(bad, "p").status().code(), StatusCode::kInvalidArgument) << bad;
+  for (const char* bad :
+       {"<netft><setcfgsel>x</setcfgsel></netft>", "<netft><setcfgsel>-1</setcfgsel></netft>",
+        "<netft><setcfgsel>16</setcfgsel></netft>"}) {
+    EXPECT_EQ(ParseActiveConfiguration(bad, "p").status().code(), StatusCode::kInvalidArgument)
+        << bad;
   }
   auto named = ParseNetFtApiXml(
       "<netft><cfgnam>bench</cfgnam><scfgfu>N</scfgfu><scfgtu>Nm</scfgtu><cfgcpf>1</cfgcpf>"
