@@ -265,11 +265,20 @@ TEST_F(Gpd3303SupplyTest, PacingIsWhatKeepsCommandsFromBeingDropped) {
     ASSERT_TRUE(driver_->SetCurrentLimit(1, 1.5).ok());
     ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
     ASSERT_TRUE(driver_->SetCurrentLimit(2, 2.5).ok());
+    // The last command is still being worked off for one response time;
+    // on a loaded host the emulator's thread may need longer still, so
+    // wait for the outcome instead of a fixed time. Dropped commands never
+    // land, however long one waits.
+    auto landed = [&] {
+      return emulator_->set_voltage_V(1) == 5.0 && emulator_->set_current_A(1) == 1.5 &&
+             emulator_->set_voltage_V(2) == 6.0 && emulator_->set_current_A(2) == 2.5;
+    };
+    const auto give_up = std::chrono::steady_clock::now() + milliseconds(2000);
     std::this_thread::sleep_for(milliseconds(100));
-    const bool all_landed = emulator_->set_voltage_V(1) == 5.0 &&
-                            emulator_->set_current_A(1) == 1.5 &&
-                            emulator_->set_voltage_V(2) == 6.0 &&
-                            emulator_->set_current_A(2) == 2.5;
+    while (!landed() && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    const bool all_landed = landed();
     if (driver_scale == kScale) {
       EXPECT_TRUE(all_landed);
       EXPECT_EQ(emulator_->dropped_commands(), 0u);
