@@ -26,3 +26,6 @@ target_link_libraries(samara PRIVATE samara::logger samara::log_export)
 # Reduction of recorded runs.
 target_sources(samara PRIVATE reduce_command.cc)
 target_link_libraries(samara PRIVATE samara::reduction samara::logio samara::lcmtypes tomlplusplus::tomlplusplus)
+# Live dashboard.
+target_sources(samara PRIVATE dashboard_command.cc)
+target_link_libraries(samara PRIVATE samara::dashboard)

@@ -23,5 +23,6 @@ void AddDriveCommand(CLI::App& app);   // drive_command.cc: drive
 void AddLogCommands(CLI::App& app);    // log_commands.cc: log, export
 void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
 void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
+void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
 
 }  // namespace samara::cli

@@ -144,6 +144,7 @@ int main(int argc, char** argv) {
   samara::cli::AddLogCommands(app);
   samara::cli::AddReduceCommand(app);
   samara::cli::AddDoctorCommand(app);
+  samara::cli::AddDashboardCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.
