@@ -29,7 +29,19 @@
   function appendSeries(s, replace) {
     if (!s || !s.bin) return;
     binS = s.bin_s || binS;
-    if (replace) { ids = []; cols = Object.fromEntries(COLUMNS.map((c) => [c, []])); }
+    if (replace) {
+      // The history replaces what we have, except the bins that came on the
+      // stream after it was built.
+      const lastOfHistory = s.bin.length ? s.bin[s.bin.length - 1] : -Infinity;
+      const newer = ids.findIndex((id) => id > lastOfHistory);
+      const keepIds = newer < 0 ? [] : ids.slice(newer);
+      const keepCols = Object.fromEntries(COLUMNS.map((c) => [c, newer < 0 ? [] : cols[c].slice(newer)]));
+      ids = [];
+      cols = Object.fromEntries(COLUMNS.map((c) => [c, []]));
+      appendSeries(s, false);
+      appendSeries(Object.assign({ bin: keepIds, bin_s: binS }, keepCols), false);
+      return;
+    }
     const last = ids.length ? ids[ids.length - 1] : -Infinity;
     for (let k = 0; k < s.bin.length; k += 1) {
       if (s.bin[k] <= last) continue;
@@ -89,32 +101,35 @@
       { label: 'power [W]', column: 'power', axis: 'y2' }],
       ['voltage [V]', 'current [A]', 'power [W]']),
   };
-  const pointsChart = new Chart($('c-points'), {
-    type: 'scatter',
-    data: { datasets: [
-      { label: 'thrust, window means [N]', data: [], yAxisID: 'y', borderColor: palette[0],
-        backgroundColor: palette[0], pointRadius: 4 },
-      { label: 'C_T Ω² (fit)', data: [], yAxisID: 'y', type: 'line', borderColor: palette[0],
-        pointRadius: 0, borderWidth: 1.5, borderDash: [6, 4] },
-      { label: 'drag torque, window means [N·m]', data: [], yAxisID: 'y1', borderColor: palette[1],
-        backgroundColor: palette[1], pointRadius: 4, pointStyle: 'rect' },
-      { label: 'C_Q Ω² (fit)', data: [], yAxisID: 'y1', type: 'line', borderColor: palette[1],
-        pointRadius: 0, borderWidth: 1.5, borderDash: [6, 4] }] },
-    options: { parsing: false, scales: {
-      x: { type: 'linear', min: 0, title: { display: true, text: 'Ω [rad/s]' } },
-      y: { title: { display: true, text: 'thrust [N]' } },
-      y1: { position: 'right', title: { display: true, text: 'drag torque [N·m]' },
-            grid: { drawOnChartArea: false } } },
-      plugins: { title: { display: true, text: 'Points so far against the fitted curve' },
-                 legend: { position: 'bottom' } } },
-  });
+  // Window means against the fitted curve, one chart per coefficient.
+  function pointsChart(id, title, yTitle, color, pointStyle) {
+    return new Chart($(id), {
+      type: 'scatter',
+      data: { datasets: [
+        { label: `${yTitle}, window means`, data: [], borderColor: color, backgroundColor: color,
+          pointRadius: 4, pointStyle },
+        { label: 'fit through the origin', data: [], type: 'line', borderColor: color,
+          pointRadius: 0, borderWidth: 1.5, borderDash: [6, 4] }] },
+      options: { parsing: false, scales: {
+        x: { type: 'linear', min: 0, title: { display: true, text: 'Ω [rad/s]' } },
+        y: { min: 0, title: { display: true, text: yTitle } } },
+        plugins: { title: { display: true, text: title }, legend: { position: 'bottom' } } },
+    });
+  }
+  const thrustPoints = pointsChart('c-points-t', 'Thrust: points so far against C_T Ω²', 'thrust [N]',
+                                   palette[0], 'circle');
+  const torquePoints = pointsChart('c-points-q', 'Drag torque: points so far against C_Q Ω²',
+                                   'drag torque [N·m]', palette[1], 'rect');
 
-  // Colored (non-grey) pixels on a canvas: data lines, not axes or text.
-  function inkPixels(canvas) {
-    const ctx = canvas.getContext('2d');
-    const { width, height } = canvas;
-    if (!width || !height) return 0;
-    const px = ctx.getImageData(0, 0, width, height).data;
+  // Colored (non-grey) pixels in a chart's plot area: data, not axes or text.
+  function inkPixels(chart) {
+    const area = chart.chartArea;
+    const ratio = chart.currentDevicePixelRatio || 1;
+    const left = Math.floor(area.left * ratio), top = Math.floor(area.top * ratio);
+    const width = Math.floor((area.right - area.left) * ratio);
+    const height = Math.floor((area.bottom - area.top) * ratio);
+    if (width <= 0 || height <= 0) return 0;
+    const px = chart.ctx.getImageData(left, top, width, height).data;
     let n = 0;
     for (let k = 0; k < px.length; k += 16) {
       const r = px[k], g = px[k + 1], b = px[k + 2], a = px[k + 3];
@@ -134,32 +149,40 @@
     for (const [name, chart] of Object.entries(charts)) {
       let finite = 0;
       for (const ds of chart.data.datasets) {
+        // Bins a slow sensor leaves empty (a 5 Hz supply in 50 ms bins) are
+        // bridged; a silence over 1 s of rig time breaks the line.
         const y = cols[ds.column];
-        const data = new Array(ids.length);
+        const data = [];
+        let previous = null;
         for (let k = 0; k < ids.length; k += 1) {
-          data[k] = { x: (ids[k] - newest) * binS, y: y[k] };
-          if (y[k] !== null && isFinite(y[k])) finite += 1;
+          if (y[k] === null || !isFinite(y[k])) continue;
+          const x = (ids[k] - newest) * binS;
+          if (previous !== null && x - previous > 1.0) data.push({ x: previous + binS, y: null });
+          data.push({ x, y: y[k] });
+          previous = x;
+          finite += 1;
         }
         ds.data = data;
       }
       chart.update('none');
       if (finite >= 2) drawn += 1;
-      ink.push(`${name}:${inkPixels(chart.canvas)}`);
+      ink.push(`${name}:${inkPixels(chart)}`);
     }
     const e = latest.estimates;
     const pts = e && e.points ? e.points.filter((p) => p.thrust_N !== null) : [];
-    pointsChart.data.datasets[0].data = pts.map((p) => ({ x: p.omega_rad_per_s, y: p.thrust_N }));
-    pointsChart.data.datasets[2].data = pts.map((p) => ({ x: p.omega_rad_per_s, y: p.torque_Nm }));
-    const curve = (c) => {
-      if (!c || !pts.length) return [];
-      const top = Math.max(...pts.map((p) => p.omega_rad_per_s)) * 1.1;
-      return Array.from({ length: 41 }, (_, k) => ({ x: top * k / 40, y: c.value * (top * k / 40) ** 2 }));
-    };
-    pointsChart.data.datasets[1].data = curve(e && e.C_T);
-    pointsChart.data.datasets[3].data = curve(e && e.C_Q);
-    pointsChart.update('none');
-    if (pts.length) drawn += 1;
-    ink.push(`points:${inkPixels(pointsChart.canvas)}`);
+    const top = pts.length ? Math.max(...pts.map((p) => p.omega_rad_per_s)) * 1.1 : 0;
+    const curve = (c) => (c && pts.length
+      ? Array.from({ length: 41 }, (_, k) => ({ x: top * k / 40, y: c.value * (top * k / 40) ** 2 }))
+      : []);
+    for (const [name, chart, key, coefficient] of [
+      ['points_thrust', thrustPoints, 'thrust_N', e && e.C_T],
+      ['points_torque', torquePoints, 'torque_Nm', e && e.C_Q]]) {
+      chart.data.datasets[0].data = pts.map((p) => ({ x: p.omega_rad_per_s, y: p[key] }));
+      chart.data.datasets[1].data = curve(coefficient);
+      chart.update('none');
+      if (pts.length) drawn += 1;
+      ink.push(`${name}:${inkPixels(chart)}`);
+    }
     body.dataset.drawn = String(drawn);
     body.dataset.ink = ink.join(',');
   }
