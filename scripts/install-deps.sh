@@ -2,11 +2,14 @@
 # Installs every build and test dependency from Debian's packages (run as root).
 # Does nothing when they are all present already.
 set -euo pipefail
+# chromium is for the dashboard's page test only (measured: 25 packages the
+# CI image lacks, 124 MB to download, ~33 s to install).
 packages=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   libeigen3-dev libceres-dev libnlopt-cxx-dev liblcm-dev liblcm-bin
   libfmt-dev libgtest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libspdlog-dev libbenchmark-dev libpugixml-dev python3
+  libcpp-httplib-dev libjs-chart.js libpng-dev chromium
 )
 missing=()
 for p in "${packages[@]}"; do

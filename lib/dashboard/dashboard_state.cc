@@ -685,12 +685,19 @@ struct DashboardState::Impl {
     c.first_step = first_step;
     c.first_step_utime = first_step_utime;
     c.step_start_utime = step_start_utime;
-    const std::string text = session.text_version != parsed_text_version ? session.rig_text : "";
-    std::string saved = std::move(session.rig_text);
-    session.rig_text.clear();
-    c.session = session;
-    session.rig_text = std::move(saved);
-    c.session.rig_text = text;
+    // Every field but the rig text, which is copied only when it changed.
+    c.session.source = session.source;
+    c.session.session_id = session.session_id;
+    c.session.command = session.command;
+    c.session.hostname = session.hostname;
+    c.session.rig_name = session.rig_name;
+    c.session.rig_file_name = session.rig_file_name;
+    c.session.software_version = session.software_version;
+    c.session.plan_file_name = session.plan_file_name;
+    c.session.pid = session.pid;
+    c.session.text_truncated = session.text_truncated;
+    c.session.text_version = session.text_version;
+    if (session.text_version != parsed_text_version) c.session.rig_text = session.rig_text;
     for (const auto& [name, d] : devices) c.devices.emplace_back(name, d);
     c.supply = supply;
     // Bins complete once two more have started (late samples of a slower

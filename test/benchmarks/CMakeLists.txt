@@ -3,3 +3,4 @@
 find_package(benchmark REQUIRED)
 add_subdirectory(sysid)
 add_subdirectory(logging)
+add_subdirectory(dashboard)
