@@ -935,8 +935,12 @@ struct DashboardState::Impl {
     }
     j["rig"] = std::move(rig);
 
+    // The current run's: none yet when a new configuration has started and
+    // its first window has not completed (the last one's is in `campaign`).
     const ConfigEstimate* current = estimator.current();
-    j["estimates"] = current != nullptr ? EstimateJson(*current, true) : json(nullptr);
+    const bool current_run = current != nullptr && (!c.marker || (current->config == c.marker->config &&
+                                                                   current->kind == c.marker->kind));
+    j["estimates"] = current_run ? EstimateJson(*current, true) : json(nullptr);
     json campaign = json::array();
     for (const ConfigEstimate& e : estimator.configs()) campaign.push_back(EstimateJson(e, false));
     j["campaign"] = std::move(campaign);

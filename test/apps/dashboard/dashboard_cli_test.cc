@@ -124,13 +124,19 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
   for (int fd : stalled) close(fd);
   {
     // Everything drive published reached the dashboard, in spite of the
-    // stalled clients: the same counts and the same last values.
-    std::lock_guard<std::mutex> l(listener.mu);
-    ASSERT_FALSE(listener.ft.empty());
+    // stalled clients: drive's own sample counters (its last device_status)
+    // and the dashboard's message counts agree.
     const json& ch = s["channels"];
-    EXPECT_EQ(ch["SAMARA_FT"]["count"].get<size_t>(), listener.ft.size());
+    const uint64_t ft_published = s["devices"]["load_cell"]["samples"];
+    const uint64_t tt_published = s["devices"]["turntable"]["samples"];
+    EXPECT_GT(ft_published, 100000u);
+    EXPECT_EQ(ch["SAMARA_FT"]["count"].get<uint64_t>(), ft_published);
     EXPECT_EQ(ch["SAMARA_FT"]["lost"], 0);
-    EXPECT_EQ(ch["SAMARA_TURNTABLE_STATE"]["count"].get<size_t>(), listener.tt.size());
+    EXPECT_EQ(ch["SAMARA_TURNTABLE_STATE"]["count"].get<uint64_t>(), tt_published);
+    // The test's own listener got the same, so the values can be compared.
+    std::lock_guard<std::mutex> l(listener.mu);
+    ASSERT_EQ(listener.ft.size(), ft_published) << "the test's LCM listener lost messages";
+    ASSERT_EQ(listener.tt.size(), tt_published) << "the test's LCM listener lost messages";
     EXPECT_EQ(ch["SAMARA_RUN_MARKER"]["count"].get<size_t>(), listener.markers.size());
     const auto& ft = listener.ft.back();
     for (int a = 0; a < 3; ++a) {

@@ -93,10 +93,17 @@ class DashboardProcess {
   int port_ = 0;
 };
 
+// A udpm:// URL with the 8 MiB socket buffer `samara log` and the dashboard
+// use, so a listener in a busy test process keeps up with 10k messages/s.
+inline std::string WithBigReceiveBuffer(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0 || url.find("recv_buf_size=") != std::string::npos) return url;
+  return url + (url.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=8388608";
+}
+
 // Keeps what the rig published, as the dashboard should have seen it.
 class Listener {
  public:
-  explicit Listener(const std::string& url) : lcm_(url) {
+  explicit Listener(const std::string& url) : lcm_(WithBigReceiveBuffer(url)) {
     Sub<samara::force_torque_t>(channels::kForceTorque, &Listener::OnFt);
     Sub<samara::turntable_state_t>(channels::kTurntableState, &Listener::OnTt);
     Sub<samara::run_marker_t>(channels::kRunMarker, &Listener::OnMarker);

@@ -391,6 +391,29 @@ TEST(DashboardState, GeometryThatArrivesLateStillGivesTheEstimates) {
   EXPECT_EQ(State(late, run.EndUtime() + 1'400'000)["rig"]["source"], "SAMARA_SESSION");
 }
 
+TEST(DashboardState, ANewConfigurationStartsItsOwnEstimates) {
+  DashboardState s;
+  s.OnMessage("SAMARA_SESSION", Session(SimWingText()), kT0);
+  SyntheticRun run;
+  for (const auto& e : run.Events()) testing::Feed(s, e);
+  json j = State(s, run.EndUtime() + 1'000'000);
+  ASSERT_EQ(j["estimates"]["config"], "w3_b20");
+  // The next configuration of a campaign begins with its rest.
+  samara::run_marker_t m{};
+  m.utime = run.EndUtime() + 2'000'000;
+  m.step = 0;
+  m.kind = "wing";
+  m.config = "w3_b30";
+  m.phase = samara::run_marker_t::PHASE_REST;
+  s.OnMessage("SAMARA_RUN_MARKER", m, m.utime);
+  j = State(s, m.utime + 100000);
+  EXPECT_EQ(j["config"], "w3_b30");
+  EXPECT_TRUE(j["estimates"].is_null()) << j["estimates"].dump();
+  ASSERT_EQ(j["campaign"].size(), 1u);
+  EXPECT_EQ(j["campaign"][0]["config"], "w3_b20");
+  EXPECT_FALSE(j["campaign"][0]["C_T"].is_null());
+}
+
 TEST(DashboardState, ABadRigFileIsReportedAndGivesNoThrust) {
   DashboardState s;
   s.OnMessage("SAMARA_SESSION", Session("[sim.load_cell]\narm_m = -1\n"), kT0);
