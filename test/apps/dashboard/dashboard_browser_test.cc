@@ -56,7 +56,6 @@ TEST(DashboardPage, DrawsEveryPlotInHeadlessChromiumWithNoConsoleError) {
   const std::string url = "udpm://239.255.76.67:7725?ttl=0";
   const fs::path dir = samara::logio::testing::MakeTempDir("dashboard-page");
   Listener listener(url);
-  SessionStandIn stand_in(url, SimWingPath(), &listener);
   DashboardProcess dash(dir, "page", {"--url", url, "--listen", "127.0.0.1:0"});
   ASSERT_GT(dash.port(), 0) << dash.err();
   Child drive({SAMARA_CLI_PATH, "drive", SimWingPath(), "--url", url, "--time-scale", "10", "--quiet"},

@@ -61,7 +61,6 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
   const fs::path dir = samara::logio::testing::MakeTempDir("dashboard-cli");
   Listener listener(url);
   ASSERT_TRUE(listener.good());
-  SessionStandIn stand_in(url, SimWingPath(), &listener);
   DashboardProcess dash(dir, "live", {"--url", url, "--listen", "127.0.0.1:0"});
   ASSERT_GT(dash.port(), 0) << dash.err();
   EXPECT_EQ(dash.host(), "127.0.0.1");
@@ -93,7 +92,11 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
     matched = s["config"] == m.config && s["step"] == m.step && s["phase"] == kPhaseNames[m.phase] &&
               s["turntable_commanded_rad_per_s"] == tt.commanded_rate_rad_per_s &&
               std::abs(s["turntable_rate_rad_per_s"].get<double>() - tt.rate_rad_per_s) < 0.05 &&
-              s["setpoint_rate_rad_per_s"] == m.setpoint_rate_rad_per_s;
+              s["setpoint_rate_rad_per_s"] == m.setpoint_rate_rad_per_s &&
+              s["progress"]["planned_steps"] == m.planned_steps &&
+              s["progress"]["phase_planned_s"] == m.planned_duration_s &&
+              s["progress"]["eta_wall_s"].is_number() && s["progress"]["eta_wall_s"] > 0.0 &&
+              s["progress"]["run_remaining_s"] > s["progress"]["phase_remaining_s"];
     if (!matched) {
       ADD_FAILURE() << "attempt " << attempt << ": " << s["config"] << " " << s["step"] << " " << s["phase"]
                     << " " << s["turntable_rate_rad_per_s"] << " vs " << m.config << " " << m.step
@@ -147,6 +150,12 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
     EXPECT_EQ(s["phase"], "done");
     EXPECT_EQ(s["dashboard"]["decode_errors"], 0);
     EXPECT_EQ(s["rig"]["geometry"]["thrust_axis"], "Tx");
+    // The rig is drive's own announcement.
+    ASSERT_FALSE(listener.sessions.empty());
+    EXPECT_EQ(s["rig"]["source"], "SAMARA_SESSION");
+    EXPECT_EQ(s["rig"]["session_id"], listener.sessions.back().session_id);
+    EXPECT_EQ(s["rig"]["name"], "sim_wing");
+    EXPECT_EQ(s["progress"]["run_remaining_s"], 0.0);
   }
   // The live estimates are those of the recorded run.
   std::vector<sysid::ThrustTorquePoint> points;

@@ -1,7 +1,6 @@
 // Helpers of the `samara dashboard` end-to-end tests: the dashboard and
 // `samara drive` as child processes on a host-only LCM URL, an LCM listener
-// that keeps what drive published, a stand-in for session_info_t while the
-// publisher does not send one, and HTTP/SSE clients.
+// that keeps what drive published, and HTTP/SSE clients.
 #pragma once
 
 #include <arpa/inet.h>
@@ -163,51 +162,6 @@ class Listener {
 
   lcm::LCM lcm_;
   std::vector<std::unique_ptr<void, void (*)(void*)>> holders_;
-  std::atomic<bool> done_{false};
-  std::thread thread_;
-};
-
-// Publishes a session_info_t with the rig file once a second for as long as
-// no other publisher on the URL sends one (a `samara drive` that predates
-// SAMARA_SESSION), so the dashboard knows the rig's geometry either way.
-class SessionStandIn {
- public:
-  SessionStandIn(const std::string& url, const std::string& rig_path, Listener* listener)
-      : lcm_(url), listener_(listener) {
-    msg_.session_id = 777;
-    msg_.software_version = "dashboard test stand-in";
-    msg_.hostname = "test";
-    msg_.pid = static_cast<int32_t>(getpid());
-    msg_.command = "drive";
-    msg_.rig_name = "sim_wing";
-    msg_.rig_file_name = rig_path;
-    msg_.rig_file_toml = ReadText(rig_path);
-    thread_ = std::thread([this] {
-      while (!done_) {
-        bool other = false;
-        {
-          std::lock_guard<std::mutex> l(listener_->mu);
-          for (const auto& s : listener_->sessions) other = other || s.pid != msg_.pid;
-        }
-        if (!other) {
-          msg_.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                           std::chrono::system_clock::now().time_since_epoch())
-                           .count();
-          lcm_.publish(channels::kSession, &msg_);
-        }
-        for (int k = 0; k < 10 && !done_; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    });
-  }
-  ~SessionStandIn() {
-    done_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  lcm::LCM lcm_;
-  Listener* listener_;
-  samara::session_info_t msg_{};
   std::atomic<bool> done_{false};
   std::thread thread_;
 };

@@ -3,8 +3,8 @@
 //  stream: the worst real bench traffic — force_torque_t 7000 Hz,
 //    turntable_state_t 1000 Hz, power_t 1000 Hz — for --duration-s;
 //  sim: `samara drive datasets/rigs/sim_wing.toml --time-scale 10` to the
-//    end of its schedule (≈ 10.6k messages/s for 14 s), with the rig file
-//    on SAMARA_SESSION so the live reduction runs.
+//    end of its schedule (≈ 10.6k messages/s for 14 s; drive's
+//    session_info_t carries the rig file, so the live reduction runs).
 // Prints, per mode, the dashboard's CPU (its own /proc counters over the
 // run, in % of one core), the messages it lost (published − counted in its
 // /api/state, and the sequence gaps it saw), the event rate each client
@@ -27,7 +27,6 @@
 #include "lib/bus/lcm_bus.h"
 #include "samara/force_torque_t.hpp"
 #include "samara/power_t.hpp"
-#include "samara/session_info_t.hpp"
 #include "samara/turntable_state_t.hpp"
 #include "test/apps/dashboard/dashboard_cli_util.h"
 
@@ -199,25 +198,6 @@ Outcome RunSim(const std::string& url, const fs::path& dir, int n_clients) {
   DashboardProcess dash(dir, "sim", {"--url", url, "--listen", "127.0.0.1:0"});
   if (dash.port() <= 0) std::exit(1);
   const pid_t pid = PidOfDashboard(url);
-  // The rig file on SAMARA_SESSION, as drive publishes it: the live
-  // reduction and fit run as they would on the bench.
-  samara::bus::LcmBus bus(url);
-  samara::session_info_t session{};
-  session.session_id = 1;
-  session.command = "drive";
-  session.rig_name = "sim_wing";
-  session.rig_file_name = samara::dashboard::testing::SimWingPath();
-  session.rig_file_toml = ReadText(session.rig_file_name);
-  std::atomic<bool> done{false};
-  std::atomic<uint64_t> sessions{0};
-  std::thread publisher([&] {
-    while (!done) {
-      session.utime = WallUs();
-      (void)bus.Publish(samara::channels::kSession, session);
-      ++sessions;
-      for (int k = 0; k < 10 && !done; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-  });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const double cpu0 = CpuSeconds(pid);
   const auto t0 = std::chrono::steady_clock::now();
@@ -229,8 +209,6 @@ Outcome RunSim(const std::string& url, const fs::path& dir, int n_clients) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = CpuSeconds(pid) - cpu0;
   clients.Join();
-  done = true;
-  publisher.join();
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   const json s = dash.State();
   // "rig sim_wing: … s on the rig clock (… s wall), N messages on URL"
@@ -238,7 +216,7 @@ Outcome RunSim(const std::string& url, const fs::path& dir, int n_clients) {
   const size_t at = out.find(" messages on ");
   const size_t start = out.rfind(' ', at - 1) + 1;
   const long long published = at == std::string::npos ? -1 : std::stoll(out.substr(start, at - start));
-  const long long counted = s["dashboard"]["messages"].get<long long>() - static_cast<long long>(sessions);
+  const long long counted = s["dashboard"]["messages"].get<long long>();
   Outcome o;
   o.cpu_percent = 100 * cpu / wall;
   o.lost = code == 0 && published >= 0 ? published - counted : -1;
