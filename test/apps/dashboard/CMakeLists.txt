@@ -1,7 +1,10 @@
 # `samara dashboard` end to end: the CLI as a subprocess (SAMARA_CLI_PATH)
 # against `samara drive` of the simulated rig on host-only multicast, and
 # the page in headless Chromium when the machine has it.
-find_program(LCM_LOGPLAYER_EXECUTABLE lcm-logplayer REQUIRED)
+# lcm-logplayer as found at configure time (top-level CMakeLists.txt).
+if(NOT LCM_LOGPLAYER_EXECUTABLE)
+  message(FATAL_ERROR "lcm-logplayer is needed by dashboard_cli_test (Debian: liblcm-bin)")
+endif()
 samara_add_test(dashboard_cli_test SOURCES dashboard_cli_test.cc TIMEOUT 300
   LIBS samara::lcmtypes samara::reduction samara::sysid PkgConfig::CPP_HTTPLIB
        nlohmann_json::nlohmann_json Threads::Threads)
