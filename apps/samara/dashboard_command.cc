@@ -76,14 +76,13 @@ void RunDashboard(const DashboardCliOptions& o) {
   (*feed)->Stop();
   const dashboard::FeedCounters c = state.counters();
   const dashboard::ServerStats s = (*server)->stats();
-  std::printf("samara dashboard: %llu messages (%llu lost by sequence, %llu undecodable), "
-              "%llu requests, %llu streams, %llu events sent\n",
-              static_cast<unsigned long long>(c.messages),
-              static_cast<unsigned long long>(c.sequence_lost),
-              static_cast<unsigned long long>(c.decode_errors),
-              static_cast<unsigned long long>(s.requests),
-              static_cast<unsigned long long>(s.streams_opened),
-              static_cast<unsigned long long>(s.events_sent));
+  std::printf(
+      "samara dashboard: %llu messages (%llu lost by sequence, %llu undecodable), "
+      "%llu requests, %llu streams, %llu events sent\n",
+      static_cast<unsigned long long>(c.messages), static_cast<unsigned long long>(c.sequence_lost),
+      static_cast<unsigned long long>(c.decode_errors), static_cast<unsigned long long>(s.requests),
+      static_cast<unsigned long long>(s.streams_opened),
+      static_cast<unsigned long long>(s.events_sent));
   if (Status h = (*feed)->health(); !h.ok()) throw CommandError{h.message(), kExitBadInput};
 }
 
@@ -92,8 +91,9 @@ void RunDashboard(const DashboardCliOptions& o) {
 void AddDashboardCommand(CLI::App& app) {
   auto opt = std::make_shared<DashboardCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "dashboard", "Serve a live, read-only page of the rig publishing on LCM (plots, progress, "
-                   "channel health, live C_T/C_Q) until SIGINT/SIGTERM");
+      "dashboard",
+      "Serve a live, read-only page of the rig publishing on LCM (plots, progress, "
+      "channel health, live C_T/C_Q) until SIGINT/SIGTERM");
   cmd->add_option("--url", opt->url,
                   "LCM URL (default LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   cmd->add_option("--listen", opt->listen,

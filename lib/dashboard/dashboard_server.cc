@@ -53,7 +53,8 @@ Result<std::pair<std::string, int>> ParseListenAddress(const std::string& text) 
     port_text = text.substr(colon + 1);
   }
   int port = -1;
-  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (host.empty() || ec != std::errc() || end != port_text.data() + port_text.size() || port < 0 ||
       port > 65535) {
     return InvalidArgumentError("'" + text + "': expected HOST:PORT with a port in 0..65535");
@@ -106,8 +107,7 @@ struct DashboardServer::Impl {
         return httplib::Server::HandlerResponse::Handled;
       }
       // req.path is percent-decoded: "%2e%2e" arrives here as "..".
-      if (req.path.find("..") != std::string::npos ||
-          req.path.find('\\') != std::string::npos ||
+      if (req.path.find("..") != std::string::npos || req.path.find('\\') != std::string::npos ||
           req.path.find('\0') != std::string::npos) {
         res.status = 400;
         res.set_content("400 bad path\n", "text/plain; charset=utf-8");
@@ -117,8 +117,9 @@ struct DashboardServer::Impl {
     });
     http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
       if (res.body.empty()) {
-        res.set_content(fmt::format("{} {}\n", res.status, res.status == 404 ? "not found" : "error"),
-                        "text/plain; charset=utf-8");
+        res.set_content(
+            fmt::format("{} {}\n", res.status, res.status == 404 ? "not found" : "error"),
+            "text/plain; charset=utf-8");
       }
     });
     http.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
@@ -235,9 +236,10 @@ Result<std::unique_ptr<DashboardServer>> DashboardServer::Start(DashboardState* 
     s->port_ = options.port;
   }
   if (s->port_ <= 0) {
-    return UnavailableError(fmt::format("cannot listen on {}:{} (address in use, or not an "
-                                        "address of this host)",
-                                        options.host, options.port));
+    return UnavailableError(
+        fmt::format("cannot listen on {}:{} (address in use, or not an "
+                    "address of this host)",
+                    options.host, options.port));
   }
   state->Update(NowUtime());  // /api/state answers from the first request
   m.ticker_thread = std::thread(&Impl::Ticker, &m);

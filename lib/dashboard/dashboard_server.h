@@ -34,8 +34,8 @@ struct ServerOptions {
 struct ServerStats {
   uint64_t requests = 0;
   uint64_t streams_opened = 0;
-  uint64_t streams_refused = 0;   // 503: max_streams reached
-  uint64_t streams_dropped = 0;   // a write failed: the client left or stopped reading
+  uint64_t streams_refused = 0;  // 503: max_streams reached
+  uint64_t streams_dropped = 0;  // a write failed: the client left or stopped reading
   uint64_t events_sent = 0;
   int streams_active = 0;
 };

@@ -57,8 +57,13 @@ Source SourceOf(std::string_view channel) {
 // Channels that publish periodically, so silence means a stalled sensor.
 bool IsPeriodic(Source s) {
   switch (s) {
-    case Source::kForceTorque: case Source::kTurntable: case Source::kPower:
-    case Source::kSupply: case Source::kTach: case Source::kDeviceStatus: case Source::kSession:
+    case Source::kForceTorque:
+    case Source::kTurntable:
+    case Source::kPower:
+    case Source::kSupply:
+    case Source::kTach:
+    case Source::kDeviceStatus:
+    case Source::kSession:
       return true;
     default:
       return false;
@@ -170,9 +175,9 @@ void AppendArray(std::string* out, const std::vector<double>& v) {
 std::string SeriesJson(const std::vector<Bin>& bins, double bin_s,
                        const std::optional<reduction::LoadCellGeometry>& g) {
   constexpr int kColumns = 15;
-  static const char* kNames[kColumns] = {"rate",  "commanded", "setpoint", "tach",   "fx",
-                                         "fy",    "fz",        "tx",       "ty",     "tz",
-                                         "thrust", "torque",   "voltage",  "current", "power"};
+  static const char* kNames[kColumns] = {"rate",   "commanded", "setpoint", "tach",    "fx",
+                                         "fy",     "fz",        "tx",       "ty",      "tz",
+                                         "thrust", "torque",    "voltage",  "current", "power"};
   std::vector<std::vector<double>> col(kColumns);
   for (auto& c : col) c.reserve(bins.size());
   std::string out = fmt::format("{{\"bin_s\":{},\"bin\":[", bin_s);
@@ -229,11 +234,16 @@ json PointsJson(const ConfigEstimate& c) {
 }
 
 json EstimateJson(const ConfigEstimate& c, bool with_points) {
-  json e = {{"config", c.config},   {"wing", c.wing},
-            {"kind", c.kind},       {"beta_deg", OrNull(c.beta_deg)},
-            {"n_points", c.points.size()}, {"windows_failed", c.windows_failed},
-            {"C_T", nullptr},       {"C_Q", nullptr},
-            {"thrust_rmse_N", nullptr}, {"torque_rmse_Nm", nullptr},
+  json e = {{"config", c.config},
+            {"wing", c.wing},
+            {"kind", c.kind},
+            {"beta_deg", OrNull(c.beta_deg)},
+            {"n_points", c.points.size()},
+            {"windows_failed", c.windows_failed},
+            {"C_T", nullptr},
+            {"C_Q", nullptr},
+            {"thrust_rmse_N", nullptr},
+            {"torque_rmse_Nm", nullptr},
             {"message", c.message}};
   if (c.fit) {
     e["C_T"] = {{"value", c.fit->C_T.value}, {"se", c.fit->C_T.se}, {"unit", "N s^2"}};
@@ -360,7 +370,8 @@ struct DashboardState::Impl {
       head_id = id;
       bins[static_cast<size_t>(((id % n) + n) % n)].Reset(id);
     } else if (id > head_id) {
-      for (int64_t k = head_id + 1; k <= id; ++k) bins[static_cast<size_t>(((k % n) + n) % n)].Reset(k);
+      for (int64_t k = head_id + 1; k <= id; ++k)
+        bins[static_cast<size_t>(((k % n) + n) % n)].Reset(k);
       head_id = id;
     } else if (id <= head_id - n) {
       if (++stale_samples > 1000) {  // a new clock (a restarted simulator): start over
@@ -636,18 +647,31 @@ struct DashboardState::Impl {
     const Source source = SourceOf(ch);
     std::lock_guard<std::mutex> lock(mu);
     switch (source) {
-      case Source::kForceTorque: return Decode(ch, source, &ft_msg, data, size, rx);
-      case Source::kTurntable: return Decode(ch, source, &tt_msg, data, size, rx);
-      case Source::kPower: return Decode(ch, source, &power_msg, data, size, rx);
-      case Source::kSupply: return Decode(ch, source, &supply_msg, data, size, rx);
-      case Source::kTach: return Decode(ch, source, &tach_msg, data, size, rx);
-      case Source::kRunMarker: return Decode(ch, source, &marker_msg, data, size, rx);
-      case Source::kDeviceStatus: return Decode(ch, source, &status_msg, data, size, rx);
-      case Source::kSession: return Decode(ch, source, &session_msg, data, size, rx);
-      case Source::kLogInfo: return Decode(ch, source, &log_info_msg, data, size, rx);
-      case Source::kTurntableCommand: return Decode(ch, source, &tt_cmd_msg, data, size, rx);
-      case Source::kSupplyCommand: return Decode(ch, source, &supply_cmd_msg, data, size, rx);
-      case Source::kOther: Count(ch, source, size, rx); return;
+      case Source::kForceTorque:
+        return Decode(ch, source, &ft_msg, data, size, rx);
+      case Source::kTurntable:
+        return Decode(ch, source, &tt_msg, data, size, rx);
+      case Source::kPower:
+        return Decode(ch, source, &power_msg, data, size, rx);
+      case Source::kSupply:
+        return Decode(ch, source, &supply_msg, data, size, rx);
+      case Source::kTach:
+        return Decode(ch, source, &tach_msg, data, size, rx);
+      case Source::kRunMarker:
+        return Decode(ch, source, &marker_msg, data, size, rx);
+      case Source::kDeviceStatus:
+        return Decode(ch, source, &status_msg, data, size, rx);
+      case Source::kSession:
+        return Decode(ch, source, &session_msg, data, size, rx);
+      case Source::kLogInfo:
+        return Decode(ch, source, &log_info_msg, data, size, rx);
+      case Source::kTurntableCommand:
+        return Decode(ch, source, &tt_cmd_msg, data, size, rx);
+      case Source::kSupplyCommand:
+        return Decode(ch, source, &supply_cmd_msg, data, size, rx);
+      case Source::kOther:
+        Count(ch, source, size, rx);
+        return;
     }
   }
 
@@ -797,8 +821,8 @@ struct DashboardState::Impl {
       parsed_text_version = c.session.text_version;
       std::optional<reduction::LoadCellGeometry> g;
       if (c.session.text_truncated) {
-        geometry_message = fmt::format("the rig file text is over {} bytes; not read",
-                                       options.max_text_bytes);
+        geometry_message =
+            fmt::format("the rig file text is over {} bytes; not read", options.max_text_bytes);
       } else {
         auto parsed = GeometryFromRigText(c.session.rig_text, c.session.rig_file_name);
         if (!parsed.ok()) {
@@ -839,10 +863,14 @@ struct DashboardState::Impl {
                          age_s > std::max(options.stale_min_s, rate > 0 ? 10.0 / rate : 0.0);
       const bool lost_recent =
           ch.last_loss_receive > 0 && wall - ch.last_loss_receive < options.loss_highlight_s * 1e6;
-      channels_json[name] = {{"count", ch.count},         {"rate_Hz", rate},
-                             {"lost", ch.lost},           {"lost_recent", lost_recent},
-                             {"malformed", ch.malformed}, {"bytes", ch.bytes},
-                             {"age_s", age_s},            {"stale", stale},
+      channels_json[name] = {{"count", ch.count},
+                             {"rate_Hz", rate},
+                             {"lost", ch.lost},
+                             {"lost_recent", lost_recent},
+                             {"malformed", ch.malformed},
+                             {"bytes", ch.bytes},
+                             {"age_s", age_s},
+                             {"stale", stale},
                              {"periodic", IsPeriodic(ch.source)}};
     }
     j["channels"] = std::move(channels_json);
@@ -896,10 +924,12 @@ struct DashboardState::Impl {
     for (int k = 1; k < static_cast<int>(c.supply.size()); ++k) {
       const SupplyChannel& s = c.supply[static_cast<size_t>(k)];
       if (!s.seen) continue;
-      supply_json.push_back({{"channel", k}, {"output_on", s.on},
+      supply_json.push_back({{"channel", k},
+                             {"output_on", s.on},
                              {"set_voltage_V", OrNull(s.set_voltage)},
                              {"set_current_A", OrNull(s.set_current)},
-                             {"voltage_V", OrNull(s.voltage)}, {"current_A", OrNull(s.current)}});
+                             {"voltage_V", OrNull(s.voltage)},
+                             {"current_A", OrNull(s.current)}});
     }
     j["supply"] = std::move(supply_json);
 
@@ -909,8 +939,12 @@ struct DashboardState::Impl {
       devices_json[name] = {
           {"state", d.lifecycle_state >= 0 && d.lifecycle_state <= 3 ? kStates[d.lifecycle_state]
                                                                      : "unknown"},
-          {"backend_uri", d.backend_uri}, {"samples", d.samples}, {"dropped", d.dropped},
-          {"malformed", d.malformed},     {"timeouts", d.timeouts}, {"last_fault", d.last_fault},
+          {"backend_uri", d.backend_uri},
+          {"samples", d.samples},
+          {"dropped", d.dropped},
+          {"malformed", d.malformed},
+          {"timeouts", d.timeouts},
+          {"last_fault", d.last_fault},
           {"age_s", (wall - d.receive) * 1e-6}};
     }
     j["devices"] = std::move(devices_json);
@@ -938,8 +972,9 @@ struct DashboardState::Impl {
     // The current run's: none yet when a new configuration has started and
     // its first window has not completed (the last one's is in `campaign`).
     const ConfigEstimate* current = estimator.current();
-    const bool current_run = current != nullptr && (!c.marker || (current->config == c.marker->config &&
-                                                                   current->kind == c.marker->kind));
+    const bool current_run =
+        current != nullptr &&
+        (!c.marker || (current->config == c.marker->config && current->kind == c.marker->kind));
     j["estimates"] = current_run ? EstimateJson(*current, true) : json(nullptr);
     json campaign = json::array();
     for (const ConfigEstimate& e : estimator.configs()) campaign.push_back(EstimateJson(e, false));
@@ -996,8 +1031,8 @@ struct DashboardState::Impl {
       }
     }
     auto h = std::make_shared<const std::string>(
-        fmt::format("{{\"version\":{},\"window_s\":{},\"series\":{}}}", version,
-                    options.window_s, SeriesJson(all, options.bin_s, g)));
+        fmt::format("{{\"version\":{},\"window_s\":{},\"series\":{}}}", version, options.window_s,
+                    SeriesJson(all, options.bin_s, g)));
     std::lock_guard<std::mutex> lock(snap_mu);
     history = h;
     history_version = version;
@@ -1009,8 +1044,8 @@ struct DashboardState::Impl {
     // REST or MEASURE open, up to four closing, one being reduced), the
     // capped tables and texts.
     const PhaseWindow probe(options.max_window_samples);
-    return bins.size() * sizeof(Bin) * 2 + 7 * probe.ApproxBytes() +
-           options.max_channels * 256 + options.max_devices * 512 +
+    return bins.size() * sizeof(Bin) * 2 + 7 * probe.ApproxBytes() + options.max_channels * 256 +
+           options.max_devices * 512 +
            options.max_configs * options.max_points * sizeof(LivePoint) +
            2 * options.max_text_bytes;
   }
@@ -1025,10 +1060,10 @@ void DashboardState::OnEncoded(std::string_view channel, const void* data, size_
   impl_->OnEncoded(channel, data, size, receive_utime);
 }
 
-#define SAMARA_DASHBOARD_ON_MESSAGE(Type)                                                  \
-  void DashboardState::OnMessage(std::string_view channel, const samara::Type& m,          \
-                                 int64_t receive_utime) {                                  \
-    impl_->OnTyped(channel, m, receive_utime);                                             \
+#define SAMARA_DASHBOARD_ON_MESSAGE(Type)                                         \
+  void DashboardState::OnMessage(std::string_view channel, const samara::Type& m, \
+                                 int64_t receive_utime) {                         \
+    impl_->OnTyped(channel, m, receive_utime);                                    \
   }
 SAMARA_DASHBOARD_ON_MESSAGE(force_torque_t)
 SAMARA_DASHBOARD_ON_MESSAGE(turntable_state_t)

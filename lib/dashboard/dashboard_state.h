@@ -54,14 +54,14 @@ struct DashboardOptions {
   // Samples of one REST or MEASURE window kept for the live reduction, per
   // series (decimated evenly beyond: 2^16 load-cell samples ≈ 3.7 MiB).
   size_t max_window_samples = size_t{1} << 16;
-  size_t max_channels = 128;   // more distinct channel names are counted as "(other)"
+  size_t max_channels = 128;  // more distinct channel names are counted as "(other)"
   size_t max_devices = 64;
-  size_t max_points = 1000;    // per configuration
+  size_t max_points = 1000;  // per configuration
   size_t max_configs = 64;
   size_t max_text_bytes = size_t{1} << 20;  // rig file text kept
-  double stale_min_s = 1.0;    // a sensor channel is stale after max(this, 10 periods)
-  double loss_highlight_s = 10.0;  // a channel shows red this long after a loss
-  double rate_window_s = 2.0;  // message rates are averaged over this
+  double stale_min_s = 1.0;                 // a sensor channel is stale after max(this, 10 periods)
+  double loss_highlight_s = 10.0;           // a channel shows red this long after a loss
+  double rate_window_s = 2.0;               // message rates are averaged over this
 };
 
 struct Snapshot {
@@ -73,9 +73,9 @@ struct Snapshot {
 // What the feeding side has counted, for the benchmark and the summary line.
 struct FeedCounters {
   uint64_t messages = 0;
-  uint64_t decode_errors = 0;  // messages on a samara channel that did not decode
-  uint64_t sequence_lost = 0;  // gaps in the sequence fields, all channels
-  uint64_t feed_overflows = 0; // reported by the feed (OnFeedOverflow)
+  uint64_t decode_errors = 0;   // messages on a samara channel that did not decode
+  uint64_t sequence_lost = 0;   // gaps in the sequence fields, all channels
+  uint64_t feed_overflows = 0;  // reported by the feed (OnFeedOverflow)
 };
 
 class DashboardState {
@@ -93,7 +93,8 @@ class DashboardState {
   // The same for a message already decoded (in-process publishers): exactly
   // the effect of encoding it and calling OnEncoded.
   void OnMessage(std::string_view channel, const samara::force_torque_t& m, int64_t receive_utime);
-  void OnMessage(std::string_view channel, const samara::turntable_state_t& m, int64_t receive_utime);
+  void OnMessage(std::string_view channel, const samara::turntable_state_t& m,
+                 int64_t receive_utime);
   void OnMessage(std::string_view channel, const samara::power_t& m, int64_t receive_utime);
   void OnMessage(std::string_view channel, const samara::supply_state_t& m, int64_t receive_utime);
   void OnMessage(std::string_view channel, const samara::tachometer_t& m, int64_t receive_utime);
@@ -101,8 +102,10 @@ class DashboardState {
   void OnMessage(std::string_view channel, const samara::device_status_t& m, int64_t receive_utime);
   void OnMessage(std::string_view channel, const samara::session_info_t& m, int64_t receive_utime);
   void OnMessage(std::string_view channel, const samara::log_info_t& m, int64_t receive_utime);
-  void OnMessage(std::string_view channel, const samara::turntable_command_t& m, int64_t receive_utime);
-  void OnMessage(std::string_view channel, const samara::supply_command_t& m, int64_t receive_utime);
+  void OnMessage(std::string_view channel, const samara::turntable_command_t& m,
+                 int64_t receive_utime);
+  void OnMessage(std::string_view channel, const samara::supply_command_t& m,
+                 int64_t receive_utime);
   // Messages the feed lost before they reached this state (its own queue).
   void OnFeedOverflow(std::string_view channel, uint64_t messages);
 
@@ -114,7 +117,8 @@ class DashboardState {
   std::shared_ptr<const Snapshot> Latest() const;
   // The first snapshot newer than `version`, waiting up to `timeout`;
   // nullptr on timeout or after Close().
-  std::shared_ptr<const Snapshot> WaitNewer(uint64_t version, std::chrono::milliseconds timeout) const;
+  std::shared_ptr<const Snapshot> WaitNewer(uint64_t version,
+                                            std::chrono::milliseconds timeout) const;
   // Wakes every WaitNewer (the server is stopping).
   void Close();
   // Every plot bin of the window (the page loads it once, then follows the

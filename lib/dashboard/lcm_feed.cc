@@ -22,11 +22,12 @@ Result<std::unique_ptr<LcmFeed>> LcmFeed::Start(DashboardState* state,
       [](const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
         // The receive thread's only work: one state update per message.
         static_cast<LcmFeed*>(self)->state_->OnEncoded(channel, rbuf->data, rbuf->data_size,
-                                                        rbuf->recv_utime);
+                                                       rbuf->recv_utime);
       },
       f.get());
   if (sub == nullptr) {
-    return InvalidArgumentError("cannot subscribe to channel regex '" + options.channel_regex + "'");
+    return InvalidArgumentError("cannot subscribe to channel regex '" + options.channel_regex +
+                                "'");
   }
   lcm_subscription_set_queue_capacity(sub, options.queue_capacity);
   f->subscription_ = sub;
@@ -52,7 +53,8 @@ void LcmFeed::Stop() {
   running_ = false;
   if (thread_.joinable()) thread_.join();
   if (subscription_ != nullptr) {
-    lcm_unsubscribe(bus_->raw().getUnderlyingLCM(), static_cast<lcm_subscription_t*>(subscription_));
+    lcm_unsubscribe(bus_->raw().getUnderlyingLCM(),
+                    static_cast<lcm_subscription_t*>(subscription_));
     subscription_ = nullptr;
   }
 }

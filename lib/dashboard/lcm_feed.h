@@ -17,15 +17,16 @@
 namespace samara::dashboard {
 
 struct LcmFeedOptions {
-  std::string url;                   // "" = bus::DefaultLcmUrl()
+  std::string url;  // "" = bus::DefaultLcmUrl()
   std::string channel_regex = ".*";
-  int queue_capacity = 1 << 16;      // LCM's per-subscription queue (default 30)
+  int queue_capacity = 1 << 16;  // LCM's per-subscription queue (default 30)
 };
 
 class LcmFeed {
  public:
   // Subscribes and starts the receive thread. The state outlives the feed.
-  static Result<std::unique_ptr<LcmFeed>> Start(DashboardState* state, const LcmFeedOptions& options);
+  static Result<std::unique_ptr<LcmFeed>> Start(DashboardState* state,
+                                                const LcmFeedOptions& options);
   ~LcmFeed();
   LcmFeed(const LcmFeed&) = delete;
   LcmFeed& operator=(const LcmFeed&) = delete;

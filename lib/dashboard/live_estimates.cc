@@ -69,10 +69,14 @@ void LiveEstimator::AddWindow(std::shared_ptr<const PhaseWindow> rest, PhaseWind
     after_rest.phase = reduction::Phase::kSettle;
     markers.push_back(after_rest);
     auto in_rest = [&](int64_t t) { return t >= rest->marker.utime && t < rest->end_utime; };
-    for (const auto& s : rest->wrench.samples()) if (in_rest(s.utime)) wrench.push_back(s);
-    for (const auto& s : rest->rate.samples()) if (in_rest(s.utime)) rate.push_back(s);
-    for (const auto& s : rest->voltage.samples()) if (in_rest(s.utime)) voltage.push_back(s);
-    for (const auto& s : rest->current.samples()) if (in_rest(s.utime)) current.push_back(s);
+    for (const auto& s : rest->wrench.samples())
+      if (in_rest(s.utime)) wrench.push_back(s);
+    for (const auto& s : rest->rate.samples())
+      if (in_rest(s.utime)) rate.push_back(s);
+    for (const auto& s : rest->voltage.samples())
+      if (in_rest(s.utime)) voltage.push_back(s);
+    for (const auto& s : rest->current.samples())
+      if (in_rest(s.utime)) current.push_back(s);
   }
   markers.push_back(measure.marker);
   reduction::PhaseMarker end = measure.marker;
@@ -130,11 +134,10 @@ void LiveEstimator::AddWindow(std::shared_ptr<const PhaseWindow> rest, PhaseWind
 
 void LiveEstimator::SetGeometry(const std::optional<reduction::LoadCellGeometry>& geometry) {
   auto same = [](const reduction::LoadCellGeometry& a, const reduction::LoadCellGeometry& b) {
-    return a.thrust_axis == b.thrust_axis && a.thrust_sign == b.thrust_sign &&
-           a.arm_m == b.arm_m && a.torque_sign == b.torque_sign;
+    return a.thrust_axis == b.thrust_axis && a.thrust_sign == b.thrust_sign && a.arm_m == b.arm_m &&
+           a.torque_sign == b.torque_sign;
   };
-  if (geometry.has_value() == geometry_.has_value() &&
-      (!geometry || same(*geometry, *geometry_))) {
+  if (geometry.has_value() == geometry_.has_value() && (!geometry || same(*geometry, *geometry_))) {
     return;
   }
   geometry_ = geometry;
@@ -159,8 +162,10 @@ void LiveEstimator::SetGeometry(const std::optional<reduction::LoadCellGeometry>
 void LiveEstimator::Refit(ConfigEstimate* c) const {
   c->fit.reset();
   if (!FitsThrustTorque(c->kind)) {
-    c->message = fmt::format("live C_T/C_Q is for wing and tare runs; a '{}' run is identified "
-                             "from its recording (samara reduce, samara sysid)", c->kind);
+    c->message = fmt::format(
+        "live C_T/C_Q is for wing and tare runs; a '{}' run is identified "
+        "from its recording (samara reduce, samara sysid)",
+        c->kind);
     return;
   }
   std::vector<sysid::ThrustTorquePoint> pts;

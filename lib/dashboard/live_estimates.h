@@ -58,8 +58,8 @@ struct PhaseWindow {
   explicit PhaseWindow(size_t capacity = 1 << 17)
       : wrench(capacity), rate(capacity), voltage(capacity), current(capacity) {}
   reduction::PhaseMarker marker;
-  std::string kind;        // run_marker_t.kind: "wing", "tare", ...
-  int64_t end_utime = 0;   // the next marker's time; 0 while the phase lasts
+  std::string kind;       // run_marker_t.kind: "wing", "tare", ...
+  int64_t end_utime = 0;  // the next marker's time; 0 while the phase lasts
   DecimatingBuffer<reduction::WrenchSample> wrench;
   DecimatingBuffer<reduction::RateSample> rate;
   DecimatingBuffer<reduction::ScalarSample> voltage, current;
@@ -85,7 +85,7 @@ struct ConfigEstimate {
   std::vector<LivePoint> points;
   int windows_failed = 0;
   std::optional<sysid::ThrustTorqueFit> fit;  // once two points fit
-  std::string message;  // why there is no fit, or the last window's error
+  std::string message;                        // why there is no fit, or the last window's error
 };
 
 // Thrust [N] and drag torque [N·m] of a mean wrench through the geometry.

@@ -41,7 +41,8 @@ Result<std::optional<reduction::LoadCellGeometry>> GeometryFromRigText(const std
   SAMARA_RETURN_IF_ERROR(number("thrust_sign", &g.thrust_sign));
   SAMARA_RETURN_IF_ERROR(number("torque_sign", &g.torque_sign));
   if (!(g.arm_m > 0.0)) {
-    return OutOfRangeError(fmt::format("{}: {}.arm_m must be positive, got {}", source, where, g.arm_m));
+    return OutOfRangeError(
+        fmt::format("{}: {}.arm_m must be positive, got {}", source, where, g.arm_m));
   }
   if (const toml::node* n = table->get("thrust_axis")) {
     std::optional<std::string> axis = n->value<std::string>();

@@ -8,7 +8,7 @@
 namespace samara::dashboard {
 
 struct WebAsset {
-  const char* path;          // request path, e.g. "/assets/chart.umd.min.js"
+  const char* path;  // request path, e.g. "/assets/chart.umd.min.js"
   const char* content_type;
   const char* body;
   unsigned long size;

@@ -58,49 +58,59 @@ TEST(DashboardPage, DrawsEveryPlotInHeadlessChromiumWithNoConsoleError) {
   Listener listener(url);
   DashboardProcess dash(dir, "page", {"--url", url, "--listen", "127.0.0.1:0"});
   ASSERT_GT(dash.port(), 0) << dash.err();
-  Child drive({SAMARA_CLI_PATH, "drive", SimWingPath(), "--url", url, "--time-scale", "10", "--quiet"},
-              (dir / "drive.out").string(), (dir / "drive.err").string());
+  Child drive(
+      {SAMARA_CLI_PATH, "drive", SimWingPath(), "--url", url, "--time-scale", "10", "--quiet"},
+      (dir / "drive.out").string(), (dir / "drive.err").string());
   // A few seconds of the run: the turntable moves and a window has completed.
-  ASSERT_TRUE(WaitFor([&] {
-    const json s = dash.State();
-    return s.is_object() && s["estimates"].is_object() && s["estimates"]["n_points"] >= 1 &&
-           s["turntable_rate_rad_per_s"].is_number() && s["turntable_rate_rad_per_s"] > 1.0;
-  }, 60)) << dash.State().dump().substr(0, 2000);
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const json s = dash.State();
+        return s.is_object() && s["estimates"].is_object() && s["estimates"]["n_points"] >= 1 &&
+               s["turntable_rate_rad_per_s"].is_number() && s["turntable_rate_rad_per_s"] > 1.0;
+      },
+      60))
+      << dash.State().dump().substr(0, 2000);
 
   HeadlessChromium browser(chromium, (dir / "profile").string(), (dir / "chromium.log").string());
   ASSERT_TRUE(browser.started());
   json target = browser.Call("Target.createTarget", {{"url", "about:blank"}});
   ASSERT_TRUE(target.contains("targetId")) << target.dump() << ReadText(dir / "chromium.log");
-  json attached = browser.Call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
+  json attached =
+      browser.Call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
   ASSERT_TRUE(attached.contains("sessionId")) << attached.dump();
   const std::string session = attached["sessionId"];
   browser.Call("Runtime.enable", json::object(), session);
   browser.Call("Log.enable", json::object(), session);
   browser.Call("Page.enable", json::object(), session);
   browser.Call("Emulation.setDeviceMetricsOverride",
-               {{"width", 1400}, {"height", 1500}, {"deviceScaleFactor", 1}, {"mobile", false}}, session);
+               {{"width", 1400}, {"height", 1500}, {"deviceScaleFactor", 1}, {"mobile", false}},
+               session);
   const std::string page = "http://127.0.0.1:" + std::to_string(dash.port()) + "/";
   json nav = browser.Call("Page.navigate", {{"url", page}}, session);
   ASSERT_TRUE(nav.contains("frameId")) << nav.dump();
 
   // Let the page follow the run until the fit has two points to draw.
   auto dataset = [&] {
-    json r = browser.Call("Runtime.evaluate",
-                          {{"expression", "JSON.stringify(Object.assign({}, document.body.dataset))"},
-                           {"returnByValue", true}},
-                          session);
+    json r =
+        browser.Call("Runtime.evaluate",
+                     {{"expression", "JSON.stringify(Object.assign({}, document.body.dataset))"},
+                      {"returnByValue", true}},
+                     session);
     return r.contains("result") && r["result"].contains("value")
                ? json::parse(r["result"]["value"].get<std::string>(), nullptr, false)
                : json();
   };
   json d;
-  ASSERT_TRUE(WaitFor([&] {
-    browser.Pump(0.5);
-    d = dataset();
-    const json s = dash.State();
-    return d.is_object() && std::stoi(d["events"].get<std::string>()) >= 20 &&
-           std::stoi(d["drawn"].get<std::string>()) >= 7 && s["estimates"]["n_points"] >= 2;
-  }, 90)) << d.dump();
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        browser.Pump(0.5);
+        d = dataset();
+        const json s = dash.State();
+        return d.is_object() && std::stoi(d["events"].get<std::string>()) >= 20 &&
+               std::stoi(d["drawn"].get<std::string>()) >= 7 && s["estimates"]["n_points"] >= 2;
+      },
+      90))
+      << d.dump();
   browser.Pump(1.0);  // one more redraw with the fitted curve
   d = dataset();
   EXPECT_EQ(d["errors"], "0") << d.dump();
@@ -111,16 +121,19 @@ TEST(DashboardPage, DrawsEveryPlotInHeadlessChromiumWithNoConsoleError) {
     const size_t colon = item.find(':');
     ink[item.substr(0, colon)] = std::stoi(item.substr(colon + 1));
   }
-  for (const char* chart : {"rate", "force", "torque", "thrust", "power", "points_thrust", "points_torque"}) {
+  for (const char* chart :
+       {"rate", "force", "torque", "thrust", "power", "points_thrust", "points_torque"}) {
     EXPECT_GT(ink[chart], 20) << chart << " in " << d["ink"];
   }
   json text = browser.Call("Runtime.evaluate",
-                           {{"expression", "document.getElementById('e-ct').textContent + '|' + "
-                                           "document.getElementById('link').textContent"},
+                           {{"expression",
+                             "document.getElementById('e-ct').textContent + '|' + "
+                             "document.getElementById('link').textContent"},
                             {"returnByValue", true}},
                            session);
   EXPECT_NE(text["result"]["value"].get<std::string>().find("±"), std::string::npos) << text.dump();
-  EXPECT_NE(text["result"]["value"].get<std::string>().find("|live"), std::string::npos) << text.dump();
+  EXPECT_NE(text["result"]["value"].get<std::string>().find("|live"), std::string::npos)
+      << text.dump();
 
   json shot = browser.Call("Page.captureScreenshot", {{"format", "png"}}, session);
   ASSERT_TRUE(shot.contains("data")) << shot.dump().substr(0, 300);
@@ -157,7 +170,8 @@ TEST(DashboardPage, DrawsEveryPlotInHeadlessChromiumWithNoConsoleError) {
         (ev["params"]["type"] == "error" || ev["params"]["type"] == "assert")) {
       ADD_FAILURE() << ev.dump();
     }
-    if (method == "Log.entryAdded" && ev["params"]["entry"]["level"] == "error") ADD_FAILURE() << ev.dump();
+    if (method == "Log.entryAdded" && ev["params"]["entry"]["level"] == "error")
+      ADD_FAILURE() << ev.dump();
   }
   browser.Call("Browser.close");
   drive.Signal(SIGINT);

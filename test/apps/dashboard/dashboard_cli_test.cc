@@ -35,7 +35,8 @@ sysid::ThrustTorqueFit OfflineFit(Listener& l, std::vector<sysid::ThrustTorquePo
   }
   std::vector<reduction::WrenchSample> wrench;
   for (const auto& m : l.ft) {
-    wrench.push_back({m.utime, {m.force[0], m.force[1], m.force[2], m.torque[0], m.torque[1], m.torque[2]}});
+    wrench.push_back(
+        {m.utime, {m.force[0], m.force[1], m.force[2], m.torque[0], m.torque[1], m.torque[2]}});
   }
   std::vector<reduction::RateSample> rate;
   for (const auto& m : l.tt) rate.push_back({m.utime, m.rate_rad_per_s});
@@ -49,7 +50,8 @@ sysid::ThrustTorqueFit OfflineFit(Listener& l, std::vector<sysid::ThrustTorquePo
   EXPECT_TRUE(r.ok()) << r.status().ToString();
   points->clear();
   if (r.ok()) {
-    for (const auto& p : r->points) points->push_back({p.omega_rad_per_s.mean, p.thrust_N.mean, p.torque_Nm.mean});
+    for (const auto& p : r->points)
+      points->push_back({p.omega_rad_per_s.mean, p.thrust_N.mean, p.torque_Nm.mean});
   }
   auto fit = sysid::FitThrustTorqueCoefficients(*points);
   EXPECT_TRUE(fit.ok());
@@ -68,28 +70,35 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
   Child logger({SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--rig", SimWingPath(),
                 "--status-s", "0"},
                (dir / "log.out").string(), (dir / "log.err").string());
-  ASSERT_TRUE(WaitFor([&] { return ReadText(dir / "log.err").find("recording") != std::string::npos; }, 20));
-  Child drive({SAMARA_CLI_PATH, "drive", SimWingPath(), "--url", url, "--time-scale", "10", "--quiet"},
-              (dir / "drive.out").string(), (dir / "drive.err").string());
+  ASSERT_TRUE(WaitFor(
+      [&] { return ReadText(dir / "log.err").find("recording") != std::string::npos; }, 20));
+  Child drive(
+      {SAMARA_CLI_PATH, "drive", SimWingPath(), "--url", url, "--time-scale", "10", "--quiet"},
+      (dir / "drive.out").string(), (dir / "drive.err").string());
 
   // Mid-run, 0.5 s into a MEASURE window: the dashboard shows the phase,
   // the setpoint on the wire and the rate drive is publishing.
-  ASSERT_TRUE(WaitFor([&] {
-    std::lock_guard<std::mutex> l(listener.mu);
-    if (listener.markers.empty()) return false;
-    const auto& m = listener.markers.back();
-    const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
-                            std::chrono::steady_clock::now().time_since_epoch()).count();
-    return m.phase == samara::run_marker_t::PHASE_MEASURE && m.step >= 1 &&
-           now - listener.marker_receive_us.back() > 500000;
-  }, 60)) << ReadText(dir / "drive.err");
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(listener.mu);
+        if (listener.markers.empty()) return false;
+        const auto& m = listener.markers.back();
+        const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                                std::chrono::steady_clock::now().time_since_epoch())
+                                .count();
+        return m.phase == samara::run_marker_t::PHASE_MEASURE && m.step >= 1 &&
+               now - listener.marker_receive_us.back() > 500000;
+      },
+      60))
+      << ReadText(dir / "drive.err");
   bool matched = false;
   for (int attempt = 0; attempt < 10 && !matched; ++attempt) {
     const json s = dash.State();
     std::lock_guard<std::mutex> l(listener.mu);
     const auto& m = listener.markers.back();
     const auto& tt = listener.tt.back();
-    matched = s["config"] == m.config && s["step"] == m.step && s["phase"] == kPhaseNames[m.phase] &&
+    matched = s["config"] == m.config && s["step"] == m.step &&
+              s["phase"] == kPhaseNames[m.phase] &&
               s["turntable_commanded_rad_per_s"] == tt.commanded_rate_rad_per_s &&
               std::abs(s["turntable_rate_rad_per_s"].get<double>() - tt.rate_rad_per_s) < 0.05 &&
               s["setpoint_rate_rad_per_s"] == m.setpoint_rate_rad_per_s &&
@@ -98,9 +107,9 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
               s["progress"]["eta_wall_s"].is_number() && s["progress"]["eta_wall_s"] > 0.0 &&
               s["progress"]["run_remaining_s"] > s["progress"]["phase_remaining_s"];
     if (!matched) {
-      ADD_FAILURE() << "attempt " << attempt << ": " << s["config"] << " " << s["step"] << " " << s["phase"]
-                    << " " << s["turntable_rate_rad_per_s"] << " vs " << m.config << " " << m.step
-                    << " " << kPhaseNames[m.phase] << " " << tt.rate_rad_per_s;
+      ADD_FAILURE() << "attempt " << attempt << ": " << s["config"] << " " << s["step"] << " "
+                    << s["phase"] << " " << s["turntable_rate_rad_per_s"] << " vs " << m.config
+                    << " " << m.step << " " << kPhaseNames[m.phase] << " " << tt.rate_rad_per_s;
     }
   }
   EXPECT_TRUE(matched);
@@ -175,7 +184,8 @@ TEST(DashboardCli, FollowsASimulatedRunAndItsReplay) {
   EXPECT_EQ(logger.Wait(), 0);
   EXPECT_EQ(dash.Stop(SIGINT), 0) << dash.err();
   EXPECT_NE(dash.out().find("samara dashboard: "), std::string::npos) << dash.out();
-  EXPECT_NE(dash.out().find(" messages (0 lost by sequence, 0 undecodable)"), std::string::npos) << dash.out();
+  EXPECT_NE(dash.out().find(" messages (0 lost by sequence, 0 undecodable)"), std::string::npos)
+      << dash.out();
 
   // The recorded log, replayed by lcm-logplayer to another dashboard,
   // gives the same estimates: its rig comes from the log.
@@ -216,9 +226,11 @@ TEST(DashboardCli, TheHttpContractOfTheShippedCommand) {
     EXPECT_EQ(r->status, 405);
   }
   for (const char* path : {"/assets/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd"}) {
-    const std::string res = RawRequest("127.0.0.1", dash.port(),
-                                       std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
-    EXPECT_TRUE(res.rfind("HTTP/1.1 400", 0) == 0 || res.rfind("HTTP/1.1 404", 0) == 0) << res.substr(0, 60);
+    const std::string res = RawRequest(
+        "127.0.0.1", dash.port(),
+        std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_TRUE(res.rfind("HTTP/1.1 400", 0) == 0 || res.rfind("HTTP/1.1 404", 0) == 0)
+        << res.substr(0, 60);
     EXPECT_EQ(res.find("root:"), std::string::npos);
   }
   double rate = 0;
@@ -229,8 +241,10 @@ TEST(DashboardCli, TheHttpContractOfTheShippedCommand) {
 }
 
 TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
-  if (std::getenv("SAMARA_IN_NETNS") == nullptr || std::string(std::getenv("SAMARA_IN_NETNS")) != "1") {
-    GTEST_SKIP() << "port 8080 is only known free in a private network namespace (scripts/netns-run.sh)";
+  if (std::getenv("SAMARA_IN_NETNS") == nullptr ||
+      std::string(std::getenv("SAMARA_IN_NETNS")) != "1") {
+    GTEST_SKIP()
+        << "port 8080 is only known free in a private network namespace (scripts/netns-run.sh)";
   }
   const fs::path dir = samara::logio::testing::MakeTempDir("dashboard-default");
   {
@@ -238,7 +252,8 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
     ASSERT_EQ(dash.port(), 8080) << dash.err();
     EXPECT_EQ(dash.host(), "127.0.0.1");
     EXPECT_EQ(dash.err().find("warning"), std::string::npos) << dash.err();
-    EXPECT_NE(RawRequest("127.0.0.1", 8080, "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+    EXPECT_NE(RawRequest("127.0.0.1", 8080,
+                         "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
                   .rfind("HTTP/1.1 200", 0),
               std::string::npos);
     // Bound to 127.0.0.1 only: another address of the host is not served.
@@ -250,7 +265,8 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
     DashboardProcess wide(dir, "wide", {"--url", "memq://", "--listen", "0.0.0.0:0"});
     ASSERT_GT(wide.port(), 0) << wide.err();
     EXPECT_NE(wide.err().find("warning: listening on 0.0.0.0"), std::string::npos) << wide.err();
-    EXPECT_EQ(RawRequest("127.0.0.2", wide.port(), "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+    EXPECT_EQ(RawRequest("127.0.0.2", wide.port(),
+                         "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
                   .rfind("HTTP/1.1 200", 0),
               0u);
     EXPECT_EQ(wide.Stop(), 0);
@@ -278,7 +294,9 @@ TEST(DashboardCli, BadOptionsAreClearErrors) {
   ASSERT_GT(first.port(), 0);
   auto [code3, err3] = run({"--listen", "127.0.0.1:" + std::to_string(first.port())});
   EXPECT_EQ(code3, 1);
-  EXPECT_NE(err3.find("cannot listen on 127.0.0.1:" + std::to_string(first.port())), std::string::npos) << err3;
+  EXPECT_NE(err3.find("cannot listen on 127.0.0.1:" + std::to_string(first.port())),
+            std::string::npos)
+      << err3;
   EXPECT_EQ(first.Stop(), 0);
   EXPECT_EQ(run({"--help"}).first, 0);
   fs::remove_all(dir);

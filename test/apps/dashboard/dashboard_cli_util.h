@@ -46,7 +46,9 @@ inline bool WaitFor(const std::function<bool()>& ready, double seconds) {
   return true;
 }
 
-inline std::string SimWingPath() { return std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml"; }
+inline std::string SimWingPath() {
+  return std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml";
+}
 
 // `samara dashboard` as the operator starts it; port() is read from its
 // "serving http://HOST:PORT/" line.
@@ -58,14 +60,16 @@ class DashboardProcess {
     argv.insert(argv.end(), args.begin(), args.end());
     child_ = std::make_unique<Child>(argv, out_.string(), err_.string());
     static const std::regex kServing(R"(serving http://(\[[^\]]+\]|[^:/]+):(\d+)/)");
-    WaitFor([&] {
-      std::smatch m;
-      const std::string e = ReadText(err_);
-      if (!std::regex_search(e, m, kServing)) return false;
-      host_ = m[1];
-      port_ = std::stoi(m[2]);
-      return true;
-    }, 20);
+    WaitFor(
+        [&] {
+          std::smatch m;
+          const std::string e = ReadText(err_);
+          if (!std::regex_search(e, m, kServing)) return false;
+          host_ = m[1];
+          port_ = std::stoi(m[2]);
+          return true;
+        },
+        20);
   }
   int port() const { return port_; }
   const std::string& host() const { return host_; }

@@ -102,7 +102,8 @@ class HeadlessChromium {
       if (n <= 0) return nullptr;
       off += static_cast<size_t>(n);
     }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < deadline) {
       for (nlohmann::json& r : Read(50)) {
         if (r.contains("id") && r["id"] == id) {

@@ -20,8 +20,8 @@
 #include <sstream>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "lcmtypes/channels.h"
 #include "lib/bus/lcm_bus.h"
@@ -82,7 +82,8 @@ pid_t PidOfDashboard(const std::string& url) {
     std::istringstream fields(s.substr(close + 2));
     std::string state, ppid;
     fields >> state >> ppid;
-    if (std::stoi(ppid) == getpid() && c.find(std::string("dashboard") + '\0') != std::string::npos &&
+    if (std::stoi(ppid) == getpid() &&
+        c.find(std::string("dashboard") + '\0') != std::string::npos &&
         c.find(url + '\0') != std::string::npos) {
       return static_cast<pid_t>(std::stoi(name));
     }
@@ -102,7 +103,9 @@ struct Clients {
   void Join() {
     for (auto& t : threads) t.join();
   }
-  double MinRate() const { return rates.empty() ? 0 : *std::min_element(rates.begin(), rates.end()); }
+  double MinRate() const {
+    return rates.empty() ? 0 : *std::min_element(rates.begin(), rates.end());
+  }
 };
 
 struct Outcome {
@@ -111,18 +114,21 @@ struct Outcome {
 };
 
 void PrintDashboard(const json& s, pid_t pid, const Clients& clients) {
-  std::printf("  dashboard: %llu messages counted, %llu sequence gaps, %llu undecodable; peak RSS %.1f MiB "
-              "(buffers bounded at %.1f MiB)\n",
-              s["dashboard"]["messages"].get<unsigned long long>(),
-              [&] {
-                unsigned long long lost = 0;
-                for (const auto& [name, c] : s["channels"].items()) lost += c["lost"].get<unsigned long long>();
-                return lost;
-              }(),
-              s["dashboard"]["decode_errors"].get<unsigned long long>(), StatusKb(pid, "VmHWM") / 1024.0,
-              s["dashboard"]["memory_bound_bytes"].get<double>() / (1 << 20));
+  std::printf(
+      "  dashboard: %llu messages counted, %llu sequence gaps, %llu undecodable; peak RSS %.1f MiB "
+      "(buffers bounded at %.1f MiB)\n",
+      s["dashboard"]["messages"].get<unsigned long long>(),
+      [&] {
+        unsigned long long lost = 0;
+        for (const auto& [name, c] : s["channels"].items())
+          lost += c["lost"].get<unsigned long long>();
+        return lost;
+      }(),
+      s["dashboard"]["decode_errors"].get<unsigned long long>(), StatusKb(pid, "VmHWM") / 1024.0,
+      s["dashboard"]["memory_bound_bytes"].get<double>() / (1 << 20));
   std::printf("  %zu stream clients: min %.1f events/s", clients.rates.size(), clients.MinRate());
-  for (size_t k = 0; k < clients.rates.size(); ++k) std::printf("%s%.1f", k == 0 ? " (" : ", ", clients.rates[k]);
+  for (size_t k = 0; k < clients.rates.size(); ++k)
+    std::printf("%s%.1f", k == 0 ? " (" : ", ", clients.rates[k]);
   std::printf(")\n");
 }
 
@@ -176,19 +182,24 @@ Outcome RunStream(const std::string& url, const fs::path& dir, double seconds, i
   clients.Join();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const json s = dash.State();
-  const uint64_t got_ft = s["channels"]["SAMARA_FT"]["count"], got_ts = s["channels"]["SAMARA_TURNTABLE_STATE"]["count"],
+  const uint64_t got_ft = s["channels"]["SAMARA_FT"]["count"],
+                 got_ts = s["channels"]["SAMARA_TURNTABLE_STATE"]["count"],
                  got_pw = s["channels"]["SAMARA_POWER"]["count"];
   Outcome o;
   o.cpu_percent = 100 * cpu / wall;
-  o.lost = static_cast<int64_t>(n_ft + n_ts + n_pw) - static_cast<int64_t>(got_ft + got_ts + got_pw);
-  std::printf("stream: published %llu in %.1f s = %.0f msg/s (FT %llu, turntable %llu, power %llu)\n",
-              static_cast<unsigned long long>(n_ft + n_ts + n_pw), wall, (n_ft + n_ts + n_pw) / wall,
-              static_cast<unsigned long long>(n_ft), static_cast<unsigned long long>(n_ts),
-              static_cast<unsigned long long>(n_pw));
-  std::printf("  lost %lld (FT %lld, turntable %lld, power %lld); dashboard CPU %.2f s over %.1f s = %.1f %% of one core\n",
-              static_cast<long long>(o.lost), static_cast<long long>(n_ft - got_ft),
-              static_cast<long long>(n_ts - got_ts), static_cast<long long>(n_pw - got_pw), cpu, wall,
-              o.cpu_percent);
+  o.lost =
+      static_cast<int64_t>(n_ft + n_ts + n_pw) - static_cast<int64_t>(got_ft + got_ts + got_pw);
+  std::printf(
+      "stream: published %llu in %.1f s = %.0f msg/s (FT %llu, turntable %llu, power %llu)\n",
+      static_cast<unsigned long long>(n_ft + n_ts + n_pw), wall, (n_ft + n_ts + n_pw) / wall,
+      static_cast<unsigned long long>(n_ft), static_cast<unsigned long long>(n_ts),
+      static_cast<unsigned long long>(n_pw));
+  std::printf(
+      "  lost %lld (FT %lld, turntable %lld, power %lld); dashboard CPU %.2f s over %.1f s = %.1f "
+      "%% of one core\n",
+      static_cast<long long>(o.lost), static_cast<long long>(n_ft - got_ft),
+      static_cast<long long>(n_ts - got_ts), static_cast<long long>(n_pw - got_pw), cpu, wall,
+      o.cpu_percent);
   PrintDashboard(s, pid, clients);
   dash.Stop();
   return o;
@@ -215,18 +226,24 @@ Outcome RunSim(const std::string& url, const fs::path& dir, int n_clients) {
   const std::string out = ReadText(dir / "drive.out");
   const size_t at = out.find(" messages on ");
   const size_t start = out.rfind(' ', at - 1) + 1;
-  const long long published = at == std::string::npos ? -1 : std::stoll(out.substr(start, at - start));
+  const long long published =
+      at == std::string::npos ? -1 : std::stoll(out.substr(start, at - start));
   const long long counted = s["dashboard"]["messages"].get<long long>();
   Outcome o;
   o.cpu_percent = 100 * cpu / wall;
   o.lost = code == 0 && published >= 0 ? published - counted : -1;
-  std::printf("sim: samara drive sim_wing.toml --time-scale 10: exit %d, %lld messages in %.1f s = %.0f msg/s\n",
-              code, published, wall, published / wall);
-  std::printf("  lost %lld; dashboard CPU %.2f s over %.1f s = %.1f %% of one core; live estimates: %s\n",
-              o.lost, cpu, wall, o.cpu_percent,
-              s["estimates"].is_object() ? fmt::format("{} points, C_T {}", s["estimates"]["n_points"].dump(),
-                                                       s["estimates"]["C_T"].dump()).c_str()
-                                         : "none");
+  std::printf(
+      "sim: samara drive sim_wing.toml --time-scale 10: exit %d, %lld messages in %.1f s = %.0f "
+      "msg/s\n",
+      code, published, wall, published / wall);
+  std::printf(
+      "  lost %lld; dashboard CPU %.2f s over %.1f s = %.1f %% of one core; live estimates: %s\n",
+      o.lost, cpu, wall, o.cpu_percent,
+      s["estimates"].is_object()
+          ? fmt::format("{} points, C_T {}", s["estimates"]["n_points"].dump(),
+                        s["estimates"]["C_T"].dump())
+                .c_str()
+          : "none");
   PrintDashboard(s, pid, clients);
   dash.Stop();
   return o;
@@ -244,7 +261,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration-s", duration_s, "stream run length [s]")->capture_default_str();
   app.add_option("--clients", clients, "stream clients reading /api/stream")->capture_default_str();
   app.add_option("--port", port, "multicast port (host-only, ttl=0)")->capture_default_str();
-  app.add_option("--max-cpu", max_cpu, "fail above this CPU [% of one core]")->capture_default_str();
+  app.add_option("--max-cpu", max_cpu, "fail above this CPU [% of one core]")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = samara::logio::testing::MakeTempDir("bench-dashboard");
   int failures = 0;

@@ -109,7 +109,8 @@ std::vector<json> ReadStream(int port, double seconds, int* status = nullptr,
     const double span = std::chrono::duration<double>(last - first).count();
     *rate_hz = events.size() > 1 && span > 0 ? (events.size() - 1) / span : 0.0;
   }
-  if (status != nullptr) *status = res ? res->status : (res.error() == httplib::Error::Canceled ? 200 : -1);
+  if (status != nullptr)
+    *status = res ? res->status : (res.error() == httplib::Error::Canceled ? 200 : -1);
   return events;
 }
 
@@ -130,7 +131,8 @@ TEST(DashboardServer, ServesThePageAndItsScriptsFromTheBinary) {
   EXPECT_EQ(page->status, 200);
   EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
   EXPECT_NE(page->body.find("<canvas id=\"c-rate\">"), std::string::npos);
-  EXPECT_NE(page->get_header_value("Content-Security-Policy").find("default-src 'none'"), std::string::npos);
+  EXPECT_NE(page->get_header_value("Content-Security-Policy").find("default-src 'none'"),
+            std::string::npos);
   EXPECT_EQ(page->get_header_value("X-Content-Type-Options"), "nosniff");
   auto chart = c.Get("/assets/chart.umd.min.js");
   ASSERT_TRUE(chart);
@@ -188,15 +190,17 @@ TEST(DashboardServer, OnlyGetIsAnswered) {
       EXPECT_EQ(r->get_header_value("Allow"), "GET") << path;
     }
   }
-  const std::string trace = Raw(f.server->port(), "TRACE / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  const std::string trace =
+      Raw(f.server->port(), "TRACE / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(trace.rfind("HTTP/1.1 405", 0), 0u) << trace;
 }
 
 TEST(DashboardServer, UnknownPathsAre404) {
   Fixture f;
   auto c = f.Client();
-  for (const char* path : {"/nope", "/api", "/api/", "/api/state/x", "/api/command", "/assets/",
-                           "/assets/nope.js", "/index.htm", "/assets/dashboard.js.map", "/etc/passwd"}) {
+  for (const char* path :
+       {"/nope", "/api", "/api/", "/api/state/x", "/api/command", "/assets/", "/assets/nope.js",
+        "/index.htm", "/assets/dashboard.js.map", "/etc/passwd"}) {
     auto r = c.Get(path);
     ASSERT_TRUE(r) << path;
     EXPECT_EQ(r->status, 404) << path;
@@ -206,12 +210,14 @@ TEST(DashboardServer, UnknownPathsAre404) {
 
 TEST(DashboardServer, PathTraversalIsRefused) {
   Fixture f;
-  for (const char* path : {"/assets/../../etc/passwd", "/../../../../etc/passwd",
-                           "/%2e%2e/%2e%2e/etc/passwd", "/assets/..%2f..%2fetc%2fpasswd",
-                           "/assets/%2E%2E/%2E%2E/etc/passwd", "/..\\..\\etc\\passwd",
-                           "//etc/passwd", "/assets/%2e%2e/dashboard.js", "/assets/chart.umd.min.js%00.html"}) {
-    const std::string r = Raw(f.server->port(), std::string("GET ") + path +
-                                                    " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  for (const char* path :
+       {"/assets/../../etc/passwd", "/../../../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd",
+        "/assets/..%2f..%2fetc%2fpasswd", "/assets/%2E%2E/%2E%2E/etc/passwd",
+        "/..\\..\\etc\\passwd", "//etc/passwd", "/assets/%2e%2e/dashboard.js",
+        "/assets/chart.umd.min.js%00.html"}) {
+    const std::string r =
+        Raw(f.server->port(),
+            std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
     ASSERT_FALSE(r.empty()) << path;
     const bool refused = r.rfind("HTTP/1.1 400", 0) == 0 || r.rfind("HTTP/1.1 404", 0) == 0;
     EXPECT_TRUE(refused) << path << ": " << r.substr(0, 80);
@@ -238,7 +244,8 @@ TEST(DashboardServer, TheStreamDeliversAtLeastFiveEventsASecond) {
     ASSERT_TRUE(events[k].is_object()) << k;
     EXPECT_TRUE(events[k].contains("channels"));
     EXPECT_TRUE(events[k].contains("series"));
-    if (k > 0) EXPECT_GT(events[k]["version"].get<uint64_t>(), events[k - 1]["version"].get<uint64_t>());
+    if (k > 0)
+      EXPECT_GT(events[k]["version"].get<uint64_t>(), events[k - 1]["version"].get<uint64_t>());
   }
   ASSERT_FALSE(events.empty());
   EXPECT_GT(events.back()["channels"]["SAMARA_FT"]["count"].get<int>(), 0);
@@ -255,7 +262,8 @@ TEST(DashboardServer, ManyClientsAtOnce) {
   std::vector<std::thread> threads;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < kStreams; ++k) {
-    threads.emplace_back([&, k] { counts[k] = ReadStream(f.server->port(), 3.0, nullptr, &rates[k]).size(); });
+    threads.emplace_back(
+        [&, k] { counts[k] = ReadStream(f.server->port(), 3.0, nullptr, &rates[k]).size(); });
   }
   for (int k = 0; k < kPollers; ++k) {
     threads.emplace_back([&] {
@@ -281,7 +289,8 @@ TEST(DashboardServer, StreamsBeyondTheLimitAre503) {
   Fixture f(o);
   std::vector<std::thread> open;
   for (int k = 0; k < 2; ++k) open.emplace_back([&] { ReadStream(f.server->port(), 3.0); });
-  for (int tries = 0; tries < 200 && f.server->stats().streams_active < 2; ++tries) std::this_thread::sleep_for(10ms);
+  for (int tries = 0; tries < 200 && f.server->stats().streams_active < 2; ++tries)
+    std::this_thread::sleep_for(10ms);
   ASSERT_EQ(f.server->stats().streams_active, 2);
   auto r = f.Client().Get("/api/stream");
   ASSERT_TRUE(r);
@@ -355,7 +364,8 @@ TEST(DashboardServer, AClientThatStopsReadingStallsNeitherTheOthersNorTheFeed) {
 TEST(DashboardServer, StopEndsOpenStreamsPromptly) {
   Fixture f;
   std::thread reader([&] { ReadStream(f.server->port(), 60.0); });
-  for (int tries = 0; tries < 200 && f.server->stats().streams_active < 1; ++tries) std::this_thread::sleep_for(10ms);
+  for (int tries = 0; tries < 200 && f.server->stats().streams_active < 1; ++tries)
+    std::this_thread::sleep_for(10ms);
   const auto t0 = std::chrono::steady_clock::now();
   f.server->Stop();
   reader.join();

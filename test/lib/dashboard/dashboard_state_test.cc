@@ -107,7 +107,8 @@ TEST(DashboardState, CountsLossesAndLatestValues) {
 TEST(DashboardState, SequenceWrapIsNotALossAndARestartIsNotEither) {
   DashboardState s;
   const int32_t seqs[] = {2147483646, 2147483647, -2147483648, -2147483647, 5, 6};
-  for (int k = 0; k < 6; ++k) s.OnMessage("SAMARA_FT", Ft(kT0 + k * 1000, seqs[k], 0), kT0 + k * 1000);
+  for (int k = 0; k < 6; ++k)
+    s.OnMessage("SAMARA_FT", Ft(kT0 + k * 1000, seqs[k], 0), kT0 + k * 1000);
   EXPECT_EQ(State(s, kT0 + 10000)["channels"]["SAMARA_FT"]["lost"], 0);
 }
 
@@ -124,9 +125,18 @@ TEST(DashboardState, EncodedAndTypedFeedsGiveTheSameState) {
     std::vector<uint8_t> b;
     const char* ch = "";
     switch (e.kind) {
-      case SyntheticRun::Event::kMarker: b = Encode(e.marker); ch = "SAMARA_RUN_MARKER"; break;
-      case SyntheticRun::Event::kFt: b = Encode(e.ft); ch = "SAMARA_FT"; break;
-      case SyntheticRun::Event::kTt: b = Encode(e.tt); ch = "SAMARA_TURNTABLE_STATE"; break;
+      case SyntheticRun::Event::kMarker:
+        b = Encode(e.marker);
+        ch = "SAMARA_RUN_MARKER";
+        break;
+      case SyntheticRun::Event::kFt:
+        b = Encode(e.ft);
+        ch = "SAMARA_FT";
+        break;
+      case SyntheticRun::Event::kTt:
+        b = Encode(e.tt);
+        ch = "SAMARA_TURNTABLE_STATE";
+        break;
     }
     encoded.OnEncoded(ch, b.data(), b.size(), e.utime);
   }
@@ -142,7 +152,8 @@ TEST(DashboardState, PlotBinsAreMeansOfTheirSamples) {
   // Ten samples in one 50 ms bin, fx = 1..10; then one 200 ms later so the
   // bin is complete.
   const int64_t bin_start = (kT0 / 50000 + 1) * 50000;
-  for (int k = 0; k < 10; ++k) s.OnMessage("SAMARA_FT", Ft(bin_start + k * 1000, k, k + 1.0), bin_start);
+  for (int k = 0; k < 10; ++k)
+    s.OnMessage("SAMARA_FT", Ft(bin_start + k * 1000, k, k + 1.0), bin_start);
   samara::turntable_state_t tt{};
   tt.utime = bin_start + 2000;
   tt.rate_rad_per_s = 3.0;
@@ -233,9 +244,10 @@ TEST(DashboardState, MalformedAndForeignMessagesAreCountedNeverTrusted) {
   s.OnEncoded("SAMARA_FT", b.data(), b.size(), kT0);
   // Random bytes on every channel, and truncations of a valid message.
   std::mt19937_64 rng(3);
-  const char* chans[] = {"SAMARA_FT", "SAMARA_TURNTABLE_STATE", "SAMARA_POWER", "SAMARA_RUN_MARKER",
-                         "SAMARA_SESSION", "SAMARA_DEVICE_STATUS", "SAMARA_SUPPLY_STATE",
-                         "SAMARA_TACH", "SAMARA_LOG_INFO"};
+  const char* chans[] = {
+      "SAMARA_FT",      "SAMARA_TURNTABLE_STATE", "SAMARA_POWER",        "SAMARA_RUN_MARKER",
+      "SAMARA_SESSION", "SAMARA_DEVICE_STATUS",   "SAMARA_SUPPLY_STATE", "SAMARA_TACH",
+      "SAMARA_LOG_INFO"};
   int bad = 0;
   for (int k = 0; k < 20000; ++k) {
     std::vector<uint8_t> r(rng() % 64);
@@ -309,8 +321,9 @@ TEST(DashboardState, EstimatesAfterEachWindowMatchTheOfflineReduction) {
       m.phase = static_cast<reduction::Phase>(e.marker.phase);
       markers.push_back(m);
     } else if (e.kind == SyntheticRun::Event::kFt) {
-      wrench.push_back({e.ft.utime, {e.ft.force[0], e.ft.force[1], e.ft.force[2], e.ft.torque[0],
-                                     e.ft.torque[1], e.ft.torque[2]}});
+      wrench.push_back({e.ft.utime,
+                        {e.ft.force[0], e.ft.force[1], e.ft.force[2], e.ft.torque[0],
+                         e.ft.torque[1], e.ft.torque[2]}});
     } else {
       rate.push_back({e.tt.utime, e.tt.rate_rad_per_s});
     }
@@ -340,7 +353,8 @@ TEST(DashboardState, EstimatesAfterEachWindowMatchTheOfflineReduction) {
   auto reduced = reduction::ReduceMeasureWindows(markers, wrench, rate, {}, {}, g);
   ASSERT_TRUE(reduced.ok()) << reduced.status().ToString();
   std::vector<sysid::ThrustTorquePoint> pts;
-  for (const auto& p : reduced->points) pts.push_back({p.omega_rad_per_s.mean, p.thrust_N.mean, p.torque_Nm.mean});
+  for (const auto& p : reduced->points)
+    pts.push_back({p.omega_rad_per_s.mean, p.thrust_N.mean, p.torque_Nm.mean});
   auto fit = sysid::FitThrustTorqueCoefficients(pts);
   ASSERT_TRUE(fit.ok());
   EXPECT_NEAR(e["C_T"]["value"].get<double>(), fit->C_T.value, 1e-12 * std::abs(fit->C_T.value));
@@ -351,8 +365,10 @@ TEST(DashboardState, EstimatesAfterEachWindowMatchTheOfflineReduction) {
     EXPECT_NEAR(e["points"][k]["thrust_N"].get<double>(), pts[k].thrust_N, 1e-12);
   }
   // And the truth, within the reported uncertainty.
-  EXPECT_LT(std::abs(e["C_T"]["value"].get<double>() - testing::kTrueCT), 4 * e["C_T"]["se"].get<double>());
-  EXPECT_LT(std::abs(e["C_Q"]["value"].get<double>() - testing::kTrueCQ), 4 * e["C_Q"]["se"].get<double>());
+  EXPECT_LT(std::abs(e["C_T"]["value"].get<double>() - testing::kTrueCT),
+            4 * e["C_T"]["se"].get<double>());
+  EXPECT_LT(std::abs(e["C_Q"]["value"].get<double>() - testing::kTrueCQ),
+            4 * e["C_Q"]["se"].get<double>());
   EXPECT_EQ(j["campaign"].size(), 1u);
 }
 
@@ -369,7 +385,8 @@ TEST(DashboardState, GeometryThatArrivesLateStillGivesTheEstimates) {
   json before = State(late, run.EndUtime() + 1'100'000);
   EXPECT_TRUE(before["estimates"]["C_T"].is_null());
   EXPECT_TRUE(before["estimates"]["points"][0]["thrust_N"].is_null());
-  EXPECT_NE(before["estimates"]["message"].get<std::string>().find("geometry unknown"), std::string::npos);
+  EXPECT_NE(before["estimates"]["message"].get<std::string>().find("geometry unknown"),
+            std::string::npos);
   EXPECT_TRUE(before["rig"]["source"].is_null());
   // A replayed samara log describes its rig in log_info_t.
   samara::log_info_t info{};
@@ -419,7 +436,8 @@ TEST(DashboardState, ABadRigFileIsReportedAndGivesNoThrust) {
   s.OnMessage("SAMARA_SESSION", Session("[sim.load_cell]\narm_m = -1\n"), kT0);
   json j = State(s, kT0);
   EXPECT_TRUE(j["rig"]["geometry"].is_null());
-  EXPECT_NE(j["rig"]["message"].get<std::string>().find("arm_m must be positive"), std::string::npos);
+  EXPECT_NE(j["rig"]["message"].get<std::string>().find("arm_m must be positive"),
+            std::string::npos);
   s.OnMessage("SAMARA_SESSION", Session("[rig\nname = "), kT0);
   j = State(s, kT0);
   EXPECT_NE(j["rig"]["message"].get<std::string>().find("sim_wing.toml:1:"), std::string::npos)
@@ -444,7 +462,8 @@ TEST(DashboardState, AWindowOfAnyLengthStaysWithinItsCapacity) {
   }
   // Decimated evenly, the means stay those of the signal.
   const double w = j["estimates"]["points"][1]["omega_rad_per_s"].get<double>();
-  EXPECT_NEAR(j["estimates"]["points"][1]["thrust_N"].get<double>(), testing::kTrueCT * w * w, 2e-4);
+  EXPECT_NEAR(j["estimates"]["points"][1]["thrust_N"].get<double>(), testing::kTrueCT * w * w,
+              2e-4);
 }
 
 TEST(DashboardState, WaitNewerAndClose) {

@@ -17,7 +17,8 @@ TEST(DecimatingBuffer, KeepsEveryKthSampleWithinCapacity) {
     EXPECT_EQ(b.offered(), 10000u);
     const int stride = static_cast<int>(b.stride());
     EXPECT_EQ(stride & (stride - 1), 0);  // a power of two
-    for (size_t i = 0; i < b.samples().size(); ++i) EXPECT_EQ(b.samples()[i], static_cast<int>(i) * stride);
+    for (size_t i = 0; i < b.samples().size(); ++i)
+      EXPECT_EQ(b.samples()[i], static_cast<int>(i) * stride);
     // Evenly covering the whole stream, not just its start.
     EXPECT_GT(b.samples().back(), 10000 - 2 * stride);
   }

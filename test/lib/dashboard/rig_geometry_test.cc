@@ -16,7 +16,8 @@ std::string Read(const std::string& path) {
 }
 
 TEST(RigGeometry, TheShippedSimulatedRigs) {
-  auto g = GeometryFromRigText(Read(std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml"), "sim_wing.toml");
+  auto g = GeometryFromRigText(Read(std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml"),
+                               "sim_wing.toml");
   ASSERT_TRUE(g.ok()) << g.status().ToString();
   ASSERT_TRUE(g->has_value());
   EXPECT_EQ((*g)->thrust_axis, reduction::kTx);
@@ -28,7 +29,8 @@ TEST(RigGeometry, TheShippedSimulatedRigs) {
 TEST(RigGeometry, ARealRigTableWinsOverTheSimulator) {
   auto g = GeometryFromRigText(
       "[load_cell_geometry]\narm_m = 0.2\nthrust_axis = \"Ty\"\nthrust_sign = -1\n"
-      "[sim.load_cell]\narm_m = 0.15\n", "rig.toml");
+      "[sim.load_cell]\narm_m = 0.15\n",
+      "rig.toml");
   ASSERT_TRUE(g.ok());
   EXPECT_EQ((*g)->thrust_axis, reduction::kTy);
   EXPECT_EQ((*g)->arm_m, 0.2);
@@ -44,7 +46,8 @@ TEST(RigGeometry, NoTableIsNoGeometry) {
 TEST(RigGeometry, ErrorsNameTheFileLineAndKey) {
   auto bad_axis = GeometryFromRigText("[sim.load_cell]\nthrust_axis = \"Qx\"\n", "rig.toml");
   ASSERT_FALSE(bad_axis.ok());
-  EXPECT_NE(bad_axis.status().message().find("rig.toml:2:"), std::string::npos) << bad_axis.status().message();
+  EXPECT_NE(bad_axis.status().message().find("rig.toml:2:"), std::string::npos)
+      << bad_axis.status().message();
   EXPECT_NE(bad_axis.status().message().find("sim.load_cell.thrust_axis"), std::string::npos);
   auto bad_arm = GeometryFromRigText("[sim.load_cell]\narm_m = \"far\"\n", "rig.toml");
   ASSERT_FALSE(bad_arm.ok());
@@ -54,7 +57,8 @@ TEST(RigGeometry, ErrorsNameTheFileLineAndKey) {
   EXPECT_FALSE(nan_arm.ok());
   auto syntax = GeometryFromRigText("[sim.load_cell\n", "rig.toml");
   ASSERT_FALSE(syntax.ok());
-  EXPECT_NE(syntax.status().message().find("rig.toml:1:"), std::string::npos) << syntax.status().message();
+  EXPECT_NE(syntax.status().message().find("rig.toml:1:"), std::string::npos)
+      << syntax.status().message();
 }
 
 }  // namespace

@@ -118,9 +118,15 @@ struct SyntheticRun {
 // Feeds one event, received at its own time.
 inline void Feed(DashboardState& s, const SyntheticRun::Event& e) {
   switch (e.kind) {
-    case SyntheticRun::Event::kMarker: s.OnMessage("SAMARA_RUN_MARKER", e.marker, e.utime); break;
-    case SyntheticRun::Event::kFt: s.OnMessage("SAMARA_FT", e.ft, e.utime); break;
-    case SyntheticRun::Event::kTt: s.OnMessage("SAMARA_TURNTABLE_STATE", e.tt, e.utime); break;
+    case SyntheticRun::Event::kMarker:
+      s.OnMessage("SAMARA_RUN_MARKER", e.marker, e.utime);
+      break;
+    case SyntheticRun::Event::kFt:
+      s.OnMessage("SAMARA_FT", e.ft, e.utime);
+      break;
+    case SyntheticRun::Event::kTt:
+      s.OnMessage("SAMARA_TURNTABLE_STATE", e.tt, e.utime);
+      break;
   }
 }
 
