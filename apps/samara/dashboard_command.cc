@@ -29,8 +29,8 @@ struct DashboardCliOptions {
 };
 
 void RunDashboard(const DashboardCliOptions& o) {
-  auto address = dashboard::ParseListenAddress(o.listen);
-  if (!address.ok()) throw CommandError{"--listen " + address.status().message(), kExitUsage};
+  auto address = dashboard::ParseListenAddress(o.listen);  // checked at parse time
+  if (!address.ok()) throw CommandError{"--listen: " + address.status().message(), kExitUsage};
   const auto& [host, port] = *address;
 
   struct sigaction sa {};
@@ -98,7 +98,13 @@ void AddDashboardCommand(CLI::App& app) {
                   "LCM URL (default LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   cmd->add_option("--listen", opt->listen,
                   "HOST:PORT to serve on; a non-loopback address exposes the page to that network")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            auto a = dashboard::ParseListenAddress(v);
+            return a.ok() ? std::string() : a.status().message();
+          },
+          "HOST:PORT"));
   cmd->add_option("--status-s", opt->status_s, "status line period on stderr [s], 0 = none")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -88,6 +88,10 @@ struct Channel {
   bool have_sequence = false;
   int32_t last_sequence = 0;
   int64_t first_receive = 0, last_receive = 0, last_loss_receive = 0;
+  // The messages' own clock (utime), for rates per second of the rig clock
+  // as `samara log` reports them (a 1 kHz cell reads 1000 Hz at --time-scale 10).
+  bool rig_clock = false;
+  int64_t last_utime = 0;
 };
 
 // One plotted point: sums of everything that arrived in bin_s of message time.
@@ -306,7 +310,12 @@ struct DashboardState::Impl {
   LiveEstimator estimator;
   uint64_t parsed_text_version = 0;
   std::string geometry_message = "no rig file seen yet (SAMARA_SESSION or SAMARA_LOG_INFO)";
-  std::map<std::string, std::deque<std::pair<int64_t, uint64_t>>, std::less<>> rate_history;
+  struct RateEntry {
+    int64_t wall;
+    uint64_t count;
+    int64_t utime;
+  };
+  std::map<std::string, std::deque<RateEntry>, std::less<>> rate_history;
   std::deque<std::pair<int64_t, int64_t>> clock_history;  // (wall, message utime)
   bool have_sent = false;
   int64_t last_sent_id = 0;
@@ -334,12 +343,18 @@ struct DashboardState::Impl {
     return channels.emplace(std::string(name), c).first->second;
   }
 
-  Channel& Count(std::string_view name, Source source, size_t bytes, int64_t receive) {
+  // One message on `name`; utime is its own time stamp (0 when it has none).
+  Channel& Count(std::string_view name, Source source, size_t bytes, int64_t receive,
+                 int64_t utime = 0) {
     Channel& c = ChannelFor(name, source);
     if (c.count == 0) c.first_receive = receive;
     ++c.count;
     c.bytes += bytes;
     c.last_receive = receive;
+    if (utime > 0) {
+      c.rig_clock = true;
+      c.last_utime = std::max(c.last_utime, utime);
+    }
     ++counters.messages;
     return c;
   }
@@ -396,7 +411,7 @@ struct DashboardState::Impl {
 
   // ---- typed ingestion (under mu) ----
   void Ingest(std::string_view ch, const samara::force_torque_t& m, size_t bytes, int64_t rx) {
-    Channel& c = Count(ch, Source::kForceTorque, bytes, rx);
+    Channel& c = Count(ch, Source::kForceTorque, bytes, rx, m.utime);
     Sequence(c, m.sequence, rx);
     SeeUtime(m.utime);
     latest.have_ft = true;
@@ -414,7 +429,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::turntable_state_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kTurntable, bytes, rx);
+    Count(ch, Source::kTurntable, bytes, rx, m.utime);
     SeeUtime(m.utime);
     latest.have_tt = true;
     latest.rate = m.rate_rad_per_s;
@@ -435,7 +450,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::power_t& m, size_t bytes, int64_t rx) {
-    Channel& c = Count(ch, Source::kPower, bytes, rx);
+    Channel& c = Count(ch, Source::kPower, bytes, rx, m.utime);
     Sequence(c, m.sequence, rx);
     SeeUtime(m.utime);
     power_seen = true;
@@ -463,7 +478,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::supply_state_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kSupply, bytes, rx);
+    Count(ch, Source::kSupply, bytes, rx, m.utime);
     SeeUtime(m.utime);
     if (m.channel < 1 || m.channel >= static_cast<int>(supply.size())) return;
     SupplyChannel& s = supply[static_cast<size_t>(m.channel)];
@@ -490,7 +505,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::tachometer_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kTach, bytes, rx);
+    Count(ch, Source::kTach, bytes, rx, m.utime);
     SeeUtime(m.utime);
     latest.have_tach = true;
     latest.tach = m.omega_rad_per_s;
@@ -501,7 +516,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::run_marker_t& m, size_t bytes, int64_t rx) {
-    Channel& c = Count(ch, Source::kRunMarker, bytes, rx);
+    Channel& c = Count(ch, Source::kRunMarker, bytes, rx, m.utime);
     if (m.phase < 0 || m.phase > 3) {
       ++c.malformed;
       return;
@@ -569,7 +584,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::device_status_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kDeviceStatus, bytes, rx);
+    Count(ch, Source::kDeviceStatus, bytes, rx, m.utime);
     auto it = devices.find(m.device);
     if (it == devices.end()) {
       if (devices.size() >= options.max_devices) return;
@@ -596,7 +611,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::session_info_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kSession, bytes, rx);
+    Count(ch, Source::kSession, bytes, rx, m.utime);
     SeeUtime(m.utime);
     session.source = channels::kSession;
     session.session_id = m.session_id;
@@ -611,7 +626,7 @@ struct DashboardState::Impl {
   }
 
   void Ingest(std::string_view ch, const samara::log_info_t& m, size_t bytes, int64_t rx) {
-    Count(ch, Source::kLogInfo, bytes, rx);
+    Count(ch, Source::kLogInfo, bytes, rx, m.utime);
     // A replayed samara log describes its rig here; a live session wins.
     if (session.source == channels::kSession) return;
     session.source = channels::kLogInfo;
@@ -622,11 +637,11 @@ struct DashboardState::Impl {
     SetRigText(m.rig_file_toml);
   }
 
-  void Ingest(std::string_view ch, const samara::turntable_command_t&, size_t bytes, int64_t rx) {
-    Count(ch, Source::kTurntableCommand, bytes, rx);
+  void Ingest(std::string_view ch, const samara::turntable_command_t& m, size_t bytes, int64_t rx) {
+    Count(ch, Source::kTurntableCommand, bytes, rx, m.utime);
   }
-  void Ingest(std::string_view ch, const samara::supply_command_t&, size_t bytes, int64_t rx) {
-    Count(ch, Source::kSupplyCommand, bytes, rx);
+  void Ingest(std::string_view ch, const samara::supply_command_t& m, size_t bytes, int64_t rx) {
+    Count(ch, Source::kSupplyCommand, bytes, rx, m.utime);
   }
 
   template <typename Msg>
@@ -751,18 +766,30 @@ struct DashboardState::Impl {
     return c;
   }
 
-  double RateOf(const std::string& name, const Channel& ch, int64_t wall) {
+  struct Rates {
+    double wall_hz = 0.0;  // per second of the host's receive clock
+    double rig_hz = 0.0;   // per second of the messages' own clock; wall_hz without one
+  };
+  Rates RatesOf(const std::string& name, const Channel& ch, int64_t wall) {
     auto& h = rate_history[name];
-    h.emplace_back(wall, ch.count);
+    h.push_back({wall, ch.count, ch.last_utime});
     const int64_t window_us = static_cast<int64_t>(options.rate_window_s * 1e6);
-    while (h.size() > 2 && h[1].first <= wall - window_us) h.pop_front();
-    if (h.size() < 2 || h.back().first <= h.front().first) {
-      return ch.count > 1 && ch.last_receive > ch.first_receive
-                 ? (ch.count - 1) * 1e6 / static_cast<double>(ch.last_receive - ch.first_receive)
-                 : 0.0;
+    while (h.size() > 2 && h[1].wall <= wall - window_us) h.pop_front();
+    Rates r;
+    if (h.size() < 2 || h.back().wall <= h.front().wall) {
+      r.wall_hz =
+          ch.count > 1 && ch.last_receive > ch.first_receive
+              ? (ch.count - 1) * 1e6 / static_cast<double>(ch.last_receive - ch.first_receive)
+              : 0.0;
+      r.rig_hz = r.wall_hz;
+      return r;
     }
-    return (h.back().second - h.front().second) * 1e6 /
-           static_cast<double>(h.back().first - h.front().first);
+    const double messages = static_cast<double>(h.back().count - h.front().count);
+    r.wall_hz = messages * 1e6 / static_cast<double>(h.back().wall - h.front().wall);
+    const int64_t rig_us = h.back().utime - h.front().utime;
+    r.rig_hz =
+        ch.rig_clock && rig_us > 0 ? messages * 1e6 / static_cast<double>(rig_us) : r.wall_hz;
+    return r;
   }
 
   json ProgressJson(const Copy& c, double rig_clock_rate) const {
@@ -857,14 +884,18 @@ struct DashboardState::Impl {
     j["wall_utime"] = wall;
     json channels_json = json::object();
     for (const auto& [name, ch] : c.channels) {
-      const double rate = RateOf(name, ch, wall);
+      const Rates rates = RatesOf(name, ch, wall);
       const double age_s = (wall - ch.last_receive) * 1e-6;
-      const bool stale = IsPeriodic(ch.source) &&
-                         age_s > std::max(options.stale_min_s, rate > 0 ? 10.0 / rate : 0.0);
+      // Silence is judged on the wall clock: ten periods, at least stale_min_s.
+      const bool stale =
+          IsPeriodic(ch.source) &&
+          age_s > std::max(options.stale_min_s, rates.wall_hz > 0 ? 10.0 / rates.wall_hz : 0.0);
       const bool lost_recent =
           ch.last_loss_receive > 0 && wall - ch.last_loss_receive < options.loss_highlight_s * 1e6;
       channels_json[name] = {{"count", ch.count},
-                             {"rate_Hz", rate},
+                             {"rate_Hz", rates.rig_hz},
+                             {"rate_wall_Hz", rates.wall_hz},
+                             {"clock", ch.rig_clock ? "rig" : "host"},
                              {"lost", ch.lost},
                              {"lost_recent", lost_recent},
                              {"malformed", ch.malformed},

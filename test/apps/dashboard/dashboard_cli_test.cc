@@ -285,7 +285,9 @@ TEST(DashboardCli, BadOptionsAreClearErrors) {
   };
   auto [code, err] = run({"--listen", "8080"});
   EXPECT_EQ(code, 2);
-  EXPECT_NE(err.find("--listen '8080': expected HOST:PORT"), std::string::npos) << err;
+  EXPECT_EQ(err,
+            "samara: dashboard: --listen: '8080': expected HOST:PORT, e.g. 127.0.0.1:8080 (see "
+            "samara dashboard --help)\n");
   auto [code2, err2] = run({"--listen", "127.0.0.1:70000"});
   EXPECT_EQ(code2, 2);
   EXPECT_NE(err2.find("0..65535"), std::string::npos) << err2;

@@ -104,6 +104,29 @@ TEST(DashboardState, CountsLossesAndLatestValues) {
   EXPECT_LT(j["channels"]["SAMARA_FT"]["rate_Hz"].get<double>(), 100.0);
 }
 
+TEST(DashboardState, RatesArePerSecondOfTheRigClockAsSamaraLogReportsThem) {
+  // A 1 kHz load cell of a simulated bench at --time-scale 10: one sample
+  // per ms of its clock, ten per ms of the host's.
+  DashboardState s;
+  json j;
+  for (int k = 0; k < 20000; ++k) {
+    const int64_t rx = kT0 + k * 100;
+    s.OnMessage("SAMARA_FT", Ft(kT0 + k * 1000, k, 0.0), rx);
+    if (k % 1000 == 999) j = State(s, rx);
+  }
+  const json& ft = j["channels"]["SAMARA_FT"];
+  EXPECT_EQ(ft["clock"], "rig");
+  EXPECT_NEAR(ft["rate_Hz"].get<double>(), 1000.0, 1.0);
+  EXPECT_NEAR(ft["rate_wall_Hz"].get<double>(), 10000.0, 10.0);
+  EXPECT_TRUE(j["progress"].is_null());  // no run marker yet
+  // A channel of another type has no clock of its own: host rates.
+  const uint8_t byte = 0;
+  for (int k = 0; k < 100; ++k) s.OnEncoded("OTHER", &byte, 1, kT0 + 2'000'000 + k * 10000);
+  j = State(s, kT0 + 3'000'000);
+  EXPECT_EQ(j["channels"]["OTHER"]["clock"], "host");
+  EXPECT_NEAR(j["channels"]["OTHER"]["rate_Hz"].get<double>(), 100.0, 1.0);
+}
+
 TEST(DashboardState, SequenceWrapIsNotALossAndARestartIsNotEither) {
   DashboardState s;
   const int32_t seqs[] = {2147483646, 2147483647, -2147483648, -2147483647, 5, 6};
