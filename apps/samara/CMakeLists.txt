@@ -29,3 +29,6 @@ target_link_libraries(samara PRIVATE samara::reduction samara::logio samara::lcm
 # Live dashboard.
 target_sources(samara PRIVATE dashboard_command.cc)
 target_link_libraries(samara PRIVATE samara::dashboard)
+# Design optimization and stability.
+target_sources(samara PRIVATE design_command.cc)
+target_link_libraries(samara PRIVATE samara::design samara::report)

@@ -24,5 +24,6 @@ void AddLogCommands(CLI::App& app);    // log_commands.cc: log, export
 void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
 void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
 void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
+void AddDesignCommand(CLI::App& app);  // design_command.cc: design
 
 }  // namespace samara::cli

@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
   samara::cli::AddReduceCommand(app);
   samara::cli::AddDoctorCommand(app);
   samara::cli::AddDashboardCommand(app);
+  samara::cli::AddDesignCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

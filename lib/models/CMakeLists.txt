@@ -7,6 +7,7 @@ add_library(samara_models
   propeller.cc
   revolving_wing.cc
   wing_geometry.cc
+  wing_station.cc
   dc_motor.cc
 )
 add_library(samara::models ALIAS samara_models)

@@ -1,6 +1,8 @@
 add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(sysid)
+add_subdirectory(design)
+add_subdirectory(report)
 add_subdirectory(reduction)
 add_subdirectory(bus)
 add_subdirectory(logio)

@@ -4,3 +4,4 @@ samara_add_test(wing_geometry_test SOURCES wing_geometry_test.cc LIBS samara::mo
 samara_add_test(lift_drag_test SOURCES lift_drag_test.cc LIBS samara::models)
 samara_add_test(revolving_wing_test SOURCES revolving_wing_test.cc LIBS samara::models)
 samara_add_test(propeller_test SOURCES propeller_test.cc LIBS samara::models)
+samara_add_test(wing_station_test SOURCES wing_station_test.cc LIBS samara::models)

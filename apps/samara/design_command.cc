@@ -1,0 +1,121 @@
+// samara design SETTINGS.toml [--json F] [--evaluate DESIGN] [--report DIR]
+// — the design optimization of MODELS.md §8 and the Eq. 13 stability check
+// (CLI.md, "Design"). Options → settings from lib/design → RunDesign →
+// summary, JSON and report.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
+#include "apps/samara/json_output.h"
+#include "lib/design/design_report.h"
+#include "lib/design/design_run.h"
+#include "lib/design/settings.h"
+
+namespace samara::cli {
+namespace {
+
+struct DesignOptions {
+  std::string settings;
+  std::string json;
+  std::string evaluate;
+  std::string wing, motor, prop, replay;
+  std::string report;
+  bool force = false;
+  int starts = 0;   // 0: the settings' own
+  int seed = -1;    // < 0: the settings' own
+};
+
+void ThrowIfBad(const Status& status) {
+  if (!status.ok()) throw CommandError{status.message(), kExitBadInput};
+}
+
+// An output must never replace one of the inputs.
+void RefuseOverwritingInput(const std::string& output, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  for (const std::string& in : inputs) {
+    if (!in.empty() && std::filesystem::exists(output, ec) && std::filesystem::equivalent(output, in, ec)) {
+      throw CommandError{fmt::format("--json {} is an input of this command; refusing to overwrite it", output),
+                         kExitBadInput};
+    }
+  }
+}
+
+void RunDesignCommand(const DesignOptions& o) {
+  Result<design::DesignSettings> loaded = design::LoadDesignSettings(o.settings);
+  ThrowIfBad(loaded.status());
+  design::DesignSettings settings = std::move(*loaded);
+  for (const auto& [kind, path] : {std::pair{"wing", o.wing}, std::pair{"prop", o.prop},
+                                   std::pair{"motor", o.motor}, std::pair{"replay", o.replay}}) {
+    if (!path.empty()) ThrowIfBad(design::ApplyIdentifiedJson(&settings, kind, path));
+  }
+  if (o.starts > 0) settings.solver.starts = o.starts;
+  if (o.seed >= 0) settings.solver.seed = static_cast<std::uint64_t>(o.seed);
+  RefuseOverwritingInput(o.json, {o.settings, o.evaluate, o.wing, o.motor, o.prop, o.replay});
+
+  design::RunOptions run_options;
+  if (!o.evaluate.empty()) {
+    Result<design::DesignFile> file = design::LoadDesignFile(o.evaluate);
+    ThrowIfBad(file.status());
+    run_options.evaluate = std::move(*file);
+  }
+  // A progress line with an ETA, on a terminal only.
+  const auto t0 = std::chrono::steady_clock::now();
+  if (isatty(STDERR_FILENO)) {
+    run_options.progress = [t0](const std::string& phase, int done, int total) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::string eta = done > 0 && done < total
+                                  ? fmt::format(", ETA {:.1f} s", elapsed / done * (total - done))
+                                  : "";
+      std::fprintf(stderr, "\rsamara design: %s %d/%d%s        ", phase.c_str(), done, total, eta.c_str());
+      if (done == total) std::fprintf(stderr, "\r%60s\r", "");
+    };
+  }
+  Result<design::DesignRun> run = design::RunDesign(settings, run_options);
+  if (run_options.progress) std::fprintf(stderr, "\r%60s\r", "");
+  ThrowIfBad(run.status());
+
+  fmt::print("{}", design::DesignRunSummary(settings, *run));
+  if (!o.json.empty()) ThrowIfBad(WriteJsonFile(o.json, design::DesignRunToJson(settings, *run)));
+  if (!o.report.empty()) {
+    const report::FigureRenderer renderer;
+    Result<design::DesignReportFiles> files =
+        design::WriteDesignReport(settings, *run, o.report, o.force, renderer);
+    ThrowIfBad(files.status());
+    if (!files->warning.empty()) std::fprintf(stderr, "samara design: warning: %s\n", files->warning.c_str());
+    fmt::print("report: {}/{} ({} figures)\n", o.report, files->page, files->figures.size());
+  }
+}
+
+}  // namespace
+
+void AddDesignCommand(CLI::App& app) {
+  auto o = std::make_shared<DesignOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "design", "optimize the vehicle for the least hover power (MODELS.md §8) and check Eq. 13");
+  cmd->add_option("SETTINGS", o->settings, "design settings (datasets/design/paper.toml)")->required();
+  cmd->add_option("--json", o->json, "write the results as JSON");
+  cmd->add_option("--evaluate", o->evaluate,
+                  "evaluate this design (TOML [design] or `samara design --json` output) instead of "
+                  "optimizing");
+  cmd->add_option("--wing", o->wing, "lift/drag parameters from `samara sysid wing --json`");
+  cmd->add_option("--motor", o->motor, "motor parameters from `samara sysid motor --json`");
+  cmd->add_option("--prop", o->prop, "propeller parameters from `samara sysid prop --json`");
+  cmd->add_option("--replay", o->replay, "wing, motor and prop from `samara replay --json`");
+  cmd->add_option("--report", o->report, "write report.html and the figures into this folder");
+  cmd->add_flag("--force", o->force, "replace report files that exist");
+  cmd->add_option("--starts", o->starts, "multi-start count (overrides [solver] starts)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", o->seed, "seed of the random starts (overrides [solver] seed)")
+      ->check(CLI::Range(0, 2147483647));
+  cmd->callback([o] { RunDesignCommand(*o); });
+}
+
+}  // namespace samara::cli

@@ -1,0 +1,58 @@
+// One `samara design` run: optimize (or evaluate a given design), then the
+// span profile, sensitivity, the voltage sweep and the stability check —
+// everything the command prints, writes as JSON and draws.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lib/common/status.h"
+#include "lib/design/optimizer.h"
+#include "lib/design/sensitivity.h"
+#include "lib/design/settings.h"
+#include "lib/design/stability.h"
+
+namespace samara::design {
+
+struct RunOptions {
+  std::optional<DesignFile> evaluate;  ///< evaluate this design instead of optimizing
+  int profile_stations = 41;           ///< α(r) and lift along the span
+  ProgressFn progress;
+};
+
+struct StabilityResult {
+  StabilityInputs inputs;
+  std::vector<std::string> derived;  ///< inputs not set, and how they were found
+  BatteryShift shift;
+  StabilityMargins margins;
+  ReducedModelCheck reduced;
+  StabilityScan scan;
+};
+
+struct DesignRun {
+  bool evaluated = false;
+  std::string design_name;  ///< "optimum" or the evaluated file's name
+  DesignPoint point;        ///< the optimum (constrained solver) or the evaluated design
+  double fit_error_m = 0.0; ///< evaluated stations: polynomial fit error
+  std::vector<SpanStation> profile;
+  std::optional<DesignOptimum> optimum;
+  SensitivityReport sensitivity;
+  std::vector<VoltagePoint> sweep;
+  StabilityResult stability;
+  double seconds = 0.0;
+};
+
+/// Runs the settings. OUT_OF_RANGE with one clear message when no design
+/// within the limits hovers (or the evaluated design has no hover).
+Result<DesignRun> RunDesign(const DesignSettings& settings, const RunOptions& options = {});
+
+/// The JSON of CLI.md's "Design" contract plus the detail of every part.
+nlohmann::json DesignRunToJson(const DesignSettings& settings, const DesignRun& run);
+
+/// The operator's summary (a few tables).
+std::string DesignRunSummary(const DesignSettings& settings, const DesignRun& run);
+
+}  // namespace samara::design
