@@ -2,6 +2,7 @@
 // — the design optimization of MODELS.md §8 and the Eq. 13 stability check
 // (CLI.md, "Design"). Options → settings from lib/design → RunDesign →
 // summary, JSON and report.
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -9,8 +10,6 @@
 #include <filesystem>
 #include <memory>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
@@ -29,8 +28,8 @@ struct DesignOptions {
   std::string wing, motor, prop, replay;
   std::string report;
   bool force = false;
-  int starts = 0;   // 0: the settings' own
-  int seed = -1;    // < 0: the settings' own
+  int starts = 0;  // 0: the settings' own
+  int seed = -1;   // < 0: the settings' own
 };
 
 void ThrowIfBad(const Status& status) {
@@ -41,9 +40,11 @@ void ThrowIfBad(const Status& status) {
 void RefuseOverwritingInput(const std::string& output, const std::vector<std::string>& inputs) {
   std::error_code ec;
   for (const std::string& in : inputs) {
-    if (!in.empty() && std::filesystem::exists(output, ec) && std::filesystem::equivalent(output, in, ec)) {
-      throw CommandError{fmt::format("--json {} is an input of this command; refusing to overwrite it", output),
-                         kExitBadInput};
+    if (!in.empty() && std::filesystem::exists(output, ec) &&
+        std::filesystem::equivalent(output, in, ec)) {
+      throw CommandError{
+          fmt::format("--json {} is an input of this command; refusing to overwrite it", output),
+          kExitBadInput};
     }
   }
 }
@@ -70,11 +71,13 @@ void RunDesignCommand(const DesignOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   if (isatty(STDERR_FILENO)) {
     run_options.progress = [t0](const std::string& phase, int done, int total) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::string eta = done > 0 && done < total
                                   ? fmt::format(", ETA {:.1f} s", elapsed / done * (total - done))
                                   : "";
-      std::fprintf(stderr, "\rsamara design: %s %d/%d%s        ", phase.c_str(), done, total, eta.c_str());
+      std::fprintf(stderr, "\rsamara design: %s %d/%d%s        ", phase.c_str(), done, total,
+                   eta.c_str());
       if (done == total) std::fprintf(stderr, "\r%60s\r", "");
     };
   }
@@ -89,7 +92,8 @@ void RunDesignCommand(const DesignOptions& o) {
     Result<design::DesignReportFiles> files =
         design::WriteDesignReport(settings, *run, o.report, o.force, renderer);
     ThrowIfBad(files.status());
-    if (!files->warning.empty()) std::fprintf(stderr, "samara design: warning: %s\n", files->warning.c_str());
+    if (!files->warning.empty())
+      std::fprintf(stderr, "samara design: warning: %s\n", files->warning.c_str());
     fmt::print("report: {}/{} ({} figures)\n", o.report, files->page, files->figures.size());
   }
 }
@@ -100,11 +104,13 @@ void AddDesignCommand(CLI::App& app) {
   auto o = std::make_shared<DesignOptions>();
   CLI::App* cmd = app.add_subcommand(
       "design", "optimize the vehicle for the least hover power (MODELS.md §8) and check Eq. 13");
-  cmd->add_option("SETTINGS", o->settings, "design settings (datasets/design/paper.toml)")->required();
+  cmd->add_option("SETTINGS", o->settings, "design settings (datasets/design/paper.toml)")
+      ->required();
   cmd->add_option("--json", o->json, "write the results as JSON");
-  cmd->add_option("--evaluate", o->evaluate,
-                  "evaluate this design (TOML [design] or `samara design --json` output) instead of "
-                  "optimizing");
+  cmd->add_option(
+      "--evaluate", o->evaluate,
+      "evaluate this design (TOML [design] or `samara design --json` output) instead of "
+      "optimizing");
   cmd->add_option("--wing", o->wing, "lift/drag parameters from `samara sysid wing --json`");
   cmd->add_option("--motor", o->motor, "motor parameters from `samara sysid motor --json`");
   cmd->add_option("--prop", o->prop, "propeller parameters from `samara sysid prop --json`");

@@ -51,7 +51,8 @@ std::vector<double> MonomialToBernstein(const std::vector<double>& gamma, double
   std::vector<double> q(gamma.size(), 0.0);
   for (int m = 0; m <= n; ++m) {
     // (a + L t)^m = Σ_k C(m,k) a^(m−k) L^k t^k
-    for (int k = 0; k <= m; ++k) q[k] += gamma[m] * Binomial(m, k) * std::pow(a, m - k) * std::pow(L, k);
+    for (int k = 0; k <= m; ++k)
+      q[k] += gamma[m] * Binomial(m, k) * std::pow(a, m - k) * std::pow(L, k);
   }
   // Power → Bernstein: b_i = Σ_{k≤i} C(i,k)/C(n,k) q_k.
   std::vector<double> b(gamma.size(), 0.0);
@@ -71,8 +72,14 @@ PolynomialRange PolynomialRangeOn(const std::vector<double>& gamma, double a, do
   PolynomialRange out;
   auto consider = [&](double r) {
     const double v = EvaluatePolynomial(gamma, r);
-    if (v < out.min) { out.min = v; out.argmin = r; }
-    if (v > out.max) { out.max = v; out.argmax = r; }
+    if (v < out.min) {
+      out.min = v;
+      out.argmin = r;
+    }
+    if (v > out.max) {
+      out.max = v;
+      out.argmax = r;
+    }
   };
   out.min = out.max = EvaluatePolynomial(gamma, a);
   out.argmin = out.argmax = a;
@@ -91,7 +98,8 @@ PolynomialRange PolynomialRangeOn(const std::vector<double>& gamma, double a, do
     const double d_hi = dp(hi);
     if (d_lo == 0.0) consider(lo);
     if ((d_lo < 0.0 && d_hi > 0.0) || (d_lo > 0.0 && d_hi < 0.0)) {
-      const auto root = models::BrentRoot(dp, lo, hi, d_lo, d_hi, 1e-15 * std::max(1.0, std::abs(b)));
+      const auto root =
+          models::BrentRoot(dp, lo, hi, d_lo, d_hi, 1e-15 * std::max(1.0, std::abs(b)));
       if (root) consider(*root);
     }
     lo = hi;

@@ -13,16 +13,16 @@ namespace samara::design {
 /// The paper's constraints, and the bounds that keep the search physical
 /// (the paper does not give those; each is a setting).
 struct DesignLimits {
-  double r_max_m = 0.30;               ///< r_m, r_tip ≤ r_max (platform size)
-  double aspect_ratio_min = 3.5;       ///< AR = (r_tip − r_root)² / ∫c dr ≥ this
+  double r_max_m = 0.30;                  ///< r_m, r_tip ≤ r_max (platform size)
+  double aspect_ratio_min = 3.5;          ///< AR = (r_tip − r_root)² / ∫c dr ≥ this
   double max_chord_per_span = 1.0 / 3.0;  ///< max c ≤ this × (r_tip − r_root)
   double r_m_min_m = 0.05;
-  double r_root_min_m = 0.015;         ///< the hub: board and connectors
+  double r_root_min_m = 0.015;  ///< the hub: board and connectors
   double span_min_m = 0.05;
   double beta_min_rad = 2.0 * std::numbers::pi / 180.0;
   double beta_max_rad = 50.0 * std::numbers::pi / 180.0;  ///< the identified range
   double u_m_min_V = 0.3;
-  double u_m_max_V = 3.7;              ///< what the battery and driver can give
+  double u_m_max_V = 3.7;  ///< what the battery and driver can give
 };
 
 /// OK when the limits are finite and consistent (min < max, a span fits).

@@ -1,10 +1,10 @@
 #include "lib/design/design_report.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/report/html_page.h"
@@ -24,7 +24,8 @@ constexpr const char* kOther = "#7f7f7f";
 Figure Planform(const DesignSettings& s, const DesignRun& run) {
   const VehicleDesign& d = run.point.design;
   Figure f;
-  f.title = fmt::format("Planform of one wing: {} (leading edge on the spar, y = 0)", run.design_name);
+  f.title =
+      fmt::format("Planform of one wing: {} (leading edge on the spar, y = 0)", run.design_name);
   f.x = {"r: distance from the rotation axis (m)"};
   f.x.min = 0.0;
   f.x.max = std::max(0.31, d.r_tip_m + 0.01);
@@ -42,7 +43,8 @@ Figure Planform(const DesignSettings& s, const DesignRun& run) {
   outline.x.push_back(d.r_root_m);
   outline.y.push_back(0.0);
   f.series.push_back(outline);
-  Series cap{"chord limit (r_tip - r_root)/3", {d.r_root_m, d.r_tip_m},
+  Series cap{"chord limit (r_tip - r_root)/3",
+             {d.r_root_m, d.r_tip_m},
              {-s.limits.max_chord_per_span * (d.r_tip_m - d.r_root_m),
               -s.limits.max_chord_per_span * (d.r_tip_m - d.r_root_m)}};
   cap.dashed = true;
@@ -60,7 +62,8 @@ Figure Planform(const DesignSettings& s, const DesignRun& run) {
     f.series.push_back(pm);
   }
   if (s.paper.r_tip) {
-    Series pt{fmt::format("paper: r_tip {:.3f} m", *s.paper.r_tip), {*s.paper.r_tip, *s.paper.r_tip},
+    Series pt{fmt::format("paper: r_tip {:.3f} m", *s.paper.r_tip),
+              {*s.paper.r_tip, *s.paper.r_tip},
               {0.0, -s.limits.max_chord_per_span * (d.r_tip_m - d.r_root_m)}};
     pt.dashed = true;
     pt.color = kPaper;
@@ -86,7 +89,8 @@ Figure Alpha(const DesignSettings& s, const DesignRun& run) {
   f.series.push_back(a);
   if (s.paper.alpha_deg) {
     const VehicleDesign& d = run.point.design;
-    Series p{fmt::format("paper: alpha about {:.0f} deg", *s.paper.alpha_deg), {d.r_root_m, d.r_tip_m},
+    Series p{fmt::format("paper: alpha about {:.0f} deg", *s.paper.alpha_deg),
+             {d.r_root_m, d.r_tip_m},
              {*s.paper.alpha_deg, *s.paper.alpha_deg}};
     p.dashed = true;
     p.color = kPaper;
@@ -127,21 +131,24 @@ Figure Voltage(const DesignSettings& s, const DesignRun& run) {
   if (!sweep.x.empty()) f.series.push_back(sweep);
   Series opt{fmt::format("this optimum: {:.3f} W at {:.3f} V", run.point.hover.propulsion.power_W,
                          run.point.hover.propulsion.u_m_V),
-             {run.point.hover.propulsion.u_m_V}, {run.point.hover.propulsion.power_W}};
+             {run.point.hover.propulsion.u_m_V},
+             {run.point.hover.propulsion.power_W}};
   opt.style = SeriesStyle::kPoints;
   opt.color = "#000000";
   f.series.push_back(opt);
   if (run.optimum && run.optimum->reference.best) {
     const DesignPoint& nm = *run.optimum->reference.best;
     Series n{fmt::format("Nelder-Mead reference: {:.3f} W", nm.hover.propulsion.power_W),
-             {nm.hover.propulsion.u_m_V}, {nm.hover.propulsion.power_W}};
+             {nm.hover.propulsion.u_m_V},
+             {nm.hover.propulsion.power_W}};
     n.style = SeriesStyle::kPoints;
     n.color = kOther;
     f.series.push_back(n);
   }
   if (s.paper.u_m_V && s.paper.power_W) {
     Series p{fmt::format("paper: {:.2f} W at {:.2f} V", *s.paper.power_W, *s.paper.u_m_V),
-             {*s.paper.u_m_V}, {*s.paper.power_W}};
+             {*s.paper.u_m_V},
+             {*s.paper.power_W}};
     p.style = SeriesStyle::kPoints;
     p.color = kPaper;
     f.series.push_back(p);
@@ -199,7 +206,8 @@ Figure Stability(const StabilityResult& sr) {
   zero.line_width = 1.0;
   f.series.push_back(zero);
   const StabilityMargins& m = sr.margins;
-  Series at{fmt::format("set l_cp = {:.3f} m", sr.inputs.l_cp_m), {sr.inputs.l_cp_m, sr.inputs.l_cp_m},
+  Series at{fmt::format("set l_cp = {:.3f} m", sr.inputs.l_cp_m),
+            {sr.inputs.l_cp_m, sr.inputs.l_cp_m},
             {m.margin_1_m, m.margin_2_m}};
   at.style = SeriesStyle::kPoints;
   at.color = kPaper;
@@ -220,7 +228,8 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
                                             const report::FigureRenderer& renderer) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
+  if (ec)
+    return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
   const std::string page_path = (std::filesystem::path(dir) / "report.html").string();
   if (!overwrite && std::filesystem::exists(page_path, ec)) {
     return FailedPreconditionError(fmt::format("{} exists; use --force to replace it", page_path));
@@ -266,20 +275,23 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
     alpha_hi = std::max(alpha_hi, st.alpha_rad * kDeg);
   }
   const std::string alpha_text =
-      alpha_n > 0 ? fmt::format("{:.1f} ({:.1f}–{:.1f})", alpha_mean / alpha_n, alpha_lo, alpha_hi) : "—";
+      alpha_n > 0 ? fmt::format("{:.1f} ({:.1f}–{:.1f})", alpha_mean / alpha_n, alpha_lo, alpha_hi)
+                  : "—";
   report::Table side;
   side.caption = "The design against the paper's optimum";
   side.header = {"quantity", run.evaluated ? "this design" : "this optimum", "paper"};
-  side.rows = {{"mass (g)", fmt::format("{:.2f}", h.mass.total_kg * 1e3), pv(po.mass_g, 1)},
-               {"hover power P_i (W)", fmt::format("{:.3f}", h.propulsion.power_W), pv(po.power_W, 2)},
-               {"motor voltage u_m (V)", fmt::format("{:.3f}", h.propulsion.u_m_V), pv(po.u_m_V, 2)},
-               {"revolving speed Omega (rad/s)", fmt::format("{:.2f}", h.omega_rad_per_s), pv(po.omega_rad_per_s, 1)},
-               {"motor radius r_m (m)", fmt::format("{:.4f}", p.design.r_m), pv(po.r_m, 3)},
-               {"pitch beta (deg)", fmt::format("{:.2f}", p.design.beta_rad * kDeg), pv(po.beta_deg, 1)},
-               {"root radius r_root (m)", fmt::format("{:.4f}", p.design.r_root_m), "—"},
-               {"tip radius r_tip (m)", fmt::format("{:.4f}", p.design.r_tip_m), pv(po.r_tip, 3)},
-               {"aspect ratio", fmt::format("{:.3f}", h.aspect_ratio), pv(po.aspect_ratio, 1)},
-               {"alpha over the lifting span (deg): mean (range)", alpha_text, pv(po.alpha_deg, 0)}};
+  side.rows = {
+      {"mass (g)", fmt::format("{:.2f}", h.mass.total_kg * 1e3), pv(po.mass_g, 1)},
+      {"hover power P_i (W)", fmt::format("{:.3f}", h.propulsion.power_W), pv(po.power_W, 2)},
+      {"motor voltage u_m (V)", fmt::format("{:.3f}", h.propulsion.u_m_V), pv(po.u_m_V, 2)},
+      {"revolving speed Omega (rad/s)", fmt::format("{:.2f}", h.omega_rad_per_s),
+       pv(po.omega_rad_per_s, 1)},
+      {"motor radius r_m (m)", fmt::format("{:.4f}", p.design.r_m), pv(po.r_m, 3)},
+      {"pitch beta (deg)", fmt::format("{:.2f}", p.design.beta_rad * kDeg), pv(po.beta_deg, 1)},
+      {"root radius r_root (m)", fmt::format("{:.4f}", p.design.r_root_m), "—"},
+      {"tip radius r_tip (m)", fmt::format("{:.4f}", p.design.r_tip_m), pv(po.r_tip, 3)},
+      {"aspect ratio", fmt::format("{:.3f}", h.aspect_ratio), pv(po.aspect_ratio, 1)},
+      {"alpha over the lifting span (deg): mean (range)", alpha_text, pv(po.alpha_deg, 0)}};
   page.AddTable(side);
 
   // Why they differ, in numbers.
@@ -326,7 +338,8 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
   mass.caption = fmt::format("Mass breakdown: {:.2f} g, I_z = {:.4g} kg·m²", h.mass.total_kg * 1e3,
                              h.mass.I_z_kg_m2);
   mass.header = {"part", "mass (g)"};
-  for (const MassItem& item : h.mass.items) mass.rows.push_back({item.name, fmt::format("{:.3f}", item.mass_kg * 1e3)});
+  for (const MassItem& item : h.mass.items)
+    mass.rows.push_back({item.name, fmt::format("{:.3f}", item.mass_kg * 1e3)});
   page.AddTable(mass);
 
   // Parameters.
@@ -346,7 +359,8 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
       if (!m->best) continue;
       methods.rows.push_back({m->method, fmt::format("{:.5f}", m->best->hover.propulsion.power_W),
                               fmt::format("{:.1e}", m->best->max_violation),
-                              fmt::format("{}", m->evaluations), fmt::format("{:.2f}", m->seconds)});
+                              fmt::format("{}", m->evaluations),
+                              fmt::format("{:.2f}", m->seconds)});
     }
     page.AddTable(methods);
   }
@@ -361,23 +375,27 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
                  "share of variance (%)"};
   for (const ParameterSensitivity& q : run.sensitivity.parameters) {
     if (!(q.se > 0.0)) continue;
-    sens.rows.push_back({q.name, Num(q.se, 2), fmt::format("{:+.4f}", q.dP_dp * q.se),
-                         q.reoptimized_plus_W > 0.0
-                             ? fmt::format("{:.4f} / {:.4f}", q.reoptimized_minus_W, q.reoptimized_plus_W)
-                             : "—",
-                         fmt::format("{:.1f}", 100.0 * q.variance_share)});
+    sens.rows.push_back(
+        {q.name, Num(q.se, 2), fmt::format("{:+.4f}", q.dP_dp * q.se),
+         q.reoptimized_plus_W > 0.0
+             ? fmt::format("{:.4f} / {:.4f}", q.reoptimized_minus_W, q.reoptimized_plus_W)
+             : "—",
+         fmt::format("{:.1f}", 100.0 * q.variance_share)});
   }
   page.AddTable(sens);
   report::Table dv;
   dv.caption = "Power against the design variables (hover re-trimmed)";
-  dv.header = {"variable", "value", "step", "dP/dx (W per unit)", "P at −step (W)", "P at +step (W)"};
+  dv.header = {"variable",           "value",          "step",
+               "dP/dx (W per unit)", "P at −step (W)", "P at +step (W)"};
   for (const DesignVariableSensitivity& q : run.sensitivity.design) {
-    dv.rows.push_back({q.name + (q.unit.empty() ? "" : " (" + q.unit + ")"), Num(q.value, 5), Num(q.step, 2),
-                       Num(q.dP_dx, 4),
-                       q.minus_W > 0.0 ? fmt::format("{:.5f}{}", q.minus_W, q.minus_feasible ? "" : " (infeasible)")
-                                       : "no hover",
-                       q.plus_W > 0.0 ? fmt::format("{:.5f}{}", q.plus_W, q.plus_feasible ? "" : " (infeasible)")
-                                      : "no hover"});
+    dv.rows.push_back(
+        {q.name + (q.unit.empty() ? "" : " (" + q.unit + ")"), Num(q.value, 5), Num(q.step, 2),
+         Num(q.dP_dx, 4),
+         q.minus_W > 0.0
+             ? fmt::format("{:.5f}{}", q.minus_W, q.minus_feasible ? "" : " (infeasible)")
+             : "no hover",
+         q.plus_W > 0.0 ? fmt::format("{:.5f}{}", q.plus_W, q.plus_feasible ? "" : " (infeasible)")
+                        : "no hover"});
   }
   page.AddTable(dv);
 
@@ -386,24 +404,27 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
   report::Table st;
   st.caption = "Passive stability, Eq. 13";
   st.header = {"quantity", "value"};
-  st.rows = {{"I_z (kg·m²)", Num(sr.inputs.I_z_kg_m2)},
-             {"I_d (kg·m²)", Num(sr.inputs.I_d_kg_m2)},
-             {"c (N·m·s)", Num(sr.inputs.c_N_m_s)},
-             {"b (N·s/m)", Num(sr.inputs.b_N_s_per_m)},
-             {"gamma (kg·m)", Num(sr.inputs.gamma_kg_m)},
-             {"Omega* (rad/s)", Num(sr.inputs.omega_rad_per_s)},
-             {"l_cp (m)", Num(sr.inputs.l_cp_m)},
-             {"condition (1) bound (m)", Num(sr.margins.bound_1_m)},
-             {"condition (2) bound (m)", Num(sr.margins.bound_2_m)},
-             {"Eq. 13 verdict", sr.margins.stable ? "stable" : "not stable"},
-             {"reduced model Eq. 12, largest real part (1/s)", Num(sr.reduced.max_real_part_per_s)}};
+  st.rows = {
+      {"I_z (kg·m²)", Num(sr.inputs.I_z_kg_m2)},
+      {"I_d (kg·m²)", Num(sr.inputs.I_d_kg_m2)},
+      {"c (N·m·s)", Num(sr.inputs.c_N_m_s)},
+      {"b (N·s/m)", Num(sr.inputs.b_N_s_per_m)},
+      {"gamma (kg·m)", Num(sr.inputs.gamma_kg_m)},
+      {"Omega* (rad/s)", Num(sr.inputs.omega_rad_per_s)},
+      {"l_cp (m)", Num(sr.inputs.l_cp_m)},
+      {"condition (1) bound (m)", Num(sr.margins.bound_1_m)},
+      {"condition (2) bound (m)", Num(sr.margins.bound_2_m)},
+      {"Eq. 13 verdict", sr.margins.stable ? "stable" : "not stable"},
+      {"reduced model Eq. 12, largest real part (1/s)", Num(sr.reduced.max_real_part_per_s)}};
   for (const StableBand& b : sr.scan.bands) {
-    st.rows.push_back({"stable l_cp (m)", fmt::format("{:.4f} to {}", b.lower_m,
-                                                      b.upper_unbounded ? "beyond the range" : Num(b.upper_m))});
+    st.rows.push_back(
+        {"stable l_cp (m)", fmt::format("{:.4f} to {}", b.lower_m,
+                                        b.upper_unbounded ? "beyond the range" : Num(b.upper_m))});
   }
   if (sr.scan.bands.empty()) {
-    st.rows.push_back({"stable l_cp (m)", fmt::format("none in [{:g}, {:g}]", s.stability.l_cp_min_m,
-                                                      s.stability.l_cp_max_m)});
+    st.rows.push_back(
+        {"stable l_cp (m)",
+         fmt::format("none in [{:g}, {:g}]", s.stability.l_cp_min_m, s.stability.l_cp_max_m)});
   }
   page.AddTable(st);
   for (const std::string& d : sr.derived) page.AddNote("derived: " + d);

@@ -1,11 +1,11 @@
 #include "lib/design/design_run.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "lib/design/chord_polynomial.h"
 
@@ -46,10 +46,11 @@ Result<StabilityResult> Stability(const DesignSettings& s, const HoverModel& mod
     in.b_N_s_per_m = st.b_N_s_per_m.value_or(ad->b_N_s_per_m);
     in.c_N_m_s = st.c_N_m_s.value_or(ad->c_N_m_s);
     in.gamma_kg_m = st.gamma_kg_m.value_or(ad->gamma_kg_m);
-    for (const auto& [set, name] : {std::pair{st.b_N_s_per_m.has_value(), "b"},
-                                    std::pair{st.c_N_m_s.has_value(), "c"},
-                                    std::pair{st.gamma_kg_m.has_value(), "gamma"}}) {
-      if (!set) out.derived.push_back(std::string(name) + " by quasi-steady blade element at the hover");
+    for (const auto& [set, name] :
+         {std::pair{st.b_N_s_per_m.has_value(), "b"}, std::pair{st.c_N_m_s.has_value(), "c"},
+          std::pair{st.gamma_kg_m.has_value(), "gamma"}}) {
+      if (!set)
+        out.derived.push_back(std::string(name) + " by quasi-steady blade element at the hover");
     }
   } else {
     in.b_N_s_per_m = *st.b_N_s_per_m;
@@ -72,13 +73,17 @@ std::vector<double> SweepGrid(const DesignSettings& s, double u_star) {
   lo = std::max(lo, s.limits.u_m_min_V);
   hi = std::min(hi, s.limits.u_m_max_V);
   if (!(lo < hi)) return grid;
-  for (int k = 0; k < s.sweep_points; ++k) grid.push_back(lo + (hi - lo) * k / (s.sweep_points - 1));
+  for (int k = 0; k < s.sweep_points; ++k)
+    grid.push_back(lo + (hi - lo) * k / (s.sweep_points - 1));
   return grid;
 }
 
 json DesignJson(const VehicleDesign& d) {
-  return {{"r_m", d.r_m}, {"beta_deg", d.beta_rad * kDeg}, {"r_root", d.r_root_m},
-          {"r_tip", d.r_tip_m}, {"gamma", d.gamma}};
+  return {{"r_m", d.r_m},
+          {"beta_deg", d.beta_rad * kDeg},
+          {"r_root", d.r_root_m},
+          {"r_tip", d.r_tip_m},
+          {"gamma", d.gamma}};
 }
 
 json PointSummaryJson(const DesignPoint& p) {
@@ -96,12 +101,18 @@ json PointSummaryJson(const DesignPoint& p) {
 json MethodJson(const MethodResult& m) {
   json runs = json::array();
   for (const LocalRun& r : m.runs) {
-    runs.push_back({{"start", r.start}, {"result", r.result}, {"evaluations", r.evaluations},
-                    {"feasible", r.feasible}, {"power_W", r.power_W},
+    runs.push_back({{"start", r.start},
+                    {"result", r.result},
+                    {"evaluations", r.evaluations},
+                    {"feasible", r.feasible},
+                    {"power_W", r.power_W},
                     {"max_violation", r.max_violation}});
   }
-  json j = {{"method", m.method}, {"feasible", m.feasible}, {"evaluations", m.evaluations},
-            {"seconds", m.seconds}, {"runs", std::move(runs)}};
+  json j = {{"method", m.method},
+            {"feasible", m.feasible},
+            {"evaluations", m.evaluations},
+            {"seconds", m.seconds},
+            {"runs", std::move(runs)}};
   if (m.best) j["best"] = PointSummaryJson(*m.best);
   return j;
 }
@@ -149,11 +160,11 @@ Result<DesignRun> RunDesign(const DesignSettings& s, const RunOptions& options) 
     run.evaluated = true;
     run.design_name = options.evaluate->name;
     run.fit_error_m = options.evaluate->fit_error_m;
-    Result<DesignPoint> p = AssessDesign(model, s.limits, options.evaluate->design,
-                                         s.solver.feasibility_tol);
+    Result<DesignPoint> p =
+        AssessDesign(model, s.limits, options.evaluate->design, s.solver.feasibility_tol);
     if (!p.ok()) {
-      return Status(p.status().code(),
-                    fmt::format("design '{}' has no hover: {}", run.design_name, p.status().message()));
+      return Status(p.status().code(), fmt::format("design '{}' has no hover: {}", run.design_name,
+                                                   p.status().message()));
     }
     run.point = *p;
   } else {
@@ -163,7 +174,8 @@ Result<DesignRun> RunDesign(const DesignSettings& s, const RunOptions& options) 
     run.point = *opt->constrained.best;
     run.optimum = std::move(*opt);
   }
-  Result<std::vector<SpanStation>> profile = model.Profile(run.point.design, options.profile_stations);
+  Result<std::vector<SpanStation>> profile =
+      model.Profile(run.point.design, options.profile_stations);
   if (!profile.ok()) return profile.status();
   run.profile = std::move(*profile);
 
@@ -222,35 +234,40 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
   out["C_D0"] = m.lift_drag.C_D0;
   out["C_D1"] = m.lift_drag.C_D1;
   out["rho"] = m.rho_kg_per_m3;
-  out["motor"] = {{"k_m", m.motor.k_m_V_s_per_rad}, {"R_m", m.motor.R_m_ohm}, {"count", s.mass.motor_count}};
-  out["prop"] = {{"c1", m.propeller.c1}, {"c2", m.propeller.c2}, {"c3", m.propeller.c3},
-                 {"kappa_p", m.propeller.kappa_p}, {"r_p", m.propeller_radius_m}};
+  out["motor"] = {
+      {"k_m", m.motor.k_m_V_s_per_rad}, {"R_m", m.motor.R_m_ohm}, {"count", s.mass.motor_count}};
+  out["prop"] = {{"c1", m.propeller.c1},
+                 {"c2", m.propeller.c2},
+                 {"c3", m.propeller.c3},
+                 {"kappa_p", m.propeller.kappa_p},
+                 {"r_p", m.propeller_radius_m}};
   const StabilityResult& sr = run.stability;
   json bands = json::array();
   for (const StableBand& b : sr.scan.bands) {
-    bands.push_back({{"lower_m", b.lower_m}, {"upper_m", b.upper_m}, {"upper_unbounded", b.upper_unbounded}});
+    bands.push_back(
+        {{"lower_m", b.lower_m}, {"upper_m", b.upper_m}, {"upper_unbounded", b.upper_unbounded}});
   }
-  out["stability"] = {
-      {"stable", sr.margins.stable},
-      {"margin_1_m", sr.margins.margin_1_m},
-      {"margin_2_m", sr.margins.margin_2_m},
-      {"bound_1_m", sr.margins.bound_1_m},
-      {"bound_2_m", sr.margins.bound_2_m},
-      {"l_cp_m", sr.inputs.l_cp_m},
-      {"I_z_kg_m2", sr.inputs.I_z_kg_m2},
-      {"I_d_kg_m2", sr.inputs.I_d_kg_m2},
-      {"b_N_s_per_m", sr.inputs.b_N_s_per_m},
-      {"c_N_m_s", sr.inputs.c_N_m_s},
-      {"gamma_kg_m", sr.inputs.gamma_kg_m},
-      {"omega", sr.inputs.omega_rad_per_s},
-      {"derived", sr.derived},
-      {"inertia_follows_battery", sr.shift.battery_kg > 0.0},
-      {"stable_bands", std::move(bands)},
-      {"l_cp_range_m", {s.stability.l_cp_min_m, s.stability.l_cp_max_m}},
-      {"reduced_model", {{"max_real_part_per_s", sr.reduced.max_real_part_per_s},
-                         {"stable", sr.reduced.stable},
-                         {"bound_m", sr.reduced.bound_m},
-                         {"margin_m", sr.reduced.margin_m}}}};
+  out["stability"] = {{"stable", sr.margins.stable},
+                      {"margin_1_m", sr.margins.margin_1_m},
+                      {"margin_2_m", sr.margins.margin_2_m},
+                      {"bound_1_m", sr.margins.bound_1_m},
+                      {"bound_2_m", sr.margins.bound_2_m},
+                      {"l_cp_m", sr.inputs.l_cp_m},
+                      {"I_z_kg_m2", sr.inputs.I_z_kg_m2},
+                      {"I_d_kg_m2", sr.inputs.I_d_kg_m2},
+                      {"b_N_s_per_m", sr.inputs.b_N_s_per_m},
+                      {"c_N_m_s", sr.inputs.c_N_m_s},
+                      {"gamma_kg_m", sr.inputs.gamma_kg_m},
+                      {"omega", sr.inputs.omega_rad_per_s},
+                      {"derived", sr.derived},
+                      {"inertia_follows_battery", sr.shift.battery_kg > 0.0},
+                      {"stable_bands", std::move(bands)},
+                      {"l_cp_range_m", {s.stability.l_cp_min_m, s.stability.l_cp_max_m}},
+                      {"reduced_model",
+                       {{"max_real_part_per_s", sr.reduced.max_real_part_per_s},
+                        {"stable", sr.reduced.stable},
+                        {"bound_m", sr.reduced.bound_m},
+                        {"margin_m", sr.reduced.margin_m}}}};
   // Detail beyond the contract.
   out["gamma"] = p.design.gamma;
   out["alpha_loaded"] = std::move(loaded);
@@ -271,8 +288,13 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
   if (run.evaluated) out["fit_error_m"] = run.fit_error_m;
   json constraints = json::array();
   for (const ConstraintMargin& c : p.margins) {
-    constraints.push_back({{"name", c.name}, {"text", c.text}, {"unit", c.unit}, {"value", c.value},
-                           {"limit", c.limit}, {"margin", c.margin}, {"relative", c.relative},
+    constraints.push_back({{"name", c.name},
+                           {"text", c.text},
+                           {"unit", c.unit},
+                           {"value", c.value},
+                           {"limit", c.limit},
+                           {"margin", c.margin},
+                           {"relative", c.relative},
                            {"equality", c.equality}});
   }
   out["constraints"] = std::move(constraints);
@@ -282,17 +304,28 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
   }
   json params = json::array();
   for (const ParameterSensitivity& q : run.sensitivity.parameters) {
-    params.push_back({{"name", q.name}, {"unit", q.unit}, {"value", q.value}, {"se", q.se},
-                      {"dP_dp", q.dP_dp}, {"held_minus_W", q.held_minus_W},
-                      {"held_plus_W", q.held_plus_W}, {"reoptimized_minus_W", q.reoptimized_minus_W},
+    params.push_back({{"name", q.name},
+                      {"unit", q.unit},
+                      {"value", q.value},
+                      {"se", q.se},
+                      {"dP_dp", q.dP_dp},
+                      {"held_minus_W", q.held_minus_W},
+                      {"held_plus_W", q.held_plus_W},
+                      {"reoptimized_minus_W", q.reoptimized_minus_W},
                       {"reoptimized_plus_W", q.reoptimized_plus_W},
                       {"variance_share", q.variance_share}});
   }
   json design = json::array();
   for (const DesignVariableSensitivity& q : run.sensitivity.design) {
-    design.push_back({{"name", q.name}, {"unit", q.unit}, {"value", q.value}, {"step", q.step},
-                      {"dP_dx", q.dP_dx}, {"minus_W", q.minus_W}, {"plus_W", q.plus_W},
-                      {"minus_feasible", q.minus_feasible}, {"plus_feasible", q.plus_feasible}});
+    design.push_back({{"name", q.name},
+                      {"unit", q.unit},
+                      {"value", q.value},
+                      {"step", q.step},
+                      {"dP_dx", q.dP_dx},
+                      {"minus_W", q.minus_W},
+                      {"plus_W", q.plus_W},
+                      {"minus_feasible", q.minus_feasible},
+                      {"plus_feasible", q.plus_feasible}});
   }
   out["sensitivity"] = {{"power_sd_W", run.sensitivity.power_sd_W},
                         {"power_sd_diagonal_W", run.sensitivity.power_sd_diagonal_W},
@@ -300,16 +333,20 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
                         {"design", std::move(design)}};
   json sweep = json::array();
   for (const VoltagePoint& v : run.sweep) {
-    sweep.push_back({{"u_m", v.u_m_V}, {"feasible", v.feasible}, {"power_W", v.power_W},
-                     {"omega", v.omega_rad_per_s}, {"r_m", v.r_m}, {"beta_deg", v.beta_rad * kDeg}});
+    sweep.push_back({{"u_m", v.u_m_V},
+                     {"feasible", v.feasible},
+                     {"power_W", v.power_W},
+                     {"omega", v.omega_rad_per_s},
+                     {"r_m", v.r_m},
+                     {"beta_deg", v.beta_rad * kDeg}});
   }
   out["voltage_sweep"] = std::move(sweep);
   json paper = json::object();
   const PaperOptimum& po = s.paper;
   const std::pair<const char*, const std::optional<double>*> pk[] = {
-      {"mass_kg", &po.mass_g}, {"power_W", &po.power_W}, {"u_m", &po.u_m_V}, {"r_m", &po.r_m},
-      {"beta_deg", &po.beta_deg}, {"aspect_ratio", &po.aspect_ratio}, {"r_tip", &po.r_tip},
-      {"alpha_deg", &po.alpha_deg}, {"omega", &po.omega_rad_per_s}};
+      {"mass_kg", &po.mass_g}, {"power_W", &po.power_W},     {"u_m", &po.u_m_V},
+      {"r_m", &po.r_m},        {"beta_deg", &po.beta_deg},   {"aspect_ratio", &po.aspect_ratio},
+      {"r_tip", &po.r_tip},    {"alpha_deg", &po.alpha_deg}, {"omega", &po.omega_rad_per_s}};
   for (const auto& [key, v] : pk) {
     if (*v) paper[key] = std::string(key) == "mass_kg" ? **v * 1e-3 : **v;
   }
@@ -322,12 +359,14 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
   const DesignPoint& p = run.point;
   const HoverState& h = p.hover;
   std::string out;
-  out += run.evaluated ? fmt::format("samara design: evaluated '{}' ({})\n", run.design_name, s.source)
-                       : fmt::format("samara design: optimum for {}\n", s.source);
+  out += run.evaluated
+             ? fmt::format("samara design: evaluated '{}' ({})\n", run.design_name, s.source)
+             : fmt::format("samara design: optimum for {}\n", s.source);
   for (const std::string& src : s.parameter_sources) out += "  parameters " + src + "\n";
   if (run.evaluated && run.fit_error_m > 0.0) {
-    out += fmt::format("  chord stations fitted by a degree-6 polynomial (largest error {:.2g} mm)\n",
-                       run.fit_error_m * 1e3);
+    out +=
+        fmt::format("  chord stations fitted by a degree-6 polynomial (largest error {:.2g} mm)\n",
+                    run.fit_error_m * 1e3);
   }
   // Against the paper.
   const PaperOptimum& po = s.paper;
@@ -336,38 +375,52 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
   };
   double alpha_mean = 0.0, n = 0.0;
   for (const SpanStation& st : run.profile) {
-    if (st.loaded) { alpha_mean += st.alpha_rad * kDeg; n += 1.0; }
+    if (st.loaded) {
+      alpha_mean += st.alpha_rad * kDeg;
+      n += 1.0;
+    }
   }
   alpha_mean = n > 0 ? alpha_mean / n : 0.0;
-  out += Table({"quantity", run.evaluated ? "this design" : "this optimum", "paper"},
-               {{"mass (g)", fmt::format("{:.2f}", h.mass.total_kg * 1e3), paper(po.mass_g, "{:.1f}")},
-                {"hover power (W)", fmt::format("{:.3f}", h.propulsion.power_W), paper(po.power_W, "{:.2f}")},
-                {"u_m (V)", fmt::format("{:.3f}", h.propulsion.u_m_V), paper(po.u_m_V, "{:.2f}")},
-                {"Omega (rad/s)", fmt::format("{:.2f}", h.omega_rad_per_s), paper(po.omega_rad_per_s, "{:.1f}")},
-                {"r_m (m)", fmt::format("{:.4f}", p.design.r_m), paper(po.r_m, "{:.3f}")},
-                {"beta (deg)", fmt::format("{:.2f}", p.design.beta_rad * kDeg), paper(po.beta_deg, "{:.1f}")},
-                {"r_root (m)", fmt::format("{:.4f}", p.design.r_root_m), "-"},
-                {"r_tip (m)", fmt::format("{:.4f}", p.design.r_tip_m), paper(po.r_tip, "{:.3f}")},
-                {"aspect ratio", fmt::format("{:.3f}", h.aspect_ratio), paper(po.aspect_ratio, "{:.1f}")},
-                {"mean alpha, loaded span (deg)", fmt::format("{:.2f}", alpha_mean), paper(po.alpha_deg, "{:.0f}")}});
-  out += fmt::format("  C_T = {:.5g} N·s², C_Q = {:.5g} N·m·s², per propeller {:.2f} mN at v_s = {:.2f} m/s, {:.3f} A\n",
-                     h.C_T, h.C_Q, h.propulsion.thrust_N * 1e3, h.v_s_m_per_s, h.propulsion.current_A);
+  out += Table(
+      {"quantity", run.evaluated ? "this design" : "this optimum", "paper"},
+      {{"mass (g)", fmt::format("{:.2f}", h.mass.total_kg * 1e3), paper(po.mass_g, "{:.1f}")},
+       {"hover power (W)", fmt::format("{:.3f}", h.propulsion.power_W),
+        paper(po.power_W, "{:.2f}")},
+       {"u_m (V)", fmt::format("{:.3f}", h.propulsion.u_m_V), paper(po.u_m_V, "{:.2f}")},
+       {"Omega (rad/s)", fmt::format("{:.2f}", h.omega_rad_per_s),
+        paper(po.omega_rad_per_s, "{:.1f}")},
+       {"r_m (m)", fmt::format("{:.4f}", p.design.r_m), paper(po.r_m, "{:.3f}")},
+       {"beta (deg)", fmt::format("{:.2f}", p.design.beta_rad * kDeg),
+        paper(po.beta_deg, "{:.1f}")},
+       {"r_root (m)", fmt::format("{:.4f}", p.design.r_root_m), "-"},
+       {"r_tip (m)", fmt::format("{:.4f}", p.design.r_tip_m), paper(po.r_tip, "{:.3f}")},
+       {"aspect ratio", fmt::format("{:.3f}", h.aspect_ratio), paper(po.aspect_ratio, "{:.1f}")},
+       {"mean alpha, loaded span (deg)", fmt::format("{:.2f}", alpha_mean),
+        paper(po.alpha_deg, "{:.0f}")}});
+  out += fmt::format(
+      "  C_T = {:.5g} N·s², C_Q = {:.5g} N·m·s², per propeller {:.2f} mN at v_s = {:.2f} m/s, "
+      "{:.3f} A\n",
+      h.C_T, h.C_Q, h.propulsion.thrust_N * 1e3, h.v_s_m_per_s, h.propulsion.current_A);
   if (run.optimum) {
     const MethodResult& c = run.optimum->constrained;
     const MethodResult& r = run.optimum->reference;
     out += fmt::format("  {}: {:.5f} W, {} evaluations, {:.2f} s\n", c.method,
                        c.best->hover.propulsion.power_W, c.evaluations, c.seconds);
     if (r.best) {
-      out += fmt::format("  {}: {:.5f} W ({:+.3f} % against SLSQP), largest violation {:.1e}, {} evaluations, {:.2f} s\n",
-                         r.method, r.best->hover.propulsion.power_W,
-                         100.0 * (r.best->hover.propulsion.power_W / c.best->hover.propulsion.power_W - 1.0),
-                         r.best->max_violation, r.evaluations, r.seconds);
+      out += fmt::format(
+          "  {}: {:.5f} W ({:+.3f} % against SLSQP), largest violation {:.1e}, {} evaluations, "
+          "{:.2f} s\n",
+          r.method, r.best->hover.propulsion.power_W,
+          100.0 * (r.best->hover.propulsion.power_W / c.best->hover.propulsion.power_W - 1.0),
+          r.best->max_violation, r.evaluations, r.seconds);
     }
   }
   std::vector<std::vector<std::string>> rows;
   for (const ConstraintMargin& c : p.margins) {
-    rows.push_back({c.text, fmt::format("{:.6g}", c.value + 0.0), fmt::format("{:.3g}", c.margin + 0.0),
-                    std::abs(c.relative) < 1e-6 ? (c.equality ? "holds" : "active") : (c.relative < 0 ? "VIOLATED" : "")});
+    rows.push_back({c.text, fmt::format("{:.6g}", c.value + 0.0),
+                    fmt::format("{:.3g}", c.margin + 0.0),
+                    std::abs(c.relative) < 1e-6 ? (c.equality ? "holds" : "active")
+                                                : (c.relative < 0 ? "VIOLATED" : "")});
   }
   out += "constraints:\n" + Table({"constraint", "value", "margin", ""}, rows);
   rows.clear();
@@ -378,27 +431,33 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
   rows.clear();
   for (const ParameterSensitivity& q : run.sensitivity.parameters) {
     if (!(q.se > 0.0)) continue;
-    rows.push_back({q.name, fmt::format("{:.4g}", q.value), fmt::format("{:.2g}", q.se),
-                    fmt::format("{:+.4f}", q.dP_dp * q.se),
-                    q.reoptimized_plus_W > 0.0
-                        ? fmt::format("{:+.4f}", 0.5 * (q.reoptimized_plus_W - q.reoptimized_minus_W))
-                        : "-",
-                    fmt::format("{:.0f}", 100.0 * q.variance_share)});
+    rows.push_back(
+        {q.name, fmt::format("{:.4g}", q.value), fmt::format("{:.2g}", q.se),
+         fmt::format("{:+.4f}", q.dP_dp * q.se),
+         q.reoptimized_plus_W > 0.0
+             ? fmt::format("{:+.4f}", 0.5 * (q.reoptimized_plus_W - q.reoptimized_minus_W))
+             : "-",
+         fmt::format("{:.0f}", 100.0 * q.variance_share)});
   }
   if (!rows.empty()) {
-    out += fmt::format("power against the parameters (P sd {:.3f} W from the covariance, {:.3f} W without correlations):\n",
-                       run.sensitivity.power_sd_W, run.sensitivity.power_sd_diagonal_W);
-    out += Table({"parameter", "value", "SE", "dP per SE (W)", "re-optimized (W)", "share (%)"}, rows);
+    out += fmt::format(
+        "power against the parameters (P sd {:.3f} W from the covariance, {:.3f} W without "
+        "correlations):\n",
+        run.sensitivity.power_sd_W, run.sensitivity.power_sd_diagonal_W);
+    out +=
+        Table({"parameter", "value", "SE", "dP per SE (W)", "re-optimized (W)", "share (%)"}, rows);
   }
   const StabilityResult& sr = run.stability;
   out += fmt::format(
-      "stability (Eq. 13) at l_cp = {:.4f} m: margin 1 = {:.4g} m, margin 2 = {:.4g} m: {}; reduced "
+      "stability (Eq. 13) at l_cp = {:.4f} m: margin 1 = {:.4g} m, margin 2 = {:.4g} m: {}; "
+      "reduced "
       "model Eq. 12: largest real part {:.3g} 1/s ({})\n",
       sr.inputs.l_cp_m, sr.margins.margin_1_m, sr.margins.margin_2_m,
       sr.margins.stable ? "stable" : "NOT stable", sr.reduced.max_real_part_per_s,
       sr.reduced.stable ? "stable" : "not stable");
   if (sr.scan.bands.empty()) {
-    out += fmt::format("  no stable l_cp in [{:g}, {:g}] m\n", s.stability.l_cp_min_m, s.stability.l_cp_max_m);
+    out += fmt::format("  no stable l_cp in [{:g}, {:g}] m\n", s.stability.l_cp_min_m,
+                       s.stability.l_cp_max_m);
   }
   for (const StableBand& b : sr.scan.bands) {
     out += fmt::format("  stable for l_cp in [{:.4f}, {}] m\n", b.lower_m,

@@ -3,11 +3,10 @@
 // everything the command prints, writes as JSON and draws.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lib/common/status.h"
 #include "lib/design/optimizer.h"
@@ -34,9 +33,9 @@ struct StabilityResult {
 
 struct DesignRun {
   bool evaluated = false;
-  std::string design_name;  ///< "optimum" or the evaluated file's name
-  DesignPoint point;        ///< the optimum (constrained solver) or the evaluated design
-  double fit_error_m = 0.0; ///< evaluated stations: polynomial fit error
+  std::string design_name;   ///< "optimum" or the evaluated file's name
+  DesignPoint point;         ///< the optimum (constrained solver) or the evaluated design
+  double fit_error_m = 0.0;  ///< evaluated stations: polynomial fit error
   std::vector<SpanStation> profile;
   std::optional<DesignOptimum> optimum;
   SensitivityReport sensitivity;

@@ -1,10 +1,10 @@
 #include "lib/design/hover.h"
 
-#include <cmath>
-#include <numbers>
-
 #include <ceres/jet.h>
 #include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/models/root_finding.h"
@@ -47,9 +47,9 @@ Result<HoverModel::WingAero> HoverModel::Aero(const VehicleDesign& d,
   const models::WingCoefficients<double> k =
       wing.Coefficients(models_.lift_drag, d.beta_rad, models_.rho_kg_per_m3);
   if (!(k.C_T > 0.0) || !std::isfinite(k.C_T) || !std::isfinite(k.C_Q)) {
-    return OutOfRangeError(fmt::format(
-        "design: the wings give no lift (C_T = {:.4g} N·s² at beta = {:.3g} deg)", k.C_T,
-        d.beta_rad * 180.0 / std::numbers::pi));
+    return OutOfRangeError(
+        fmt::format("design: the wings give no lift (C_T = {:.4g} N·s² at beta = {:.3g} deg)",
+                    k.C_T, d.beta_rad * 180.0 / std::numbers::pi));
   }
   return WingAero{wing.geometry(), k.C_T, k.C_Q, wing.stations()};
 }
@@ -65,8 +65,7 @@ Result<HoverState> HoverModel::Common(const VehicleDesign& d, const WingAero& ae
   const double weight = h.mass.total_kg * models_.g_m_per_s2;
   h.omega_rad_per_s = std::sqrt(weight / h.C_T);
   h.v_s_m_per_s = h.omega_rad_per_s * d.r_m;
-  h.thrust_required_N =
-      h.C_Q * h.omega_rad_per_s * h.omega_rad_per_s / (mass_.motor_count * d.r_m);
+  h.thrust_required_N = h.C_Q * h.omega_rad_per_s * h.omega_rad_per_s / (mass_.motor_count * d.r_m);
   h.hover_residual = (h.C_T * h.omega_rad_per_s * h.omega_rad_per_s - weight) / weight;
   h.area_m2 = aero.geometry.AreaM2();
   h.aspect_ratio = aero.geometry.AspectRatio();
@@ -126,8 +125,8 @@ Result<std::vector<SpanStation>> HoverModel::Profile(const VehicleDesign& d, int
     s.r_m = d.r_root_m + span * k / (stations - 1);
     s.chord_m = std::max(0.0, EvaluatePolynomial(d.gamma, s.r_m));
     const double r_eval = k == stations - 1 ? d.r_tip_m - 1e-4 * span : s.r_m;
-    const models::WingStation st = models::SolveWingStation(*geometry, models_.lift_drag,
-                                                            d.beta_rad, r_eval, models_.rho_kg_per_m3);
+    const models::WingStation st = models::SolveWingStation(
+        *geometry, models_.lift_drag, d.beta_rad, r_eval, models_.rho_kg_per_m3);
     s.loaded = st.loaded;
     if (st.loaded) {
       s.alpha_rad = st.alpha_rad;
@@ -145,8 +144,8 @@ namespace {
 std::pair<double, double> TorqueBalance(const DesignModels& m, double u_m, double omega,
                                         double v_s) {
   using J = ceres::Jet<double, 1>;
-  const models::PropellerCoefficients<J> p{J(m.propeller.c1), J(m.propeller.c2),
-                                           J(m.propeller.c3), J(m.propeller.kappa_p)};
+  const models::PropellerCoefficients<J> p{J(m.propeller.c1), J(m.propeller.c2), J(m.propeller.c3),
+                                           J(m.propeller.kappa_p)};
   const J w(omega, 0);
   const J h = models::MotorTorqueNm(m.motor, J(u_m), w) -
               models::PropellerTorqueNm(p, w, J(v_s), m.propeller_spec());
@@ -182,9 +181,9 @@ Result<PropulsionState> HoverModel::PropulsionAtVoltage(double u_m_V, double v_s
 
 Result<PropulsionState> HoverModel::PropulsionForThrust(double thrust_N, double v_s) const {
   if (!(thrust_N > 0.0) || !std::isfinite(thrust_N) || !(v_s >= 0.0) || !std::isfinite(v_s)) {
-    return OutOfRangeError(fmt::format(
-        "propulsion: need a positive thrust and free stream >= 0, got {} N at {} m/s", thrust_N,
-        v_s));
+    return OutOfRangeError(
+        fmt::format("propulsion: need a positive thrust and free stream >= 0, got {} N at {} m/s",
+                    thrust_N, v_s));
   }
   const models::PropellerSpec spec = models_.propeller_spec();
   auto f = [&](double omega) {
@@ -227,7 +226,8 @@ Result<PropulsionState> HoverModel::PropulsionForThrust(double thrust_N, double 
   if (!(out.current_A > 0.0) || !(out.u_m_V > 0.0)) {
     return OutOfRangeError(fmt::format(
         "propulsion: {:.4g} N at v_s = {:.4g} m/s needs no motor torque (the free stream drives "
-        "the propeller)", thrust_N, v_s));
+        "the propeller)",
+        thrust_N, v_s));
   }
   return out;
 }

@@ -62,8 +62,8 @@ struct HoverState {
   double C_T = 0.0;  ///< N·s² (wing pair)
   double C_Q = 0.0;  ///< N·m·s²
   MassBreakdown mass;
-  double omega_rad_per_s = 0.0;  ///< revolving speed from C_T Ω² = m g
-  double v_s_m_per_s = 0.0;      ///< Ω r_m, the propellers' free stream
+  double omega_rad_per_s = 0.0;    ///< revolving speed from C_T Ω² = m g
+  double v_s_m_per_s = 0.0;        ///< Ω r_m, the propellers' free stream
   double thrust_required_N = 0.0;  ///< per propeller: C_Q Ω² / (n r_m)
   PropulsionState propulsion;
   /// (C_T Ω² − m g) / (m g) and (n r_m t_p − C_Q Ω²) / (C_Q Ω²).

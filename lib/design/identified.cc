@@ -8,16 +8,26 @@ namespace samara::design {
 namespace {
 double* Slot(DesignModels* m, int index) {
   switch (index) {
-    case 0: return &m->lift_drag.C_L0;
-    case 1: return &m->lift_drag.C_L1;
-    case 2: return &m->lift_drag.C_D0;
-    case 3: return &m->lift_drag.C_D1;
-    case 4: return &m->motor.k_m_V_s_per_rad;
-    case 5: return &m->motor.R_m_ohm;
-    case 6: return &m->propeller.c1;
-    case 7: return &m->propeller.c2;
-    case 8: return &m->propeller.c3;
-    case 9: return &m->propeller.kappa_p;
+    case 0:
+      return &m->lift_drag.C_L0;
+    case 1:
+      return &m->lift_drag.C_L1;
+    case 2:
+      return &m->lift_drag.C_D0;
+    case 3:
+      return &m->lift_drag.C_D1;
+    case 4:
+      return &m->motor.k_m_V_s_per_rad;
+    case 5:
+      return &m->motor.R_m_ohm;
+    case 6:
+      return &m->propeller.c1;
+    case 7:
+      return &m->propeller.c2;
+    case 8:
+      return &m->propeller.c3;
+    case 9:
+      return &m->propeller.kappa_p;
   }
   assert(false && "parameter index out of range");
   return nullptr;

@@ -3,10 +3,9 @@
 // `sysid wing` writes the 4×4 of the lift/drag set).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "lib/design/hover.h"
 

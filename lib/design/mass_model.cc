@@ -1,9 +1,9 @@
 #include "lib/design/mass_model.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "lib/design/chord_polynomial.h"
 
@@ -15,16 +15,22 @@ double RodMassPerMetre(double diameter_m, double density) {
 
 Status ValidateMassModel(const MassModel& m) {
   const std::pair<const char*, double> non_negative[] = {
-      {"propeller_kg", m.propeller_kg},       {"motor_kg", m.motor_kg},
-      {"flight_board_kg", m.flight_board_kg}, {"battery_kg", m.battery_kg},
-      {"payload_kg", m.payload_kg},           {"hub_radius_m", m.hub_radius_m},
+      {"propeller_kg", m.propeller_kg},
+      {"motor_kg", m.motor_kg},
+      {"flight_board_kg", m.flight_board_kg},
+      {"battery_kg", m.battery_kg},
+      {"payload_kg", m.payload_kg},
+      {"hub_radius_m", m.hub_radius_m},
       {"motor_overhang_m", m.motor_overhang_m},
       {"spar_root_extension_m", m.spar_root_extension_m},
-      {"hub_connector_kg", m.hub_connector_kg}, {"wing_connector_kg", m.wing_connector_kg},
-      {"motor_mount_kg", m.motor_mount_kg},   {"glue_kg", m.glue_kg}};
+      {"hub_connector_kg", m.hub_connector_kg},
+      {"wing_connector_kg", m.wing_connector_kg},
+      {"motor_mount_kg", m.motor_mount_kg},
+      {"glue_kg", m.glue_kg}};
   for (const auto& [name, v] : non_negative) {
     if (!std::isfinite(v) || v < 0.0) {
-      return OutOfRangeError(fmt::format("mass model: {} must be finite and >= 0, got {}", name, v));
+      return OutOfRangeError(
+          fmt::format("mass model: {} must be finite and >= 0, got {}", name, v));
     }
   }
   const std::pair<const char*, double> positive[] = {
@@ -67,7 +73,11 @@ MassBreakdown ComputeMass(const MassModel& m, const MassGeometry& g) {
 
   // A rod of line density λ on [a, b]: mass λ(b − a), I_z = λ(b³ − a³)/3.
   auto rod = [](double lambda, double a, double b, double* mass, double* I_z) {
-    if (!(b > a)) { *mass = 0.0; *I_z = 0.0; return; }
+    if (!(b > a)) {
+      *mass = 0.0;
+      *I_z = 0.0;
+      return;
+    }
     *mass = lambda * (b - a);
     *I_z = lambda * (b * b * b - a * a * a) / 3.0;
   };
@@ -105,8 +115,7 @@ MassBreakdown ComputeMass(const MassModel& m, const MassGeometry& g) {
   add("wing_ribs", kWings * rib_mass, kWings * rib_I_z);
 
   add("connectors", m.hub_connector_kg + kWings * m.wing_connector_kg + n_motors * m.motor_mount_kg,
-      kWings * m.wing_connector_kg * g.r_root_m * g.r_root_m +
-          n_motors * m.motor_mount_kg * r_m2);
+      kWings * m.wing_connector_kg * g.r_root_m * g.r_root_m + n_motors * m.motor_mount_kg * r_m2);
   add("glue", m.glue_kg, 0.0);
   return out;
 }

@@ -41,10 +41,10 @@ struct MassModel {
   std::vector<double> rib_span_fractions = {0.0, 0.5};
 
   // 3D-printed connectors (resin) and adhesive: not given by the paper.
-  double hub_connector_kg = 0.0;    ///< joins the rods and the board
-  double wing_connector_kg = 0.0;   ///< each of two: sets the wing pitch
-  double motor_mount_kg = 0.0;      ///< each
-  double glue_kg = 0.0;             ///< cyanoacrylate and epoxy, in total
+  double hub_connector_kg = 0.0;   ///< joins the rods and the board
+  double wing_connector_kg = 0.0;  ///< each of two: sets the wing pitch
+  double motor_mount_kg = 0.0;     ///< each
+  double glue_kg = 0.0;            ///< cyanoacrylate and epoxy, in total
 };
 
 /// OK when every mass and length is finite and ≥ 0, densities and
@@ -53,7 +53,7 @@ Status ValidateMassModel(const MassModel& model);
 
 /// The geometry the mass depends on.
 struct MassGeometry {
-  double r_m = 0.0;       ///< motor radius
+  double r_m = 0.0;  ///< motor radius
   double r_root_m = 0.0;
   double r_tip_m = 0.0;
   std::vector<double> gamma;  ///< chord polynomial (monomial, m)

@@ -1,15 +1,15 @@
 #include "lib/design/optimizer.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <random>
-
-#include <fmt/format.h>
 #include <nlopt.hpp>
+#include <random>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/design/parallel.h"
@@ -103,7 +103,11 @@ class Evaluator {
  public:
   Evaluator(const HoverModel& model, const DesignLimits& limits, Bounds bounds, Mode mode,
             std::vector<int> free, Vars base)
-      : model_(model), limits_(limits), bounds_(bounds), mode_(mode), free_(std::move(free)),
+      : model_(model),
+        limits_(limits),
+        bounds_(bounds),
+        mode_(mode),
+        free_(std::move(free)),
         base_(base) {}
 
   int n() const { return static_cast<int>(free_.size()); }
@@ -196,7 +200,6 @@ class Evaluator {
   const std::vector<double>& jh() const { return jh_; }
   /// The last point SLSQP asked a gradient at: its latest iterate.
   const std::optional<Vars>& last_iterate() const { return last_iterate_; }
-
 
  private:
   // The wing's quadrature and C_T, C_Q for the last planform and pitch:
@@ -396,8 +399,7 @@ bool Better(const DesignPoint& a, const std::optional<DesignPoint>& b) {
 
 LocalOutcome LocalSlsqp(const HoverModel& model, const DesignLimits& l, const Bounds& bounds,
                         const SolverSettings& s, const Vars& start, std::vector<int> free,
-                        const std::string& name, bool restore = true,
-                        double judge_tol = 0.0) {
+                        const std::string& name, bool restore = true, double judge_tol = 0.0) {
   Evaluator e(model, l, bounds, Mode::kVoltageVariable, std::move(free), start);
   const int n = e.n();
   nlopt::opt opt(nlopt::LD_SLSQP, n);
@@ -449,7 +451,8 @@ Status ValidateSolverSettings(const SolverSettings& s) {
   if (s.starts < 1) return OutOfRangeError("solver: starts must be >= 1");
   if (s.nelder_mead_starts < 0) return OutOfRangeError("solver: nelder_mead_starts must be >= 0");
   if (s.threads < 0) return OutOfRangeError("solver: threads must be >= 0 (0: one per core)");
-  if (s.max_evaluations < 100 || (s.nelder_mead_starts > 0 && s.nelder_mead_max_evaluations < 100)) {
+  if (s.max_evaluations < 100 ||
+      (s.nelder_mead_starts > 0 && s.nelder_mead_max_evaluations < 100)) {
     return OutOfRangeError("solver: evaluation budgets must be >= 100");
   }
   for (double v : {s.xtol_rel, s.ftol_rel, s.feasibility_tol, s.penalty_w_per_unit}) {
@@ -524,8 +527,9 @@ MethodResult DesignOptimizer::SolveConstrained(const std::vector<VehicleDesign>&
   int done = 0;
   ParallelFor(static_cast<int>(starts.size()), settings_.threads, [&](int k) {
     const std::string name = k == 0 ? "fixed"
-                             : k < settings_.starts ? fmt::format("random {}", k)
-                                                    : fmt::format("given {}", k - settings_.starts + 1);
+                             : k < settings_.starts
+                                 ? fmt::format("random {}", k)
+                                 : fmt::format("given {}", k - settings_.starts + 1);
     outcomes[k] = LocalSlsqp(model_, limits_, bounds, settings_,
                              StartVars(model_, limits_, bounds, starts[k]), AllBut(-1), name);
     std::lock_guard<std::mutex> lock(mutex);
@@ -550,17 +554,19 @@ MethodResult DesignOptimizer::SolveConstrained(const std::vector<VehicleDesign>&
   return result;
 }
 
-MethodResult DesignOptimizer::Refine(const DesignPoint& start, std::optional<double> fixed_u_m) const {
+MethodResult DesignOptimizer::Refine(const DesignPoint& start,
+                                     std::optional<double> fixed_u_m) const {
   const auto t0 = std::chrono::steady_clock::now();
   const Bounds bounds = MakeBounds(limits_);
   Vars x = FromDesign(start.design, fixed_u_m.value_or(start.hover.propulsion.u_m_V), bounds);
   if (fixed_u_m) x[kU] = *fixed_u_m;
   MethodResult result;
-  result.method = fixed_u_m ? fmt::format("NLopt SLSQP from a warm start, u_m held at {} V", *fixed_u_m)
-                            : "NLopt SLSQP from a warm start";
-  LocalOutcome o = LocalSlsqp(model_, limits_, bounds, settings_, x,
-                              fixed_u_m ? AllBut(kU) : AllBut(-1), "warm", !fixed_u_m,
-                              kHeldVoltageTol);
+  result.method = fixed_u_m
+                      ? fmt::format("NLopt SLSQP from a warm start, u_m held at {} V", *fixed_u_m)
+                      : "NLopt SLSQP from a warm start";
+  LocalOutcome o =
+      LocalSlsqp(model_, limits_, bounds, settings_, x, fixed_u_m ? AllBut(kU) : AllBut(-1), "warm",
+                 !fixed_u_m, kHeldVoltageTol);
   result.evaluations = o.run.evaluations;
   result.runs.push_back(o.run);
   result.best = std::move(o.point);
@@ -596,7 +602,8 @@ MethodResult DesignOptimizer::SolveNelderMead(const ProgressFn& progress) const 
     run.start = k == 0 ? "fixed" : fmt::format("random {}", k);
     // Nelder–Mead stalls on a ridge; a restart from where it stopped with
     // a fresh simplex is the standard remedy (at most three passes).
-    for (int pass = 0; pass < 3 && e.evaluations() < settings_.nelder_mead_max_evaluations; ++pass) {
+    for (int pass = 0; pass < 3 && e.evaluations() < settings_.nelder_mead_max_evaluations;
+         ++pass) {
       nlopt::opt opt(nlopt::LN_NELDERMEAD, e.n());
       opt.set_lower_bounds(std::vector<double>(e.n(), 0.0));
       opt.set_upper_bounds(std::vector<double>(e.n(), 1.0));

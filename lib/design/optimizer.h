@@ -26,15 +26,15 @@
 namespace samara::design {
 
 struct SolverSettings {
-  int starts = 12;                  ///< multi-start of the constrained solver
-  std::uint64_t seed = 20260301;    ///< of the random starts (the first start is fixed)
-  int max_evaluations = 4000;       ///< hover evaluations per local solve, differences included
+  int starts = 12;                ///< multi-start of the constrained solver
+  std::uint64_t seed = 20260301;  ///< of the random starts (the first start is fixed)
+  int max_evaluations = 4000;     ///< hover evaluations per local solve, differences included
   double xtol_rel = 1e-10;
   double ftol_rel = 1e-12;
   /// NLopt's tolerance on each relative constraint (the point it returns is
   /// the best within it); the result is then put on the constraints exactly.
   double feasibility_tol = 1e-6;
-  int nelder_mead_starts = 4;       ///< the first starts of the same sequence
+  int nelder_mead_starts = 4;  ///< the first starts of the same sequence
   int nelder_mead_max_evaluations = 6000;
   double penalty_w_per_unit = 100.0;  ///< W per unit relative violation (exact penalty)
   int threads = 0;  ///< independent local solves in parallel; 0: one per core (≤ 8)
@@ -45,8 +45,8 @@ Status ValidateSolverSettings(const SolverSettings& settings);
 
 /// One local solve.
 struct LocalRun {
-  std::string start;       ///< "fixed" or "random 3"
-  std::string result;      ///< NLopt's result code
+  std::string start;   ///< "fixed" or "random 3"
+  std::string result;  ///< NLopt's result code
   int evaluations = 0;
   bool feasible = false;
   double power_W = 0.0;

@@ -1,10 +1,10 @@
 #include "lib/design/sensitivity.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/design/parallel.h"
@@ -33,10 +33,16 @@ struct Variable {
 std::vector<Variable> DesignVariables() {
   std::vector<Variable> v;
   v.push_back({"r_m", "m", 1e-3, 1.0, [](const VehicleDesign& d) { return d.r_m; },
-               [](VehicleDesign d, double x) { d.r_m = x; return d; }});
+               [](VehicleDesign d, double x) {
+                 d.r_m = x;
+                 return d;
+               }});
   v.push_back({"beta_deg", "deg", 0.5 * kDeg, 1.0 / kDeg,
                [](const VehicleDesign& d) { return d.beta_rad; },
-               [](VehicleDesign d, double x) { d.beta_rad = x; return d; }});
+               [](VehicleDesign d, double x) {
+                 d.beta_rad = x;
+                 return d;
+               }});
   // Root and tip move with the chord shape kept in span fractions.
   auto rescale_span = [](VehicleDesign d, double root, double tip) {
     std::vector<double> b = MonomialToBernstein(d.gamma, d.r_root_m, d.r_tip_m);
@@ -45,10 +51,13 @@ std::vector<Variable> DesignVariables() {
     d.gamma = BernsteinToMonomial(b, root, tip);
     return d;
   };
-  v.push_back({"r_root", "m", 1e-3, 1.0, [](const VehicleDesign& d) { return d.r_root_m; },
-               [rescale_span](const VehicleDesign& d, double x) { return rescale_span(d, x, d.r_tip_m); }});
+  v.push_back(
+      {"r_root", "m", 1e-3, 1.0, [](const VehicleDesign& d) { return d.r_root_m; },
+       [rescale_span](const VehicleDesign& d, double x) { return rescale_span(d, x, d.r_tip_m); }});
   v.push_back({"r_tip", "m", 1e-3, 1.0, [](const VehicleDesign& d) { return d.r_tip_m; },
-               [rescale_span](const VehicleDesign& d, double x) { return rescale_span(d, d.r_root_m, x); }});
+               [rescale_span](const VehicleDesign& d, double x) {
+                 return rescale_span(d, d.r_root_m, x);
+               }});
   v.push_back({"chord_scale", "", 0.01, 1.0, [](const VehicleDesign&) { return 1.0; },
                [](VehicleDesign d, double x) {
                  for (double& g : d.gamma) g *= x;
@@ -201,7 +210,8 @@ std::vector<VoltagePoint> SweepVoltage(const DesignOptimizer& optimizer, const D
     for (const DesignPoint* start : {&from, &optimum}) {
       if (start != &from && from.hover.propulsion.u_m_V == u_star) break;
       const MethodResult r = optimizer.Refine(*start, grid[k]);
-      if (r.feasible && (!best || r.best->hover.propulsion.power_W < best->hover.propulsion.power_W)) {
+      if (r.feasible &&
+          (!best || r.best->hover.propulsion.power_W < best->hover.propulsion.power_W)) {
         best = r.best;
       }
     }

@@ -21,8 +21,8 @@ struct ParameterSensitivity {
   std::string unit;
   double value = 0.0;
   double se = 0.0;
-  double dP_dp = 0.0;          ///< W per unit of the parameter (envelope theorem)
-  double held_minus_W = 0.0;   ///< P with the design held, at p − SE
+  double dP_dp = 0.0;         ///< W per unit of the parameter (envelope theorem)
+  double held_minus_W = 0.0;  ///< P with the design held, at p − SE
   double held_plus_W = 0.0;
   double reoptimized_minus_W = 0.0;  ///< the optimum re-solved at p − SE (0: not run)
   double reoptimized_plus_W = 0.0;
@@ -34,7 +34,7 @@ struct DesignVariableSensitivity {
   std::string unit;
   double value = 0.0;
   double step = 0.0;
-  double dP_dx = 0.0;  ///< W per unit (central difference, hover re-trimmed)
+  double dP_dx = 0.0;                  ///< W per unit (central difference, hover re-trimmed)
   double minus_W = 0.0, plus_W = 0.0;  ///< 0 where the moved design has no hover
   bool minus_feasible = false, plus_feasible = false;
 };

@@ -1,14 +1,14 @@
 #include "lib/design/settings.h"
 
-#include <cmath>
-#include <filesystem>
-#include <numbers>
-#include <set>
+#include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <Eigen/Dense>
-#include <fmt/format.h>
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
+#include <numbers>
+#include <set>
 
 #include "lib/common/file_io.h"
 #include "lib/design/chord_polynomial.h"
@@ -58,8 +58,10 @@ class Reader {
     Result<std::optional<double>> v = Optional(key);
     if (!v.ok()) return v.status();
     if (!*v) return Status::Ok();
-    if (check == '+' && !(**v > 0.0)) return OutOfRangeError(Where(key) + fmt::format(": must be > 0, got {}", **v));
-    if (check == '0' && **v < 0.0) return OutOfRangeError(Where(key) + fmt::format(": must be >= 0, got {}", **v));
+    if (check == '+' && !(**v > 0.0))
+      return OutOfRangeError(Where(key) + fmt::format(": must be > 0, got {}", **v));
+    if (check == '0' && **v < 0.0)
+      return OutOfRangeError(Where(key) + fmt::format(": must be >= 0, got {}", **v));
     *out = **v * scale;
     return Status::Ok();
   }
@@ -88,7 +90,8 @@ class Reader {
     auto v = node->value_exact<int64_t>();
     if (!v) return InvalidArgumentError(Where(key) + ": expected an integer");
     if (*v < min || *v > max) {
-      return OutOfRangeError(Where(key) + fmt::format(": must be in [{}, {}], got {}", min, max, *v));
+      return OutOfRangeError(Where(key) +
+                             fmt::format(": must be in [{}, {}], got {}", min, max, *v));
     }
     *out = static_cast<int>(*v);
     return Status::Ok();
@@ -131,7 +134,8 @@ class Reader {
       v.push_back(*x);
     }
     if (expected > 0 && v.size() != expected) {
-      return InvalidArgumentError(Where(key) + fmt::format(": expected {} numbers, got {}", expected, v.size()));
+      return InvalidArgumentError(Where(key) +
+                                  fmt::format(": expected {} numbers, got {}", expected, v.size()));
     }
     *out = std::move(v);
     return Status::Ok();
@@ -145,8 +149,8 @@ class Reader {
     if (table_ == nullptr) return Status::Ok();
     for (const auto& [key, node] : *table_) {
       if (!known_.count(std::string(key.str()))) {
-        return InvalidArgumentError(WhereIs(&node, source_) + prefix_ + "." + std::string(key.str()) +
-                                    ": unknown key");
+        return InvalidArgumentError(WhereIs(&node, source_) + prefix_ + "." +
+                                    std::string(key.str()) + ": unknown key");
       }
     }
     return Status::Ok();
@@ -207,19 +211,20 @@ Status ReadPropTable(Reader& r, IdentifiedParameters* p) {
 
 // --- identified parameters from JSON
 
-Result<double> JsonNumber(const nlohmann::json& o, const std::string& key, const std::string& source,
-                          bool required, double fallback = 0.0) {
+Result<double> JsonNumber(const nlohmann::json& o, const std::string& key,
+                          const std::string& source, bool required, double fallback = 0.0) {
   const auto it = o.find(key);
   if (it == o.end()) {
     if (!required) return fallback;
     return NotFoundError(fmt::format("{}: missing key '{}'", source, key));
   }
   if (!it->is_number()) {
-    return InvalidArgumentError(fmt::format("{}: key '{}' must be a number, found {}", source, key,
-                                            it->type_name()));
+    return InvalidArgumentError(
+        fmt::format("{}: key '{}' must be a number, found {}", source, key, it->type_name()));
   }
   const double v = it->get<double>();
-  if (!std::isfinite(v)) return InvalidArgumentError(fmt::format("{}: key '{}' is not finite", source, key));
+  if (!std::isfinite(v))
+    return InvalidArgumentError(fmt::format("{}: key '{}' is not finite", source, key));
   return v;
 }
 
@@ -252,8 +257,8 @@ Status WingFromJson(const nlohmann::json& o, const std::string& source, Identifi
           if (name == names[k]) found = k;
         }
         if (found < 0) {
-          return InvalidArgumentError(
-              fmt::format("{}: covariance_order[{}] '{}' is not a lift/drag parameter", source, i, name));
+          return InvalidArgumentError(fmt::format(
+              "{}: covariance_order[{}] '{}' is not a lift/drag parameter", source, i, name));
         }
         order[i] = found;
       }
@@ -268,7 +273,8 @@ Status WingFromJson(const nlohmann::json& o, const std::string& source, Identifi
       }
       for (int j = 0; j < 4; ++j) {
         if (!row[j].is_number() || !std::isfinite(row[j].get<double>())) {
-          return InvalidArgumentError(fmt::format("{}: covariance[{}][{}] is not a finite number", source, i, j));
+          return InvalidArgumentError(
+              fmt::format("{}: covariance[{}][{}] is not a finite number", source, i, j));
         }
         cov(order[i], order[j]) = row[j].get<double>();
       }
@@ -277,12 +283,14 @@ Status WingFromJson(const nlohmann::json& o, const std::string& source, Identifi
   return Status::Ok();
 }
 
-Status MotorFromJsonObject(const nlohmann::json& o, const std::string& source, IdentifiedParameters* p) {
+Status MotorFromJsonObject(const nlohmann::json& o, const std::string& source,
+                           IdentifiedParameters* p) {
   for (int i : {4, 5}) {
     const std::string name(kParameterNames[i]);
     Result<double> v = JsonNumber(o, name, source, true);
     if (!v.ok()) return v.status();
-    if (!(*v > 0.0)) return OutOfRangeError(fmt::format("{}: key '{}' must be positive", source, name));
+    if (!(*v > 0.0))
+      return OutOfRangeError(fmt::format("{}: key '{}' must be positive", source, name));
     SetParameter(&p->models, i, *v);
     Result<double> se = JsonNumber(o, name + "_se", source, false);
     if (!se.ok()) return se.status();
@@ -293,8 +301,8 @@ Status MotorFromJsonObject(const nlohmann::json& o, const std::string& source, I
   return Status::Ok();
 }
 
-Status PropFromJsonObject(const nlohmann::json& o, const std::string& source, IdentifiedParameters* p,
-                          bool take_motor) {
+Status PropFromJsonObject(const nlohmann::json& o, const std::string& source,
+                          IdentifiedParameters* p, bool take_motor) {
   for (int i = 6; i < 10; ++i) {
     const std::string name(kParameterNames[i]);
     if (!o.contains(name) && (i == 8 || i == 9)) {
@@ -397,7 +405,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
   // [identified]: tables or files, one way per group.
   const toml::table* identified_table = top.Sub("identified");
   if (identified_table == nullptr) {
-    return NotFoundError(source + ": missing [identified] (the wing, motor and propeller parameters)");
+    return NotFoundError(source +
+                         ": missing [identified] (the wing, motor and propeller parameters)");
   }
   Reader identified(identified_table, source, "identified");
   std::string files[4];
@@ -428,7 +437,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
       if (g == 1) SAMARA_RETURN_IF_ERROR(ReadMotorTable(r, &s.identified));
       if (g == 2) SAMARA_RETURN_IF_ERROR(ReadPropTable(r, &s.identified));
       SAMARA_RETURN_IF_ERROR(r.Finish());
-      s.parameter_sources.push_back(fmt::format("{}: {} [identified.{}]", groups[g], source, groups[g]));
+      s.parameter_sources.push_back(
+          fmt::format("{}: {} [identified.{}]", groups[g], source, groups[g]));
       have[g] = true;
     }
   }
@@ -453,7 +463,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
   SAMARA_RETURN_IF_ERROR(v.Number("carbon_fibre_density_kg_per_m3", &m.carbon_fibre_density, '+'));
   SAMARA_RETURN_IF_ERROR(v.Number("polyimide_density_kg_per_m3", &m.polyimide_density, '+'));
   SAMARA_RETURN_IF_ERROR(v.Number("film_thickness_um", &m.film_thickness_m, '+', 1e-6));
-  SAMARA_RETURN_IF_ERROR(v.Number("airframe_rod_diameter_mm", &m.airframe_rod_diameter_m, '+', 1e-3));
+  SAMARA_RETURN_IF_ERROR(
+      v.Number("airframe_rod_diameter_mm", &m.airframe_rod_diameter_m, '+', 1e-3));
   SAMARA_RETURN_IF_ERROR(v.Number("hub_radius_m", &m.hub_radius_m, '0'));
   SAMARA_RETURN_IF_ERROR(v.Number("motor_overhang_m", &m.motor_overhang_m, '0'));
   SAMARA_RETURN_IF_ERROR(v.Number("spar_diameter_mm", &m.spar_diameter_m, '+', 1e-3));
@@ -496,7 +507,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
   sv.seed = static_cast<std::uint64_t>(seed);
   SAMARA_RETURN_IF_ERROR(so.Int("max_evaluations", &sv.max_evaluations, 100, 100000000));
   SAMARA_RETURN_IF_ERROR(so.Int("nelder_mead_starts", &sv.nelder_mead_starts, 0, 10000));
-  SAMARA_RETURN_IF_ERROR(so.Int("nelder_mead_max_evaluations", &sv.nelder_mead_max_evaluations, 100, 100000000));
+  SAMARA_RETURN_IF_ERROR(
+      so.Int("nelder_mead_max_evaluations", &sv.nelder_mead_max_evaluations, 100, 100000000));
   SAMARA_RETURN_IF_ERROR(so.Number("penalty_w_per_unit", &sv.penalty_w_per_unit, '+'));
   SAMARA_RETURN_IF_ERROR(so.Number("feasibility_tol", &sv.feasibility_tol, '+'));
   SAMARA_RETURN_IF_ERROR(so.Number("xtol_rel", &sv.xtol_rel, '+'));
@@ -536,7 +548,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
   std::vector<double> range;
   SAMARA_RETURN_IF_ERROR(st.Array("l_cp_range_m", &range, 2));
   if (!range.empty()) {
-    if (!(range[0] < range[1])) return OutOfRangeError(st.Where("l_cp_range_m") + ": need low < high");
+    if (!(range[0] < range[1]))
+      return OutOfRangeError(st.Where("l_cp_range_m") + ": need low < high");
     sb.l_cp_min_m = range[0];
     sb.l_cp_max_m = range[1];
   }
@@ -579,7 +592,8 @@ Result<std::vector<double>> FitChord(const std::vector<double>& r, const std::ve
     return InvalidArgumentError(source + ": design stations need r and chord of equal length >= 2");
   }
   for (std::size_t i = 1; i < r.size(); ++i) {
-    if (!(r[i] > r[i - 1])) return InvalidArgumentError(source + ": design stations: r must increase");
+    if (!(r[i] > r[i - 1]))
+      return InvalidArgumentError(source + ": design stations: r must increase");
   }
   const double a = r.front(), b = r.back();
   // Degree 6 from 7 stations on (least squares); fewer stations are
@@ -618,7 +632,8 @@ Result<DesignFile> LoadDesignFile(const std::string& path) {
   if (json) {
     nlohmann::json o = nlohmann::json::parse(*text, nullptr, false);
     if (o.is_discarded() || !o.is_object()) {
-      return InvalidArgumentError(path + ": not a JSON object (expected `samara design --json` output)");
+      return InvalidArgumentError(path +
+                                  ": not a JSON object (expected `samara design --json` output)");
     }
     VehicleDesign& d = out.design;
     const std::pair<const char*, double*> keys[] = {
@@ -644,9 +659,13 @@ Result<DesignFile> LoadDesignFile(const std::string& path) {
       }
       std::vector<double> r, c;
       for (const auto& x : (*w)["r"]) r.push_back(x.is_number() ? x.get<double>() : std::nan(""));
-      for (const auto& x : (*w)["chord"]) c.push_back(x.is_number() ? x.get<double>() : std::nan(""));
-      for (double x : r) if (!std::isfinite(x)) return InvalidArgumentError(path + ": wing.r holds a non-number");
-      for (double x : c) if (!std::isfinite(x)) return InvalidArgumentError(path + ": wing.chord holds a non-number");
+      for (const auto& x : (*w)["chord"])
+        c.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+      for (double x : r)
+        if (!std::isfinite(x)) return InvalidArgumentError(path + ": wing.r holds a non-number");
+      for (double x : c)
+        if (!std::isfinite(x))
+          return InvalidArgumentError(path + ": wing.chord holds a non-number");
       Result<std::vector<double>> g = FitChord(r, c, path, &out.fit_error_m);
       if (!g.ok()) return g.status();
       d.gamma = *g;
@@ -659,7 +678,8 @@ Result<DesignFile> LoadDesignFile(const std::string& path) {
     root = toml::parse(*text, path);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    return InvalidArgumentError(fmt::format("{}:{}:{}: {}", path, b.line, b.column, std::string(e.description())));
+    return InvalidArgumentError(
+        fmt::format("{}:{}:{}: {}", path, b.line, b.column, std::string(e.description())));
   }
   Reader top(&root, path, "file");
   const toml::table* t = top.Sub("design");
@@ -678,7 +698,8 @@ Result<DesignFile> LoadDesignFile(const std::string& path) {
   SAMARA_RETURN_IF_ERROR(r.Finish());
   SAMARA_RETURN_IF_ERROR(top.Finish());
   if (!gamma.empty() == !stations.empty()) {
-    return InvalidArgumentError(r.Where("gamma") + ": give either gamma or the stations r and chord");
+    return InvalidArgumentError(r.Where("gamma") +
+                                ": give either gamma or the stations r and chord");
   }
   if (!gamma.empty()) {
     if (gamma.size() > static_cast<std::size_t>(kChordDegree + 1)) {
@@ -687,7 +708,8 @@ Result<DesignFile> LoadDesignFile(const std::string& path) {
     gamma.resize(kChordDegree + 1, 0.0);
     d.gamma = gamma;
   } else {
-    if (std::abs(stations.front() - d.r_root_m) > 1e-12 || std::abs(stations.back() - d.r_tip_m) > 1e-12) {
+    if (std::abs(stations.front() - d.r_root_m) > 1e-12 ||
+        std::abs(stations.back() - d.r_tip_m) > 1e-12) {
       return InvalidArgumentError(r.Where("r") + ": the stations must run from r_root to r_tip");
     }
     Result<std::vector<double>> g = FitChord(stations, chord, path, &out.fit_error_m);

@@ -1,10 +1,10 @@
 #include "lib/design/stability.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
-
-#include <fmt/format.h>
 
 #include "lib/models/gauss_legendre.h"
 #include "lib/models/wing_station.h"
@@ -13,8 +13,8 @@ namespace samara::design {
 
 Status ValidateStabilityInputs(const StabilityInputs& in) {
   const std::pair<const char*, double> positive[] = {
-      {"I_z", in.I_z_kg_m2}, {"I_d", in.I_d_kg_m2},  {"c", in.c_N_m_s},
-      {"b", in.b_N_s_per_m}, {"mass", in.mass_kg},   {"g", in.g_m_per_s2},
+      {"I_z", in.I_z_kg_m2},        {"I_d", in.I_d_kg_m2}, {"c", in.c_N_m_s},
+      {"b", in.b_N_s_per_m},        {"mass", in.mass_kg},  {"g", in.g_m_per_s2},
       {"omega", in.omega_rad_per_s}};
   for (const auto& [name, v] : positive) {
     if (!std::isfinite(v) || v <= 0.0) {
@@ -33,9 +33,9 @@ StabilityMargins Eq13Margins(const StabilityInputs& in) {
   const double W = in.omega_rad_per_s, mg = in.mass_kg * in.g_m_per_s2;
   const double bc = in.b_N_s_per_m * in.c_N_m_s;
   StabilityMargins m;
-  m.bound_1_m = (in.I_z_kg_m2 * in.I_z_kg_m2 * W * W + in.c_N_m_s * in.c_N_m_s) /
-                    (mg * in.I_d_kg_m2) +
-                in.gamma_kg_m * in.I_z_kg_m2 * W / bc;
+  m.bound_1_m =
+      (in.I_z_kg_m2 * in.I_z_kg_m2 * W * W + in.c_N_m_s * in.c_N_m_s) / (mg * in.I_d_kg_m2) +
+      in.gamma_kg_m * in.I_z_kg_m2 * W / bc;
   m.bound_2_m = -in.I_z_kg_m2 * W * in.gamma_kg_m / bc +
                 in.I_d_kg_m2 * mg * W * W * in.gamma_kg_m * in.gamma_kg_m / (bc * bc);
   m.margin_1_m = in.l_cp_m - m.bound_1_m;

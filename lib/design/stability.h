@@ -24,9 +24,9 @@ namespace samara::design {
 struct StabilityInputs {
   double I_z_kg_m2 = 0.0;
   double I_d_kg_m2 = 0.0;
-  double c_N_m_s = 0.0;        ///< rotational damping
-  double b_N_s_per_m = 0.0;    ///< linear drag
-  double gamma_kg_m = 0.0;     ///< dissymmetry of lift
+  double c_N_m_s = 0.0;      ///< rotational damping
+  double b_N_s_per_m = 0.0;  ///< linear drag
+  double gamma_kg_m = 0.0;   ///< dissymmetry of lift
   double l_cp_m = 0.0;
   double mass_kg = 0.0;
   double g_m_per_s2 = kStandardGravity;
@@ -41,7 +41,7 @@ struct StabilityMargins {
   double bound_2_m = 0.0;   ///< left side of condition (2)
   double margin_1_m = 0.0;  ///< l_cp − bound_1 (> 0: satisfied)
   double margin_2_m = 0.0;
-  bool stable = false;      ///< both margins > 0
+  bool stable = false;  ///< both margins > 0
 };
 
 /// Eq. 13 at the inputs' l_cp.

@@ -1,6 +1,7 @@
 #include "lib/report/figure.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -10,13 +11,11 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "lib/common/file_io.h"
 
@@ -115,8 +114,8 @@ Status Wait(const Child& child, const std::string& what) {
     while (!first.empty() && (first.back() == '\n' || first.back() == ' ')) first.pop_back();
     const auto nl = first.rfind('\n');
     if (nl != std::string::npos) first = first.substr(nl + 1);
-    return InternalError(fmt::format("{}: gnuplot failed{}{}", what, first.empty() ? "" : ": ",
-                                     first));
+    return InternalError(
+        fmt::format("{}: gnuplot failed{}{}", what, first.empty() ? "" : ": ", first));
   }
   return Status::Ok();
 }
@@ -153,8 +152,8 @@ Status ValidateFigure(const Figure& f) {
           fmt::format("figure '{}', series '{}': x, y and y_error sizes differ", f.title, s.label));
     }
     if (!s.color.empty() && !IsColor(s.color)) {
-      return InvalidArgumentError(fmt::format("figure '{}', series '{}': colour '{}' is not #rrggbb",
-                                              f.title, s.label, s.color));
+      return InvalidArgumentError(fmt::format(
+          "figure '{}', series '{}': colour '{}' is not #rrggbb", f.title, s.label, s.color));
     }
     if (!std::isfinite(s.line_width) || s.line_width <= 0.0) {
       return InvalidArgumentError(fmt::format("figure '{}': bad line width", f.title));
@@ -163,14 +162,14 @@ Status ValidateFigure(const Figure& f) {
       const bool gap = std::isnan(s.y[i]);
       if (!std::isfinite(s.x[i]) || (!gap && !std::isfinite(s.y[i])) ||
           (!s.y_error.empty() && !std::isfinite(s.y_error[i]))) {
-        return InvalidArgumentError(fmt::format(
-            "figure '{}', series '{}': point {} is not finite", f.title, s.label, i + 1));
+        return InvalidArgumentError(fmt::format("figure '{}', series '{}': point {} is not finite",
+                                                f.title, s.label, i + 1));
       }
       if (gap) continue;
       if ((f.x.log && !(s.x[i] > 0.0)) || (f.y.log && !(s.y[i] > 0.0))) {
-        return OutOfRangeError(fmt::format(
-            "figure '{}', series '{}': point {} is not positive on a log axis", f.title, s.label,
-            i + 1));
+        return OutOfRangeError(
+            fmt::format("figure '{}', series '{}': point {} is not positive on a log axis", f.title,
+                        s.label, i + 1));
       }
       ++points;
     }
@@ -256,9 +255,15 @@ std::string GnuplotScript(const Figure& f, const std::string& data_file,
     const bool errors = !ser.y_error.empty();
     std::string with;
     switch (ser.style) {
-      case SeriesStyle::kPoints: with = errors ? "yerrorbars pt 7 ps 0.8" : "points pt 7 ps 0.8"; break;
-      case SeriesStyle::kLines: with = errors ? "yerrorlines pt 7 ps 0.5" : "lines"; break;
-      case SeriesStyle::kLinesPoints: with = errors ? "yerrorlines pt 7 ps 0.8" : "linespoints pt 7 ps 0.8"; break;
+      case SeriesStyle::kPoints:
+        with = errors ? "yerrorbars pt 7 ps 0.8" : "points pt 7 ps 0.8";
+        break;
+      case SeriesStyle::kLines:
+        with = errors ? "yerrorlines pt 7 ps 0.5" : "lines";
+        break;
+      case SeriesStyle::kLinesPoints:
+        with = errors ? "yerrorlines pt 7 ps 0.8" : "linespoints pt 7 ps 0.8";
+        break;
     }
     s += fmt::format("{} index {} using 1:2{} with {} lw {:g}", Quote(data_file), k,
                      errors ? ":3" : "", with, ser.line_width);
@@ -305,14 +310,16 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
       continue;
     }
     if (stem.empty() || stem.find('/') != std::string::npos || stem[0] == '.') {
-      job.status = InvalidArgumentError(fmt::format("figure file name '{}' is not a plain name", stem));
+      job.status =
+          InvalidArgumentError(fmt::format("figure file name '{}' is not a plain name", stem));
       continue;
     }
     job.status = ValidateFigure(figure);
     if (!job.status.ok()) continue;
     job.files = {stem + ".png", stem + ".svg", stem + ".dat", stem + ".gp"};
     if (!overwrite) {
-      for (const std::string& name : {job.files.png, job.files.svg, job.files.data, job.files.script}) {
+      for (const std::string& name :
+           {job.files.png, job.files.svg, job.files.data, job.files.script}) {
         if (Exists(Join(dir, name))) {
           job.status = FailedPreconditionError(
               fmt::format("{} exists; use --force to replace it", Join(dir, name)));
@@ -332,9 +339,9 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
       job.status = WriteFileAtomically(Join(dir, job.files.script), script);
     }
     if (job.status.ok()) {
-      job.status = WriteFileAtomically(
-          Join(dir, job.tmp_script),
-          GnuplotScript(figure, job.files.data, job.tmp_png, job.tmp_svg));
+      job.status =
+          WriteFileAtomically(Join(dir, job.tmp_script),
+                              GnuplotScript(figure, job.files.data, job.tmp_png, job.tmp_svg));
     }
   }
   // Run: at most `jobs` gnuplots at a time.
@@ -347,7 +354,8 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
     if (job.status.ok()) {
       fs::rename(Join(dir, job.tmp_png), Join(dir, job.files.png), ec);
       if (!ec) fs::rename(Join(dir, job.tmp_svg), Join(dir, job.files.svg), ec);
-      if (ec) job.status = InternalError(fmt::format("{}: {}", Join(dir, job.files.png), ec.message()));
+      if (ec)
+        job.status = InternalError(fmt::format("{}: {}", Join(dir, job.files.png), ec.message()));
     }
     fs::remove(Join(dir, job.tmp_png), ec);
     fs::remove(Join(dir, job.tmp_svg), ec);
@@ -364,7 +372,8 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
       finish(running.front());
       running.erase(running.begin());
     }
-    Result<Child> child = Spawn(gnuplot_->path, dir, work[k].tmp_script, "." + work[k].stem + ".err");
+    Result<Child> child =
+        Spawn(gnuplot_->path, dir, work[k].tmp_script, "." + work[k].stem + ".err");
     if (!child.ok()) {
       work[k].status = child.status();
       continue;

@@ -35,7 +35,10 @@ struct Series {
   Series() = default;
   Series(std::string label_, std::vector<double> x_ = {}, std::vector<double> y_ = {},
          SeriesStyle style_ = SeriesStyle::kLines, std::string color_ = {})
-      : label(std::move(label_)), x(std::move(x_)), y(std::move(y_)), style(style_),
+      : label(std::move(label_)),
+        x(std::move(x_)),
+        y(std::move(y_)),
+        style(style_),
         color(std::move(color_)) {}
 
   std::string label;
@@ -115,8 +118,8 @@ class FigureRenderer {
   /// Several figures, up to `jobs` gnuplot processes at a time; one result
   /// per figure, in order.
   std::vector<Result<RenderedFigure>> RenderAll(
-      const std::vector<std::pair<std::string, Figure>>& stems_and_figures,
-      const std::string& dir, bool overwrite = false, int jobs = 2) const;
+      const std::vector<std::pair<std::string, Figure>>& stems_and_figures, const std::string& dir,
+      bool overwrite = false, int jobs = 2) const;
 
  private:
   std::optional<GnuplotInfo> gnuplot_;

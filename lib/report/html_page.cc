@@ -1,9 +1,9 @@
 #include "lib/report/html_page.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "lib/common/file_io.h"
 
@@ -14,12 +14,23 @@ std::string EscapeHtml(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -40,7 +51,8 @@ Table EstimateTable(std::string caption, const std::vector<Estimate>& estimates)
   Table t;
   t.caption = std::move(caption);
   t.header = {"parameter", "value ± SE", "unit"};
-  for (const Estimate& e : estimates) t.rows.push_back({e.name, FormatEstimate(e.value, e.se), e.unit});
+  for (const Estimate& e : estimates)
+    t.rows.push_back({e.name, FormatEstimate(e.value, e.se), e.unit});
   return t;
 }
 
@@ -51,9 +63,13 @@ void HtmlPage::AddSources(const std::vector<std::string>& sources) {
   body_ += "</ul>\n";
 }
 
-void HtmlPage::AddHeading(const std::string& text) { body_ += "<h2>" + EscapeHtml(text) + "</h2>\n"; }
+void HtmlPage::AddHeading(const std::string& text) {
+  body_ += "<h2>" + EscapeHtml(text) + "</h2>\n";
+}
 
-void HtmlPage::AddParagraph(const std::string& text) { body_ += "<p>" + EscapeHtml(text) + "</p>\n"; }
+void HtmlPage::AddParagraph(const std::string& text) {
+  body_ += "<p>" + EscapeHtml(text) + "</p>\n";
+}
 
 void HtmlPage::AddNote(const std::string& text) {
   body_ += "<p class=\"note\">" + EscapeHtml(text) + "</p>\n";

@@ -59,12 +59,13 @@ inline bool PngLooksDrawn(const std::string& path, int width, int height, double
     return false;
   }
   if (s.width != width || s.height != height) {
-    *why = path + ": " + std::to_string(s.width) + "x" + std::to_string(s.height) + " px, expected " +
-           std::to_string(width) + "x" + std::to_string(height);
+    *why = path + ": " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+           " px, expected " + std::to_string(width) + "x" + std::to_string(height);
     return false;
   }
   if (!(s.differing_fraction > min_fraction)) {
-    *why = path + ": only " + std::to_string(s.differing_pixels) + " pixels differ from the background";
+    *why = path + ": only " + std::to_string(s.differing_pixels) +
+           " pixels differ from the background";
     return false;
   }
   return true;

@@ -1,10 +1,10 @@
 // End-to-end tests of `samara design`: the built CLI on the shipped
 // settings (datasets/design) and on variations of them written here.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <regex>
-
-#include <gtest/gtest.h>
 
 #include "test/apps/sysid/cli_runner.h"
 #include "test/support/png_check.h"
@@ -20,9 +20,11 @@ const std::string kPaper = kDatasets + "/design/paper.toml";
 std::string FastSettings(const TempDir& dir, const std::string& extra_replacements = "") {
   std::string text = ReadWholeFile(kPaper);
   text = std::regex_replace(text, std::regex("\nstarts = 12"), "\nstarts = 4");
-  text = std::regex_replace(text, std::regex("\nnelder_mead_starts = 3"), "\nnelder_mead_starts = 1");
+  text =
+      std::regex_replace(text, std::regex("\nnelder_mead_starts = 3"), "\nnelder_mead_starts = 1");
   text = std::regex_replace(text, std::regex("\nsweep_points = 9"), "\nsweep_points = 4");
-  if (!extra_replacements.empty()) text = std::regex_replace(text, std::regex("\npayload_g = 0.0"), extra_replacements);
+  if (!extra_replacements.empty())
+    text = std::regex_replace(text, std::regex("\npayload_g = 0.0"), extra_replacements);
   return dir.Write("settings.toml", text);
 }
 
@@ -50,14 +52,17 @@ TEST(DesignCliTest, EvaluateOfTheOptimumGivesTheOptimumsFigures) {
   TempDir dir;
   const std::string settings = FastSettings(dir);
   ASSERT_EQ(RunCli({"design", settings, "--json", dir.File("opt.json")}, dir).exit_code, 0);
-  const CliRun ev = RunCli({"design", settings, "--evaluate", dir.File("opt.json"), "--json",
-                            dir.File("eval.json")}, dir);
+  const CliRun ev = RunCli(
+      {"design", settings, "--evaluate", dir.File("opt.json"), "--json", dir.File("eval.json")},
+      dir);
   ASSERT_EQ(ev.exit_code, 0) << ev.err;
   // The design is named by the JSON's own "name".
   EXPECT_NE(ev.out.find("evaluated 'optimum'"), std::string::npos) << ev.out;
   const nlohmann::json a = ReadJson(dir.File("opt.json")), b = ReadJson(dir.File("eval.json"));
-  for (const char* key : {"power_W", "u_m", "omega", "mass_kg", "aspect_ratio", "r_m", "beta_deg"}) {
-    EXPECT_NEAR(b[key].get<double>(), a[key].get<double>(), 1e-9 * std::abs(a[key].get<double>())) << key;
+  for (const char* key :
+       {"power_W", "u_m", "omega", "mass_kg", "aspect_ratio", "r_m", "beta_deg"}) {
+    EXPECT_NEAR(b[key].get<double>(), a[key].get<double>(), 1e-9 * std::abs(a[key].get<double>()))
+        << key;
   }
   EXPECT_EQ(b["mode"], "evaluate");
   EXPECT_EQ(b["alpha_deg"], a["alpha_deg"]);
@@ -67,8 +72,9 @@ TEST(DesignCliTest, EvaluateOfTheOptimumGivesTheOptimumsFigures) {
 
 TEST(DesignCliTest, EvaluatesThePrototypeDesign) {
   TempDir dir;
-  const CliRun ev = RunCli({"design", FastSettings(dir), "--evaluate", kDatasets + "/design/prototype.toml",
-                            "--json", dir.File("p.json")}, dir);
+  const CliRun ev = RunCli({"design", FastSettings(dir), "--evaluate",
+                            kDatasets + "/design/prototype.toml", "--json", dir.File("p.json")},
+                           dir);
   ASSERT_EQ(ev.exit_code, 0) << ev.err;
   const nlohmann::json j = ReadJson(dir.File("p.json"));
   EXPECT_DOUBLE_EQ(j["r_m"].get<double>(), 0.247);
@@ -85,13 +91,16 @@ TEST(DesignCliTest, ReportHasFiguresThatAreDrawnAndKeepsThemWithoutForce) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("(6 figures)"), std::string::npos) << run.out;
   const std::string html = ReadWholeFile(out + "/report.html");
-  const std::pair<const char*, std::pair<int, int>> figures[] = {
-      {"planform", {800, 420}},          {"alpha", {800, 500}},
-      {"lift", {800, 500}},              {"power_vs_voltage", {800, 500}},
-      {"power_near_design", {800, 600}}, {"stability_margins", {800, 500}}};
+  const std::pair<const char*, std::pair<int, int>> figures[] = {{"planform", {800, 420}},
+                                                                 {"alpha", {800, 500}},
+                                                                 {"lift", {800, 500}},
+                                                                 {"power_vs_voltage", {800, 500}},
+                                                                 {"power_near_design", {800, 600}},
+                                                                 {"stability_margins", {800, 500}}};
   for (const auto& [stem, size] : figures) {
     std::string why;
-    EXPECT_TRUE(PngLooksDrawn(out + "/" + stem + ".png", size.first, size.second, 0.02, &why)) << why;
+    EXPECT_TRUE(PngLooksDrawn(out + "/" + stem + ".png", size.first, size.second, 0.02, &why))
+        << why;
     EXPECT_TRUE(std::filesystem::exists(out + "/" + stem + ".svg")) << stem;
     EXPECT_NE(html.find(std::string("src=\"") + stem + ".png\""), std::string::npos) << stem;
   }
@@ -125,7 +134,8 @@ TEST(DesignCliTest, BadInputsAreOneLineWithTheirPlace) {
   const std::string bad = dir.Write("bad.toml", text);
   CliRun run = RunCli({"design", bad}, dir);
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_TRUE(std::regex_search(run.err, std::regex("bad.toml:[0-9]+:[0-9]+: vehicle.glue_grams: unknown key")))
+  EXPECT_TRUE(std::regex_search(
+      run.err, std::regex("bad.toml:[0-9]+:[0-9]+: vehicle.glue_grams: unknown key")))
       << run.err;
   EXPECT_EQ(Lines(run.err).size(), 1u);
   run = RunCli({"design", dir.File("missing.toml")}, dir);
@@ -152,11 +162,17 @@ TEST(DesignCliTest, ParametersFromSysidJson) {
   TempDir dir;
   ASSERT_EQ(RunCli({"sysid", "wing", "--coeffs", kDatasets + "/sysid/wing/coeffs.csv", "--geometry",
                     kDatasets + "/sysid/wing/geometry.csv", "--json", dir.File("wing.json")},
-                   dir).exit_code, 0);
+                   dir)
+                .exit_code,
+            0);
   ASSERT_EQ(RunCli({"sysid", "motor", "--input", kDatasets + "/sysid/motor/motor.csv", "--json",
-                    dir.File("motor.json")}, dir).exit_code, 0);
-  const CliRun run = RunCli({"design", FastSettings(dir), "--wing", dir.File("wing.json"), "--motor",
-                             dir.File("motor.json"), "--json", dir.File("d.json")}, dir);
+                    dir.File("motor.json")},
+                   dir)
+                .exit_code,
+            0);
+  const CliRun run = RunCli({"design", FastSettings(dir), "--wing", dir.File("wing.json"),
+                             "--motor", dir.File("motor.json"), "--json", dir.File("d.json")},
+                            dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json w = ReadJson(dir.File("wing.json")), m = ReadJson(dir.File("motor.json"));
   const nlohmann::json d = ReadJson(dir.File("d.json"));

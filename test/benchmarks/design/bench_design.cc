@@ -3,16 +3,15 @@
 // times and prints the wall and CPU time of each run, then min / median /
 // max; --report adds the figures and report.html (gnuplot) to each run.
 // A timing harness, not a test: scripts/bench-design.sh runs it.
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "test/apps/sysid/cli_runner.h"
 
@@ -37,10 +36,12 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_CHILDREN, &before);
     const auto t0 = std::chrono::steady_clock::now();
     const samara::testing::CliRun run = samara::testing::RunCli(args, dir);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     getrusage(RUSAGE_CHILDREN, &after);
     if (run.exit_code != 0) {
-      std::fprintf(stderr, "bench_design: samara design failed (%d): %s", run.exit_code, run.err.c_str());
+      std::fprintf(stderr, "bench_design: samara design failed (%d): %s", run.exit_code,
+                   run.err.c_str());
       return 1;
     }
     const double cpu = (after.ru_utime.tv_sec - before.ru_utime.tv_sec) +
@@ -51,7 +52,9 @@ int main(int argc, char** argv) {
     fmt::print("run {}: wall {:.3f} s, cpu {:.3f} s\n", k + 1, seconds, cpu);
   }
   std::sort(wall.begin(), wall.end());
-  fmt::print("samara design{} on {}: wall min {:.3f} s, median {:.3f} s, max {:.3f} s ({} runs; target <= 2 s)\n",
-             report ? " --report" : "", settings, wall.front(), wall[wall.size() / 2], wall.back(), runs);
+  fmt::print(
+      "samara design{} on {}: wall min {:.3f} s, median {:.3f} s, max {:.3f} s ({} runs; target <= "
+      "2 s)\n",
+      report ? " --report" : "", settings, wall.front(), wall[wall.size() / 2], wall.back(), runs);
   return 0;
 }

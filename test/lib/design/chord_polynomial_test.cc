@@ -1,9 +1,9 @@
 #include "lib/design/chord_polynomial.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace samara::design {
 namespace {

@@ -2,9 +2,9 @@
 // paper-like model set built in code.
 #pragma once
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "lib/design/hover.h"
 #include "lib/design/mass_model.h"
@@ -12,7 +12,9 @@
 
 namespace samara::design::testing {
 
-inline std::string PaperSettingsPath() { return std::string(SAMARA_DATASETS_DIR) + "/design/paper.toml"; }
+inline std::string PaperSettingsPath() {
+  return std::string(SAMARA_DATASETS_DIR) + "/design/paper.toml";
+}
 
 inline DesignSettings PaperSettings() {
   Result<DesignSettings> s = LoadDesignSettings(PaperSettingsPath());

@@ -1,8 +1,8 @@
 #include "lib/design/design_run.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "test/lib/design/design_fixtures.h"
 
@@ -32,14 +32,17 @@ TEST(DesignRunTest, JsonHoldsTheContractKeys) {
   Result<DesignRun> run = RunDesign(s);
   ASSERT_TRUE(run.ok()) << run.status().message();
   const nlohmann::json j = DesignRunToJson(s, *run);
-  for (const char* key : {"mass_kg", "mass_breakdown", "power_W", "u_m", "omega", "r_m", "beta_deg",
-                          "r_root", "r_tip", "aspect_ratio", "wing", "alpha_deg", "C_L0", "C_L1",
-                          "C_D0", "C_D1", "rho", "motor", "prop", "stability"}) {
+  for (const char* key :
+       {"mass_kg", "mass_breakdown", "power_W",      "u_m",   "omega",     "r_m",      "beta_deg",
+        "r_root",  "r_tip",          "aspect_ratio", "wing",  "alpha_deg", "C_L0",     "C_L1",
+        "C_D0",    "C_D1",           "rho",          "motor", "prop",      "stability"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   for (const char* key : {"k_m", "R_m", "count"}) EXPECT_TRUE(j["motor"].contains(key)) << key;
-  for (const char* key : {"c1", "c2", "c3", "kappa_p", "r_p"}) EXPECT_TRUE(j["prop"].contains(key)) << key;
-  for (const char* key : {"stable", "margin_1_m", "margin_2_m"}) EXPECT_TRUE(j["stability"].contains(key)) << key;
+  for (const char* key : {"c1", "c2", "c3", "kappa_p", "r_p"})
+    EXPECT_TRUE(j["prop"].contains(key)) << key;
+  for (const char* key : {"stable", "margin_1_m", "margin_2_m"})
+    EXPECT_TRUE(j["stability"].contains(key)) << key;
   EXPECT_TRUE(j["stability"]["stable"].is_boolean());
   EXPECT_EQ(j["wing"]["r"].size(), j["wing"]["chord"].size());
   EXPECT_EQ(j["alpha_deg"].size(), j["wing"]["r"].size());
@@ -89,7 +92,8 @@ TEST(DesignRunTest, EvaluatingTheOptimumGivesItsFigures) {
 
 TEST(DesignRunTest, EvaluatingTheShippedPrototype) {
   const DesignSettings s = FastPaperSettings();
-  Result<DesignFile> f = LoadDesignFile(std::string(SAMARA_DATASETS_DIR) + "/design/prototype.toml");
+  Result<DesignFile> f =
+      LoadDesignFile(std::string(SAMARA_DATASETS_DIR) + "/design/prototype.toml");
   ASSERT_TRUE(f.ok()) << f.status().message();
   RunOptions o;
   o.evaluate = *f;
@@ -102,7 +106,10 @@ TEST(DesignRunTest, EvaluatingTheShippedPrototype) {
   // The paper-like planform at the paper's pitch flies near the paper's α ≈ 11°.
   double sum = 0.0, n = 0.0;
   for (const SpanStation& st : run->profile) {
-    if (st.loaded) { sum += st.alpha_rad * 180 / M_PI; n += 1; }
+    if (st.loaded) {
+      sum += st.alpha_rad * 180 / M_PI;
+      n += 1;
+    }
   }
   EXPECT_NEAR(sum / n, 11.0, 1.5);
   const std::string text = DesignRunSummary(s, *run);

@@ -1,8 +1,8 @@
 #include "lib/design/hover.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "lib/models/revolving_wing.h"
 #include "test/lib/design/design_fixtures.h"
@@ -20,9 +20,11 @@ TEST(HoverTest, TrimmedHoverBalancesWeightAndYawTorque) {
   const VehicleDesign d = TaperedDesign();
   Result<HoverState> h = model.Trimmed(d);
   ASSERT_TRUE(h.ok()) << h.status().message();
-  const models::WingGeometry wing = *models::WingGeometry::FromPolynomial("w", d.r_root_m, d.r_tip_m, d.gamma);
+  const models::WingGeometry wing =
+      *models::WingGeometry::FromPolynomial("w", d.r_root_m, d.r_tip_m, d.gamma);
   const models::WingCoefficients<double> k =
-      models::RevolvingWingModel::Create(wing, 16)->Coefficients(PaperLikeModels().lift_drag, d.beta_rad);
+      models::RevolvingWingModel::Create(wing, 16)->Coefficients(PaperLikeModels().lift_drag,
+                                                                 d.beta_rad);
   EXPECT_DOUBLE_EQ(h->C_T, k.C_T);
   EXPECT_DOUBLE_EQ(h->C_Q, k.C_Q);
   const double weight = h->mass.total_kg * kStandardGravity;
@@ -47,7 +49,8 @@ TEST(HoverTest, AtVoltageReportsTheYawImbalance) {
   const double u = trimmed.propulsion.u_m_V;
   const HoverState same = *model.AtVoltage(d, u);
   EXPECT_LT(std::abs(same.yaw_residual), 1e-9);
-  EXPECT_NEAR(same.propulsion.power_W, trimmed.propulsion.power_W, 1e-9 * trimmed.propulsion.power_W);
+  EXPECT_NEAR(same.propulsion.power_W, trimmed.propulsion.power_W,
+              1e-9 * trimmed.propulsion.power_W);
   // More voltage, more thrust than the wing's torque needs.
   EXPECT_GT(model.AtVoltage(d, u + 0.2)->yaw_residual, 0.01);
   EXPECT_LT(model.AtVoltage(d, u - 0.2)->yaw_residual, -0.01);
@@ -89,7 +92,8 @@ TEST(HoverTest, ProfileGivesAlphaAndLiftAlongTheSpan) {
   for (std::size_t k = 1; k < p->size(); ++k) {
     thrust += ((*p)[k].lift_N_per_m + (*p)[k - 1].lift_N_per_m) * ((*p)[k].r_m - (*p)[k - 1].r_m);
   }
-  EXPECT_NEAR(thrust, h.mass.total_kg * kStandardGravity, 0.01 * h.mass.total_kg * kStandardGravity);
+  EXPECT_NEAR(thrust, h.mass.total_kg * kStandardGravity,
+              0.01 * h.mass.total_kg * kStandardGravity);
   for (const SpanStation& s : *p) {
     ASSERT_TRUE(s.loaded);
     EXPECT_NEAR(s.alpha_rad, d.beta_rad - s.phi_rad, 1e-15);
@@ -108,8 +112,9 @@ TEST(HoverTest, DesignsWithoutLiftOrChordAreErrors) {
   DesignModels no_lift = PaperLikeModels();
   no_lift.lift_drag.C_L0 = -2.0;
   no_lift.lift_drag.C_L1 = 0.5;
-  EXPECT_NE(HoverModel(no_lift, MassModel()).Trimmed(TaperedDesign()).status().message().find("no lift"),
-            std::string::npos);
+  EXPECT_NE(
+      HoverModel(no_lift, MassModel()).Trimmed(TaperedDesign()).status().message().find("no lift"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
 #include "lib/design/mass_model.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 namespace samara::design {
 namespace {

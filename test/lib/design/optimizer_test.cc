@@ -1,8 +1,8 @@
 #include "lib/design/optimizer.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/models/propeller.h"
@@ -23,8 +23,8 @@ const Solved& PaperOptimum() {
   static const Solved solved = [] {
     Solved s;
     s.settings = PaperSettings();
-    const HoverModel* model = new HoverModel(s.settings.identified.models, s.settings.mass,
-                                             s.settings.wing_nodes);
+    const HoverModel* model =
+        new HoverModel(s.settings.identified.models, s.settings.mass, s.settings.wing_nodes);
     Result<DesignOptimum> r = OptimizeDesign(*model, s.settings.limits, s.settings.solver);
     EXPECT_TRUE(r.ok()) << r.status().message();
     if (r.ok()) s.optimum = *r;
@@ -47,7 +47,8 @@ TEST(OptimizerTest, OptimumSatisfiesEveryConstraintTo1e6) {
   const models::WingCoefficients<double> k =
       models::RevolvingWingModel::Create(wing, s.settings.wing_nodes)
           ->Coefficients(m.lift_drag, d.beta_rad, m.rho_kg_per_m3);
-  const double mass = ComputeMass(s.settings.mass, {d.r_m, d.r_root_m, d.r_tip_m, d.gamma}).total_kg;
+  const double mass =
+      ComputeMass(s.settings.mass, {d.r_m, d.r_root_m, d.r_tip_m, d.gamma}).total_kg;
   const double omega = p.hover.omega_rad_per_s, u = p.hover.propulsion.u_m_V;
   // Hover.
   EXPECT_NEAR(k.C_T * omega * omega, mass * m.g_m_per_s2, 1e-6 * mass * m.g_m_per_s2);
@@ -105,7 +106,8 @@ TEST(OptimizerTest, FeasibleNeighboursAreNoBetter) {
   const Solved& s = PaperOptimum();
   const DesignPoint& p = *s.optimum.constrained.best;
   const HoverModel model(s.settings.identified.models, s.settings.mass, s.settings.wing_nodes);
-  const std::vector<double> b0 = MonomialToBernstein(p.design.gamma, p.design.r_root_m, p.design.r_tip_m);
+  const std::vector<double> b0 =
+      MonomialToBernstein(p.design.gamma, p.design.r_root_m, p.design.r_tip_m);
   int feasible = 0;
   for (int var = 0; var < 11; ++var) {
     for (double step : {-1e-3, 1e-3}) {
@@ -169,7 +171,8 @@ TEST(OptimizerTest, SettingsAreValidated) {
   EXPECT_EQ(OptimizeDesign(model, s.limits, bad).status().code(), StatusCode::kOutOfRange);
   DesignLimits l = s.limits;
   l.r_root_min_m = 0.28;
-  EXPECT_NE(OptimizeDesign(model, l, s.solver).status().message().find("no wing fits"), std::string::npos);
+  EXPECT_NE(OptimizeDesign(model, l, s.solver).status().message().find("no wing fits"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 #include "lib/design/sensitivity.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "test/lib/design/design_fixtures.h"
 
@@ -23,7 +23,8 @@ const Fixture& Solved() {
     x->settings.solver.starts = 6;
     x->model = std::make_unique<HoverModel>(x->settings.identified.models, x->settings.mass,
                                             x->settings.wing_nodes);
-    x->optimizer = std::make_unique<DesignOptimizer>(*x->model, x->settings.limits, x->settings.solver);
+    x->optimizer =
+        std::make_unique<DesignOptimizer>(*x->model, x->settings.limits, x->settings.solver);
     const MethodResult r = x->optimizer->SolveConstrained();
     EXPECT_TRUE(r.feasible);
     x->optimum = *r.best;
@@ -88,7 +89,8 @@ TEST(SensitivityTest, VoltageSweepNeverBeatsTheOptimum) {
   const Fixture& f = Solved();
   const double u_star = f.optimum.hover.propulsion.u_m_V;
   const std::vector<VoltagePoint> sweep =
-      SweepVoltage(*f.optimizer, f.optimum, {u_star - 0.2, u_star - 0.1, u_star + 0.05, u_star + 0.3, u_star + 0.6});
+      SweepVoltage(*f.optimizer, f.optimum,
+                   {u_star - 0.2, u_star - 0.1, u_star + 0.05, u_star + 0.3, u_star + 0.6});
   ASSERT_EQ(sweep.size(), 5u);
   int feasible = 0;
   for (const VoltagePoint& v : sweep) {
@@ -107,7 +109,8 @@ TEST(SensitivityTest, DesignVariablesNearTheOptimum) {
   const Fixture& f = Solved();
   SensitivityOptions o;
   o.reoptimize = false;
-  Result<SensitivityReport> r = AnalyzeSensitivity(*f.optimizer, f.settings.identified, f.optimum, o);
+  Result<SensitivityReport> r =
+      AnalyzeSensitivity(*f.optimizer, f.settings.identified, f.optimum, o);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->design.size(), 12u);  // r_m, beta, r_root, r_tip, chord scale, b_0..b_6
   EXPECT_EQ(r->design[0].name, "r_m");

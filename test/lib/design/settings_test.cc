@@ -1,12 +1,11 @@
 #include "lib/design/settings.h"
 
-#include "lib/design/chord_polynomial.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 
-#include <gtest/gtest.h>
-
+#include "lib/design/chord_polynomial.h"
 #include "test/apps/sysid/cli_runner.h"
 #include "test/lib/design/design_fixtures.h"
 
@@ -55,19 +54,23 @@ TEST(SettingsTest, ErrorsNameTheFileLineColumnAndKey) {
   EXPECT_TRUE(Parse(kMinimal).ok());
   Result<DesignSettings> r = Parse(std::string(kMinimal) + "[vehicle]\nbatery_g = 8\n");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("s.toml:16:12: vehicle.batery_g: unknown key"), std::string::npos)
+  EXPECT_NE(r.status().message().find("s.toml:16:12: vehicle.batery_g: unknown key"),
+            std::string::npos)
       << r.status().message();
   r = Parse(std::string(kMinimal) + "[vehicle]\nbattery_g = -8\n");
-  EXPECT_NE(r.status().message().find("s.toml:16:13: vehicle.battery_g: must be >= 0"), std::string::npos)
+  EXPECT_NE(r.status().message().find("s.toml:16:13: vehicle.battery_g: must be >= 0"),
+            std::string::npos)
       << r.status().message();
   r = Parse(std::string(kMinimal) + "[solver]\nstarts = \"many\"\n");
   EXPECT_NE(r.status().message().find("solver.starts: expected an integer"), std::string::npos);
   r = Parse(std::string(kMinimal) + "[constraints]\nu_m_max_V = nan\n");
   EXPECT_NE(r.status().message().find("constraints.u_m_max_V: must be finite"), std::string::npos);
   r = Parse("[identified.wing]\nC_L0 = 0.1\n");
-  EXPECT_NE(r.status().message().find("missing key 'C_L1'"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("missing key 'C_L1'"), std::string::npos)
+      << r.status().message();
   r = Parse(std::string(kMinimal).substr(0, std::string(kMinimal).find("[identified.prop]")));
-  EXPECT_NE(r.status().message().find("no prop parameters"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("no prop parameters"), std::string::npos)
+      << r.status().message();
   r = Parse("[identified\n");
   EXPECT_NE(r.status().message().find("s.toml:1:"), std::string::npos);
   r = Parse(std::string(kMinimal) + "[constraints]\nr_root_min_m = 0.29\n");
@@ -85,7 +88,8 @@ TEST(SettingsTest, ParametersFromSysidJsonFiles) {
     "radius": 0.021, "k_m": 7e-4, "R_m": 0.9})");
   dir.Write("motor.json", R"({"k_m": 6.6e-4, "R_m": 0.88, "k_m_se": 7e-6, "R_m_se": 0.01})");
   const std::string text =
-      "[identified]\nwing_json = \"wing.json\"\nprop_json = \"prop.json\"\nmotor_json = \"motor.json\"\n";
+      "[identified]\nwing_json = \"wing.json\"\nprop_json = \"prop.json\"\nmotor_json = "
+      "\"motor.json\"\n";
   Result<DesignSettings> r = Parse(text, dir.path());
   ASSERT_TRUE(r.ok()) << r.status().message();
   const IdentifiedParameters& p = r->identified;
@@ -131,11 +135,14 @@ TEST(SettingsTest, BadParameterFilesAreClearErrors) {
   EXPECT_NE(st.message().find("'k_m' must be positive"), std::string::npos) << st.message();
   EXPECT_EQ(ApplyIdentifiedJson(&s, "motor", dir.File("none.json")).code(), StatusCode::kNotFound);
   dir.Write("empty_replay.json", R"({"logs": []})");
-  EXPECT_NE(ApplyIdentifiedJson(&s, "replay", dir.File("empty_replay.json")).message().find("holds no"),
-            std::string::npos);
+  EXPECT_NE(
+      ApplyIdentifiedJson(&s, "replay", dir.File("empty_replay.json")).message().find("holds no"),
+      std::string::npos);
   Result<DesignSettings> twice =
-      Parse("[identified]\nmotor_json = \"neg.json\"\n[identified.motor]\nk_m = 1\nR_m = 1\n", dir.path());
-  EXPECT_NE(twice.status().message().find("given both as a table and as motor_json"), std::string::npos)
+      Parse("[identified]\nmotor_json = \"neg.json\"\n[identified.motor]\nk_m = 1\nR_m = 1\n",
+            dir.path());
+  EXPECT_NE(twice.status().message().find("given both as a table and as motor_json"),
+            std::string::npos)
       << twice.status().message();
 }
 
@@ -156,15 +163,19 @@ chord = [0.06, 0.06, 0.06]
   EXPECT_NEAR(f->design.beta_rad, 20 * M_PI / 180, 1e-15);
   EXPECT_LT(f->fit_error_m, 1e-12);
   EXPECT_NEAR(EvaluatePolynomial(f->design.gamma, 0.2), 0.06, 1e-12);
-  dir.Write("g.toml", "[design]\nr_m = 0.25\nbeta_deg = 20\nr_root = 0.05\nr_tip = 0.3\ngamma = [0.05, 0.1]\n");
+  dir.Write(
+      "g.toml",
+      "[design]\nr_m = 0.25\nbeta_deg = 20\nr_root = 0.05\nr_tip = 0.3\ngamma = [0.05, 0.1]\n");
   f = LoadDesignFile(dir.File("g.toml"));
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(f->design.gamma.size(), 7u);
   EXPECT_DOUBLE_EQ(f->design.gamma[1], 0.1);
   dir.Write("bad.toml", "[design]\nr_m = 0.25\nbeta_deg = 20\nr_root = 0.05\nr_tip = 0.3\n");
-  EXPECT_NE(LoadDesignFile(dir.File("bad.toml")).status().message().find("either gamma or the stations"),
-            std::string::npos);
-  dir.Write("d.json", R"({"r_m": 0.25, "beta_deg": 20, "r_root": 0.05, "r_tip": 0.3, "gamma": [0.05, 0.1]})");
+  EXPECT_NE(
+      LoadDesignFile(dir.File("bad.toml")).status().message().find("either gamma or the stations"),
+      std::string::npos);
+  dir.Write("d.json",
+            R"({"r_m": 0.25, "beta_deg": 20, "r_root": 0.05, "r_tip": 0.3, "gamma": [0.05, 0.1]})");
   f = LoadDesignFile(dir.File("d.json"));
   ASSERT_TRUE(f.ok());
   EXPECT_DOUBLE_EQ(f->design.gamma[1], 0.1);

@@ -1,11 +1,11 @@
 #include "lib/design/stability.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
 #include <random>
-
-#include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
 
 #include "test/lib/design/design_fixtures.h"
 
@@ -68,17 +68,25 @@ TEST(StabilityTest, ReducedModelRootsAgreeWithItsHurwitzBound) {
   for (double l : {-1.0, 0.5, 3.0}) {
     const StabilityInputs in = HandCase(l);
     const double W = in.omega_rad_per_s, mg = in.mass_kg * in.g_m_per_s2;
-    const double a = in.I_z_kg_m2 * W / in.I_d_kg_m2, e = in.gamma_kg_m * W * mg / in.b_N_s_per_m / in.I_d_kg_m2;
+    const double a = in.I_z_kg_m2 * W / in.I_d_kg_m2,
+                 e = in.gamma_kg_m * W * mg / in.b_N_s_per_m / in.I_d_kg_m2;
     const double k = l * mg / in.I_d_kg_m2, c = in.c_N_m_s / in.I_d_kg_m2;
     Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
     A(0, 2) = A(1, 3) = 1.0;
     // ξ̈_x = −c ξ̇_x − a ξ̇_y − k ξ_x − e ξ_y;  ξ̈_y = −c ξ̇_y + a ξ̇_x − k ξ_y + e ξ_x
-    A(2, 0) = -k; A(2, 1) = -e; A(2, 2) = -c; A(2, 3) = -a;
-    A(3, 0) = e;  A(3, 1) = -k; A(3, 2) = a;  A(3, 3) = -c;
+    A(2, 0) = -k;
+    A(2, 1) = -e;
+    A(2, 2) = -c;
+    A(2, 3) = -a;
+    A(3, 0) = e;
+    A(3, 1) = -k;
+    A(3, 2) = a;
+    A(3, 3) = -c;
     const Eigen::Vector4cd ev = Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues();
     double max_re = -1e300;
     for (int i = 0; i < 4; ++i) max_re = std::max(max_re, ev(i).real());
-    EXPECT_NEAR(ReducedModelRoots(in).max_real_part_per_s, max_re, 1e-9 * (1 + std::abs(max_re))) << l;
+    EXPECT_NEAR(ReducedModelRoots(in).max_real_part_per_s, max_re, 1e-9 * (1 + std::abs(max_re)))
+        << l;
   }
 }
 
@@ -102,7 +110,8 @@ TEST(StabilityTest, BatteryShiftRaisesTheTiltInertia) {
   ASSERT_FALSE(scan.bands.empty());
   EXPECT_FALSE(scan.bands.back().upper_unbounded);
   for (const StableBand& b : scan.bands) {
-    EXPECT_TRUE(Eq13Margins(AtOffset(HandCase(3.6), {0.02, 0.02}, 0.5 * (b.lower_m + b.upper_m))).stable);
+    EXPECT_TRUE(
+        Eq13Margins(AtOffset(HandCase(3.6), {0.02, 0.02}, 0.5 * (b.lower_m + b.upper_m))).stable);
     EXPECT_FALSE(Eq13Margins(AtOffset(HandCase(3.6), {0.02, 0.02}, b.upper_m + 1e-6)).stable);
   }
 }

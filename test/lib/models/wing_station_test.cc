@@ -1,8 +1,8 @@
 #include "lib/models/wing_station.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace samara::models {
 namespace {

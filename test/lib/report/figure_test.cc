@@ -1,10 +1,10 @@
 #include "lib/report/figure.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "test/apps/sysid/cli_runner.h"
 #include "test/support/png_check.h"
@@ -65,13 +65,16 @@ TEST(FigureTest, DataHasOneBlockPerSeriesAndBlankLinesForGaps) {
   EXPECT_NE(data.find("0.88 0.02\n4 1.6100000000000001 0.050000000000000003\n\n\n# series 1"),
             std::string::npos)
       << data;
-  EXPECT_NE(data.find("1 0.10000000000000001\n\n3 0.90000000000000002\n"), std::string::npos) << data;
+  EXPECT_NE(data.find("1 0.10000000000000001\n\n3 0.90000000000000002\n"), std::string::npos)
+      << data;
   EXPECT_EQ(data.find("nan"), std::string::npos);
 }
 
 TEST(FigureTest, ScriptQuotesLabelsAndDrawsBothOutputs) {
   const std::string s = GnuplotScript(Example(), "f.dat", "f.png", "f.svg");
-  EXPECT_NE(s.find("set title 'Thrust against speed, it''s ''quoted''' noenhanced"), std::string::npos) << s;
+  EXPECT_NE(s.find("set title 'Thrust against speed, it''s ''quoted''' noenhanced"),
+            std::string::npos)
+      << s;
   EXPECT_NE(s.find("set terminal pngcairo size 640,400"), std::string::npos);
   EXPECT_NE(s.find("set output 'f.png'"), std::string::npos);
   EXPECT_NE(s.find("set terminal svg size 640,400"), std::string::npos);
@@ -119,7 +122,8 @@ TEST(FigureTest, LogAxesAndGapsRender) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   std::string why;
   EXPECT_TRUE(PngLooksDrawn(dir.File("psd.png"), 800, 500, 0.02, &why)) << why;
-  EXPECT_NE(samara::testing::ReadWholeFile(dir.File("psd.gp")).find("set logscale x"), std::string::npos);
+  EXPECT_NE(samara::testing::ReadWholeFile(dir.File("psd.gp")).find("set logscale x"),
+            std::string::npos);
 }
 
 TEST(FigureTest, KeepsExistingFilesUnlessTold) {
