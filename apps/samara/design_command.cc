@@ -11,9 +11,10 @@
 #include <memory>
 #include <string>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
-#include "apps/samara/json_output.h"
+#include "apps/samara/sysid_cli_support.h"
 #include "lib/design/design_report.h"
 #include "lib/design/design_run.h"
 #include "lib/design/settings.h"
@@ -27,26 +28,12 @@ struct DesignOptions {
   std::string evaluate;
   std::string wing, motor, prop, replay;
   std::string report;
-  bool force = false;
   int starts = 0;  // 0: the settings' own
   int seed = -1;   // < 0: the settings' own
 };
 
 void ThrowIfBad(const Status& status) {
   if (!status.ok()) throw CommandError{status.message(), kExitBadInput};
-}
-
-// An output must never replace one of the inputs.
-void RefuseOverwritingInput(const std::string& output, const std::vector<std::string>& inputs) {
-  std::error_code ec;
-  for (const std::string& in : inputs) {
-    if (!in.empty() && std::filesystem::exists(output, ec) &&
-        std::filesystem::equivalent(output, in, ec)) {
-      throw CommandError{
-          fmt::format("--json {} is an input of this command; refusing to overwrite it", output),
-          kExitBadInput};
-    }
-  }
 }
 
 void RunDesignCommand(const DesignOptions& o) {
@@ -59,7 +46,13 @@ void RunDesignCommand(const DesignOptions& o) {
   }
   if (o.starts > 0) settings.solver.starts = o.starts;
   if (o.seed >= 0) settings.solver.seed = static_cast<std::uint64_t>(o.seed);
-  RefuseOverwritingInput(o.json, {o.settings, o.evaluate, o.wing, o.motor, o.prop, o.replay});
+
+  // The report's files are checked before the work, like every output.
+  const CommandFiles* files_io = CommandFiles::Active();
+  const ExistingOutput existing = files_io ? files_io->existing() : ExistingOutput::kRefuse;
+  const std::vector<FileIdentity> inputs =
+      files_io ? files_io->InputIdentities() : std::vector<FileIdentity>{};
+  if (!o.report.empty()) ThrowIfBad(design::CheckDesignReportTargets(o.report, existing, inputs));
 
   design::RunOptions run_options;
   if (!o.evaluate.empty()) {
@@ -85,12 +78,19 @@ void RunDesignCommand(const DesignOptions& o) {
   if (run_options.progress) std::fprintf(stderr, "\r%60s\r", "");
   ThrowIfBad(run.status());
 
-  fmt::print("{}", design::DesignRunSummary(settings, *run));
-  if (!o.json.empty()) ThrowIfBad(WriteJsonFile(o.json, design::DesignRunToJson(settings, *run)));
+  // The CLI's table layout: one number format per column.
+  const design::TableFormatter table = [](const std::vector<std::string>& header,
+                                          const std::vector<std::vector<std::string>>& rows) {
+    std::vector<bool> right(header.size(), true);
+    right[0] = false;
+    return FormatTextTable(header, rows, right);
+  };
+  fmt::print("{}", design::DesignRunSummary(settings, *run, table));
+  WriteJsonOrThrow(o.json, design::DesignRunToJson(settings, *run));
   if (!o.report.empty()) {
     const report::FigureRenderer renderer;
     Result<design::DesignReportFiles> files =
-        design::WriteDesignReport(settings, *run, o.report, o.force, renderer);
+        design::WriteDesignReport(settings, *run, o.report, existing, inputs, renderer);
     ThrowIfBad(files.status());
     if (!files->warning.empty())
       std::fprintf(stderr, "samara design: warning: %s\n", files->warning.c_str());
@@ -115,13 +115,15 @@ void AddDesignCommand(CLI::App& app) {
   cmd->add_option("--motor", o->motor, "motor parameters from `samara sysid motor --json`");
   cmd->add_option("--prop", o->prop, "propeller parameters from `samara sysid prop --json`");
   cmd->add_option("--replay", o->replay, "wing, motor and prop from `samara replay --json`");
-  cmd->add_option("--report", o->report, "write report.html and the figures into this folder");
-  cmd->add_flag("--force", o->force, "replace report files that exist");
+  cmd->add_option("--report", o->report,
+                  "write report.html and the figures into this folder (created if missing)");
   cmd->add_option("--starts", o->starts, "multi-start count (overrides [solver] starts)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "seed of the random starts (overrides [solver] seed)")
       ->check(CLI::Range(0, 2147483647));
-  cmd->callback([o] { RunDesignCommand(*o); });
+  DeclareFiles(cmd, {"SETTINGS", "--evaluate", "--wing", "--motor", "--prop", "--replay"},
+               {"--json"}, {"--report"})
+      .Run([o] { RunDesignCommand(*o); });
 }
 
 }  // namespace samara::cli

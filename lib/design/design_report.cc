@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -221,19 +222,44 @@ Figure Stability(const StabilityResult& sr) {
 
 std::string Num(double v, int digits = 4) { return fmt::format("{:.{}g}", v, digits); }
 
+constexpr const char* kFigureStems[] = {
+    "planform", "alpha", "lift", "power_vs_voltage", "power_near_design", "stability_margins"};
+
 }  // namespace
 
+std::vector<std::string> DesignReportTargets(const std::string& dir) {
+  std::vector<std::string> targets = {(std::filesystem::path(dir) / "report.html").string()};
+  for (const char* stem : kFigureStems) {
+    const report::RenderedFigure f = report::FigureRenderer::FilesFor(stem);
+    for (const std::string& name : {f.png, f.svg, f.data, f.script}) {
+      targets.push_back((std::filesystem::path(dir) / name).string());
+    }
+  }
+  return targets;
+}
+
+Status CheckDesignReportTargets(const std::string& dir, ExistingOutput existing,
+                                const std::vector<FileIdentity>& inputs) {
+  for (const std::string& t : DesignReportTargets(dir)) {
+    const std::optional<FileIdentity> id = IdentifyFile(t);
+    if (id && std::find(inputs.begin(), inputs.end(), *id) != inputs.end()) {
+      return InvalidArgumentError(
+          fmt::format("{}: is an input of this command; refusing to write the report over it", t));
+    }
+    if (existing == ExistingOutput::kRefuse && NameExists(t)) return ExistsError(t);
+  }
+  return Status::Ok();
+}
+
 Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const DesignRun& run,
-                                            const std::string& dir, bool overwrite,
+                                            const std::string& dir, ExistingOutput existing,
+                                            const std::vector<FileIdentity>& inputs,
                                             const report::FigureRenderer& renderer) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
     return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
   const std::string page_path = (std::filesystem::path(dir) / "report.html").string();
-  if (!overwrite && std::filesystem::exists(page_path, ec)) {
-    return FailedPreconditionError(fmt::format("{} exists; use --force to replace it", page_path));
-  }
   DesignReportFiles files;
   files.page = "report.html";
   std::vector<std::pair<std::string, Figure>> figures = {
@@ -241,9 +267,11 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
   if (!run.sweep.empty()) figures.push_back({"power_vs_voltage", Voltage(s, run)});
   figures.push_back({"power_near_design", Scans(run)});
   figures.push_back({"stability_margins", Stability(run.stability)});
+  // Checked again here: files may have appeared while the design ran.
+  SAMARA_RETURN_IF_ERROR(CheckDesignReportTargets(dir, existing, inputs));
   std::vector<Result<report::RenderedFigure>> rendered;
   if (renderer.available()) {
-    rendered = renderer.RenderAll(figures, dir, overwrite);
+    rendered = renderer.RenderAll(figures, dir, existing);
     for (const auto& r : rendered) {
       if (!r.ok()) return r.status();
       files.figures.push_back(r->png);
@@ -443,7 +471,7 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
       ++k;
     }
   }
-  SAMARA_RETURN_IF_ERROR(report::WritePage(page, page_path, overwrite));
+  SAMARA_RETURN_IF_ERROR(report::WritePage(page, page_path, existing));
   return files;
 }
 

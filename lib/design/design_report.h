@@ -19,11 +19,23 @@ struct DesignReportFiles {
   std::string warning;               ///< set when figures were skipped
 };
 
-/// Writes DIR/report.html and the figures (created DIR if needed). Existing
-/// files are kept unless overwrite (then replaced atomically). Without
-/// gnuplot the page is written without figures and `warning` says why.
+/// Every file WriteDesignReport may write into `dir` (the page and each
+/// figure's PNG, SVG, data and script), for checks before any work: none
+/// may be an input, and none may exist unless replaced.
+std::vector<std::string> DesignReportTargets(const std::string& dir);
+/// Those checks: INVALID_ARGUMENT when a target is one of `inputs`,
+/// FAILED_PRECONDITION (exists; pass --force) when one exists and kRefuse.
+Status CheckDesignReportTargets(const std::string& dir, ExistingOutput existing,
+                                const std::vector<FileIdentity>& inputs);
+
+/// Writes DIR/report.html and the figures (DIR is created if needed).
+/// Existing files are kept (kRefuse: nothing is written when one exists) or
+/// replaced atomically (kReplace); a file that is one of `inputs` is never
+/// written. Without gnuplot the page is written without figures and
+/// `warning` says why.
 Result<DesignReportFiles> WriteDesignReport(const DesignSettings& settings, const DesignRun& run,
-                                            const std::string& dir, bool overwrite,
+                                            const std::string& dir, ExistingOutput existing,
+                                            const std::vector<FileIdentity>& inputs,
                                             const report::FigureRenderer& renderer);
 
 }  // namespace samara::design

@@ -117,8 +117,8 @@ json MethodJson(const MethodResult& m) {
   return j;
 }
 
-std::string Table(const std::vector<std::string>& header,
-                  const std::vector<std::vector<std::string>>& rows) {
+std::string PlainTable(const std::vector<std::string>& header,
+                       const std::vector<std::vector<std::string>>& rows) {
   // Columns by UTF-8 code points (the units hold a few).
   auto width = [](const std::string& s) {
     std::size_t n = 0;
@@ -355,7 +355,9 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
   return out;
 }
 
-std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
+std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run,
+                             const TableFormatter& table) {
+  const TableFormatter Table = table ? table : TableFormatter(PlainTable);
   const DesignPoint& p = run.point;
   const HoverState& h = p.hover;
   std::string out;
@@ -381,22 +383,22 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
     }
   }
   alpha_mean = n > 0 ? alpha_mean / n : 0.0;
+  // One quantity per column, so each column has one unit and one format.
+  const std::string ours = run.evaluated ? "this design" : "this optimum";
   out += Table(
-      {"quantity", run.evaluated ? "this design" : "this optimum", "paper"},
-      {{"mass (g)", fmt::format("{:.2f}", h.mass.total_kg * 1e3), paper(po.mass_g, "{:.1f}")},
-       {"hover power (W)", fmt::format("{:.3f}", h.propulsion.power_W),
-        paper(po.power_W, "{:.2f}")},
-       {"u_m (V)", fmt::format("{:.3f}", h.propulsion.u_m_V), paper(po.u_m_V, "{:.2f}")},
-       {"Omega (rad/s)", fmt::format("{:.2f}", h.omega_rad_per_s),
-        paper(po.omega_rad_per_s, "{:.1f}")},
-       {"r_m (m)", fmt::format("{:.4f}", p.design.r_m), paper(po.r_m, "{:.3f}")},
-       {"beta (deg)", fmt::format("{:.2f}", p.design.beta_rad * kDeg),
-        paper(po.beta_deg, "{:.1f}")},
-       {"r_root (m)", fmt::format("{:.4f}", p.design.r_root_m), "-"},
-       {"r_tip (m)", fmt::format("{:.4f}", p.design.r_tip_m), paper(po.r_tip, "{:.3f}")},
-       {"aspect ratio", fmt::format("{:.3f}", h.aspect_ratio), paper(po.aspect_ratio, "{:.1f}")},
-       {"mean alpha, loaded span (deg)", fmt::format("{:.2f}", alpha_mean),
-        paper(po.alpha_deg, "{:.0f}")}});
+      {"", "mass (g)", "power (W)", "u_m (V)", "Omega (rad/s)", "mean alpha (deg)"},
+      {{ours, fmt::format("{:.2f}", h.mass.total_kg * 1e3),
+        fmt::format("{:.3f}", h.propulsion.power_W), fmt::format("{:.3f}", h.propulsion.u_m_V),
+        fmt::format("{:.2f}", h.omega_rad_per_s), fmt::format("{:.2f}", alpha_mean)},
+       {"paper", paper(po.mass_g, "{:.2f}"), paper(po.power_W, "{:.3f}"), paper(po.u_m_V, "{:.3f}"),
+        paper(po.omega_rad_per_s, "{:.2f}"), paper(po.alpha_deg, "{:.2f}")}});
+  out += Table(
+      {"", "r_m (m)", "r_root (m)", "r_tip (m)", "beta (deg)", "aspect ratio"},
+      {{ours, fmt::format("{:.4f}", p.design.r_m), fmt::format("{:.4f}", p.design.r_root_m),
+        fmt::format("{:.4f}", p.design.r_tip_m), fmt::format("{:.2f}", p.design.beta_rad * kDeg),
+        fmt::format("{:.3f}", h.aspect_ratio)},
+       {"paper", paper(po.r_m, "{:.4f}"), "-", paper(po.r_tip, "{:.4f}"),
+        paper(po.beta_deg, "{:.2f}"), paper(po.aspect_ratio, "{:.3f}")}});
   out += fmt::format(
       "  C_T = {:.5g} N·s², C_Q = {:.5g} N·m·s², per propeller {:.2f} mN at v_s = {:.2f} m/s, "
       "{:.3f} A\n",
@@ -418,11 +420,11 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
   std::vector<std::vector<std::string>> rows;
   for (const ConstraintMargin& c : p.margins) {
     rows.push_back({c.text, fmt::format("{:.6g}", c.value + 0.0),
-                    fmt::format("{:.3g}", c.margin + 0.0),
+                    fmt::format("{:.3g}", c.margin + 0.0), c.unit.empty() ? "-" : c.unit,
                     std::abs(c.relative) < 1e-6 ? (c.equality ? "holds" : "active")
                                                 : (c.relative < 0 ? "VIOLATED" : "")});
   }
-  out += "constraints:\n" + Table({"constraint", "value", "margin", ""}, rows);
+  out += "constraints:\n" + Table({"constraint", "value", "margin", "unit", "state"}, rows);
   rows.clear();
   for (const MassItem& item : h.mass.items) {
     if (item.mass_kg > 0.0) rows.push_back({item.name, fmt::format("{:.3f}", item.mass_kg * 1e3)});
@@ -432,8 +434,8 @@ std::string DesignRunSummary(const DesignSettings& s, const DesignRun& run) {
   for (const ParameterSensitivity& q : run.sensitivity.parameters) {
     if (!(q.se > 0.0)) continue;
     rows.push_back(
-        {q.name, fmt::format("{:.4g}", q.value), fmt::format("{:.2g}", q.se),
-         fmt::format("{:+.4f}", q.dP_dp * q.se),
+        {q.name + (q.unit.empty() ? "" : " (" + q.unit + ")"), fmt::format("{:.4g}", q.value),
+         fmt::format("{:.2g}", q.se), fmt::format("{:+.4f}", q.dP_dp * q.se),
          q.reoptimized_plus_W > 0.0
              ? fmt::format("{:+.4f}", 0.5 * (q.reoptimized_plus_W - q.reoptimized_minus_W))
              : "-",

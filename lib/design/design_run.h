@@ -3,6 +3,7 @@
 // everything the command prints, writes as JSON and draws.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -51,7 +52,14 @@ Result<DesignRun> RunDesign(const DesignSettings& settings, const RunOptions& op
 /// The JSON of CLI.md's "Design" contract plus the detail of every part.
 nlohmann::json DesignRunToJson(const DesignSettings& settings, const DesignRun& run);
 
-/// The operator's summary (a few tables).
-std::string DesignRunSummary(const DesignSettings& settings, const DesignRun& run);
+/// Lays out one table of the summary (header with units, rows of cells);
+/// the CLI passes its own, which gives each numeric column one format.
+using TableFormatter = std::function<std::string(
+    const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows)>;
+
+/// The operator's summary (a few tables), laid out by `table` (a plain
+/// aligned layout when empty).
+std::string DesignRunSummary(const DesignSettings& settings, const DesignRun& run,
+                             const TableFormatter& table = {});
 
 }  // namespace samara::design

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "lib/common/file_io.h"
@@ -48,11 +49,6 @@ bool IsColor(const std::string& c) {
     if (!std::isxdigit(static_cast<unsigned char>(c[i]))) return false;
   }
   return true;
-}
-
-bool Exists(const std::string& path) {
-  std::error_code ec;
-  return fs::exists(path, ec);
 }
 
 std::string Join(const std::string& dir, const std::string& name) {
@@ -123,7 +119,8 @@ Status Wait(const Child& child, const std::string& what) {
 struct Job {
   std::string stem;
   RenderedFigure files;
-  std::string tmp_png, tmp_svg, tmp_script;
+  std::optional<PendingFile> data, png, svg;  // gnuplot reads and writes their temporary files
+  std::string tmp_script;
   Child child;
   Status status;
 };
@@ -289,18 +286,23 @@ std::string FigureRenderer::warning() const {
          "figures are skipped";
 }
 
+RenderedFigure FigureRenderer::FilesFor(const std::string& stem) {
+  return {stem + ".png", stem + ".svg", stem + ".dat", stem + ".gp"};
+}
+
 Result<RenderedFigure> FigureRenderer::Render(const Figure& figure, const std::string& dir,
-                                              const std::string& stem, bool overwrite) const {
-  std::vector<Result<RenderedFigure>> r = RenderAll({{stem, figure}}, dir, overwrite, 1);
+                                              const std::string& stem,
+                                              ExistingOutput existing) const {
+  std::vector<Result<RenderedFigure>> r = RenderAll({{stem, figure}}, dir, existing, 1);
   return std::move(r.front());
 }
 
 std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
     const std::vector<std::pair<std::string, Figure>>& figures, const std::string& dir,
-    bool overwrite, int jobs) const {
+    ExistingOutput existing, int jobs) const {
   std::vector<Job> work(figures.size());
-  std::vector<Result<RenderedFigure>> out;
-  // Prepare: validate, check for existing files, write data and scripts.
+  // Prepare: validate, check for existing files, write data and scripts,
+  // open the image outputs under temporary names.
   for (std::size_t k = 0; k < figures.size(); ++k) {
     Job& job = work[k];
     const auto& [stem, figure] = figures[k];
@@ -316,55 +318,53 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
     }
     job.status = ValidateFigure(figure);
     if (!job.status.ok()) continue;
-    job.files = {stem + ".png", stem + ".svg", stem + ".dat", stem + ".gp"};
-    if (!overwrite) {
+    job.files = FilesFor(stem);
+    if (existing == ExistingOutput::kRefuse) {
       for (const std::string& name :
            {job.files.png, job.files.svg, job.files.data, job.files.script}) {
-        if (Exists(Join(dir, name))) {
-          job.status = FailedPreconditionError(
-              fmt::format("{} exists; use --force to replace it", Join(dir, name)));
+        if (NameExists(Join(dir, name))) {
+          job.status = ExistsError(Join(dir, name));
           break;
         }
       }
       if (!job.status.ok()) continue;
     }
-    job.tmp_png = "." + stem + ".png.tmp";
-    job.tmp_svg = "." + stem + ".svg.tmp";
+    Result<PendingFile> data = PendingFile::Create(Join(dir, job.files.data));
+    Result<PendingFile> png = PendingFile::Create(Join(dir, job.files.png));
+    Result<PendingFile> svg = PendingFile::Create(Join(dir, job.files.svg));
+    for (const auto* r : {&data, &png, &svg}) {
+      if (!r->ok() && job.status.ok()) job.status = r->status();
+    }
+    if (!job.status.ok()) continue;
+    job.data = std::move(*data);
+    job.png = std::move(*png);
+    job.svg = std::move(*svg);
+    job.status = job.data->Write(GnuplotData(figure));  // unbuffered: gnuplot reads it next
+    if (!job.status.ok()) continue;
+    auto name = [](const PendingFile& f) { return fs::path(f.temp_path()).filename().string(); };
     job.tmp_script = "." + stem + ".gp.tmp";
-    job.status = WriteFileAtomically(Join(dir, job.files.data), GnuplotData(figure));
-    if (job.status.ok()) {
-      std::string script = GnuplotScript(figure, job.files.data, job.files.png, job.files.svg);
-      const auto at = script.find("THIS_FILE");
-      if (at != std::string::npos) script.replace(at, 9, job.files.script);
-      job.status = WriteFileAtomically(Join(dir, job.files.script), script);
-    }
-    if (job.status.ok()) {
-      job.status =
-          WriteFileAtomically(Join(dir, job.tmp_script),
-                              GnuplotScript(figure, job.files.data, job.tmp_png, job.tmp_svg));
-    }
+    job.status =
+        WriteFileAtomically(Join(dir, job.tmp_script),
+                            GnuplotScript(figure, name(*job.data), name(*job.png), name(*job.svg)));
   }
-  // Run: at most `jobs` gnuplots at a time.
+  // Run: at most `jobs` gnuplots at a time; name the files when one is done.
   jobs = std::max(1, jobs);
   std::vector<std::size_t> running;
   auto finish = [&](std::size_t k) {
     Job& job = work[k];
     job.status = Wait(job.child, Join(dir, job.files.png));
     std::error_code ec;
-    if (job.status.ok()) {
-      fs::rename(Join(dir, job.tmp_png), Join(dir, job.files.png), ec);
-      if (!ec) fs::rename(Join(dir, job.tmp_svg), Join(dir, job.files.svg), ec);
-      if (ec)
-        job.status = InternalError(fmt::format("{}: {}", Join(dir, job.files.png), ec.message()));
-    }
-    fs::remove(Join(dir, job.tmp_png), ec);
-    fs::remove(Join(dir, job.tmp_svg), ec);
     fs::remove(Join(dir, job.tmp_script), ec);
-    if (!job.status.ok() && !overwrite) {
-      // Leave nothing that would block the next attempt without --force.
-      fs::remove(Join(dir, job.files.data), ec);
-      fs::remove(Join(dir, job.files.script), ec);
-    }
+    if (!job.status.ok()) return;
+    std::string script =
+        GnuplotScript(figures[k].second, job.files.data, job.files.png, job.files.svg);
+    const auto at = script.find("THIS_FILE");
+    if (at != std::string::npos) script.replace(at, 9, job.files.script);
+    job.status = job.data->Commit(existing);
+    if (job.status.ok())
+      job.status = WriteOutputFile(Join(dir, job.files.script), script, existing);
+    if (job.status.ok()) job.status = job.png->Commit(existing);
+    if (job.status.ok()) job.status = job.svg->Commit(existing);
   };
   for (std::size_t k = 0; k < work.size(); ++k) {
     if (!work[k].status.ok()) continue;
@@ -376,13 +376,18 @@ std::vector<Result<RenderedFigure>> FigureRenderer::RenderAll(
         Spawn(gnuplot_->path, dir, work[k].tmp_script, "." + work[k].stem + ".err");
     if (!child.ok()) {
       work[k].status = child.status();
+      std::error_code ec;
+      fs::remove(Join(dir, work[k].tmp_script), ec);
       continue;
     }
     work[k].child = *child;
     running.push_back(k);
   }
   for (std::size_t k : running) finish(k);
+  std::vector<Result<RenderedFigure>> out;
   for (Job& job : work) {
+    // A figure that failed leaves none of its files (PendingFile removes
+    // its temporary file unless committed).
     if (job.status.ok()) {
       out.push_back(job.files);
     } else {

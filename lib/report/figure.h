@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "lib/common/file_io.h"
 #include "lib/common/status.h"
 
 namespace samara::report {
@@ -109,17 +110,23 @@ class FigureRenderer {
   std::string warning() const;
 
   /// Writes DIR/STEM.dat and DIR/STEM.gp and runs gnuplot for DIR/STEM.png
-  /// and DIR/STEM.svg. Existing files are kept (FAILED_PRECONDITION naming
-  /// the first) unless overwrite, and then replaced by atomic renames.
-  /// UNAVAILABLE without gnuplot.
+  /// and DIR/STEM.svg, each under a temporary name given its own when
+  /// complete (lib/common PendingFile). With kRefuse an existing file is
+  /// kept (FAILED_PRECONDITION "exists; pass --force", checked before
+  /// anything is written, and again at each rename); with kReplace it is
+  /// replaced atomically. UNAVAILABLE without gnuplot.
   Result<RenderedFigure> Render(const Figure& figure, const std::string& dir,
-                                const std::string& stem, bool overwrite = false) const;
+                                const std::string& stem,
+                                ExistingOutput existing = ExistingOutput::kRefuse) const;
 
   /// Several figures, up to `jobs` gnuplot processes at a time; one result
   /// per figure, in order.
   std::vector<Result<RenderedFigure>> RenderAll(
       const std::vector<std::pair<std::string, Figure>>& stems_and_figures, const std::string& dir,
-      bool overwrite = false, int jobs = 2) const;
+      ExistingOutput existing = ExistingOutput::kRefuse, int jobs = 2) const;
+
+  /// The four files Render writes for `stem` (png, svg, data, script).
+  static RenderedFigure FilesFor(const std::string& stem);
 
  private:
   std::optional<GnuplotInfo> gnuplot_;

@@ -115,12 +115,8 @@ std::string HtmlPage::Render() const {
          EscapeHtml(title_) + "</h1>\n" + body_ + "</body>\n</html>\n";
 }
 
-Status WritePage(const HtmlPage& page, const std::string& path, bool overwrite) {
-  std::error_code ec;
-  if (!overwrite && std::filesystem::exists(path, ec)) {
-    return FailedPreconditionError(fmt::format("{} exists; use --force to replace it", path));
-  }
-  return WriteFileAtomically(path, page.Render());
+Status WritePage(const HtmlPage& page, const std::string& path, ExistingOutput existing) {
+  return WriteOutputFile(path, page.Render(), existing);
 }
 
 }  // namespace samara::report

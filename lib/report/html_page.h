@@ -52,9 +52,11 @@ class HtmlPage {
   std::string body_;
 };
 
-/// Writes the page to `path` (atomically); an existing file is kept
-/// (FAILED_PRECONDITION) unless overwrite.
-Status WritePage(const HtmlPage& page, const std::string& path, bool overwrite = false);
+/// Writes the page to `path` as a new output (lib/common WriteOutputFile):
+/// an existing file is kept (FAILED_PRECONDITION) with kRefuse and replaced
+/// atomically with kReplace.
+Status WritePage(const HtmlPage& page, const std::string& path,
+                 ExistingOutput existing = ExistingOutput::kRefuse);
 
 /// &, <, >, " and ' escaped.
 std::string EscapeHtml(const std::string& text);

@@ -188,6 +188,20 @@ std::vector<Writer> Writers() {
        {"reduce", "@/run.lcm", "--out", "@/points.csv"},
        "run.lcm",
        "--json"},
+      {"DesignJson",
+       {{"S.toml", "/design/paper.toml"}},
+       {},
+       false,
+       {"design", "@/S.toml"},
+       "S.toml",
+       "--json"},
+      {"DesignEvaluateJson",
+       {{"S.toml", "/design/paper.toml"}, {"D.toml", "/design/prototype.toml"}},
+       {},
+       false,
+       {"design", "@/S.toml", "--evaluate", "@/D.toml"},
+       "D.toml",
+       "--json"},
   };
 }
 

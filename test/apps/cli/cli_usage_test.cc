@@ -83,7 +83,8 @@ TEST(CliHelpTest, BareSamaraPrintsTheHelpOnStdout) {
   EXPECT_EQ(run.exit_code, cli::kExitOk);
   EXPECT_EQ(run.err, "");
   EXPECT_NE(run.out.find("Usage: samara"), std::string::npos) << run.out;
-  for (const char* command : {"sysid", "model", "cal", "drive", "log", "export", "reduce"}) {
+  for (const char* command :
+       {"sysid", "model", "cal", "drive", "log", "export", "reduce", "design"}) {
     EXPECT_NE(run.out.find(command), std::string::npos) << command;
   }
 }
@@ -108,7 +109,8 @@ TEST(CliHelpTest, HelpAndVersionExitZero) {
                                                {"cal", "--help"},
                                                {"reduce", "--help"},
                                                {"log", "--help"},
-                                               {"export", "--help"}}) {
+                                               {"export", "--help"},
+                                               {"design", "--help"}}) {
     const CliRun run = RunCli(args, dir);
     EXPECT_NE(run.out.find("--force"), std::string::npos) << args[0] << " " << args[1];
   }

@@ -110,9 +110,28 @@ TEST(DesignCliTest, ReportHasFiguresThatAreDrawnAndKeepsThemWithoutForce) {
   const std::string before = ReadWholeFile(out + "/alpha.png");
   const CliRun again = RunCli({"design", settings, "--report", out}, dir);
   EXPECT_EQ(again.exit_code, 1);
-  EXPECT_NE(again.err.find("exists; use --force"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("exists; pass --force"), std::string::npos) << again.err;
   EXPECT_EQ(ReadWholeFile(out + "/alpha.png"), before);
   EXPECT_EQ(RunCli({"design", settings, "--report", out, "--force"}, dir).exit_code, 0);
+}
+
+TEST(DesignCliTest, TheReportNeverReplacesAnInput) {
+  TempDir dir;
+  const std::string out = dir.File("report");
+  std::filesystem::create_directory(out);
+  // The settings saved as the report's page name, inside the report folder.
+  std::string text = ReadWholeFile(FastSettings(dir));
+  const std::string settings = out + "/report.html";
+  dir.Write("report/report.html", text);
+  for (bool force : {false, true}) {
+    std::vector<std::string> args = {"design", settings, "--report", out};
+    if (force) args.push_back("--force");
+    const CliRun run = RunCli(args, dir);
+    EXPECT_EQ(run.exit_code, 1) << run.err;
+    EXPECT_NE(run.err.find("is an input of this command"), std::string::npos) << run.err;
+    EXPECT_EQ(ReadWholeFile(settings), text);
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/alpha.png"));
 }
 
 TEST(DesignCliTest, InfeasibleSettingsGetOneClearMessage) {
@@ -141,10 +160,8 @@ TEST(DesignCliTest, BadInputsAreOneLineWithTheirPlace) {
   run = RunCli({"design", dir.File("missing.toml")}, dir);
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("missing.toml"), std::string::npos);
-  // A usage error (main.cc returns CLI11's own code for it today, not
-  // exit_codes.h's 2): not a success and not a result.
   run = RunCli({"design"}, dir);
-  EXPECT_NE(run.exit_code, 0);
+  EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("SETTINGS is required"), std::string::npos) << run.err;
   run = RunCli({"design", FastSettings(dir), "--evaluate", dir.File("nothing.toml")}, dir);
   EXPECT_EQ(run.exit_code, 1);
@@ -153,7 +170,7 @@ TEST(DesignCliTest, BadInputsAreOneLineWithTheirPlace) {
   const std::string before = ReadWholeFile(settings);
   run = RunCli({"design", settings, "--json", settings}, dir);
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_NE(run.err.find("refusing to overwrite"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("is the same file as the input"), std::string::npos) << run.err;
   EXPECT_EQ(ReadWholeFile(settings), before);
 }
 

@@ -137,9 +137,10 @@ TEST(FigureTest, KeepsExistingFilesUnlessTold) {
   Result<RenderedFigure> again = renderer.Render(other, dir.path(), "f");
   ASSERT_FALSE(again.ok());
   EXPECT_EQ(again.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(again.status().message().find("f.png exists; use --force"), std::string::npos);
+  EXPECT_NE(again.status().message().find("f.png: exists; pass --force"), std::string::npos)
+      << again.status().message();
   EXPECT_EQ(samara::testing::ReadWholeFile(dir.File("f.png")), before);
-  ASSERT_TRUE(renderer.Render(other, dir.path(), "f", /*overwrite=*/true).ok());
+  ASSERT_TRUE(renderer.Render(other, dir.path(), "f", ExistingOutput::kReplace).ok());
   std::string why;
   EXPECT_TRUE(PngLooksDrawn(dir.File("f.png"), 300, 200, 0.02, &why)) << why;
 }

@@ -50,7 +50,7 @@ TEST(HtmlPageTest, WritePageKeepsAnExistingPageUnlessTold) {
   const Status again = WritePage(HtmlPage("second"), path);
   EXPECT_EQ(again.code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(samara::testing::ReadWholeFile(path).find("first"), std::string::npos);
-  ASSERT_TRUE(WritePage(HtmlPage("second"), path, true).ok());
+  ASSERT_TRUE(WritePage(HtmlPage("second"), path, ExistingOutput::kReplace).ok());
   EXPECT_NE(samara::testing::ReadWholeFile(path).find("second"), std::string::npos);
 }
 
