@@ -28,9 +28,10 @@ int main(int argc, char** argv) {
   samara::testing::TempDir dir;
   std::vector<double> wall;
   for (int k = 0; k < runs; ++k) {
-    std::vector<std::string> args = {"design", settings, "--json", dir.File("design.json")};
+    std::vector<std::string> args = {"design", settings, "--json", dir.File("design.json"),
+                                     "--force"};
     if (report) {
-      args.insert(args.end(), {"--report", dir.File("report"), "--force"});
+      args.insert(args.end(), {"--report", dir.File("report")});
     }
     rusage before{}, after{};
     getrusage(RUSAGE_CHILDREN, &before);
