@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -17,16 +18,22 @@ namespace {
 // A corrupt length must not make the reader buffer gigabytes; LCM itself
 // refuses messages this large on every transport.
 constexpr uint64_t kMaxEventDataBytes = 256ull << 20;
-constexpr size_t kReadChunk = 64 << 10;
+constexpr size_t kReadChunk = 1 << 20;
 constexpr size_t kMaxWarnings = 50;
 constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
 
+// Big-endian on disk: one load and a byte swap on the little-endian hosts
+// the bench runs on.
 uint32_t GetU32(const uint8_t* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+  uint32_t v;
+  std::memcpy(&v, p, sizeof v);
+  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap32(v);
+  return v;
 }
 int64_t GetI64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap64(v);
   return static_cast<int64_t>(v);
 }
 void PutU32(uint8_t* p, uint32_t v) {
@@ -62,19 +69,27 @@ std::unique_ptr<EventLogReader> EventLogReader::FromStream(std::FILE* file, std:
 
 Status EventLogReader::Fill(size_t n) {
   while (Available() < n && !eof_) {
-    if (pos_ > 0 && (pos_ >= kReadChunk || pos_ * 2 > buffer_.size())) {
-      buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(pos_));
+    // Compact only when more bytes are needed: the unread tail is less than
+    // one event, so this moves a few bytes per chunk read.
+    if (pos_ > 0) {
+      std::memmove(buffer_.get(), buffer_.get() + pos_, Available());
+      end_ -= pos_;
       consumed_ += pos_;
       pos_ = 0;
     }
-    size_t want = std::max(n - Available(), kReadChunk);
-    size_t old = buffer_.size();
-    buffer_.resize(old + want);
-    size_t got = std::fread(buffer_.data() + old, 1, want, file_);
-    buffer_.resize(old + got);
+    if (capacity_ < std::max(n, kReadChunk)) {
+      size_t grown = std::max({n, kReadChunk, capacity_ * 2});
+      std::unique_ptr<uint8_t[]> bigger(new uint8_t[grown]);
+      if (end_ > 0) std::memcpy(bigger.get(), buffer_.get(), end_);
+      buffer_ = std::move(bigger);
+      capacity_ = grown;
+    }
+    const size_t want = capacity_ - end_;
+    const size_t got = std::fread(buffer_.get() + end_, 1, want, file_);
+    end_ += got;
     if (got < want) {
       if (std::ferror(file_)) {
-        return DataLossError(fmt::format("{}: read error at byte {}: {}", name_, consumed_ + old,
+        return DataLossError(fmt::format("{}: read error at byte {}: {}", name_, consumed_ + end_,
                                          std::strerror(errno)));
       }
       eof_ = true;
@@ -102,8 +117,8 @@ Status EventLogReader::ScanToSync() {
       if (Available() > 0) Skip(Available(), "garbage at the end");
       return Status::Ok();
     }
-    const uint8_t* begin = buffer_.data() + pos_;
-    const uint8_t* end = buffer_.data() + buffer_.size();
+    const uint8_t* begin = buffer_.get() + pos_;
+    const uint8_t* end = buffer_.get() + end_;
     const uint8_t* hit = std::search(begin, end, kSyncBytes, kSyncBytes + 4);
     if (hit != end) {
       if (hit != begin) Skip(static_cast<size_t>(hit - begin), "no sync word");
@@ -120,10 +135,21 @@ Status EventLogReader::ScanToSync() {
 }
 
 Result<bool> EventLogReader::Next(LogEvent* event) {
+  LogEventView view;
+  Result<bool> more = Next(&view);
+  if (!more.ok() || !*more) return more;
+  event->event_number = view.event_number;
+  event->timestamp_us = view.timestamp_us;
+  event->channel.assign(view.channel);
+  event->data.assign(view.data, view.data + view.size);
+  return true;
+}
+
+Result<bool> EventLogReader::Next(LogEventView* event) {
   for (;;) {
-    SAMARA_RETURN_IF_ERROR(Fill(kEventHeaderBytes));
+    if (Available() < kEventHeaderBytes) SAMARA_RETURN_IF_ERROR(Fill(kEventHeaderBytes));
     if (Available() == 0) return false;
-    const uint8_t* h = buffer_.data() + pos_;
+    const uint8_t* h = buffer_.get() + pos_;
     if (Available() < 4 || GetU32(h) != kEventSync) {
       if (Available() >= 4 || !std::equal(h, h + Available(), kSyncBytes)) {
         SAMARA_RETURN_IF_ERROR(ScanToSync());
@@ -135,7 +161,7 @@ Result<bool> EventLogReader::Next(LogEvent* event) {
       stats_.warnings.push_back(fmt::format(
           "{}: byte {}: last event cut short (header incomplete), skipped", name_, Offset()));
       stats_.skipped_bytes += Available();
-      pos_ = buffer_.size();
+      pos_ = end_;
       return false;
     }
     const uint32_t channel_len = GetU32(h + 20);
@@ -149,12 +175,14 @@ Result<bool> EventLogReader::Next(LogEvent* event) {
       continue;
     }
     const size_t total = kEventHeaderBytes + channel_len + data_len;
-    SAMARA_RETURN_IF_ERROR(Fill(total));
-    h = buffer_.data() + pos_;  // Fill may have moved the buffer
+    if (Available() < total) {
+      SAMARA_RETURN_IF_ERROR(Fill(total));
+      h = buffer_.get() + pos_;  // Fill may have moved the buffer
+    }
     if (Available() < total) {
       // Cut short: the tail of a crashed write, unless another event follows
       // (then this header is corrupt and the reader resumes there).
-      const uint8_t* end = buffer_.data() + buffer_.size();
+      const uint8_t* end = buffer_.get() + end_;
       if (std::search(h + 1, end, kSyncBytes, kSyncBytes + 4) != end) {
         Skip(1, "event overruns the next one");
         continue;
@@ -164,13 +192,15 @@ Result<bool> EventLogReader::Next(LogEvent* event) {
           "{}: byte {}: last event cut short ({} of {} bytes), skipped", name_, Offset(),
           Available(), total));
       stats_.skipped_bytes += Available();
-      pos_ = buffer_.size();
+      pos_ = end_;
       return false;
     }
     event->event_number = GetI64(h + 4);
     event->timestamp_us = GetI64(h + 12);
-    event->channel.assign(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
-    event->data.assign(h + kEventHeaderBytes + channel_len, h + total);
+    event->channel = std::string_view(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
+    event->data = h + kEventHeaderBytes + channel_len;
+    event->size = data_len;
+    event->offset = Offset();
     pos_ += total;
     in_garbage_ = false;
     ++stats_.events;

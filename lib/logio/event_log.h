@@ -32,6 +32,18 @@ struct LogEvent {
   std::vector<uint8_t> data;
 };
 
+// One event without a copy: channel and data point into the reader's
+// buffer and stay valid until the next call on that reader. Replay reads
+// millions of events whose payloads it decodes in place.
+struct LogEventView {
+  int64_t event_number = 0;
+  int64_t timestamp_us = 0;
+  std::string_view channel;
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  uint64_t offset = 0;  // byte offset of the event in the file
+};
+
 // What the reader had to skip; the caller decides how loudly to report it.
 struct ReadStats {
   uint64_t events = 0;          // good events returned
@@ -56,6 +68,8 @@ class EventLogReader {
   // Fills *event with the next good event: true, or false at the end of the
   // log. An error only for a failing read (EIO), never for bad content.
   Result<bool> Next(LogEvent* event);
+  // The same, without copying (see LogEventView).
+  Result<bool> Next(LogEventView* event);
 
   const ReadStats& stats() const { return stats_; }
   const std::string& name() const { return name_; }
@@ -64,7 +78,7 @@ class EventLogReader {
   EventLogReader(std::FILE* file, bool owned, std::string name);
   // Ensures at least n bytes are buffered from pos_ unless the stream ends.
   Status Fill(size_t n);
-  size_t Available() const { return buffer_.size() - pos_; }
+  size_t Available() const { return end_ - pos_; }
   // Skips to the next sync word at or after pos_ (or to the end).
   Status ScanToSync();
   void Skip(size_t n, const char* why);
@@ -73,7 +87,11 @@ class EventLogReader {
   std::FILE* file_;
   bool owned_;
   std::string name_;
-  std::vector<uint8_t> buffer_;
+  // [pos_, end_) of buffer_ holds unread bytes; the buffer is compacted
+  // only when more bytes are needed, and never zero-filled.
+  std::unique_ptr<uint8_t[]> buffer_;
+  size_t capacity_ = 0;
+  size_t end_ = 0;
   size_t pos_ = 0;
   uint64_t consumed_ = 0;  // bytes dropped from the front of buffer_
   bool eof_ = false;

@@ -1,0 +1,508 @@
+#include "lib/reduction/windows.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+
+namespace samara::reduction {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Index range [first, last) of samples with utime in [t0, t1).
+template <typename Sample>
+std::pair<size_t, size_t> Range(const std::vector<Sample>& s, int64_t t0, int64_t t1) {
+  auto by_time = [](const Sample& a, int64_t t) { return a.utime < t; };
+  auto first = std::lower_bound(s.begin(), s.end(), t0, by_time);
+  auto last = std::lower_bound(first, s.end(), std::max(t0, t1), by_time);
+  return {static_cast<size_t>(first - s.begin()), static_cast<size_t>(last - s.begin())};
+}
+
+template <typename Sample>
+bool IsTimeOrdered(const std::vector<Sample>& s) {
+  return std::is_sorted(s.begin(), s.end(),
+                        [](const Sample& a, const Sample& b) { return a.utime < b.utime; });
+}
+
+template <typename Sample>
+double MedianIntervalRateHz(const std::vector<Sample>& s) {
+  if (s.size() < 3) return kNaN;
+  const size_t intervals = s.size() - 1;
+  const size_t take = std::min<size_t>(intervals, 4096);
+  std::vector<int64_t> d;
+  d.reserve(take);
+  for (size_t k = 0; k < take; ++k) {
+    const size_t i = k * intervals / take;
+    const int64_t dt = s[i + 1].utime - s[i].utime;
+    if (dt > 0) d.push_back(dt);
+  }
+  if (d.size() < 2) return kNaN;
+  auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return 1e6 / static_cast<double>(*mid);
+}
+
+// Sequence losses of samples [first, last) of a counted series, with the
+// gaps that straddle the window's edges shared by time (the missing samples
+// spread evenly over the gap, those inside the window counted). A jump that
+// is no loss — backwards, or more than the time between the samples can
+// hold at 1.5× the nominal rate — is a reset (a device restart), never a
+// loss: a drop count must not exceed what a gap can mean.
+template <typename Sample>
+void CountSequence(const std::vector<Sample>& s, size_t first, size_t last, int64_t t0, int64_t t1,
+                   double rate_Hz, StreamCount* count) {
+  if (first >= last) return;
+  // Intervals (samples missing + 1) between k−1 and k; 1 for none, 0 for a reset.
+  auto intervals = [&](size_t k) -> int64_t {
+    if (s[k].sequence < 0 || s[k - 1].sequence < 0) return 1;
+    const uint32_t d = static_cast<uint32_t>(s[k].sequence - s[k - 1].sequence);
+    const double dt_s = (s[k].utime - s[k - 1].utime) * 1e-6;
+    const double most = std::isfinite(rate_Hz) ? dt_s * rate_Hz * 1.5 + 2.0 : 65536.0;
+    if (d == 0 || static_cast<double>(d - 1) > most) return 0;
+    return static_cast<int64_t>(d);
+  };
+  auto ceil_div = [](int64_t a, int64_t b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); };
+  // Missing sample j (1..d−1) of the gap before k is at prev + j·span/d.
+  auto edge = [&](size_t k, bool window_starts_inside_gap) {
+    const int64_t d = intervals(k);
+    if (d == 0) {
+      ++count->resets;
+      return;
+    }
+    if (d == 1) return;
+    const int64_t prev = s[k - 1].utime, span = s[k].utime - prev;
+    if (span <= 0) return;
+    if (window_starts_inside_gap) {  // those at or after t0
+      const int64_t j_min = std::max<int64_t>(1, ceil_div((t0 - prev) * d, span));
+      count->lost += std::max<int64_t>(0, d - j_min);
+    } else {  // those before t1
+      const int64_t j_max = ceil_div((t1 - prev) * d, span) - 1;
+      count->lost += std::clamp<int64_t>(j_max, 0, d - 1);
+    }
+  };
+  if (first > 0) edge(first, true);
+  for (size_t k = first + 1; k < last; ++k) {
+    const int64_t d = intervals(k);
+    if (d == 0) {
+      ++count->resets;
+    } else {
+      count->lost += d - 1;
+    }
+  }
+  if (last < s.size()) edge(last, false);
+}
+
+bool AllFinite(const Wrench& w) {
+  for (double x : w) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+// The wrench axes the kind reads: spikes are counted on these.
+std::vector<int> AxesOfKind(const std::string& kind, const LoadCellGeometry& g) {
+  if (kind == "motor") return {};
+  if (kind == "hil") return {kFz, kTz};
+  if (kind == "tare" || kind == "prop") return {kTz};
+  return {g.thrust_axis, kTz};
+}
+
+PrimaryStream PrimaryOf(const std::string& kind, const RunSeries& run) {
+  if (kind == "motor") {
+    if (!run.tach.empty()) return PrimaryStream::kTach;
+    if (!run.power.empty()) return PrimaryStream::kPower;
+    return PrimaryStream::kSupply;
+  }
+  if (kind == "hil" && !run.power.empty()) return PrimaryStream::kPower;
+  return PrimaryStream::kWrench;
+}
+
+// Runs the settle detector over a window's SETTLE phase (and into the
+// window, to say when it would have settled), as the live runner does.
+void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker& settle_marker,
+                 MeasureWindow* w, const WindowOptions& opt) {
+  const SettleCriteria& c = opt.settle;
+  const int64_t t_start = settle_marker.utime;
+  const int64_t t_limit = std::min(w->end_utime, t_start + static_cast<int64_t>(std::llround(c.timeout_s * 1e6)) + 1);
+  const std::string& kind = w->marker.kind;
+  SettleDetector d(c, settle_marker.setpoint_rate_rad_per_s, t_start);
+  auto [rf, rl] = Range(run.rate, t_start, t_limit);
+  size_t ri = rf;
+  auto feed_rates_until = [&](int64_t t) {
+    for (; ri < rl && run.rate[ri].utime <= t; ++ri) d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
+  };
+  auto step = [&](int64_t t) {
+    feed_rates_until(t);
+    return d.Update(t);
+  };
+  SettleState s = SettleState::kSettling;
+  int64_t at_measure_note_utime = -1;
+  std::string note_at_measure;
+  auto note_at = [&](int64_t t) {
+    if (at_measure_note_utime < 0 && t >= w->marker.utime) {
+      at_measure_note_utime = t;
+      note_at_measure = d.Describe();
+    }
+  };
+  if (kind == "motor") {
+    auto [f, l] = Range(run.tach, t_start, t_limit);
+    for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
+      note_at(run.tach[k].utime);
+      d.AddLoad(run.tach[k].utime, run.tach[k].value);
+      s = step(run.tach[k].utime);
+    }
+  } else {
+    auto [f, l] = Range(run.wrench, t_start, t_limit);
+    for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
+      note_at(run.wrench[k].utime);
+      // Bias-free, so the drift tolerance is a fraction of the load itself.
+      Wrench x = run.wrench[k].wrench;
+      const Wrench b = bias.At(run.wrench[k].utime);
+      for (int a = 0; a < 6; ++a) x[a] -= b[a];
+      d.AddLoad(run.wrench[k].utime, SettleSignal(kind, x, opt.geometry));
+      s = step(run.wrench[k].utime);
+    }
+  }
+  if (s == SettleState::kSettling && t_limit >= t_start + static_cast<int64_t>(std::llround(c.timeout_s * 1e6))) {
+    s = step(t_limit);
+  }
+  w->settle_checked = true;
+  if (s == SettleState::kSettled) {
+    w->settle_time_s = d.settle_time_s();
+    w->settle = d.decided_utime() <= w->marker.utime ? SettleState::kSettled : SettleState::kSettling;
+    if (w->settle != SettleState::kSettled) {
+      w->settle_note = fmt::format("settled {:.2f} s into the window ({})", (d.decided_utime() - w->marker.utime) * 1e-6,
+                                   note_at_measure);
+    }
+  } else if (s == SettleState::kTimedOut) {
+    w->settle = SettleState::kTimedOut;
+    w->settle_note = d.Describe();
+  } else {
+    w->settle = SettleState::kSettling;
+    w->settle_note = "not settled by the end of the window: " + d.Describe();
+  }
+}
+
+}  // namespace
+
+const char* PhaseName(Phase phase) {
+  switch (phase) {
+    case Phase::kRest: return "rest";
+    case Phase::kSettle: return "settle";
+    case Phase::kMeasure: return "measure";
+    case Phase::kDone: return "done";
+  }
+  return "?";
+}
+
+const char* PrimaryStreamName(PrimaryStream s) {
+  switch (s) {
+    case PrimaryStream::kWrench: return "load-cell";
+    case PrimaryStream::kPower: return "power-sensor";
+    case PrimaryStream::kSupply: return "supply";
+    case PrimaryStream::kTach: return "tachometer";
+  }
+  return "?";
+}
+
+Result<WrenchAxis> ParseWrenchAxis(const std::string& name) {
+  std::string lower;
+  for (char c : name) lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  for (int i = 0; i < 6; ++i) {
+    std::string n = kWrenchAxisNames[i];
+    n[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(n[0])));
+    if (lower == n) return static_cast<WrenchAxis>(i);
+  }
+  return InvalidArgumentError("unknown load-cell axis '" + name + "' (use Fx, Fy, Fz, Tx, Ty or Tz)");
+}
+
+bool IsRunKind(const std::string& kind) {
+  return kind == "wing" || kind == "tare" || kind == "motor" || kind == "prop" || kind == "hil";
+}
+
+Wrench BiasModel::At(int64_t utime) const {
+  Wrench b{};
+  if (knots.empty()) return b;
+  if (utime <= knots.front().utime) return knots.front().mean;
+  if (utime >= knots.back().utime) return knots.back().mean;
+  size_t k = 1;
+  while (k < knots.size() && knots[k].utime < utime) ++k;
+  const BiasKnot& a = knots[k - 1];
+  const BiasKnot& c = knots[k];
+  const double f = static_cast<double>(utime - a.utime) / static_cast<double>(c.utime - a.utime);
+  for (int i = 0; i < 6; ++i) b[i] = a.mean[i] + f * (c.mean[i] - a.mean[i]);
+  return b;
+}
+
+Wrench BiasModel::Drift() const {
+  Wrench d{};
+  if (!drift_available()) return d;
+  for (int i = 0; i < 6; ++i) d[i] = knots.back().mean[i] - knots.front().mean[i];
+  return d;
+}
+
+Wrench BiasModel::DriftPerS() const {
+  Wrench d = Drift();
+  if (!drift_available()) return d;
+  const double dt_s = (knots.back().utime - knots.front().utime) * 1e-6;
+  for (double& x : d) x = dt_s > 0.0 ? x / dt_s : 0.0;
+  return d;
+}
+
+StreamRates EstimateStreamRates(const RunSeries& run) {
+  StreamRates r;
+  r.wrench_Hz = MedianIntervalRateHz(run.wrench);
+  r.rate_Hz = MedianIntervalRateHz(run.rate);
+  r.power_Hz = MedianIntervalRateHz(run.power);
+  r.tach_Hz = MedianIntervalRateHz(run.tach);
+  // One supply state per channel per poll: the rate of the motors' channel
+  // is what a window counts, so estimate on channel 1's share.
+  std::vector<SupplySample> one;
+  for (const SupplySample& s : run.supply) {
+    if (s.channel == 1) one.push_back(s);
+  }
+  r.supply_Hz = MedianIntervalRateHz(one.empty() ? run.supply : one);
+  return r;
+}
+
+StreamRates MergeStreamRates(const StreamRates& given, const StreamRates& estimated) {
+  auto pick = [](double g, double e) { return std::isfinite(g) && g > 0.0 ? g : e; };
+  return {pick(given.wrench_Hz, estimated.wrench_Hz), pick(given.rate_Hz, estimated.rate_Hz),
+          pick(given.power_Hz, estimated.power_Hz), pick(given.supply_Hz, estimated.supply_Hz),
+          pick(given.tach_Hz, estimated.tach_Hz)};
+}
+
+std::string FormatSteps(const std::vector<int>& steps) {
+  std::string out;
+  for (size_t i = 0; i < steps.size();) {
+    size_t j = i;
+    while (j + 1 < steps.size() && steps[j + 1] == steps[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += j == i ? fmt::format("{}", steps[i])
+                  : fmt::format("{}{}{}", steps[i], j == i + 1 ? ", " : "–", steps[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
+                                 const WindowOptions& opt) {
+  if (run.markers.empty()) return InvalidArgumentError("no run markers: nothing says where a window starts");
+  if (!IsTimeOrdered(run.markers)) return InvalidArgumentError("run markers are not in time order");
+  if (!IsTimeOrdered(run.wrench) || !IsTimeOrdered(run.rate) || !IsTimeOrdered(run.power) ||
+      !IsTimeOrdered(run.supply) || !IsTimeOrdered(run.tach)) {
+    return InvalidArgumentError("samples are not in time order");
+  }
+  if (!(opt.rest_use_fraction > 0.0 && opt.rest_use_fraction <= 1.0)) {
+    return OutOfRangeError(fmt::format("rest_use_fraction must be in (0, 1], got {}", opt.rest_use_fraction));
+  }
+  if (!(opt.discard_s >= 0.0) || !std::isfinite(opt.discard_s)) {
+    return OutOfRangeError(fmt::format("discard_s must be ≥ 0, got {}", opt.discard_s));
+  }
+  if (opt.check_settle) SAMARA_RETURN_IF_ERROR(ValidateSettleCriteria(opt.settle));
+
+  RunWindows out;
+  out.rates = rates;
+  int64_t end_of_data = run.markers.back().utime;
+  auto extend = [&](const auto& s) {
+    if (!s.empty()) end_of_data = std::max(end_of_data, s.back().utime + 1);
+  };
+  extend(run.wrench);
+  extend(run.rate);
+  extend(run.power);
+  extend(run.supply);
+  extend(run.tach);
+  out.kind = opt.kind;
+  for (const PhaseMarker& m : run.markers) {
+    if (!m.kind.empty() && out.kind.empty()) out.kind = m.kind;
+    out.planned_steps = std::max(out.planned_steps, m.planned_steps);
+    if (m.phase == Phase::kDone) out.finished = true;
+  }
+  const int64_t discard_us = static_cast<int64_t>(std::llround(opt.discard_s * 1e6));
+
+  // Bias knots from every REST period with load-cell samples.
+  int invalid_rest = 0;
+  for (size_t m = 0; m < run.markers.size(); ++m) {
+    if (run.markers[m].phase != Phase::kRest) continue;
+    const int64_t t0 = run.markers[m].utime;
+    const int64_t t1 = m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data;
+    const int64_t from = t1 - static_cast<int64_t>(std::llround((t1 - t0) * opt.rest_use_fraction));
+    auto [first, last] = Range(run.wrench, from, t1);
+    std::array<RunningStats, 6> axis;
+    RunningStats time;
+    for (size_t k = first; k < last; ++k) {
+      const WrenchSample& s = run.wrench[k];
+      if (!AllFinite(s.wrench)) {
+        ++invalid_rest;
+        continue;
+      }
+      for (int a = 0; a < 6; ++a) axis[a].Add(s.wrench[a]);
+      time.Add(static_cast<double>(s.utime - from));
+    }
+    if (axis[0].n() < opt.min_wrench_samples) continue;
+    BiasKnot knot;
+    knot.utime = from + static_cast<int64_t>(std::llround(time.Get().mean));
+    for (int a = 0; a < 6; ++a) knot.mean[a] = axis[a].Get().mean;
+    knot.n = axis[0].n();
+    knot.step = run.markers[m].step;
+    out.bias.knots.push_back(knot);
+  }
+  if (invalid_rest > 0) {
+    out.notes.push_back(fmt::format("{} non-finite load-cell samples in rest periods skipped", invalid_rest));
+  }
+  if (out.bias.knots.empty() && !run.wrench.empty()) {
+    out.notes.push_back("no rest period with load-cell samples: no bias removed");
+  }
+
+  std::set<int> measured;
+  for (size_t m = 0; m < run.markers.size(); ++m) {
+    const PhaseMarker& marker = run.markers[m];
+    if (marker.phase != Phase::kMeasure) continue;
+    measured.insert(marker.step);
+    MeasureWindow w;
+    w.marker = marker;
+    if (!opt.kind.empty() || w.marker.kind.empty()) w.marker.kind = out.kind;
+    w.ended_by_marker = m + 1 < run.markers.size();
+    w.start_utime = marker.utime + discard_us;
+    w.end_utime = std::max(w.start_utime, w.ended_by_marker ? run.markers[m + 1].utime : end_of_data);
+    const std::string& kind = w.marker.kind;
+
+    // Load cell, bias removed sample by sample.
+    {
+      auto [f, l] = Range(run.wrench, w.start_utime, w.end_utime);
+      std::array<RunningStats, 6> axis;
+      for (size_t k = f; k < l; ++k) {
+        const WrenchSample& s = run.wrench[k];
+        if (!AllFinite(s.wrench)) {
+          ++w.wrench_count.invalid;
+          continue;
+        }
+        const Wrench b = out.bias.At(s.utime);
+        for (int a = 0; a < 6; ++a) axis[a].Add(s.wrench[a] - b[a]);
+      }
+      for (int a = 0; a < 6; ++a) w.wrench[a] = axis[a].Get();
+      w.wrench_count.n = axis[0].n();
+      CountSequence(run.wrench, f, l, w.start_utime, w.end_utime, rates.wrench_Hz, &w.wrench_count);
+      w.bias = out.bias.At(w.start_utime + (w.end_utime - w.start_utime) / 2);
+      for (int a : AxesOfKind(kind, opt.geometry)) {
+        const MeanAndSd& st = w.wrench[a];
+        if (!(st.sd > 0.0)) continue;
+        for (size_t k = f; k < l; ++k) {
+          const WrenchSample& s = run.wrench[k];
+          if (!AllFinite(s.wrench)) continue;
+          const double x = s.wrench[a] - out.bias.At(s.utime)[a];
+          if (std::abs(x - st.mean) > opt.spike_sigmas * st.sd) ++w.spikes;
+        }
+      }
+    }
+    // Turntable.
+    {
+      auto [f, l] = Range(run.rate, w.start_utime, w.end_utime);
+      RunningStats st;
+      for (size_t k = f; k < l; ++k) {
+        if (!std::isfinite(run.rate[k].rate_rad_per_s)) {
+          ++w.rate_count.invalid;
+          continue;
+        }
+        st.Add(run.rate[k].rate_rad_per_s);
+      }
+      w.rate_rad_per_s = st.Get();
+      w.rate_count.n = st.n();
+    }
+    // Tachometer.
+    {
+      auto [f, l] = Range(run.tach, w.start_utime, w.end_utime);
+      RunningStats st;
+      for (size_t k = f; k < l; ++k) {
+        if (!std::isfinite(run.tach[k].value)) {
+          ++w.tach_count.invalid;
+          continue;
+        }
+        st.Add(run.tach[k].value);
+      }
+      w.tach_rad_per_s = st.Get();
+      w.tach_count.n = st.n();
+    }
+    // Power sensor: u, i and the power u·i of each sample.
+    {
+      auto [f, l] = Range(run.power, w.start_utime, w.end_utime);
+      RunningStats u, i, p;
+      for (size_t k = f; k < l; ++k) {
+        const PowerSample& s = run.power[k];
+        if (!std::isfinite(s.voltage_V) || !std::isfinite(s.current_A)) {
+          ++w.power_count.invalid;
+          continue;
+        }
+        u.Add(s.voltage_V);
+        i.Add(s.current_A);
+        p.Add(s.voltage_V * s.current_A);
+      }
+      w.power_voltage_V = u.Get();
+      w.power_current_A = i.Get();
+      w.power_W = p.Get();
+      w.power_count.n = u.n();
+      CountSequence(run.power, f, l, w.start_utime, w.end_utime, rates.power_Hz, &w.power_count);
+    }
+    // Supply: the motors' channel as the supply measures it.
+    {
+      auto [f, l] = Range(run.supply, w.start_utime, w.end_utime);
+      RunningStats u, i;
+      for (size_t k = f; k < l; ++k) {
+        const SupplySample& s = run.supply[k];
+        if (s.channel != opt.supply_channel) continue;
+        if (!std::isfinite(s.voltage_V) || !std::isfinite(s.current_A)) {
+          ++w.supply_count.invalid;
+          continue;
+        }
+        u.Add(s.voltage_V);
+        i.Add(s.current_A);
+      }
+      w.supply_voltage_V = u.Get();
+      w.supply_current_A = i.Get();
+      w.supply_count.n = u.n();
+    }
+
+    // Completeness on the kind's primary stream.
+    w.primary = PrimaryOf(kind, run);
+    const StreamCount* primary = &w.wrench_count;
+    switch (w.primary) {
+      case PrimaryStream::kWrench: w.primary_rate_Hz = rates.wrench_Hz; break;
+      case PrimaryStream::kPower: w.primary_rate_Hz = rates.power_Hz; primary = &w.power_count; break;
+      case PrimaryStream::kSupply: w.primary_rate_Hz = rates.supply_Hz; primary = &w.supply_count; break;
+      case PrimaryStream::kTach: w.primary_rate_Hz = rates.tach_Hz; primary = &w.tach_count; break;
+    }
+    w.samples = primary->n;
+    const double planned_s = marker.planned_duration_s - opt.discard_s;
+    if (std::isfinite(marker.planned_duration_s) && marker.planned_duration_s > 0.0 &&
+        std::isfinite(w.primary_rate_Hz) && w.primary_rate_Hz > 0.0) {
+      w.planned_samples = static_cast<int64_t>(std::llround(std::max(0.0, planned_s) * w.primary_rate_Hz));
+      const double accounted = static_cast<double>(primary->n + primary->lost + primary->invalid);
+      w.complete = accounted >= opt.complete_fraction * static_cast<double>(w.planned_samples) - 1.0;
+    } else {
+      // A log from before planned durations: a window that ran until the
+      // next marker is whole; one the log's end cut is not.
+      w.complete = w.ended_by_marker;
+    }
+    const int min_primary = w.primary == PrimaryStream::kWrench ? opt.min_wrench_samples : 1;
+    if (primary->n < min_primary) {
+      w.unusable = fmt::format("{} {} samples in the window (need {})", primary->n,
+                               PrimaryStreamName(w.primary), min_primary);
+      w.complete = false;
+    }
+
+    if (opt.check_settle && m > 0 && run.markers[m - 1].phase == Phase::kSettle &&
+        run.markers[m - 1].step == marker.step) {
+      CheckSettle(run, out.bias, run.markers[m - 1], &w, opt);
+    }
+    out.windows.push_back(std::move(w));
+  }
+  for (int s = 0; s < out.planned_steps; ++s) {
+    if (!measured.count(s)) out.missing_steps.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace samara::reduction

@@ -1,0 +1,274 @@
+#include "lib/reduction/windows.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "test/lib/reduction/synthetic_run.h"
+
+namespace samara::reduction {
+namespace {
+
+using testing::kNaN;
+using testing::kSecond;
+using testing::kT0;
+using testing::MakeRun;
+using testing::Spec;
+using testing::Step;
+using testing::Truth;
+
+constexpr double kCt = 2.0e-4, kCq = 3.0e-5, kArm = 0.150;
+
+// A wing run: thrust on Tx (the default geometry), drag torque on Tz; a
+// bias that starts offset and drifts on every axis.
+Spec WingSpec() {
+  Spec s;
+  s.steps = {{4 * M_PI}, {10 * M_PI}};
+  s.bias0 = {0.05, -0.02, 0.03, 0.002, -0.001, 0.0015};
+  s.bias_drift_per_s = {1e-3, -2e-3, 5e-4, 4e-4, 1e-4, -3e-4};
+  s.force_noise_N = 2e-3;
+  s.torque_noise_Nm = 1e-4;
+  s.rate_noise = 1e-3;
+  s.truth = [](const Step& st) {
+    Truth t;
+    const double w2 = st.rate_rad_per_s * st.rate_rad_per_s;
+    t.wrench[kTx] = kCt * w2 * kArm;
+    t.wrench[kTz] = kCq * w2;
+    return t;
+  };
+  return s;
+}
+
+TEST(WindowsTest, DriftBetweenRestsIsRemovedLinearlyAndReported) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->windows.size(), 2u);
+  ASSERT_EQ(r->bias.knots.size(), 2u);
+  // Rests 0–1 s and 7–8 s; their last halves are centred at 0.75 s and 7.75 s.
+  const double apart_s = (r->bias.knots[1].utime - r->bias.knots[0].utime) * 1e-6;
+  EXPECT_NEAR(apart_s, 7.0, 0.01);
+  for (int a = 0; a < 6; ++a) {
+    const double noise_se = (a < 3 ? spec.force_noise_N : spec.torque_noise_Nm) / std::sqrt(100.0);
+    EXPECT_NEAR(r->bias.Drift()[a], spec.bias_drift_per_s[a] * apart_s, 5 * noise_se * std::sqrt(2.0)) << a;
+    EXPECT_NEAR(r->bias.DriftPerS()[a], spec.bias_drift_per_s[a], 5 * noise_se * std::sqrt(2.0) / apart_s) << a;
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    const MeasureWindow& w = r->windows[k];
+    const double w2 = spec.steps[k].rate_rad_per_s * spec.steps[k].rate_rad_per_s;
+    // Bias and drift gone: the means are the truth within the noise (a
+    // drift of 4e-4 N·m/s left in would be 1e-3 N·m here, 30 SEs).
+    EXPECT_NEAR(w.wrench[kTx].mean, kCt * w2 * kArm, 5 * spec.torque_noise_Nm / std::sqrt(400.0) + 2e-5);
+    EXPECT_NEAR(w.wrench[kTz].mean, kCq * w2, 5 * spec.torque_noise_Nm / std::sqrt(400.0) + 2e-5);
+    EXPECT_NEAR(w.wrench[kFx].mean, 0.0, 5 * spec.force_noise_N / std::sqrt(400.0) + 2e-4);
+    EXPECT_EQ(w.wrench_count.n, 400);  // 2 s at 200 Hz
+    EXPECT_NEAR(w.rate_rad_per_s.mean, spec.steps[k].rate_rad_per_s, 1e-3);
+  }
+}
+
+TEST(WindowsTest, WithoutAnEndRestTheFirstRestsBiasIsRemoved) {
+  Spec spec = WingSpec();
+  spec.bias_drift_per_s = {};
+  spec.cut_at_s = 6.5;  // Ctrl-C inside step 1's window: no end rest
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->bias.drift_available());
+  ASSERT_EQ(r->bias.knots.size(), 1u);
+  EXPECT_NEAR(r->windows[0].wrench[kTz].mean, kCq * 16 * M_PI * M_PI, 3e-5);
+}
+
+TEST(WindowsTest, CutWindowIsIncompleteAndCountsItsSamplesAgainstPlanned) {
+  Spec spec = WingSpec();
+  spec.steps = {{4 * M_PI}, {6 * M_PI}, {8 * M_PI}, {10 * M_PI}};
+  // Step 1's window starts at 1 + 3 + 1 = 5 s; cut 0.555 s into it.
+  spec.cut_at_s = 5.555;
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->windows.size(), 2u);
+  EXPECT_TRUE(r->windows[0].complete);
+  EXPECT_EQ(r->windows[0].planned_samples, 400);
+  EXPECT_EQ(r->windows[0].samples, 400);
+  const MeasureWindow& cut = r->windows[1];
+  EXPECT_FALSE(cut.complete);
+  EXPECT_FALSE(cut.ended_by_marker);
+  EXPECT_EQ(cut.planned_samples, 400);
+  EXPECT_EQ(cut.samples, 111);  // 0.555 s at 200 Hz
+  EXPECT_EQ(r->planned_steps, 4);
+  EXPECT_EQ(r->missing_steps, (std::vector<int>{2, 3}));
+  EXPECT_FALSE(r->finished);
+  EXPECT_EQ(FormatSteps(r->missing_steps), "2, 3");
+  EXPECT_EQ(FormatSteps({0, 2, 3, 4, 7}), "0, 2–4, 7");
+}
+
+TEST(WindowsTest, SequenceGapsAreLossesAndAWindowWithThemIsStillComplete) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  RunSeries& s = made.series;
+  // Step 0's window is 2–4 s: drop every 10th sample there (40 of 400),
+  // and 25 samples in a row straddling its start (1.95 s .. 2.07 s).
+  std::vector<WrenchSample> kept;
+  int dropped_inside = 0;
+  for (const WrenchSample& w : s.wrench) {
+    const double t = (w.utime - kT0) * 1e-6;
+    const bool straddle = t >= 1.95 && t < 2.075;
+    const bool tenth = t >= 2.1 && t < 4.0 && w.sequence % 10 == 0;
+    if (straddle || tenth) {
+      if (t >= 2.0) ++dropped_inside;
+      continue;
+    }
+    kept.push_back(w);
+  }
+  s.wrench = kept;
+  auto r = ReduceWindows(s, {200.0, 50.0});
+  ASSERT_TRUE(r.ok());
+  const MeasureWindow& w = r->windows[0];
+  EXPECT_EQ(w.wrench_count.n, 400 - dropped_inside);
+  EXPECT_EQ(w.wrench_count.lost, dropped_inside);  // 15 of the straddling 25 were inside
+  EXPECT_EQ(w.wrench_count.resets, 0);
+  EXPECT_TRUE(w.complete);
+  EXPECT_EQ(r->windows[1].wrench_count.lost, 0);
+}
+
+TEST(WindowsTest, ACounterResetIsNoLoss) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  for (WrenchSample& w : made.series.wrench) {
+    if (w.utime >= kT0 + 3 * kSecond) w.sequence += 1'000'000;  // a restarted device
+  }
+  auto r = ReduceWindows(made.series, {200.0, 50.0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->windows[0].wrench_count.lost, 0);
+  EXPECT_EQ(r->windows[0].wrench_count.resets, 1);
+}
+
+TEST(WindowsTest, NonFiniteSamplesAreSkippedAndCounted) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  made.series.wrench[500].wrench[kTz] = std::nan("");  // 2.5 s, in step 0's window
+  made.series.rate[130].rate_rad_per_s = INFINITY;     // 2.6 s
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->windows[0].wrench_count.invalid, 1);
+  EXPECT_EQ(r->windows[0].wrench_count.n, 399);
+  EXPECT_EQ(r->windows[0].rate_count.invalid, 1);
+  EXPECT_TRUE(std::isfinite(r->windows[0].wrench[kTz].mean));
+  EXPECT_TRUE(r->windows[0].complete);  // the sample arrived: it is counted, just unusable
+}
+
+TEST(WindowsTest, SpikesBeyondSixSdsAreCounted) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  auto clean = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(clean.ok());
+  EXPECT_EQ(clean->windows[0].spikes, 0);
+  EXPECT_EQ(clean->windows[1].spikes, 0);
+  made.series.wrench[1200].wrench[kTz] += 0.05;  // 6.0 s, step 1's window: a knock
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->windows[1].spikes, 1);
+}
+
+TEST(WindowsTest, LogsWithoutPlannedDurationsAreCompleteWhenTheNextMarkerEndsThem) {
+  Spec spec = WingSpec();
+  spec.planned = false;
+  spec.cut_at_s = 6.0;
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->windows[0].planned_samples, -1);
+  EXPECT_TRUE(r->windows[0].complete);
+  EXPECT_FALSE(r->windows[1].complete);
+  EXPECT_EQ(r->planned_steps, 0);
+  EXPECT_TRUE(r->missing_steps.empty());
+}
+
+TEST(WindowsTest, AWindowWithTooFewSamplesIsUnusableNotAnError) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  auto& w = made.series.wrench;
+  w.erase(std::remove_if(w.begin(), w.end(),
+                         [](const WrenchSample& s) { return s.utime >= kT0 + 2 * kSecond && s.utime < kT0 + 4 * kSecond; }),
+          w.end());
+  auto r = ReduceWindows(made.series, {200.0, 50.0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_NE(r->windows[0].unusable.find("0 load-cell samples"), std::string::npos) << r->windows[0].unusable;
+  EXPECT_FALSE(r->windows[0].complete);
+  EXPECT_TRUE(r->windows[1].unusable.empty());
+}
+
+TEST(WindowsTest, RatesAreEstimatedFromTheData) {
+  Spec spec = WingSpec();
+  spec.with_power = spec.with_tach = spec.with_supply = true;
+  auto made = MakeRun(spec);
+  StreamRates r = EstimateStreamRates(made.series);
+  EXPECT_NEAR(r.wrench_Hz, 200.0, 0.1);
+  EXPECT_NEAR(r.rate_Hz, 50.0, 0.1);
+  EXPECT_NEAR(r.power_Hz, 30.0, 0.1);
+  EXPECT_NEAR(r.supply_Hz, 5.0, 0.1);
+  EXPECT_NEAR(r.tach_Hz, 2.0, 0.01);
+  StreamRates given;
+  given.wrench_Hz = 1000.0;
+  EXPECT_EQ(MergeStreamRates(given, r).wrench_Hz, 1000.0);
+  EXPECT_NEAR(MergeStreamRates(given, r).tach_Hz, 2.0, 0.01);
+}
+
+TEST(WindowsTest, SettleCheckSaysWhetherTheRecordedWindowBeganSettled) {
+  Spec spec = WingSpec();
+  spec.settle_s = 3.0;
+  spec.rate_tau_s = 0.2;  // settled well within 3 s
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  for (const MeasureWindow& w : r->windows) {
+    EXPECT_TRUE(w.settle_checked);
+    EXPECT_EQ(w.settle, SettleState::kSettled) << w.settle_note;
+    EXPECT_LT(w.settle_time_s, 3.0);
+  }
+  // A slower turntable (τ = 0.6 s) is still short of the setpoint when a
+  // 1 s settle phase ends: the window began unsettled, and settled inside it.
+  spec.settle_s = 1.0;
+  spec.measure_s = 5.0;
+  spec.rate_tau_s = 0.6;
+  auto slow = MakeRun(spec);
+  auto u = ReduceWindows(slow.series, EstimateStreamRates(slow.series));
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->windows[0].settle, SettleState::kSettling);
+  EXPECT_NE(u->windows[0].settle_note.find("into the window"), std::string::npos) << u->windows[0].settle_note;
+  EXPECT_GT(u->windows[0].settle_time_s, 2.0);
+  // τ = 1.5 s: not even by the end of a 2 s window.
+  spec.measure_s = 2.0;
+  spec.rate_tau_s = 1.5;
+  auto slower = MakeRun(spec);
+  auto v = ReduceWindows(slower.series, EstimateStreamRates(slower.series));
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v->windows[0].settle, SettleState::kSettling);
+  EXPECT_TRUE(std::isnan(v->windows[0].settle_time_s));
+  EXPECT_NE(v->windows[0].settle_note.find("not settled by the end of the window"), std::string::npos)
+      << v->windows[0].settle_note;
+}
+
+TEST(WindowsTest, RefusesWhatMakesTheRunMeaningless) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  RunSeries none = made.series;
+  none.markers.clear();
+  EXPECT_EQ(ReduceWindows(none, {}).status().code(), StatusCode::kInvalidArgument);
+  RunSeries swapped = made.series;
+  std::swap(swapped.markers[1], swapped.markers[2]);
+  EXPECT_EQ(ReduceWindows(swapped, {}).status().code(), StatusCode::kInvalidArgument);
+  WindowOptions bad;
+  bad.rest_use_fraction = 0.0;
+  EXPECT_EQ(ReduceWindows(made.series, {}, bad).status().code(), StatusCode::kOutOfRange);
+}
+
+TEST(WindowsTest, ParsesAxisNames) {
+  EXPECT_EQ(*ParseWrenchAxis("Ty"), kTy);
+  EXPECT_EQ(*ParseWrenchAxis("fz"), kFz);
+  EXPECT_EQ(ParseWrenchAxis("Tq").status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace samara::reduction
