@@ -25,7 +25,7 @@ target_sources(samara PRIVATE log_commands.cc)
 target_link_libraries(samara PRIVATE samara::logger samara::log_export)
 # Reduction of recorded runs.
 target_sources(samara PRIVATE reduce_command.cc)
-target_link_libraries(samara PRIVATE samara::reduction samara::logio samara::lcmtypes tomlplusplus::tomlplusplus)
+target_link_libraries(samara PRIVATE samara::replay)
 # Live dashboard.
 target_sources(samara PRIVATE dashboard_command.cc)
 target_link_libraries(samara PRIVATE samara::dashboard)

@@ -120,63 +120,72 @@ PrimaryStream PrimaryOf(const std::string& kind, const RunSeries& run) {
   return PrimaryStream::kWrench;
 }
 
-// Runs the settle detector over a window's SETTLE phase (and into the
-// window, to say when it would have settled), as the live runner does.
+// Runs the settle detector over a window's SETTLE phase (and on into the
+// window, to say when it would have settled), as the live runner does. The
+// detector's two load windows are fitted into the recorded settle phase
+// (at most half of it each), so a schedule's short fixed settle time is
+// judged on what it held, not on data it could never have had.
 void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker& settle_marker,
                  MeasureWindow* w, const WindowOptions& opt) {
-  const SettleCriteria& c = opt.settle;
+  SettleCriteria c = opt.settle;
   const int64_t t_start = settle_marker.utime;
-  const int64_t t_limit = std::min(w->end_utime, t_start + static_cast<int64_t>(std::llround(c.timeout_s * 1e6)) + 1);
+  const int64_t t_measure = w->marker.utime;
+  const double settle_s = (t_measure - t_start) * 1e-6;
+  if (c.load_window_s > 0.0) c.load_window_s = std::min(c.load_window_s, settle_s / 2.0);
+  if (c.rate_window_s > 0.0) c.rate_window_s = std::min(c.rate_window_s, settle_s / 5.0);
+  if (!(c.load_window_s > 0.0) && opt.settle.load_window_s > 0.0) return;  // no settle phase to judge
+  const int64_t timeout_us = static_cast<int64_t>(std::llround(c.timeout_s * 1e6));
+  const int64_t t_limit = std::min(w->end_utime, t_start + timeout_us + 1);
   const std::string& kind = w->marker.kind;
   SettleDetector d(c, settle_marker.setpoint_rate_rad_per_s, t_start);
   auto [rf, rl] = Range(run.rate, t_start, t_limit);
   size_t ri = rf;
-  auto feed_rates_until = [&](int64_t t) {
-    for (; ri < rl && run.rate[ri].utime <= t; ++ri) d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
-  };
-  auto step = [&](int64_t t) {
-    feed_rates_until(t);
-    return d.Update(t);
-  };
   SettleState s = SettleState::kSettling;
-  int64_t at_measure_note_utime = -1;
-  std::string note_at_measure;
-  auto note_at = [&](int64_t t) {
-    if (at_measure_note_utime < 0 && t >= w->marker.utime) {
-      at_measure_note_utime = t;
-      note_at_measure = d.Describe();
+  bool judged_at_start = false;
+  SettleState at_start = SettleState::kSettling;
+  std::string note_at_start;
+  auto evaluate = [&](int64_t t) {
+    for (; ri < rl && run.rate[ri].utime <= t; ++ri) d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
+    s = d.Update(t);
+  };
+  // Before the first sample of the window, judge at the window's start.
+  auto before = [&](int64_t t) {
+    if (!judged_at_start && t >= t_measure) {
+      judged_at_start = true;
+      if (s == SettleState::kSettling) evaluate(t_measure);
+      at_start = s;
+      note_at_start = d.Describe();
     }
   };
   if (kind == "motor") {
     auto [f, l] = Range(run.tach, t_start, t_limit);
     for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
-      note_at(run.tach[k].utime);
+      before(run.tach[k].utime);
       d.AddLoad(run.tach[k].utime, run.tach[k].value);
-      s = step(run.tach[k].utime);
+      evaluate(run.tach[k].utime);
     }
   } else {
     auto [f, l] = Range(run.wrench, t_start, t_limit);
     for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
-      note_at(run.wrench[k].utime);
+      before(run.wrench[k].utime);
       // Bias-free, so the drift tolerance is a fraction of the load itself.
       Wrench x = run.wrench[k].wrench;
       const Wrench b = bias.At(run.wrench[k].utime);
       for (int a = 0; a < 6; ++a) x[a] -= b[a];
       d.AddLoad(run.wrench[k].utime, SettleSignal(kind, x, opt.geometry));
-      s = step(run.wrench[k].utime);
+      evaluate(run.wrench[k].utime);
     }
   }
-  if (s == SettleState::kSettling && t_limit >= t_start + static_cast<int64_t>(std::llround(c.timeout_s * 1e6))) {
-    s = step(t_limit);
-  }
+  before(t_measure);
+  if (s == SettleState::kSettling && t_limit > t_start + timeout_us) evaluate(t_start + timeout_us);
   w->settle_checked = true;
-  if (s == SettleState::kSettled) {
-    w->settle_time_s = d.settle_time_s();
-    w->settle = d.decided_utime() <= w->marker.utime ? SettleState::kSettled : SettleState::kSettling;
-    if (w->settle != SettleState::kSettled) {
-      w->settle_note = fmt::format("settled {:.2f} s into the window ({})", (d.decided_utime() - w->marker.utime) * 1e-6,
-                                   note_at_measure);
-    }
+  if (s == SettleState::kSettled) w->settle_time_s = d.settle_time_s();
+  if (at_start == SettleState::kSettled) {
+    w->settle = SettleState::kSettled;
+  } else if (s == SettleState::kSettled) {
+    w->settle = SettleState::kSettling;
+    w->settle_note = fmt::format("settled {:.2f} s into the window ({} at its start)",
+                                 (d.decided_utime() - t_measure) * 1e-6, note_at_start);
   } else if (s == SettleState::kTimedOut) {
     w->settle = SettleState::kTimedOut;
     w->settle_note = d.Describe();
