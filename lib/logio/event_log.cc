@@ -1,6 +1,7 @@
 #include "lib/logio/event_log.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@ namespace {
 constexpr uint64_t kMaxEventDataBytes = 256ull << 20;
 constexpr size_t kReadChunk = 1 << 20;
 constexpr size_t kMaxWarnings = 50;
+constexpr size_t kPrefetchAhead = 2048;
 constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
 
 // Big-endian on disk: one load and a byte swap on the little-endian hosts
@@ -50,6 +52,7 @@ EventLogReader::EventLogReader(std::FILE* file, bool owned, std::string name)
     : file_(file), owned_(owned), name_(std::move(name)) {}
 
 EventLogReader::~EventLogReader() {
+  if (map_ != nullptr) ::munmap(map_, map_size_);
   if (owned_ && file_ != nullptr) std::fclose(file_);
 }
 
@@ -60,7 +63,22 @@ Result<std::unique_ptr<EventLogReader>> EventLogReader::Open(const std::string& 
   }
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) return NotFoundError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  return std::unique_ptr<EventLogReader>(new EventLogReader(f, true, path));
+  std::unique_ptr<EventLogReader> reader(new EventLogReader(f, true, path));
+  // Replay reads whole logs at page-cache speed: map a regular file instead
+  // of copying it through read(2). Anything else (a pipe) is streamed.
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* m = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, ::fileno(f), 0);
+    if (m != MAP_FAILED) {
+
+      reader->map_ = m;
+      reader->map_size_ = static_cast<size_t>(st.st_size);
+      reader->data_ = static_cast<const uint8_t*>(m);
+      reader->end_ = reader->map_size_;
+      reader->eof_ = true;
+    }
+  }
+  return reader;
 }
 
 std::unique_ptr<EventLogReader> EventLogReader::FromStream(std::FILE* file, std::string name) {
@@ -72,7 +90,7 @@ Status EventLogReader::Fill(size_t n) {
     // Compact only when more bytes are needed: the unread tail is less than
     // one event, so this moves a few bytes per chunk read.
     if (pos_ > 0) {
-      std::memmove(buffer_.get(), buffer_.get() + pos_, Available());
+      std::memmove(buffer_.get(), data_ + pos_, Available());
       end_ -= pos_;
       consumed_ += pos_;
       pos_ = 0;
@@ -84,6 +102,7 @@ Status EventLogReader::Fill(size_t n) {
       buffer_ = std::move(bigger);
       capacity_ = grown;
     }
+    data_ = buffer_.get();
     const size_t want = capacity_ - end_;
     const size_t got = std::fread(buffer_.get() + end_, 1, want, file_);
     end_ += got;
@@ -117,8 +136,8 @@ Status EventLogReader::ScanToSync() {
       if (Available() > 0) Skip(Available(), "garbage at the end");
       return Status::Ok();
     }
-    const uint8_t* begin = buffer_.get() + pos_;
-    const uint8_t* end = buffer_.get() + end_;
+    const uint8_t* begin = data_ + pos_;
+    const uint8_t* end = data_ + end_;
     const uint8_t* hit = std::search(begin, end, kSyncBytes, kSyncBytes + 4);
     if (hit != end) {
       if (hit != begin) Skip(static_cast<size_t>(hit - begin), "no sync word");
@@ -149,7 +168,7 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
   for (;;) {
     if (Available() < kEventHeaderBytes) SAMARA_RETURN_IF_ERROR(Fill(kEventHeaderBytes));
     if (Available() == 0) return false;
-    const uint8_t* h = buffer_.get() + pos_;
+    const uint8_t* h = data_ + pos_;
     if (Available() < 4 || GetU32(h) != kEventSync) {
       if (Available() >= 4 || !std::equal(h, h + Available(), kSyncBytes)) {
         SAMARA_RETURN_IF_ERROR(ScanToSync());
@@ -177,12 +196,12 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
     const size_t total = kEventHeaderBytes + channel_len + data_len;
     if (Available() < total) {
       SAMARA_RETURN_IF_ERROR(Fill(total));
-      h = buffer_.get() + pos_;  // Fill may have moved the buffer
+      h = data_ + pos_;  // Fill may have moved the buffer
     }
     if (Available() < total) {
       // Cut short: the tail of a crashed write, unless another event follows
       // (then this header is corrupt and the reader resumes there).
-      const uint8_t* end = buffer_.get() + end_;
+      const uint8_t* end = data_ + end_;
       if (std::search(h + 1, end, kSyncBytes, kSyncBytes + 4) != end) {
         Skip(1, "event overruns the next one");
         continue;
@@ -202,6 +221,9 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
     event->size = data_len;
     event->offset = Offset();
     pos_ += total;
+    // The hardware prefetcher stops at 4 KiB page edges of a mapped file;
+    // ask for the bytes a few events ahead so they arrive before they are read.
+    if (pos_ + kPrefetchAhead < end_) __builtin_prefetch(data_ + pos_ + kPrefetchAhead);
     in_garbage_ = false;
     ++stats_.events;
     return true;

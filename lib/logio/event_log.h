@@ -57,7 +57,9 @@ struct ReadStats {
 class EventLogReader {
  public:
   // Opens a file. NotFound if it cannot be opened; an empty or foreign file
-  // opens fine and yields no events (see LooksLikeEventLog()).
+  // opens fine and yields no events (see LooksLikeEventLog()). A regular
+  // file is read through a read-only mapping of the size it has now (a log
+  // still being written is read up to there).
   static Result<std::unique_ptr<EventLogReader>> Open(const std::string& path);
   // Reads from a stream owned by the caller (e.g. fmemopen in the fuzzer).
   static std::unique_ptr<EventLogReader> FromStream(std::FILE* file, std::string name);
@@ -87,8 +89,13 @@ class EventLogReader {
   std::FILE* file_;
   bool owned_;
   std::string name_;
-  // [pos_, end_) of buffer_ holds unread bytes; the buffer is compacted
-  // only when more bytes are needed, and never zero-filled.
+  // [pos_, end_) of data_ holds unread bytes. data_ is the whole file
+  // mapped read-only when Open() could map it (no copy of the page cache),
+  // else buffer_, compacted only when more bytes are needed and never
+  // zero-filled.
+  const uint8_t* data_ = nullptr;
+  void* map_ = nullptr;
+  size_t map_size_ = 0;
   std::unique_ptr<uint8_t[]> buffer_;
   size_t capacity_ = 0;
   size_t end_ = 0;

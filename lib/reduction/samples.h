@@ -5,6 +5,7 @@
 // test from a formula, and the same reductions run on all three.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -109,29 +110,33 @@ struct MeanAndSd {
   double se() const { return n > 0 ? sd / std::sqrt(static_cast<double>(n)) : 0.0; }
 };
 
-// Welford's running mean and variance: one pass, no catastrophic
-// cancellation for long windows of a large mean (a biased cell at speed).
+// Running mean and variance by sums of the values less the first one: one
+// pass, no division per sample (windows hold tens of thousands), and no
+// catastrophic cancellation for a long window of a large mean (a biased
+// cell at speed), since the sums hold deviations of the size of the noise.
 class RunningStats {
  public:
   void Add(double x) {
+    if (n_ == 0) shift_ = x;
+    const double d = x - shift_;
+    s_ += d;
+    s2_ += d * d;
     ++n_;
-    const double delta = x - mean_;
-    mean_ += delta / n_;
-    m2_ += delta * (x - mean_);
   }
   int n() const { return n_; }
   MeanAndSd Get() const {
     MeanAndSd r;
     r.n = n_;
-    if (n_ > 0) r.mean = mean_;
-    r.sd = n_ > 1 ? std::sqrt(m2_ / (n_ - 1)) : 0.0;
+    if (n_ > 0) r.mean = shift_ + s_ / n_;
+    r.sd = n_ > 1 ? std::sqrt(std::max(0.0, (s2_ - s_ * s_ / n_) / (n_ - 1))) : 0.0;
     return r;
   }
 
  private:
   int n_ = 0;
-  double mean_ = 0.0;
-  double m2_ = 0.0;
+  double shift_ = 0.0;
+  double s_ = 0.0;
+  double s2_ = 0.0;
 };
 
 }  // namespace samara::reduction

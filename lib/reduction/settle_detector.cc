@@ -52,7 +52,13 @@ double SettleDetector::Sums::Var() const {
 
 SettleDetector::SettleDetector(const SettleCriteria& criteria, double setpoint_rad_per_s,
                                int64_t start_utime)
-    : c_(criteria), setpoint_(setpoint_rad_per_s), start_utime_(start_utime) {}
+    : c_(criteria),
+      load_window_us_(Micros(criteria.load_window_s)),
+      rate_window_us_(Micros(criteria.rate_window_s)),
+      min_settle_us_(Micros(criteria.min_settle_s)),
+      timeout_us_(Micros(criteria.timeout_s)),
+      setpoint_(setpoint_rad_per_s),
+      start_utime_(start_utime) {}
 
 void SettleDetector::AddRate(int64_t utime, double rate_rad_per_s) {
   if (utime < start_utime_) return;
@@ -81,7 +87,7 @@ void SettleDetector::AddLoad(int64_t utime, double value) {
 }
 
 void SettleDetector::Slide(int64_t now) {
-  const int64_t w = Micros(c_.load_window_s);
+  const int64_t w = load_window_us_;
   while (!recent_.empty() && recent_.front().first < now - w) {
     older_.push_back(recent_.front());
     older_sums_.Add(recent_.front().second);
@@ -92,7 +98,7 @@ void SettleDetector::Slide(int64_t now) {
     older_sums_.Remove(older_.front().second);
     older_.pop_front();
   }
-  const int64_t rw = Micros(c_.rate_window_s);
+  const int64_t rw = rate_window_us_;
   while (!rates_.empty() && rates_.front().first < now - rw) {
     rate_sum_ -= rates_.front().second;
     rates_.pop_front();
@@ -124,7 +130,7 @@ SettleState SettleDetector::Update(int64_t now) {
   }
 
   if (c_.load_window_s > 0.0) {
-    const int64_t w = Micros(c_.load_window_s);
+    const int64_t w = load_window_us_;
     const bool observed = have_offset_ && first_load_utime_ <= now - 2 * w;
     diag_.load_evaluated =
         observed && recent_sums_.n >= c_.min_load_samples && older_sums_.n >= c_.min_load_samples;
@@ -145,12 +151,12 @@ SettleState SettleDetector::Update(int64_t now) {
   }
 
   const int64_t elapsed = now - start_utime_;
-  if (diag_.rate_ok && diag_.load_ok && elapsed >= Micros(c_.min_settle_s)) {
+  if (diag_.rate_ok && diag_.load_ok && elapsed >= min_settle_us_) {
     state_ = SettleState::kSettled;
     decided_utime_ = now;
-  } else if (elapsed >= Micros(c_.timeout_s)) {
+  } else if (elapsed >= timeout_us_) {
     state_ = SettleState::kTimedOut;
-    decided_utime_ = start_utime_ + Micros(c_.timeout_s);
+    decided_utime_ = start_utime_ + timeout_us_;
   }
   return state_;
 }

@@ -101,6 +101,7 @@ class SettleDetector {
   void Slide(int64_t now_utime);
 
   SettleCriteria c_;
+  int64_t load_window_us_, rate_window_us_, min_settle_us_, timeout_us_;
   double setpoint_;
   int64_t start_utime_;
   SettleState state_ = SettleState::kSettling;

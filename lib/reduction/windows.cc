@@ -45,55 +45,67 @@ double MedianIntervalRateHz(const std::vector<Sample>& s) {
   return 1e6 / static_cast<double>(*mid);
 }
 
-// Sequence losses of samples [first, last) of a counted series, with the
-// gaps that straddle the window's edges shared by time (the missing samples
-// spread evenly over the gap, those inside the window counted). A jump that
-// is no loss — backwards, or more than the time between the samples can
-// hold at 1.5× the nominal rate — is a reset (a device restart), never a
-// loss: a drop count must not exceed what a gap can mean.
+// Sequence losses of a counted series inside a window. A jump that is no
+// loss — backwards, or more than the time between the samples can hold at
+// 1.5× the nominal rate — is a reset (a device restart), never a loss: a
+// drop count must not exceed what a gap can mean. Gaps that straddle the
+// window's edges are shared by time (the missing samples spread evenly over
+// the gap, those inside the window counted).
 template <typename Sample>
-void CountSequence(const std::vector<Sample>& s, size_t first, size_t last, int64_t t0, int64_t t1,
-                   double rate_Hz, StreamCount* count) {
-  if (first >= last) return;
-  // Intervals (samples missing + 1) between k−1 and k; 1 for none, 0 for a reset.
-  auto intervals = [&](size_t k) -> int64_t {
-    if (s[k].sequence < 0 || s[k - 1].sequence < 0) return 1;
-    const uint32_t d = static_cast<uint32_t>(s[k].sequence - s[k - 1].sequence);
-    const double dt_s = (s[k].utime - s[k - 1].utime) * 1e-6;
-    const double most = std::isfinite(rate_Hz) ? dt_s * rate_Hz * 1.5 + 2.0 : 65536.0;
-    if (d == 0 || static_cast<double>(d - 1) > most) return 0;
-    return static_cast<int64_t>(d);
-  };
-  auto ceil_div = [](int64_t a, int64_t b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); };
-  // Missing sample j (1..d−1) of the gap before k is at prev + j·span/d.
-  auto edge = [&](size_t k, bool window_starts_inside_gap) {
-    const int64_t d = intervals(k);
+class SequenceCounter {
+ public:
+  SequenceCounter(double rate_Hz, StreamCount* count) : rate_Hz_(rate_Hz), count_(count) {}
+
+  // Samples a, b consecutive inside the window.
+  void Between(const Sample& a, const Sample& b) {
+    const int64_t d = Intervals(a, b);
     if (d == 0) {
-      ++count->resets;
-      return;
-    }
-    if (d == 1) return;
-    const int64_t prev = s[k - 1].utime, span = s[k].utime - prev;
-    if (span <= 0) return;
-    if (window_starts_inside_gap) {  // those at or after t0
-      const int64_t j_min = std::max<int64_t>(1, ceil_div((t0 - prev) * d, span));
-      count->lost += std::max<int64_t>(0, d - j_min);
-    } else {  // those before t1
-      const int64_t j_max = ceil_div((t1 - prev) * d, span) - 1;
-      count->lost += std::clamp<int64_t>(j_max, 0, d - 1);
-    }
-  };
-  if (first > 0) edge(first, true);
-  for (size_t k = first + 1; k < last; ++k) {
-    const int64_t d = intervals(k);
-    if (d == 0) {
-      ++count->resets;
+      ++count_->resets;
     } else {
-      count->lost += d - 1;
+      count_->lost += d - 1;
     }
   }
-  if (last < s.size()) edge(last, false);
-}
+  // The gap before the window's first sample and after its last.
+  void Edges(const std::vector<Sample>& s, size_t first, size_t last, int64_t t0, int64_t t1) {
+    if (first >= last) return;
+    if (first > 0) Edge(s[first - 1], s[first], t0, /*count_from_t=*/true);
+    if (last < s.size()) Edge(s[last - 1], s[last], t1, /*count_from_t=*/false);
+  }
+
+ private:
+  // Intervals (samples missing + 1) between a and b; 1 for none, 0 for a reset.
+  int64_t Intervals(const Sample& a, const Sample& b) const {
+    if (b.sequence < 0 || a.sequence < 0) return 1;
+    const uint32_t d = static_cast<uint32_t>(b.sequence - a.sequence);
+    if (d == 1) return 1;
+    const double dt_s = (b.utime - a.utime) * 1e-6;
+    const double most = std::isfinite(rate_Hz_) ? dt_s * rate_Hz_ * 1.5 + 2.0 : 65536.0;
+    if (d == 0 || static_cast<double>(d - 1) > most) return 0;
+    return static_cast<int64_t>(d);
+  }
+  static int64_t CeilDiv(int64_t a, int64_t b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); }
+  // Missing sample j (1..d−1) between a and b is at a + j·span/d; count
+  // those at or after t (window start) or before t (window end).
+  void Edge(const Sample& a, const Sample& b, int64_t t, bool count_from_t) {
+    const int64_t d = Intervals(a, b);
+    if (d == 0) {
+      ++count_->resets;
+      return;
+    }
+    const int64_t span = b.utime - a.utime;
+    if (d == 1 || span <= 0) return;
+    if (count_from_t) {
+      const int64_t j_min = std::max<int64_t>(1, CeilDiv((t - a.utime) * d, span));
+      count_->lost += std::max<int64_t>(0, d - j_min);
+    } else {
+      const int64_t j_max = CeilDiv((t - a.utime) * d, span) - 1;
+      count_->lost += std::clamp<int64_t>(j_max, 0, d - 1);
+    }
+  }
+
+  double rate_Hz_;
+  StreamCount* count_;
+};
 
 bool AllFinite(const Wrench& w) {
   for (double x : w) {
@@ -165,15 +177,27 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
       evaluate(run.tach[k].utime);
     }
   } else {
+    // The kind's signal is one axis with a sign (SettleSignal), bias-free so
+    // the drift tolerance is a fraction of the load itself.
+    Wrench unit{};
+    for (int a = 0; a < 6; ++a) {
+      Wrench e{};
+      e[a] = 1.0;
+      unit[a] = SettleSignal(kind, e, opt.geometry);
+    }
+    const int axis = static_cast<int>(std::find_if(unit.begin(), unit.end(), [](double u) { return u != 0.0; }) -
+                                      unit.begin());
+    if (axis == 6) return;
+    const double sign = unit[axis];
     auto [f, l] = Range(run.wrench, t_start, t_limit);
+    BiasModel::Piece piece = bias.PieceAt(t_start);
     for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
-      before(run.wrench[k].utime);
-      // Bias-free, so the drift tolerance is a fraction of the load itself.
-      Wrench x = run.wrench[k].wrench;
-      const Wrench b = bias.At(run.wrench[k].utime);
-      for (int a = 0; a < 6; ++a) x[a] -= b[a];
-      d.AddLoad(run.wrench[k].utime, SettleSignal(kind, x, opt.geometry));
-      evaluate(run.wrench[k].utime);
+      const WrenchSample& ws = run.wrench[k];
+      before(ws.utime);
+      if (ws.utime >= piece.until) piece = bias.PieceAt(ws.utime);
+      const double b = piece.at[axis] + piece.slope_per_us[axis] * static_cast<double>(ws.utime - piece.from);
+      d.AddLoad(ws.utime, sign * (ws.wrench[axis] - b));
+      evaluate(ws.utime);
     }
   }
   before(t_measure);
@@ -246,6 +270,35 @@ Wrench BiasModel::At(int64_t utime) const {
   return b;
 }
 
+BiasModel::Piece BiasModel::PieceAt(int64_t utime) const {
+  Piece p;
+  constexpr int64_t kForever = std::numeric_limits<int64_t>::max();
+  p.from = utime;
+  p.until = kForever;
+  if (knots.empty()) return p;
+  if (utime < knots.front().utime) {
+    p.from = std::numeric_limits<int64_t>::min();
+    p.until = knots.front().utime;
+    p.at = knots.front().mean;
+    return p;
+  }
+  if (utime >= knots.back().utime) {
+    p.from = knots.back().utime;
+    p.at = knots.back().mean;
+    return p;
+  }
+  size_t k = 1;
+  while (k < knots.size() && knots[k].utime <= utime) ++k;
+  const BiasKnot& a = knots[k - 1];
+  const BiasKnot& c = knots[k];
+  p.from = a.utime;
+  p.until = c.utime;
+  p.at = a.mean;
+  const double span = static_cast<double>(c.utime - a.utime);
+  for (int i = 0; i < 6; ++i) p.slope_per_us[i] = (c.mean[i] - a.mean[i]) / span;
+  return p;
+}
+
 Wrench BiasModel::Drift() const {
   Wrench d{};
   if (!drift_available()) return d;
@@ -301,10 +354,19 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
                                  const WindowOptions& opt) {
   if (run.markers.empty()) return InvalidArgumentError("no run markers: nothing says where a window starts");
   if (!IsTimeOrdered(run.markers)) return InvalidArgumentError("run markers are not in time order");
-  if (!IsTimeOrdered(run.wrench) || !IsTimeOrdered(run.rate) || !IsTimeOrdered(run.power) ||
-      !IsTimeOrdered(run.supply) || !IsTimeOrdered(run.tach)) {
+  // The load cell's series is most of the memory: its order is checked in
+  // the passes that read it (every sample of every window and rest, and
+  // the edges the binary searches find), not by a pass of its own.
+  if (!IsTimeOrdered(run.rate) || !IsTimeOrdered(run.power) || !IsTimeOrdered(run.supply) ||
+      !IsTimeOrdered(run.tach)) {
     return InvalidArgumentError("samples are not in time order");
   }
+  const Status unordered = InvalidArgumentError("load-cell samples are not in time order");
+  auto ordered_range = [&](size_t f, size_t l) {
+    if (f > 0 && f < run.wrench.size() && run.wrench[f - 1].utime > run.wrench[f].utime) return false;
+    if (l > f && l < run.wrench.size() && run.wrench[l - 1].utime > run.wrench[l].utime) return false;
+    return true;
+  };
   if (!(opt.rest_use_fraction > 0.0 && opt.rest_use_fraction <= 1.0)) {
     return OutOfRangeError(fmt::format("rest_use_fraction must be in (0, 1], got {}", opt.rest_use_fraction));
   }
@@ -340,10 +402,12 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     const int64_t t1 = m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data;
     const int64_t from = t1 - static_cast<int64_t>(std::llround((t1 - t0) * opt.rest_use_fraction));
     auto [first, last] = Range(run.wrench, from, t1);
+    if (!ordered_range(first, last)) return unordered;
     std::array<RunningStats, 6> axis;
     RunningStats time;
     for (size_t k = first; k < last; ++k) {
       const WrenchSample& s = run.wrench[k];
+      if (k > first && s.utime < run.wrench[k - 1].utime) return unordered;
       if (!AllFinite(s.wrench)) {
         ++invalid_rest;
         continue;
@@ -381,29 +445,51 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
 
     // Load cell, bias removed sample by sample.
     {
+      // One pass for the means, SDs, extremes and sequence gaps; a second
+      // for spikes only when an extreme says there may be one.
       auto [f, l] = Range(run.wrench, w.start_utime, w.end_utime);
       std::array<RunningStats, 6> axis;
+      Wrench lo, hi;
+      lo.fill(std::numeric_limits<double>::infinity());
+      hi.fill(-std::numeric_limits<double>::infinity());
+      SequenceCounter<WrenchSample> gaps(rates.wrench_Hz, &w.wrench_count);
+      BiasModel::Piece piece = out.bias.PieceAt(w.start_utime);
+      if (!ordered_range(f, l)) return unordered;
       for (size_t k = f; k < l; ++k) {
         const WrenchSample& s = run.wrench[k];
+        if (k > f) {
+          if (s.utime < run.wrench[k - 1].utime) return unordered;
+          gaps.Between(run.wrench[k - 1], s);
+        }
         if (!AllFinite(s.wrench)) {
           ++w.wrench_count.invalid;
           continue;
         }
-        const Wrench b = out.bias.At(s.utime);
-        for (int a = 0; a < 6; ++a) axis[a].Add(s.wrench[a] - b[a]);
+        if (s.utime >= piece.until) piece = out.bias.PieceAt(s.utime);
+        const Wrench b = piece.At(s.utime);
+        for (int a = 0; a < 6; ++a) {
+          const double x = s.wrench[a] - b[a];
+          axis[a].Add(x);
+          lo[a] = std::min(lo[a], x);
+          hi[a] = std::max(hi[a], x);
+        }
       }
       for (int a = 0; a < 6; ++a) w.wrench[a] = axis[a].Get();
       w.wrench_count.n = axis[0].n();
-      CountSequence(run.wrench, f, l, w.start_utime, w.end_utime, rates.wrench_Hz, &w.wrench_count);
+      gaps.Edges(run.wrench, f, l, w.start_utime, w.end_utime);
       w.bias = out.bias.At(w.start_utime + (w.end_utime - w.start_utime) / 2);
       for (int a : AxesOfKind(kind, opt.geometry)) {
         const MeanAndSd& st = w.wrench[a];
         if (!(st.sd > 0.0)) continue;
+        const double limit = opt.spike_sigmas * st.sd;
+        if (hi[a] - st.mean <= limit && st.mean - lo[a] <= limit) continue;  // none beyond the limit
+        piece = out.bias.PieceAt(w.start_utime);
         for (size_t k = f; k < l; ++k) {
           const WrenchSample& s = run.wrench[k];
           if (!AllFinite(s.wrench)) continue;
-          const double x = s.wrench[a] - out.bias.At(s.utime)[a];
-          if (std::abs(x - st.mean) > opt.spike_sigmas * st.sd) ++w.spikes;
+          if (s.utime >= piece.until) piece = out.bias.PieceAt(s.utime);
+          const double x = s.wrench[a] - (piece.at[a] + piece.slope_per_us[a] * static_cast<double>(s.utime - piece.from));
+          if (std::abs(x - st.mean) > limit) ++w.spikes;
         }
       }
     }
@@ -453,7 +539,9 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
       w.power_current_A = i.Get();
       w.power_W = p.Get();
       w.power_count.n = u.n();
-      CountSequence(run.power, f, l, w.start_utime, w.end_utime, rates.power_Hz, &w.power_count);
+      SequenceCounter<PowerSample> gaps(rates.power_Hz, &w.power_count);
+      for (size_t k = f + 1; k < l; ++k) gaps.Between(run.power[k - 1], run.power[k]);
+      gaps.Edges(run.power, f, l, w.start_utime, w.end_utime);
     }
     // Supply: the motors' channel as the supply measures it.
     {

@@ -88,6 +88,21 @@ struct BiasModel {
   std::vector<BiasKnot> knots;  // in time order
   // Linear between knots, constant beyond the first and last; zero without knots.
   Wrench At(int64_t utime) const;
+  // The linear piece that holds `utime`: bias = at + slope·(t − from) for
+  // t in [from, until), so a window's samples cost no search each.
+  struct Piece {
+    int64_t from = 0;
+    int64_t until = 0;
+    Wrench at{};
+    Wrench slope_per_us{};
+    Wrench At(int64_t t) const {
+      Wrench b;
+      const double dt = static_cast<double>(t - from);
+      for (int a = 0; a < 6; ++a) b[a] = at[a] + slope_per_us[a] * dt;
+      return b;
+    }
+  };
+  Piece PieceAt(int64_t utime) const;
   bool drift_available() const { return knots.size() >= 2; }
   Wrench Drift() const;       // last knot − first knot
   Wrench DriftPerS() const;   // Drift() / their time apart
