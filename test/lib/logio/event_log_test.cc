@@ -198,7 +198,8 @@ TEST_F(EventLogTest, GarbageBetweenAndAfterEvents) {
 }
 
 TEST_F(EventLogTest, ManyEventsStreamAcrossReadChunks) {
-  // ~6 MB, many times the reader's 64 KiB chunk, so events straddle refills.
+  // ~6 MB: events straddle the pages of the mapping (and, streamed, the
+  // reader's refills; see MappedStreamedAndViewReadsAgree).
   std::vector<Expected> events;
   for (int i = 0; i < 3000; ++i) {
     events.push_back({"BIG", i, std::vector<uint8_t>(static_cast<size_t>(1000 + i % 1500), static_cast<uint8_t>(i))});
@@ -207,6 +208,53 @@ TEST_F(EventLogTest, ManyEventsStreamAcrossReadChunks) {
   auto got = ReadEvents(dir_ / "big.log");
   ASSERT_EQ(got.size(), events.size());
   for (size_t i = 0; i < got.size(); i += 97) EXPECT_EQ(got[i].data, events[i].data);
+}
+
+// Open() maps a regular file; a stream (a pipe, fmemopen) is read in
+// chunks. Both paths, copying or not, give the same events and the same
+// account of what they skipped.
+TEST_F(EventLogTest, MappedStreamedAndViewReadsAgree) {
+  std::vector<Expected> events;
+  for (int i = 0; i < 3000; ++i) {
+    events.push_back({"CH" + std::to_string(i % 5), i,
+                      std::vector<uint8_t>(static_cast<size_t>(1000 + i % 1500), static_cast<uint8_t>(i))});
+  }
+  WriteEvents(dir_ / "big.log", events);
+  std::vector<uint8_t> bytes = ReadAll(dir_ / "big.log");
+  const std::vector<uint8_t> junk = {'j', 'u', 'n', 'k', 0xED, 0xA1};
+  bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(OffsetOf(events, 1234)), junk.begin(), junk.end());
+  bytes.resize(bytes.size() - 100);  // the last event cut short
+  WriteAll(dir_ / "big.log", bytes);
+
+  ReadStats mapped_stats;
+  auto mapped = ReadEvents(dir_ / "big.log", &mapped_stats);
+  std::FILE* f = std::fopen((dir_ / "big.log").c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  auto streamed_reader = EventLogReader::FromStream(f, "big.log");
+  std::vector<LogEvent> streamed;
+  LogEventView view;
+  for (;;) {
+    Result<bool> more = streamed_reader->Next(&view);
+    ASSERT_TRUE(more.ok());
+    if (!*more) break;
+    streamed.push_back({view.event_number, view.timestamp_us, std::string(view.channel),
+                        std::vector<uint8_t>(view.data, view.data + view.size)});
+  }
+  const ReadStats streamed_stats = streamed_reader->stats();
+  std::fclose(f);
+  ASSERT_EQ(mapped.size(), events.size() - 1);
+  ASSERT_EQ(streamed.size(), mapped.size());
+  for (size_t i = 0; i < mapped.size(); ++i) {
+    ASSERT_EQ(mapped[i].channel, streamed[i].channel) << i;
+    ASSERT_EQ(mapped[i].data, streamed[i].data) << i;
+    ASSERT_EQ(mapped[i].timestamp_us, streamed[i].timestamp_us) << i;
+  }
+  EXPECT_EQ(mapped[1500].data, events[1500].data);
+  EXPECT_EQ(mapped_stats.corrupt_events, 1u);
+  EXPECT_EQ(streamed_stats.corrupt_events, 1u);
+  EXPECT_EQ(mapped_stats.skipped_bytes, streamed_stats.skipped_bytes);
+  EXPECT_TRUE(mapped_stats.truncated_tail);
+  EXPECT_TRUE(streamed_stats.truncated_tail);
 }
 
 TEST_F(EventLogTest, WriterRefusesToOverwriteAndReportsBadDirs) {
