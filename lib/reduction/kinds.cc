@@ -9,6 +9,8 @@
 namespace samara::reduction {
 namespace {
 
+constexpr double kAtRest_rad_per_s = 0.05;
+
 // A window's derived mean and SD, for a quantity linear in one axis.
 MeanAndSd Scaled(const MeanAndSd& x, double factor) {
   MeanAndSd r = x;
@@ -215,7 +217,11 @@ Result<KindReduction<PropPoint>> ReduceProp(const RunWindows& run, const LoadCel
     p.source = e.source;
     p.turntable_rad_per_s = w.rate_rad_per_s;
     const double omega = w.rate_rad_per_s.mean;
-    p.v_s_m_per_s = omega * prop.arm_m;
+    // At rest (setpoint 0, the encoder's mean within kAtRest of it) the
+    // free stream is 0, not the sign of the encoder's noise: sysid prop
+    // rightly refuses a negative v_s.
+    const bool at_rest = w.marker.setpoint_rate_rad_per_s == 0.0 && std::abs(omega) <= kAtRest_rad_per_s;
+    p.v_s_m_per_s = at_rest ? 0.0 : omega * prop.arm_m;
     p.torque_Nm = Scaled(w.wrench[kTz], g.torque_sign);
     // τ_z = 2 r_m t_p − k_d Ω²; Ω² of the window ≈ mean² + var (the
     // turntable's jitter is tiny; kept for exactness of the mean).

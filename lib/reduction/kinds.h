@@ -8,8 +8,9 @@
 //                                                 → sysid tare (omega,torque)
 //   motor  u_m and current from the power sensor (else the supply's own
 //          readings), ω from the tachometer      → sysid motor (u_m,current,omega)
-//   prop   t_p = (τ_z + k_d Ω²) / (2 r_m) per propeller (MODELS.md §6), v_s = Ω r_m,
-//          u_m as for motor, ω from the tachometer when logged
+//   prop   t_p = (τ_z + k_d Ω²) / (2 r_m) per propeller (MODELS.md §6), v_s = Ω r_m
+//          (0 for a window at rest: setpoint 0 and |Ω| ≤ 0.05 rad/s), u_m as
+//          for motor, ω from the tachometer when logged
 //                                                 → sysid prop (u_m,v_s,thrust[,omega])
 //   hil    per window the mean power u·i of the power sensor, its SD, u, i,
 //          the vertical force Fz and the yaw torque Tz (MODELS.md §7)

@@ -35,6 +35,8 @@ struct WrenchSample {
 struct RateSample {  // turntable
   int64_t utime = 0;
   double rate_rad_per_s = 0.0;
+  // The setpoint on the wire (after limits and ramp); NaN where unknown.
+  double commanded_rad_per_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 // A scalar series with a time stamp (the tachometer's rotor speed).

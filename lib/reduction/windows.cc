@@ -136,7 +136,11 @@ PrimaryStream PrimaryOf(const std::string& kind, const RunSeries& run) {
 // window, to say when it would have settled), as the live runner does. The
 // detector's two load windows are fitted into the recorded settle phase
 // (at most half of it each), so a schedule's short fixed settle time is
-// judged on what it held, not on data it could never have had.
+// judged on what it held. The detector confirms settling only once both
+// of its windows are past the transient, so on a fixed-time schedule it
+// often settles a little into the window: then the window counts as
+// settled when dropping its start would move the mean by no more than the
+// detector's own drift tolerance.
 void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker& settle_marker,
                  MeasureWindow* w, const WindowOptions& opt) {
   SettleCriteria c = opt.settle;
@@ -149,6 +153,37 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   const int64_t timeout_us = static_cast<int64_t>(std::llround(c.timeout_s * 1e6));
   const int64_t t_limit = std::min(w->end_utime, t_start + timeout_us + 1);
   const std::string& kind = w->marker.kind;
+
+  // The load signal: the tachometer for a motor sweep, else the kind's one
+  // load-cell axis with its sign (SettleSignal), bias-free so the drift
+  // tolerance is a fraction of the load itself.
+  const bool tach = kind == "motor";
+  int axis = 0;
+  double sign = 1.0;
+  if (!tach) {
+    Wrench unit{};
+    for (int a = 0; a < 6; ++a) {
+      Wrench e{};
+      e[a] = 1.0;
+      unit[a] = SettleSignal(kind, e, opt.geometry);
+    }
+    axis = static_cast<int>(std::find_if(unit.begin(), unit.end(), [](double u) { return u != 0.0; }) - unit.begin());
+    if (axis == 6) return;
+    sign = unit[axis];
+  }
+  const size_t n_all = tach ? run.tach.size() : run.wrench.size();
+  auto utime_at = [&](size_t k) { return tach ? run.tach[k].utime : run.wrench[k].utime; };
+  BiasModel::Piece piece = bias.PieceAt(t_start);
+  auto value_at = [&](size_t k) {
+    if (tach) return run.tach[k].value;
+    const WrenchSample& ws = run.wrench[k];
+    if (ws.utime >= piece.until || ws.utime < piece.from) piece = bias.PieceAt(ws.utime);
+    return sign * (ws.wrench[axis] - (piece.at[axis] + piece.slope_per_us[axis] * static_cast<double>(ws.utime - piece.from)));
+  };
+  auto range = [&](int64_t t0, int64_t t1) {
+    return tach ? Range(run.tach, t0, t1) : Range(run.wrench, t0, t1);
+  };
+
   SettleDetector d(c, settle_marker.setpoint_rate_rad_per_s, t_start);
   auto [rf, rl] = Range(run.rate, t_start, t_limit);
   size_t ri = rf;
@@ -160,8 +195,7 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
     for (; ri < rl && run.rate[ri].utime <= t; ++ri) d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
     s = d.Update(t);
   };
-  // Before the first sample of the window, judge at the window's start.
-  auto before = [&](int64_t t) {
+  auto judge_start = [&](int64_t t) {  // before the first sample of the window
     if (!judged_at_start && t >= t_measure) {
       judged_at_start = true;
       if (s == SettleState::kSettling) evaluate(t_measure);
@@ -169,54 +203,111 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
       note_at_start = d.Describe();
     }
   };
-  if (kind == "motor") {
-    auto [f, l] = Range(run.tach, t_start, t_limit);
-    for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
-      before(run.tach[k].utime);
-      d.AddLoad(run.tach[k].utime, run.tach[k].value);
-      evaluate(run.tach[k].utime);
-    }
-  } else {
-    // The kind's signal is one axis with a sign (SettleSignal), bias-free so
-    // the drift tolerance is a fraction of the load itself.
-    Wrench unit{};
-    for (int a = 0; a < 6; ++a) {
-      Wrench e{};
-      e[a] = 1.0;
-      unit[a] = SettleSignal(kind, e, opt.geometry);
-    }
-    const int axis = static_cast<int>(std::find_if(unit.begin(), unit.end(), [](double u) { return u != 0.0; }) -
-                                      unit.begin());
-    if (axis == 6) return;
-    const double sign = unit[axis];
-    auto [f, l] = Range(run.wrench, t_start, t_limit);
-    BiasModel::Piece piece = bias.PieceAt(t_start);
-    for (size_t k = f; k < l && s == SettleState::kSettling; ++k) {
-      const WrenchSample& ws = run.wrench[k];
-      before(ws.utime);
-      if (ws.utime >= piece.until) piece = bias.PieceAt(ws.utime);
-      const double b = piece.at[axis] + piece.slope_per_us[axis] * static_cast<double>(ws.utime - piece.from);
-      d.AddLoad(ws.utime, sign * (ws.wrench[axis] - b));
-      evaluate(ws.utime);
-    }
+  auto [f, l] = range(t_start, t_limit);
+  for (size_t k = f; k < l && k < n_all && s == SettleState::kSettling; ++k) {
+    judge_start(utime_at(k));
+    const double v = value_at(k);
+    d.AddLoad(utime_at(k), v);
+    evaluate(utime_at(k));
   }
-  before(t_measure);
+  judge_start(t_measure);
   if (s == SettleState::kSettling && t_limit > t_start + timeout_us) evaluate(t_start + timeout_us);
+
   w->settle_checked = true;
   if (s == SettleState::kSettled) w->settle_time_s = d.settle_time_s();
   if (at_start == SettleState::kSettled) {
     w->settle = SettleState::kSettled;
-  } else if (s == SettleState::kSettled) {
-    w->settle = SettleState::kSettling;
-    w->settle_note = fmt::format("settled {:.2f} s into the window ({} at its start)",
-                                 (d.decided_utime() - t_measure) * 1e-6, note_at_start);
-  } else if (s == SettleState::kTimedOut) {
+    return;
+  }
+  if (s == SettleState::kTimedOut) {
     w->settle = SettleState::kTimedOut;
     w->settle_note = d.Describe();
-  } else {
+    return;
+  }
+  if (s != SettleState::kSettled) {
     w->settle = SettleState::kSettling;
     w->settle_note = "not settled by the end of the window: " + d.Describe();
+    return;
   }
+  // Settled inside the window: does its unsettled start matter?
+  RunningStats all, settled;
+  auto [wf, wl] = range(w->start_utime, w->end_utime);
+  for (size_t k = wf; k < wl; ++k) {
+    const double v = value_at(k);
+    if (!std::isfinite(v)) continue;
+    all.Add(v);
+    if (utime_at(k) >= d.decided_utime()) settled.Add(v);
+  }
+  const MeanAndSd a = all.Get(), b = settled.Get();
+  const double into_s = (d.decided_utime() - t_measure) * 1e-6;
+  if (b.n < 2) {
+    w->settle = SettleState::kSettling;
+    w->settle_note = fmt::format("settled only {:.2f} s into the window ({} at its start)", into_s, note_at_start);
+    return;
+  }
+  const double shift = std::abs(a.mean - b.mean);
+  const double tolerance = std::max({c.load_drift_tolerance, c.load_drift_fraction * std::abs(b.mean),
+                                     c.load_drift_sigmas * a.se()});
+  if (shift <= tolerance) {
+    w->settle = SettleState::kSettled;
+    w->settle_note = fmt::format("settled {:.2f} s into the window; its start moves the mean by only {:.3g} "
+                                 "(tolerance {:.3g})",
+                                 into_s, shift, tolerance);
+  } else {
+    w->settle = SettleState::kSettling;
+    w->settle_note = fmt::format("settled {:.2f} s into the window, and its unsettled start moves the mean by {:.3g} "
+                                 "(tolerance {:.3g}; {} at its start)",
+                                 into_s, shift, tolerance, note_at_start);
+  }
+}
+
+// Where a phase ends when the marker after it ends it at `next` (the next
+// marker's time or the end of the data): there, unless that is later than
+// its planned duration allows (1 % + 50 ms for a late marker) — then the
+// next marker is missing and the phase ends at its planned duration, so
+// it never runs on into the next phase's data.
+int64_t PhaseEnd(const PhaseMarker& m, int64_t next, bool* limited = nullptr) {
+  if (!std::isfinite(m.planned_duration_s) || !(m.planned_duration_s > 0.0)) return next;
+  const int64_t planned = m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1e6));
+  const int64_t latest = m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1.01e6)) + 50'000;
+  if (next <= latest) return next;
+  if (limited != nullptr) *limited = true;
+  return planned;
+}
+
+// A stop or a fault publishes no marker: the drive ramps the turntable to
+// zero and switches the supply off while the log goes on. The window ends
+// after the last turntable state whose commanded rate is still the one it
+// began with, or at the first supply state of the motors' channel that is
+// off in a window with a voltage.
+void CutWhereTheRigLeftTheSetpoint(const RunSeries& run, int supply_channel, MeasureWindow* w) {
+  int64_t cut = w->end_utime;
+  auto [rf, rl] = Range(run.rate, w->start_utime, w->end_utime);
+  double c0 = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = rf; k < rl; ++k) {
+    const double c = run.rate[k].commanded_rad_per_s;
+    if (!std::isfinite(c)) continue;
+    if (!std::isfinite(c0)) {
+      c0 = c;
+    } else if (std::abs(c - c0) > std::max(1e-3, 1e-4 * std::abs(c0))) {
+      // The command changed after the last state that still had c0: end
+      // there, keeping nothing of unknown setpoint.
+      cut = run.rate[k - 1].utime + 1;
+      w->cut_by = fmt::format("the turntable was commanded from {:.4g} to {:.4g} rad/s", c0, c);
+      break;
+    }
+  }
+  if (std::isfinite(w->marker.setpoint_voltage_V)) {
+    auto [sf, sl] = Range(run.supply, w->start_utime, cut);
+    for (size_t k = sf; k < sl; ++k) {
+      if (run.supply[k].channel == supply_channel && !run.supply[k].output_on) {
+        cut = run.supply[k].utime;
+        w->cut_by = "the supply's output went off";
+        break;
+      }
+    }
+  }
+  w->end_utime = std::max(w->start_utime, cut);
 }
 
 }  // namespace
@@ -399,7 +490,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
   for (size_t m = 0; m < run.markers.size(); ++m) {
     if (run.markers[m].phase != Phase::kRest) continue;
     const int64_t t0 = run.markers[m].utime;
-    const int64_t t1 = m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data;
+    const int64_t t1 = PhaseEnd(run.markers[m], m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data);
     const int64_t from = t1 - static_cast<int64_t>(std::llround((t1 - t0) * opt.rest_use_fraction));
     auto [first, last] = Range(run.wrench, from, t1);
     if (!ordered_range(first, last)) return unordered;
@@ -440,7 +531,9 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     if (!opt.kind.empty() || w.marker.kind.empty()) w.marker.kind = out.kind;
     w.ended_by_marker = m + 1 < run.markers.size();
     w.start_utime = marker.utime + discard_us;
-    w.end_utime = std::max(w.start_utime, w.ended_by_marker ? run.markers[m + 1].utime : end_of_data);
+    const int64_t end = PhaseEnd(marker, w.ended_by_marker ? run.markers[m + 1].utime : end_of_data, &w.limited_to_plan);
+    w.end_utime = std::max(w.start_utime, end);
+    CutWhereTheRigLeftTheSetpoint(run, opt.supply_channel, &w);
     const std::string& kind = w.marker.kind;
 
     // Load cell, bias removed sample by sample.

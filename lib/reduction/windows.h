@@ -10,8 +10,13 @@
 //    tachometer, power sensor (u, i and u·i per sample) and supply readings,
 //    each with its sample count, sequence losses (gaps of force_torque_t /
 //    power_t counters inside the window) and skipped non-finite samples;
+//  - a window ends early where the rig left its setpoint (the turntable's
+//    commanded rate changes, the supply's output goes off: a stop or a
+//    fault, which publishes no marker), so a Ctrl-C never averages the
+//    spin-down into a point;
 //  - completeness: samples against the planned count (planned_duration_s ×
-//    the stream's rate); the steps of `planned_steps` never measured;
+//    the stream's rate); the steps of `planned_steps` with no window in
+//    the log; a window whose next marker is missing ends at its plan;
 //  - spikes: samples further than `spike_sigmas` SDs from the window mean on
 //    an axis the kind reads (6 SDs: a Gaussian 20 000-sample window has
 //    none by chance, so one means a knock or a glitch);
@@ -116,6 +121,10 @@ struct MeasureWindow {
   int64_t start_utime = 0;       // after discard_s
   int64_t end_utime = 0;
   bool ended_by_marker = false;  // false: the log ends inside the window
+  bool limited_to_plan = false;  // the next marker is missing: ended at the planned duration
+  // Ended where the rig left the window's setpoint (a stop or a fault: the
+  // turntable commanded off its rate, the supply switched off).
+  std::string cut_by;
   // Completeness, on the kind's primary stream.
   PrimaryStream primary = PrimaryStream::kWrench;
   double primary_rate_Hz = kUnknownRate;

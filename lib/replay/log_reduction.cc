@@ -227,11 +227,15 @@ std::string DescribeNoData(const RecordedLog& log, const LogReduction& red) {
       } else {
         s += fmt::format(" {} {} samples", m.samples, reduction::PrimaryStreamName(m.primary));
       }
-      if (!m.ended_by_marker) s += " (cut by the end of the log)";
+      if (!m.cut_by.empty()) {
+        s += " (ended where " + m.cut_by + ")";
+      } else if (!m.ended_by_marker) {
+        s += " (cut by the end of the log)";
+      }
       s += ";";
     }
     if (!w.missing_steps.empty()) {
-      s += fmt::format(" steps {} of {} never measured;", reduction::FormatSteps(w.missing_steps), w.planned_steps);
+      s += fmt::format(" steps {} of {} not in the log;", reduction::FormatSteps(w.missing_steps), w.planned_steps);
     }
     for (const auto* kr : {&rr.wing.skipped, &rr.tare.skipped, &rr.motor.skipped, &rr.prop.skipped, &rr.hil.skipped}) {
       for (const reduction::SkippedWindow& sk : *kr) {

@@ -110,6 +110,7 @@ bool FastTurntable(const uint8_t* d, size_t n, reduction::RateSample* s) {
   if (n != kTurntableBytes || LoadU64(d) != Fp().turntable) return false;
   s->utime = LoadI64(d + 8);
   s->rate_rad_per_s = LoadF64(d + 32);
+  s->commanded_rad_per_s = LoadF64(d + 40);
   return true;
 }
 bool FastPower(const uint8_t* d, size_t n, reduction::PowerSample* s) {
@@ -152,7 +153,7 @@ bool SlowFt(const uint8_t* d, size_t n, reduction::WrenchSample* s) {
 bool SlowTurntable(const uint8_t* d, size_t n, reduction::RateSample* s) {
   samara::turntable_state_t m;
   if (!GenDecode(d, n, &m)) return false;
-  *s = {m.utime, m.rate_rad_per_s};
+  *s = {m.utime, m.rate_rad_per_s, m.commanded_rate_rad_per_s};
   return true;
 }
 bool SlowPower(const uint8_t* d, size_t n, reduction::PowerSample* s) {
@@ -216,7 +217,8 @@ Layouts CheckLayouts() {
     m.fault_flags = 26;
     auto b = Encode(m);
     reduction::RateSample s;
-    ok.turntable = FastTurntable(b.data(), b.size(), &s) && s.utime == 21 && s.rate_rad_per_s == 24.25;
+    ok.turntable = FastTurntable(b.data(), b.size(), &s) && s.utime == 21 && s.rate_rad_per_s == 24.25 &&
+                   s.commanded_rad_per_s == 25.5;
   }
   {
     samara::power_t m{};

@@ -194,7 +194,7 @@ CsvWriter PointsCsv(const RecordedLog& log, const LogReduction& red, const std::
     CsvWriter csv(With(head));
     if (red.k_d && !rows.empty()) {
       comment += fmt::format("; thrust = (tau_z + k_d Omega^2) / (2 r_m) per propeller, k_d = {:.6g} N m s^2 ({}), "
-                             "r_m = {} m, v_s = Omega r_m",
+                             "r_m = {} m, v_s = Omega r_m (0 at rest: setpoint 0, |Omega| <= 0.05 rad/s)",
                              red.k_d->k_d_N_m_s2, red.k_d->source, rows.front().run->propeller_arm_m.value_or(0.0));
     }
     csv.AddComment(comment);
@@ -305,6 +305,8 @@ nlohmann::json ReductionJson(const RecordedLog& log, const LogReduction& red) {
            {"duration_s", w.duration_s()},
            {"planned_duration_s", w.marker.planned_duration_s},
            {"ended_by_marker", w.ended_by_marker},
+           {"limited_to_plan", w.limited_to_plan},
+           {"cut_by", w.cut_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(w.cut_by)},
            {"primary_stream", reduction::PrimaryStreamName(w.primary)},
            {"primary_rate_Hz", w.primary_rate_Hz},
            {"n_samples", w.samples},
@@ -503,7 +505,15 @@ std::vector<std::string> Warnings(const RecordedLog& log, const LogReduction& re
         out.push_back(fmt::format(
             "{}: incomplete window: {} {} samples{}{}", at, w.samples, reduction::PrimaryStreamName(w.primary),
             w.planned_samples >= 0 ? fmt::format(" of {} planned", w.planned_samples) : std::string(),
-            w.ended_by_marker ? "" : " (the log ends inside it)"));
+            !w.cut_by.empty() ? " (the rig left its setpoint)" : w.ended_by_marker ? "" : " (the log ends inside it)"));
+      }
+      if (!w.cut_by.empty()) {
+        out.push_back(fmt::format("{}: the window ends {:.2f} s in, where {} (a stop or a fault)", at,
+                                  w.duration_s(), w.cut_by));
+      }
+      if (w.limited_to_plan) {
+        out.push_back(fmt::format("{}: the marker after the window is missing: the window ends at its planned {:g} s",
+                                  at, w.marker.planned_duration_s));
       }
       if (w.wrench_count.lost > 0 || w.power_count.lost > 0) {
         out.push_back(fmt::format("{}: {} load-cell and {} power samples lost inside the window (sequence gaps)", at,
@@ -518,7 +528,7 @@ std::vector<std::string> Warnings(const RecordedLog& log, const LogReduction& re
       }
     }
     if (!rw.missing_steps.empty()) {
-      out.push_back(fmt::format("run {} ({}): steps {} of the {} planned were never measured", rr.run,
+      out.push_back(fmt::format("run {} ({}): steps {} of the {} planned have no MEASURE window in the log", rr.run,
                                 log.runs[rr.run].config, reduction::FormatSteps(rw.missing_steps), rw.planned_steps));
     }
     if (!rw.finished) {

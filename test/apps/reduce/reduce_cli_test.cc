@@ -264,7 +264,7 @@ TEST_F(ReduceCliTest, CtrlCMidStepMarksTheWindowIncompleteAndNamesTheMissingStep
                        "inside it)"),
             std::string::npos)
       << Err();
-  EXPECT_NE(Err().find("steps 2 of the 3 planned were never measured"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("steps 2 of the 3 planned have no MEASURE window in the log"), std::string::npos) << Err();
   EXPECT_NE(Err().find("no DONE marker"), std::string::npos) << Err();
   auto table = CsvTable::ReadFile(P("p.csv"));
   ASSERT_TRUE(table.ok());
@@ -298,7 +298,7 @@ TEST_F(ReduceCliTest, NoCompleteWindowIsNoDataWithWhatWasFound) {
   EXPECT_NE(Err().find("step 0: 111 of 20000 planned load-cell samples (cut by the end of the log)"),
             std::string::npos)
       << Err();
-  EXPECT_NE(Err().find("steps 1 of 2 never measured"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("steps 1 of 2 not in the log"), std::string::npos) << Err();
   EXPECT_FALSE(fs::exists(P("p.csv")));
 
   // Samples but no markers; an empty file.
@@ -476,9 +476,6 @@ TEST_F(ReduceCliTest, HilTrialsAsTheHilReportHasThem) {
 // A log recorded by lcm-logger (on another host, say) reduces with no flags
 // when the drive announced its session with the rig file.
 TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
-#ifndef SAMARA_LCM_LOGGER
-  GTEST_SKIP() << "lcm-logger was not found at configure time";
-#else
   Spec spec;
   spec.steps = {{10}, {20}};
   spec.rest_s = spec.end_rest_s = 0.5;
@@ -497,7 +494,10 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
 
   const std::string url = "udpm://239.255.76.67:7693?ttl=0";
   const fs::path log = dir_ / "lcm-logger.lcm";
-  logio::testing::Child logger({SAMARA_LCM_LOGGER, "-q", "--flush-interval=10", "--lcm-url=" + url, log.string()});
+  // In a process group of its own, stopped as Ctrl-C stops it (pip's
+  // lcm-logger is a script around the real one; see event_log_test).
+  logio::testing::Child logger({LCM_LOGGER_PATH, "-q", "--flush-interval=10", "--lcm-url=" + url, log.string()},
+                               "", "", /*own_process_group=*/true);
   ASSERT_TRUE(logger.started());
   bus::LcmBus bus(url);
   ASSERT_TRUE(bus.ok());
@@ -515,11 +515,25 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
     // Paced: lcm-logger's 30-message queue drops silently when its thread stalls.
     std::this_thread::sleep_for(std::chrono::microseconds(700));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  logger.Signal(SIGINT);
+  // lcm-logger flushes when it writes past its flush interval: probe until
+  // the DONE marker is on disk, then stop it.
+  auto done_on_disk = [&] {
+    auto r = logio::EventLogReader::Open(log.string());
+    if (!r.ok()) return false;
+    logio::LogEvent e;
+    int markers = 0;
+    while (*(*r)->Next(&e)) markers += e.channel == channels::kRunMarker;
+    return markers == static_cast<int>(made.series.markers.size());
+  };
+  deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!done_on_disk() && std::chrono::steady_clock::now() < deadline) {
+    lcm_publish(lcm, "PROBE", &probe, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  logger.SignalGroup(SIGINT);
   logger.Wait();
   ASSERT_EQ(Run({log.string(), "--out", P("p.csv")}), 0) << Err();
-  EXPECT_NE(Err().find("skipped"), std::string::npos) << "the PROBE channel is foreign: " << Err();
+  EXPECT_NE(Err().find("channel 'PROBE': not a samara channel"), std::string::npos) << Err();
   auto table = CsvTable::ReadFile(P("p.csv"));
   ASSERT_TRUE(table.ok());
   ASSERT_EQ(table->num_rows(), 2u);
@@ -528,7 +542,6 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
   EXPECT_NEAR((*thrust)[1], kCt * 400, 1e-9);
   EXPECT_EQ((*complete)[0], 1);
   EXPECT_EQ((*complete)[1], 1);
-#endif
 }
 
 }  // namespace

@@ -161,6 +161,7 @@ TEST(KindsTest, PropThrustFromTheVerticalTorqueWithThePlatformDragRemoved) {
   spec.with_power = spec.with_tach = true;
   spec.torque_noise_Nm = 1e-4;
   spec.power_noise = 0.005;
+  spec.rate_noise = 0.002;  // the encoder's noise: its mean at rest is a hair either side of 0
   spec.bias_drift_per_s = {0, 0, 0, 0, 0, 1e-5};
   spec.truth = [&](const Step& s) {
     Truth t;
@@ -183,7 +184,11 @@ TEST(KindsTest, PropThrustFromTheVerticalTorqueWithThePlatformDragRemoved) {
     const PropPoint& p = prop->points[k];
     const Step& s = spec.steps[k + 3];
     EXPECT_EQ(w.windows[p.window].marker.step, static_cast<int>(k + 3));
-    EXPECT_NEAR(p.v_s_m_per_s, s.rate_rad_per_s * kRm, 1e-9);
+    if (s.rate_rad_per_s == 0.0) {
+      EXPECT_EQ(p.v_s_m_per_s, 0.0);  // at rest, never −1e-5 m/s of noise
+    } else {
+      EXPECT_NEAR(p.v_s_m_per_s, s.rate_rad_per_s * kRm, 1e-4);
+    }
     EXPECT_NEAR(p.thrust_N.mean, thrust(s.voltage_V, s.rate_rad_per_s * kRm), Tol(1e-4, 400) / (2 * kRm));
     EXPECT_NEAR(p.u_m_V.mean, s.voltage_V, 0.005);
     EXPECT_NEAR(p.omega_rad_per_s.mean, 1000.0 * s.voltage_V, 1e-6);

@@ -50,7 +50,11 @@ struct Spec {
   double rate_tau_s = 0.0;
   std::function<Truth(const Step&)> truth;
   uint64_t seed = 7;
-  double cut_at_s = std::numeric_limits<double>::infinity();  // nothing after this (Ctrl-C)
+  double cut_at_s = std::numeric_limits<double>::infinity();  // nothing after this (a logger cut)
+  // A stop (Ctrl-C of the drive): no marker after it, the turntable
+  // commanded to 0 and the supply off, the streams going on for stop_tail_s.
+  double stop_at_s = std::numeric_limits<double>::infinity();
+  double stop_tail_s = 3.0;
   int64_t session_id = 0;
   bool planned = true;  // markers carry planned durations and the step count
 };
@@ -89,10 +93,10 @@ inline Made MakeRun(const Spec& spec) {
   phases.push_back({Phase::kRest, n_steps, {}, t, spec.end_rest_s});
   t += spec.end_rest_s;
   phases.push_back({Phase::kDone, n_steps, {}, t, 0.0});
-  const double end_s = std::min(t, spec.cut_at_s);
+  const double end_s = std::min({t, spec.cut_at_s, spec.stop_at_s + spec.stop_tail_s});
 
   for (const Phase_& p : phases) {
-    if (p.start_s > spec.cut_at_s) break;
+    if (p.start_s > spec.cut_at_s || p.start_s > spec.stop_at_s) break;
     PhaseMarker m;
     m.utime = kT0 + static_cast<int64_t>(std::llround(p.start_s * kSecond));
     m.step = p.step;
@@ -115,6 +119,10 @@ inline Made MakeRun(const Spec& spec) {
   auto at = [&](double ts, double* since) -> Step {
     Step s{};
     *since = 0.0;
+    if (ts >= spec.stop_at_s) {
+      *since = spec.stop_at_s;
+      return s;
+    }
     for (const Phase_& p : phases) {
       if (p.start_s > ts) break;
       if (p.phase == Phase::kSettle || p.phase == Phase::kMeasure) {
@@ -169,7 +177,10 @@ inline Made MakeRun(const Spec& spec) {
   for (int64_t i = 0;; ++i) {
     const double ts = i / spec.rate_Hz;
     if (ts >= end_s) break;
-    run.rate.push_back({kT0 + static_cast<int64_t>(std::llround(ts * kSecond)), rate_at(ts) + spec.rate_noise * unit(rng)});
+    double since;
+    const double commanded = at(ts, &since).rate_rad_per_s;
+    run.rate.push_back({kT0 + static_cast<int64_t>(std::llround(ts * kSecond)), rate_at(ts) + spec.rate_noise * unit(rng),
+                        commanded});
   }
   auto stream = [&](double hz, auto emit) {
     for (int64_t i = 0;; ++i) {

@@ -228,7 +228,8 @@ TEST(WindowsTest, SettleCheckSaysWhetherTheRecordedWindowBeganSettled) {
     EXPECT_LT(w.settle_time_s, 3.0);
   }
   // A slower turntable (τ = 0.6 s) is still short of the setpoint when a
-  // 1 s settle phase ends: the window began unsettled, and settled inside it.
+  // 1 s settle phase ends: the window began unsettled, settled inside it,
+  // and its start moves the mean by far more than the tolerance.
   spec.settle_s = 1.0;
   spec.measure_s = 5.0;
   spec.rate_tau_s = 0.6;
@@ -236,7 +237,8 @@ TEST(WindowsTest, SettleCheckSaysWhetherTheRecordedWindowBeganSettled) {
   auto u = ReduceWindows(slow.series, EstimateStreamRates(slow.series));
   ASSERT_TRUE(u.ok());
   EXPECT_EQ(u->windows[0].settle, SettleState::kSettling);
-  EXPECT_NE(u->windows[0].settle_note.find("into the window"), std::string::npos) << u->windows[0].settle_note;
+  EXPECT_NE(u->windows[0].settle_note.find("unsettled start moves the mean"), std::string::npos)
+      << u->windows[0].settle_note;
   EXPECT_GT(u->windows[0].settle_time_s, 2.0);
   // τ = 1.5 s: not even by the end of a 2 s window.
   spec.measure_s = 2.0;
@@ -248,6 +250,72 @@ TEST(WindowsTest, SettleCheckSaysWhetherTheRecordedWindowBeganSettled) {
   EXPECT_TRUE(std::isnan(v->windows[0].settle_time_s));
   EXPECT_NE(v->windows[0].settle_note.find("not settled by the end of the window"), std::string::npos)
       << v->windows[0].settle_note;
+}
+
+// Ctrl-C of the drive 0.555 s into step 1's window: no marker follows, the
+// turntable is commanded to 0 and spins down while the log goes on. The
+// window ends at the command, never averaging the spin-down.
+TEST(WindowsTest, AStopEndsTheWindowWhereTheTurntableWasCommandedOff) {
+  Spec spec = WingSpec();
+  spec.steps = {{4 * M_PI}, {10 * M_PI}, {6 * M_PI}};
+  spec.bias_drift_per_s = {};  // no end rest: a drift could not be removed
+  spec.rate_tau_s = 0.3;
+  spec.settle_s = 3.0;
+  spec.stop_at_s = 1 + 3 + 2 + 3 + 0.555;
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->windows.size(), 2u);
+  const MeasureWindow& w = r->windows[1];
+  EXPECT_NE(w.cut_by.find("commanded from 31.42 to 0 rad/s"), std::string::npos) << w.cut_by;
+  // 111 samples before the stop; the window ends at the last turntable
+  // state (50 Hz) known to be at the setpoint, never after the stop.
+  EXPECT_LE(w.samples, 111);
+  EXPECT_GE(w.samples, 107);
+  EXPECT_FALSE(w.complete);
+  EXPECT_NEAR(w.rate_rad_per_s.mean, 10 * M_PI, 0.01);  // the spin-down would pull it far below
+  EXPECT_NEAR(w.wrench[kTz].mean, kCq * 100 * M_PI * M_PI, 1e-4);
+  EXPECT_TRUE(r->windows[0].cut_by.empty());
+  EXPECT_TRUE(r->windows[0].complete);
+}
+
+// A lossy recorder lost the markers of step 1: step 0's window must end at
+// its planned 2 s, not run on through step 1's speed.
+TEST(WindowsTest, AMissingMarkerLimitsTheWindowToItsPlan) {
+  Spec spec = WingSpec();
+  spec.steps = {{4 * M_PI}, {10 * M_PI}, {6 * M_PI}};
+  auto made = MakeRun(spec);
+  auto& m = made.series.markers;
+  m.erase(std::remove_if(m.begin(), m.end(), [](const PhaseMarker& x) { return x.step == 1; }), m.end());
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->windows.size(), 2u);
+  const MeasureWindow& w = r->windows[0];
+  EXPECT_TRUE(w.limited_to_plan);
+  EXPECT_EQ(w.samples, 400);
+  EXPECT_TRUE(w.complete);
+  const double w2 = spec.steps[0].rate_rad_per_s * spec.steps[0].rate_rad_per_s;
+  EXPECT_NEAR(w.wrench[kTz].mean, kCq * w2, 5e-5);  // step 1 would put it at 6× that
+  EXPECT_FALSE(r->windows[1].limited_to_plan);
+  EXPECT_EQ(r->missing_steps, (std::vector<int>{1}));
+}
+
+// On a fixed-time schedule the detector (two adjacent windows past the
+// transient) often confirms settling a little into the window; a start
+// that barely moves the mean is still a settled window.
+TEST(WindowsTest, ASettleConfirmedInsideTheWindowCountsWhenItsStartBarelyMovesTheMean) {
+  Spec spec = WingSpec();
+  spec.settle_s = 1.5;
+  spec.measure_s = 20.0;
+  spec.rate_tau_s = 0.15;  // settled physically after ~1 s; confirmed only ~1 s into the window
+  auto made = MakeRun(spec);
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(r.ok());
+  for (const MeasureWindow& w : r->windows) {
+    EXPECT_EQ(w.settle, SettleState::kSettled) << w.settle_note;
+    EXPECT_GT(w.settle_time_s, 1.5);  // confirmed inside the window
+    EXPECT_NE(w.settle_note.find("moves the mean by only"), std::string::npos) << w.settle_note;
+  }
 }
 
 TEST(WindowsTest, RefusesWhatMakesTheRunMeaningless) {

@@ -217,7 +217,7 @@ TEST_F(LogReductionTest, ACutRunSaysWhatItFound) {
   const std::string m = DescribeNoData(log, *red);
   EXPECT_NE(m.find("no complete measurement window"), std::string::npos) << m;
   EXPECT_NE(m.find("step 0: 111 of 400 planned load-cell samples (cut by the end of the log)"), std::string::npos) << m;
-  EXPECT_NE(m.find("steps 1–3 of 4 never measured"), std::string::npos) << m;
+  EXPECT_NE(m.find("steps 1–3 of 4 not in the log"), std::string::npos) << m;
   EXPECT_NE(m.find("no DONE marker"), std::string::npos) << m;
   std::string warnings;
   for (const auto& w : Warnings(log, *red)) warnings += w + "\n";

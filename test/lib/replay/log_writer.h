@@ -110,7 +110,7 @@ inline std::vector<Event> EventsOf(const reduction::RunSeries& s, const Options&
     m.receive_utime = r.utime + d;
     m.angle_rad = 0.0;
     m.rate_rad_per_s = r.rate_rad_per_s;
-    m.commanded_rate_rad_per_s = r.rate_rad_per_s;
+    m.commanded_rate_rad_per_s = r.commanded_rad_per_s;
     m.fault_flags = 0;
     ev.push_back(Encoded(r.utime + d, channels::kTurntableState, m));
   }
