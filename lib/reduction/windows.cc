@@ -11,6 +11,9 @@ namespace samara::reduction {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Samples ahead to prefetch in the passes over a window (one cache line
+// each): the series is many megabytes, read once per window.
+constexpr size_t kPrefetchSamples = 32;
 
 // Index range [first, last) of samples with utime in [t0, t1).
 template <typename Sample>
@@ -205,6 +208,7 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   };
   auto [f, l] = range(t_start, t_limit);
   for (size_t k = f; k < l && k < n_all && s == SettleState::kSettling; ++k) {
+    if (!tach && k + kPrefetchSamples < l) __builtin_prefetch(&run.wrench[k + kPrefetchSamples]);
     judge_start(utime_at(k));
     const double v = value_at(k);
     d.AddLoad(utime_at(k), v);
@@ -498,6 +502,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     RunningStats time;
     for (size_t k = first; k < last; ++k) {
       const WrenchSample& s = run.wrench[k];
+      if (k + kPrefetchSamples < last) __builtin_prefetch(&run.wrench[k + kPrefetchSamples]);
       if (k > first && s.utime < run.wrench[k - 1].utime) return unordered;
       if (!AllFinite(s.wrench)) {
         ++invalid_rest;
@@ -550,6 +555,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
       if (!ordered_range(f, l)) return unordered;
       for (size_t k = f; k < l; ++k) {
         const WrenchSample& s = run.wrench[k];
+        if (k + kPrefetchSamples < l) __builtin_prefetch(&run.wrench[k + kPrefetchSamples]);
         if (k > f) {
           if (s.utime < run.wrench[k - 1].utime) return unordered;
           gaps.Between(run.wrench[k - 1], s);

@@ -80,6 +80,7 @@ struct Cursor {
 // layouts are checked against lcm-gen's encoder once (LayoutsMatch()).
 
 constexpr size_t kFtFixedBytes = 85;      // up to num_gauges
+constexpr size_t kPrefetchSamples = 16;
 constexpr size_t kTurntableBytes = 52;
 constexpr size_t kPowerBytes = 44;
 constexpr size_t kSupplyBytes = 58;
@@ -569,6 +570,9 @@ class Collector {
   template <typename Sample>
   void Push(std::vector<Sample>* v, const Sample& s, int series) {
     if (!v->empty() && s.utime < v->back().utime) unsorted_[series] = true;
+    // Claim the cache line a few samples ahead for writing (the series is
+    // written front to back into fresh memory).
+    if (v->size() + kPrefetchSamples < v->capacity()) __builtin_prefetch(v->data() + v->size() + kPrefetchSamples, 1);
     v->push_back(s);
   }
 
