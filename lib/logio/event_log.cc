@@ -1,6 +1,7 @@
 #include "lib/logio/event_log.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,8 +11,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 namespace samara::logio {
 namespace {
@@ -68,9 +67,9 @@ Result<std::unique_ptr<EventLogReader>> EventLogReader::Open(const std::string& 
   // of copying it through read(2). Anything else (a pipe) is streamed.
   struct stat st {};
   if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-    void* m = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, ::fileno(f), 0);
+    void* m = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ,
+                     MAP_PRIVATE | MAP_POPULATE, ::fileno(f), 0);
     if (m != MAP_FAILED) {
-
       reader->map_ = m;
       reader->map_size_ = static_cast<size_t>(st.st_size);
       reader->data_ = static_cast<const uint8_t*>(m);
@@ -216,7 +215,8 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
     }
     event->event_number = GetI64(h + 4);
     event->timestamp_us = GetI64(h + 12);
-    event->channel = std::string_view(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
+    event->channel =
+        std::string_view(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
     event->data = h + kEventHeaderBytes + channel_len;
     event->size = data_len;
     event->offset = Offset();

@@ -1,10 +1,10 @@
 #include "lib/reduction/kinds.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
-
-#include <fmt/format.h>
 
 namespace samara::reduction {
 namespace {
@@ -20,8 +20,8 @@ MeanAndSd Scaled(const MeanAndSd& x, double factor) {
 }
 
 std::string GroupOf(const MeasureWindow& w) {
-  return fmt::format("{} at {:.6g} rad/s, {:.6g} V", w.marker.config, w.marker.setpoint_rate_rad_per_s,
-                     w.marker.setpoint_voltage_V);
+  return fmt::format("{} at {:.6g} rad/s, {:.6g} V", w.marker.config,
+                     w.marker.setpoint_rate_rad_per_s, w.marker.setpoint_voltage_V);
 }
 
 double Median(std::vector<double> v) {
@@ -72,7 +72,8 @@ std::string NeedsCellAndRate(const MeasureWindow& w, const KindOptions& opt) {
   if (!w.unusable.empty()) return w.unusable;
   if (!w.wrench[0].ok()) return "no load-cell samples in the window";
   if (w.rate_count.n < opt.min_rate_samples) {
-    return fmt::format("{} turntable samples in the window (need {})", w.rate_count.n, opt.min_rate_samples);
+    return fmt::format("{} turntable samples in the window (need {})", w.rate_count.n,
+                       opt.min_rate_samples);
   }
   return "";
 }
@@ -81,9 +82,12 @@ std::string NeedsCellAndRate(const MeasureWindow& w, const KindOptions& opt) {
 
 const char* ElectricalSourceName(ElectricalSource s) {
   switch (s) {
-    case ElectricalSource::kPowerSensor: return "power sensor";
-    case ElectricalSource::kSupply: return "supply";
-    case ElectricalSource::kSetpoint: return "setpoint";
+    case ElectricalSource::kPowerSensor:
+      return "power sensor";
+    case ElectricalSource::kSupply:
+      return "supply";
+    case ElectricalSource::kSetpoint:
+      return "setpoint";
   }
   return "?";
 }
@@ -113,8 +117,9 @@ std::vector<OutlierFlag> FlagRepeatOutliers(const std::vector<RepeatValue>& valu
       const double d = std::abs(values[i].value - median);
       if (d > limit) {
         flags[i].outlier = true;
-        flags[i].note = fmt::format("{:.4g} is {:.3g} from the median {:.4g} of {} repeats ({}; limit {:.3g})",
-                                    values[i].value, d, median, members.size(), group, limit);
+        flags[i].note =
+            fmt::format("{:.4g} is {:.3g} from the median {:.4g} of {} repeats ({}; limit {:.3g})",
+                        values[i].value, d, median, members.size(), group, limit);
       }
     }
   }
@@ -157,7 +162,8 @@ KindReduction<TarePoint> ReduceTare(const RunWindows& run, const LoadCellGeometr
     p.torque_Nm = Scaled(w.wrench[kTz], g.torque_sign);
     out.points.push_back(p);
   }
-  FlagOutliers(run, &out.points, opt.outlier_sigmas, [](const TarePoint& p) { return p.torque_Nm; });
+  FlagOutliers(run, &out.points, opt.outlier_sigmas,
+               [](const TarePoint& p) { return p.torque_Nm; });
   return out;
 }
 
@@ -175,7 +181,9 @@ KindReduction<MotorPoint> ReduceMotor(const RunWindows& run, const KindOptions& 
     }
     Electrical e = ElectricalOf(w);
     if (e.source == ElectricalSource::kSetpoint) {
-      out.skipped.push_back({k, "no power-sensor or supply readings in the window: the motor sweep needs the current"});
+      out.skipped.push_back(
+          {k,
+           "no power-sensor or supply readings in the window: the motor sweep needs the current"});
       continue;
     }
     MotorPoint p;
@@ -186,17 +194,20 @@ KindReduction<MotorPoint> ReduceMotor(const RunWindows& run, const KindOptions& 
     p.source = e.source;
     out.points.push_back(p);
   }
-  FlagOutliers(run, &out.points, opt.outlier_sigmas, [](const MotorPoint& p) { return p.omega_rad_per_s; });
+  FlagOutliers(run, &out.points, opt.outlier_sigmas,
+               [](const MotorPoint& p) { return p.omega_rad_per_s; });
   return out;
 }
 
 Result<KindReduction<PropPoint>> ReduceProp(const RunWindows& run, const LoadCellGeometry& g,
                                             const PropSettings& prop, const KindOptions& opt) {
   if (!(prop.arm_m > 0.0) || !std::isfinite(prop.arm_m)) {
-    return OutOfRangeError(fmt::format("propeller radius on the turntable r_m must be positive, got {}", prop.arm_m));
+    return OutOfRangeError(
+        fmt::format("propeller radius on the turntable r_m must be positive, got {}", prop.arm_m));
   }
   if (!std::isfinite(prop.k_d_N_m_s2)) {
-    return OutOfRangeError(fmt::format("platform drag k_d must be finite, got {}", prop.k_d_N_m_s2));
+    return OutOfRangeError(
+        fmt::format("platform drag k_d must be finite, got {}", prop.k_d_N_m_s2));
   }
   KindReduction<PropPoint> out;
   for (size_t k = 0; k < run.windows.size(); ++k) {
@@ -220,7 +231,8 @@ Result<KindReduction<PropPoint>> ReduceProp(const RunWindows& run, const LoadCel
     // At rest (setpoint 0, the encoder's mean within kAtRest of it) the
     // free stream is 0, not the sign of the encoder's noise: sysid prop
     // rightly refuses a negative v_s.
-    const bool at_rest = w.marker.setpoint_rate_rad_per_s == 0.0 && std::abs(omega) <= kAtRest_rad_per_s;
+    const bool at_rest =
+        w.marker.setpoint_rate_rad_per_s == 0.0 && std::abs(omega) <= kAtRest_rad_per_s;
     p.v_s_m_per_s = at_rest ? 0.0 : omega * prop.arm_m;
     p.torque_Nm = Scaled(w.wrench[kTz], g.torque_sign);
     // τ_z = 2 r_m t_p − k_d Ω²; Ω² of the window ≈ mean² + var (the
@@ -250,7 +262,8 @@ KindReduction<HilTrial> ReduceHil(const RunWindows& run, const LoadCellGeometry&
       continue;
     }
     if (!w.wrench[0].ok()) {
-      out.skipped.push_back({k, "no load-cell samples in the window: the flight condition needs Fz and Tz"});
+      out.skipped.push_back(
+          {k, "no load-cell samples in the window: the flight condition needs Fz and Tz"});
       continue;
     }
     HilTrial t;

@@ -3,7 +3,8 @@
 // identification reads (CLI.md):
 //
 //   wing   thrust = thrust_sign·T_axis / arm, torque = torque_sign·Tz,
-//          against the turntable Ω                → sysid ctcq (config,wing,beta_deg,omega,thrust,torque)
+//          against the turntable Ω                → sysid ctcq
+//          (config,wing,beta_deg,omega,thrust,torque)
 //   tare   τ_z = torque_sign·Tz against Ω, spun without propellers
 //                                                 → sysid tare (omega,torque)
 //   motor  u_m and current from the power sensor (else the supply's own
@@ -33,7 +34,7 @@
 namespace samara::reduction {
 
 struct KindOptions {
-  int min_rate_samples = 3;   // turntable states in a window
+  int min_rate_samples = 3;  // turntable states in a window
   double outlier_sigmas = 4.0;
 };
 
@@ -108,13 +109,14 @@ KindReduction<TarePoint> ReduceTare(const RunWindows& run, const LoadCellGeometr
 KindReduction<MotorPoint> ReduceMotor(const RunWindows& run, const KindOptions& options = {});
 
 struct PropSettings {
-  double arm_m = 0.0;              // r_m: the propellers' radius on the turntable [m]
-  double k_d_N_m_s2 = 0.0;         // platform drag, from the tare of the same campaign
+  double arm_m = 0.0;       // r_m: the propellers' radius on the turntable [m]
+  double k_d_N_m_s2 = 0.0;  // platform drag, from the tare of the same campaign
 };
 // The powered windows of a prop run (IsTareWindow ones are the tare's).
 // kOutOfRange for a non-positive or non-finite r_m, a non-finite k_d.
 Result<KindReduction<PropPoint>> ReduceProp(const RunWindows& run, const LoadCellGeometry& geometry,
-                                            const PropSettings& prop, const KindOptions& options = {});
+                                            const PropSettings& prop,
+                                            const KindOptions& options = {});
 KindReduction<HilTrial> ReduceHil(const RunWindows& run, const LoadCellGeometry& geometry,
                                   const KindOptions& options = {});
 
@@ -129,6 +131,7 @@ struct OutlierFlag {
   bool outlier = false;
   std::string note;
 };
-std::vector<OutlierFlag> FlagRepeatOutliers(const std::vector<RepeatValue>& values, double sigmas = 4.0);
+std::vector<OutlierFlag> FlagRepeatOutliers(const std::vector<RepeatValue>& values,
+                                            double sigmas = 4.0);
 
 }  // namespace samara::reduction

@@ -74,9 +74,9 @@ struct PhaseMarker {
   double setpoint_rate_rad_per_s = 0.0;
   double setpoint_voltage_V = std::numeric_limits<double>::quiet_NaN();  // NaN: supply off
   Phase phase = Phase::kRest;
-  int64_t session_id = 0;  // 0: unknown
+  int64_t session_id = 0;                                                // 0: unknown
   double planned_duration_s = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
-  int planned_steps = 0;   // 0: unknown
+  int planned_steps = 0;                                                 // 0: unknown
 };
 
 // One run's series, each in sample-time order.

@@ -1,9 +1,9 @@
 #include "lib/reduction/settle_detector.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace samara::reduction {
 namespace {
@@ -24,11 +24,13 @@ Status ValidateSettleCriteria(const SettleCriteria& c) {
       {"min_settle_s", c.min_settle_s}};
   for (const auto& [name, v] : nonnegative) {
     if (!(v >= 0.0) || !std::isfinite(v)) {
-      return InvalidArgumentError(fmt::format("settle criteria: {} must be finite and ≥ 0, got {}", name, v));
+      return InvalidArgumentError(
+          fmt::format("settle criteria: {} must be finite and ≥ 0, got {}", name, v));
     }
   }
   if (!(c.timeout_s > 0.0) || !std::isfinite(c.timeout_s)) {
-    return InvalidArgumentError(fmt::format("settle criteria: timeout_s must be positive, got {}", c.timeout_s));
+    return InvalidArgumentError(
+        fmt::format("settle criteria: timeout_s must be positive, got {}", c.timeout_s));
   }
   if (c.min_load_samples < 2) {
     return InvalidArgumentError("settle criteria: min_load_samples must be at least 2");
@@ -38,9 +40,12 @@ Status ValidateSettleCriteria(const SettleCriteria& c) {
 
 const char* SettleStateName(SettleState s) {
   switch (s) {
-    case SettleState::kSettling: return "settling";
-    case SettleState::kSettled: return "settled";
-    case SettleState::kTimedOut: return "timed out";
+    case SettleState::kSettling:
+      return "settling";
+    case SettleState::kSettled:
+      return "settled";
+    case SettleState::kTimedOut:
+      return "timed out";
   }
   return "?";
 }
@@ -137,11 +142,12 @@ SettleState SettleDetector::Update(int64_t now) {
     if (diag_.load_evaluated) {
       const double m_recent = recent_sums_.Mean();
       const double m_older = older_sums_.Mean();
-      const double se = std::sqrt(recent_sums_.Var() / recent_sums_.n + older_sums_.Var() / older_sums_.n);
+      const double se =
+          std::sqrt(recent_sums_.Var() / recent_sums_.n + older_sums_.Var() / older_sums_.n);
       diag_.load_drift = std::abs(m_recent - m_older);
-      diag_.load_tolerance = std::max({c_.load_drift_tolerance,
-                                       c_.load_drift_fraction * std::abs(m_recent + offset_),
-                                       c_.load_drift_sigmas * se});
+      diag_.load_tolerance =
+          std::max({c_.load_drift_tolerance, c_.load_drift_fraction * std::abs(m_recent + offset_),
+                    c_.load_drift_sigmas * se});
       diag_.load_ok = diag_.load_drift <= diag_.load_tolerance;
     } else {
       diag_.load_ok = false;
@@ -176,8 +182,8 @@ std::string SettleDetector::Describe() const {
   if (!diag_.load_ok) {
     if (!why.empty()) why += "; ";
     why += diag_.load_evaluated
-               ? fmt::format("load moving mean drifts by {:.3g} (tolerance {:.3g})", diag_.load_drift,
-                             diag_.load_tolerance)
+               ? fmt::format("load moving mean drifts by {:.3g} (tolerance {:.3g})",
+                             diag_.load_drift, diag_.load_tolerance)
                : std::string("not enough load-cell samples yet");
   }
   if (state_ == SettleState::kTimedOut) {

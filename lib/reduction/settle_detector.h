@@ -37,10 +37,10 @@ struct SettleCriteria {
   double rate_window_s = 0.2;
   // Two adjacent windows of the load signal, each this long.
   double load_window_s = 1.0;
-  double load_drift_tolerance = 0.0;   // absolute, in the load signal's unit
-  double load_drift_fraction = 0.01;   // of |mean of the last window|
-  double load_drift_sigmas = 3.0;      // standard errors of the difference
-  int min_load_samples = 5;            // per window
+  double load_drift_tolerance = 0.0;  // absolute, in the load signal's unit
+  double load_drift_fraction = 0.01;  // of |mean of the last window|
+  double load_drift_sigmas = 3.0;     // standard errors of the difference
+  int min_load_samples = 5;           // per window
   // Never settled before this (e.g. the ramp); given up after this.
   double min_settle_s = 0.0;
   double timeout_s = 30.0;
@@ -77,7 +77,7 @@ class SettleDetector {
     double rate_mean_rad_per_s = 0.0;
     double rate_error_rad_per_s = 0.0;
     double rate_tolerance_rad_per_s = 0.0;
-    double load_drift = 0.0;      // |mean(last) − mean(previous)|
+    double load_drift = 0.0;  // |mean(last) − mean(previous)|
     double load_tolerance = 0.0;
     bool rate_ok = false;
     bool load_ok = false;
@@ -93,8 +93,16 @@ class SettleDetector {
   struct Sums {
     double s = 0.0, s2 = 0.0;
     int n = 0;
-    void Add(double x) { s += x; s2 += x * x; ++n; }
-    void Remove(double x) { s -= x; s2 -= x * x; --n; }
+    void Add(double x) {
+      s += x;
+      s2 += x * x;
+      ++n;
+    }
+    void Remove(double x) {
+      s -= x;
+      s2 -= x * x;
+      --n;
+    }
     double Mean() const { return s / n; }
     double Var() const;  // sample variance
   };
@@ -123,6 +131,7 @@ class SettleDetector {
 // (its torque about the horizontal axis), the vertical force for HIL, the
 // vertical torque for tare and prop; NaN for a motor sweep (feed the
 // tachometer speed or the current instead: the turntable does not move).
-double SettleSignal(const std::string& kind, const Wrench& wrench, const LoadCellGeometry& geometry);
+double SettleSignal(const std::string& kind, const Wrench& wrench,
+                    const LoadCellGeometry& geometry);
 
 }  // namespace samara::reduction

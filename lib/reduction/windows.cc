@@ -1,11 +1,11 @@
 #include "lib/reduction/windows.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <set>
-
-#include <fmt/format.h>
 
 namespace samara::reduction {
 namespace {
@@ -152,7 +152,8 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   const double settle_s = (t_measure - t_start) * 1e-6;
   if (c.load_window_s > 0.0) c.load_window_s = std::min(c.load_window_s, settle_s / 2.0);
   if (c.rate_window_s > 0.0) c.rate_window_s = std::min(c.rate_window_s, settle_s / 5.0);
-  if (!(c.load_window_s > 0.0) && opt.settle.load_window_s > 0.0) return;  // no settle phase to judge
+  if (!(c.load_window_s > 0.0) && opt.settle.load_window_s > 0.0)
+    return;  // no settle phase to judge
   const int64_t timeout_us = static_cast<int64_t>(std::llround(c.timeout_s * 1e6));
   const int64_t t_limit = std::min(w->end_utime, t_start + timeout_us + 1);
   const std::string& kind = w->marker.kind;
@@ -170,7 +171,8 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
       e[a] = 1.0;
       unit[a] = SettleSignal(kind, e, opt.geometry);
     }
-    axis = static_cast<int>(std::find_if(unit.begin(), unit.end(), [](double u) { return u != 0.0; }) - unit.begin());
+    axis = static_cast<int>(
+        std::find_if(unit.begin(), unit.end(), [](double u) { return u != 0.0; }) - unit.begin());
     if (axis == 6) return;
     sign = unit[axis];
   }
@@ -181,7 +183,9 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
     if (tach) return run.tach[k].value;
     const WrenchSample& ws = run.wrench[k];
     if (ws.utime >= piece.until || ws.utime < piece.from) piece = bias.PieceAt(ws.utime);
-    return sign * (ws.wrench[axis] - (piece.at[axis] + piece.slope_per_us[axis] * static_cast<double>(ws.utime - piece.from)));
+    return sign *
+           (ws.wrench[axis] - (piece.at[axis] + piece.slope_per_us[axis] *
+                                                    static_cast<double>(ws.utime - piece.from)));
   };
   auto range = [&](int64_t t0, int64_t t1) {
     return tach ? Range(run.tach, t0, t1) : Range(run.wrench, t0, t1);
@@ -195,7 +199,8 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   SettleState at_start = SettleState::kSettling;
   std::string note_at_start;
   auto evaluate = [&](int64_t t) {
-    for (; ri < rl && run.rate[ri].utime <= t; ++ri) d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
+    for (; ri < rl && run.rate[ri].utime <= t; ++ri)
+      d.AddRate(run.rate[ri].utime, run.rate[ri].rate_rad_per_s);
     s = d.Update(t);
   };
   auto judge_start = [&](int64_t t) {  // before the first sample of the window
@@ -246,22 +251,26 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   const double into_s = (d.decided_utime() - t_measure) * 1e-6;
   if (b.n < 2) {
     w->settle = SettleState::kSettling;
-    w->settle_note = fmt::format("settled only {:.2f} s into the window ({} at its start)", into_s, note_at_start);
+    w->settle_note = fmt::format("settled only {:.2f} s into the window ({} at its start)", into_s,
+                                 note_at_start);
     return;
   }
   const double shift = std::abs(a.mean - b.mean);
-  const double tolerance = std::max({c.load_drift_tolerance, c.load_drift_fraction * std::abs(b.mean),
-                                     c.load_drift_sigmas * a.se()});
+  const double tolerance =
+      std::max({c.load_drift_tolerance, c.load_drift_fraction * std::abs(b.mean),
+                c.load_drift_sigmas * a.se()});
   if (shift <= tolerance) {
     w->settle = SettleState::kSettled;
-    w->settle_note = fmt::format("settled {:.2f} s into the window; its start moves the mean by only {:.3g} "
-                                 "(tolerance {:.3g})",
-                                 into_s, shift, tolerance);
+    w->settle_note = fmt::format(
+        "settled {:.2f} s into the window; its start moves the mean by only {:.3g} "
+        "(tolerance {:.3g})",
+        into_s, shift, tolerance);
   } else {
     w->settle = SettleState::kSettling;
-    w->settle_note = fmt::format("settled {:.2f} s into the window, and its unsettled start moves the mean by {:.3g} "
-                                 "(tolerance {:.3g}; {} at its start)",
-                                 into_s, shift, tolerance, note_at_start);
+    w->settle_note = fmt::format(
+        "settled {:.2f} s into the window, and its unsettled start moves the mean by {:.3g} "
+        "(tolerance {:.3g}; {} at its start)",
+        into_s, shift, tolerance, note_at_start);
   }
 }
 
@@ -273,7 +282,8 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
 int64_t PhaseEnd(const PhaseMarker& m, int64_t next, bool* limited = nullptr) {
   if (!std::isfinite(m.planned_duration_s) || !(m.planned_duration_s > 0.0)) return next;
   const int64_t planned = m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1e6));
-  const int64_t latest = m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1.01e6)) + 50'000;
+  const int64_t latest =
+      m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1.01e6)) + 50'000;
   if (next <= latest) return next;
   if (limited != nullptr) *limited = true;
   return planned;
@@ -318,33 +328,43 @@ void CutWhereTheRigLeftTheSetpoint(const RunSeries& run, int supply_channel, Mea
 
 const char* PhaseName(Phase phase) {
   switch (phase) {
-    case Phase::kRest: return "rest";
-    case Phase::kSettle: return "settle";
-    case Phase::kMeasure: return "measure";
-    case Phase::kDone: return "done";
+    case Phase::kRest:
+      return "rest";
+    case Phase::kSettle:
+      return "settle";
+    case Phase::kMeasure:
+      return "measure";
+    case Phase::kDone:
+      return "done";
   }
   return "?";
 }
 
 const char* PrimaryStreamName(PrimaryStream s) {
   switch (s) {
-    case PrimaryStream::kWrench: return "load-cell";
-    case PrimaryStream::kPower: return "power-sensor";
-    case PrimaryStream::kSupply: return "supply";
-    case PrimaryStream::kTach: return "tachometer";
+    case PrimaryStream::kWrench:
+      return "load-cell";
+    case PrimaryStream::kPower:
+      return "power-sensor";
+    case PrimaryStream::kSupply:
+      return "supply";
+    case PrimaryStream::kTach:
+      return "tachometer";
   }
   return "?";
 }
 
 Result<WrenchAxis> ParseWrenchAxis(const std::string& name) {
   std::string lower;
-  for (char c : name) lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  for (char c : name)
+    lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   for (int i = 0; i < 6; ++i) {
     std::string n = kWrenchAxisNames[i];
     n[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(n[0])));
     if (lower == n) return static_cast<WrenchAxis>(i);
   }
-  return InvalidArgumentError("unknown load-cell axis '" + name + "' (use Fx, Fy, Fz, Tx, Ty or Tz)");
+  return InvalidArgumentError("unknown load-cell axis '" + name +
+                              "' (use Fx, Fy, Fz, Tx, Ty or Tz)");
 }
 
 bool IsRunKind(const std::string& kind) {
@@ -447,7 +467,8 @@ std::string FormatSteps(const std::vector<int>& steps) {
 
 Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
                                  const WindowOptions& opt) {
-  if (run.markers.empty()) return InvalidArgumentError("no run markers: nothing says where a window starts");
+  if (run.markers.empty())
+    return InvalidArgumentError("no run markers: nothing says where a window starts");
   if (!IsTimeOrdered(run.markers)) return InvalidArgumentError("run markers are not in time order");
   // The load cell's series is most of the memory: its order is checked in
   // the passes that read it (every sample of every window and rest, and
@@ -458,12 +479,15 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
   }
   const Status unordered = InvalidArgumentError("load-cell samples are not in time order");
   auto ordered_range = [&](size_t f, size_t l) {
-    if (f > 0 && f < run.wrench.size() && run.wrench[f - 1].utime > run.wrench[f].utime) return false;
-    if (l > f && l < run.wrench.size() && run.wrench[l - 1].utime > run.wrench[l].utime) return false;
+    if (f > 0 && f < run.wrench.size() && run.wrench[f - 1].utime > run.wrench[f].utime)
+      return false;
+    if (l > f && l < run.wrench.size() && run.wrench[l - 1].utime > run.wrench[l].utime)
+      return false;
     return true;
   };
   if (!(opt.rest_use_fraction > 0.0 && opt.rest_use_fraction <= 1.0)) {
-    return OutOfRangeError(fmt::format("rest_use_fraction must be in (0, 1], got {}", opt.rest_use_fraction));
+    return OutOfRangeError(
+        fmt::format("rest_use_fraction must be in (0, 1], got {}", opt.rest_use_fraction));
   }
   if (!(opt.discard_s >= 0.0) || !std::isfinite(opt.discard_s)) {
     return OutOfRangeError(fmt::format("discard_s must be ≥ 0, got {}", opt.discard_s));
@@ -494,7 +518,8 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
   for (size_t m = 0; m < run.markers.size(); ++m) {
     if (run.markers[m].phase != Phase::kRest) continue;
     const int64_t t0 = run.markers[m].utime;
-    const int64_t t1 = PhaseEnd(run.markers[m], m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data);
+    const int64_t t1 = PhaseEnd(
+        run.markers[m], m + 1 < run.markers.size() ? run.markers[m + 1].utime : end_of_data);
     const int64_t from = t1 - static_cast<int64_t>(std::llround((t1 - t0) * opt.rest_use_fraction));
     auto [first, last] = Range(run.wrench, from, t1);
     if (!ordered_range(first, last)) return unordered;
@@ -520,7 +545,8 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     out.bias.knots.push_back(knot);
   }
   if (invalid_rest > 0) {
-    out.notes.push_back(fmt::format("{} non-finite load-cell samples in rest periods skipped", invalid_rest));
+    out.notes.push_back(
+        fmt::format("{} non-finite load-cell samples in rest periods skipped", invalid_rest));
   }
   if (out.bias.knots.empty() && !run.wrench.empty()) {
     out.notes.push_back("no rest period with load-cell samples: no bias removed");
@@ -536,7 +562,8 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     if (!opt.kind.empty() || w.marker.kind.empty()) w.marker.kind = out.kind;
     w.ended_by_marker = m + 1 < run.markers.size();
     w.start_utime = marker.utime + discard_us;
-    const int64_t end = PhaseEnd(marker, w.ended_by_marker ? run.markers[m + 1].utime : end_of_data, &w.limited_to_plan);
+    const int64_t end = PhaseEnd(marker, w.ended_by_marker ? run.markers[m + 1].utime : end_of_data,
+                                 &w.limited_to_plan);
     w.end_utime = std::max(w.start_utime, end);
     CutWhereTheRigLeftTheSetpoint(run, opt.supply_channel, &w);
     const std::string& kind = w.marker.kind;
@@ -581,13 +608,16 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
         const MeanAndSd& st = w.wrench[a];
         if (!(st.sd > 0.0)) continue;
         const double limit = opt.spike_sigmas * st.sd;
-        if (hi[a] - st.mean <= limit && st.mean - lo[a] <= limit) continue;  // none beyond the limit
+        if (hi[a] - st.mean <= limit && st.mean - lo[a] <= limit)
+          continue;  // none beyond the limit
         piece = out.bias.PieceAt(w.start_utime);
         for (size_t k = f; k < l; ++k) {
           const WrenchSample& s = run.wrench[k];
           if (!AllFinite(s.wrench)) continue;
           if (s.utime >= piece.until) piece = out.bias.PieceAt(s.utime);
-          const double x = s.wrench[a] - (piece.at[a] + piece.slope_per_us[a] * static_cast<double>(s.utime - piece.from));
+          const double x =
+              s.wrench[a] -
+              (piece.at[a] + piece.slope_per_us[a] * static_cast<double>(s.utime - piece.from));
           if (std::abs(x - st.mean) > limit) ++w.spikes;
         }
       }
@@ -665,18 +695,31 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     w.primary = PrimaryOf(kind, run);
     const StreamCount* primary = &w.wrench_count;
     switch (w.primary) {
-      case PrimaryStream::kWrench: w.primary_rate_Hz = rates.wrench_Hz; break;
-      case PrimaryStream::kPower: w.primary_rate_Hz = rates.power_Hz; primary = &w.power_count; break;
-      case PrimaryStream::kSupply: w.primary_rate_Hz = rates.supply_Hz; primary = &w.supply_count; break;
-      case PrimaryStream::kTach: w.primary_rate_Hz = rates.tach_Hz; primary = &w.tach_count; break;
+      case PrimaryStream::kWrench:
+        w.primary_rate_Hz = rates.wrench_Hz;
+        break;
+      case PrimaryStream::kPower:
+        w.primary_rate_Hz = rates.power_Hz;
+        primary = &w.power_count;
+        break;
+      case PrimaryStream::kSupply:
+        w.primary_rate_Hz = rates.supply_Hz;
+        primary = &w.supply_count;
+        break;
+      case PrimaryStream::kTach:
+        w.primary_rate_Hz = rates.tach_Hz;
+        primary = &w.tach_count;
+        break;
     }
     w.samples = primary->n;
     const double planned_s = marker.planned_duration_s - opt.discard_s;
     if (std::isfinite(marker.planned_duration_s) && marker.planned_duration_s > 0.0 &&
         std::isfinite(w.primary_rate_Hz) && w.primary_rate_Hz > 0.0) {
-      w.planned_samples = static_cast<int64_t>(std::llround(std::max(0.0, planned_s) * w.primary_rate_Hz));
+      w.planned_samples =
+          static_cast<int64_t>(std::llround(std::max(0.0, planned_s) * w.primary_rate_Hz));
       const double accounted = static_cast<double>(primary->n + primary->lost + primary->invalid);
-      w.complete = accounted >= opt.complete_fraction * static_cast<double>(w.planned_samples) - 1.0;
+      w.complete =
+          accounted >= opt.complete_fraction * static_cast<double>(w.planned_samples) - 1.0;
     } else {
       // A log from before planned durations: a window that ran until the
       // next marker is whole; one the log's end cut is not.

@@ -60,25 +60,25 @@ struct WindowOptions {
   // The run kind of every window; "" takes each marker's own (and the
   // first one's for markers without it).
   std::string kind;
-  double discard_s = 0.0;            // dropped at the start of each MEASURE window
-  double rest_use_fraction = 0.5;    // of each REST period, its end
+  double discard_s = 0.0;          // dropped at the start of each MEASURE window
+  double rest_use_fraction = 0.5;  // of each REST period, its end
   // Complete: received + lost ≥ complete_fraction × planned − 1 sample.
   double complete_fraction = 0.98;
-  int min_wrench_samples = 10;       // fewer in a window: no load-cell means from it
+  int min_wrench_samples = 10;  // fewer in a window: no load-cell means from it
   int min_rate_samples = 3;
   double spike_sigmas = 6.0;
-  int supply_channel = 1;            // the motors' supply channel
-  LoadCellGeometry geometry;         // which axis is the settle signal and is checked for spikes
+  int supply_channel = 1;     // the motors' supply channel
+  LoadCellGeometry geometry;  // which axis is the settle signal and is checked for spikes
   bool check_settle = true;
   SettleCriteria settle;
 };
 
 // One stream inside one window.
 struct StreamCount {
-  int n = 0;           // samples used
-  int64_t lost = 0;    // missing from the sequence counter inside the window
-  int invalid = 0;     // non-finite samples skipped
-  int resets = 0;      // counter jumps that are no loss (a device restart)
+  int n = 0;         // samples used
+  int64_t lost = 0;  // missing from the sequence counter inside the window
+  int invalid = 0;   // non-finite samples skipped
+  int resets = 0;    // counter jumps that are no loss (a device restart)
 };
 
 // A load-cell mean over a REST period: one knot of the bias line.
@@ -109,16 +109,16 @@ struct BiasModel {
   };
   Piece PieceAt(int64_t utime) const;
   bool drift_available() const { return knots.size() >= 2; }
-  Wrench Drift() const;       // last knot − first knot
-  Wrench DriftPerS() const;   // Drift() / their time apart
+  Wrench Drift() const;      // last knot − first knot
+  Wrench DriftPerS() const;  // Drift() / their time apart
 };
 
 enum class PrimaryStream { kWrench, kPower, kSupply, kTach };
 const char* PrimaryStreamName(PrimaryStream s);
 
 struct MeasureWindow {
-  PhaseMarker marker;            // the MEASURE marker (step, kind, config, setpoints, plan)
-  int64_t start_utime = 0;       // after discard_s
+  PhaseMarker marker;       // the MEASURE marker (step, kind, config, setpoints, plan)
+  int64_t start_utime = 0;  // after discard_s
   int64_t end_utime = 0;
   bool ended_by_marker = false;  // false: the log ends inside the window
   bool limited_to_plan = false;  // the next marker is missing: ended at the planned duration
@@ -145,7 +145,8 @@ struct MeasureWindow {
 
   bool settle_checked = false;
   SettleState settle = SettleState::kSettling;  // at the window's start
-  double settle_time_s = std::numeric_limits<double>::quiet_NaN();  // from SETTLE start, when it settled
+  double settle_time_s =
+      std::numeric_limits<double>::quiet_NaN();  // from SETTLE start, when it settled
   std::string settle_note;
 
   double duration_s() const { return (end_utime - start_utime) * 1e-6; }
@@ -154,12 +155,12 @@ struct MeasureWindow {
 struct RunWindows {
   std::vector<MeasureWindow> windows;  // one per MEASURE marker, in order
   BiasModel bias;
-  int planned_steps = 0;            // 0: unknown
-  std::vector<int> missing_steps;   // planned steps with no MEASURE window
-  bool finished = false;            // a DONE marker was seen
-  std::string kind;                 // of the markers ("" when they predate it)
-  StreamRates rates;                // used for the planned counts
-  std::vector<std::string> notes;   // what was skipped and why
+  int planned_steps = 0;           // 0: unknown
+  std::vector<int> missing_steps;  // planned steps with no MEASURE window
+  bool finished = false;           // a DONE marker was seen
+  std::string kind;                // of the markers ("" when they predate it)
+  StreamRates rates;               // used for the planned counts
+  std::vector<std::string> notes;  // what was skipped and why
 };
 
 // Markers must be in time order; samples in time order per series. Errors

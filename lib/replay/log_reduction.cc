@@ -1,10 +1,10 @@
 #include "lib/replay/log_reduction.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "lib/replay/rig_settings.h"
 #include "lib/sysid/platform_drag_fit.h"
@@ -36,7 +36,8 @@ size_t LogReduction::PointCount(const std::string& k) const {
 
 Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptions& opt) {
   if (opt.kind && !reduction::IsRunKind(*opt.kind)) {
-    return InvalidArgumentError(fmt::format("unknown run kind '{}' (use wing, tare, motor, prop or hil)", *opt.kind));
+    return InvalidArgumentError(
+        fmt::format("unknown run kind '{}' (use wing, tare, motor, prop or hil)", *opt.kind));
   }
   LogReduction out;
   std::set<std::string> kinds;
@@ -44,11 +45,12 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
   for (size_t r = 0; r < log.runs.size(); ++r) {
     const RecordedRun& run = log.runs[r];
     if (run.series.markers.empty()) {
-      out.notes.push_back(fmt::format(
-          "no run markers in the log ({} load-cell, {} turntable, {} power, {} supply, {} tachometer samples): "
-          "nothing says where a window starts",
-          run.series.wrench.size(), run.series.rate.size(), run.series.power.size(), run.series.supply.size(),
-          run.series.tach.size()));
+      out.notes.push_back(
+          fmt::format("no run markers in the log ({} load-cell, {} turntable, {} power, {} supply, "
+                      "{} tachometer samples): "
+                      "nothing says where a window starts",
+                      run.series.wrench.size(), run.series.rate.size(), run.series.power.size(),
+                      run.series.supply.size(), run.series.tach.size()));
       continue;
     }
     RunReduction rr;
@@ -58,8 +60,9 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
       rr.kind_source = "--kind";
     } else if (!run.kind.empty()) {
       if (!reduction::IsRunKind(run.kind)) {
-        return InvalidArgumentError(fmt::format("{}: run {} ({}): markers name an unknown kind '{}'; give --kind",
-                                                log.path, r, run.config, run.kind));
+        return InvalidArgumentError(
+            fmt::format("{}: run {} ({}): markers name an unknown kind '{}'; give --kind", log.path,
+                        r, run.config, run.kind));
       }
       rr.kind = run.kind;
       rr.kind_source = "markers";
@@ -79,23 +82,27 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
       rr.geometry = *rig.geometry;
       rr.geometry_source = run.rig_source + " " + rig.geometry_source;
     } else if (rr.kind == "wing" && (!opt.arm_m || !opt.thrust_axis)) {
-      return InvalidArgumentError(fmt::format(
-          "{}: {}: the log records no rig file with the load-cell geometry; give --arm and --thrust-axis (and the "
-          "signs if not +1)",
-          log.path, run.rig_toml.empty() ? "no rig file" : run.rig_source));
+      return InvalidArgumentError(
+          fmt::format("{}: {}: the log records no rig file with the load-cell geometry; give --arm "
+                      "and --thrust-axis (and the "
+                      "signs if not +1)",
+                      log.path, run.rig_toml.empty() ? "no rig file" : run.rig_source));
     } else {
       rr.geometry_source = "options";
       if (rr.kind != "wing" && rr.kind != "motor" && !opt.torque_sign) {
-        out.notes.push_back(fmt::format("run {}: no load-cell geometry in the log: torque sign +1 assumed", r));
+        out.notes.push_back(
+            fmt::format("run {}: no load-cell geometry in the log: torque sign +1 assumed", r));
       }
     }
     if (opt.arm_m) rr.geometry.arm_m = *opt.arm_m;
     if (opt.thrust_axis) rr.geometry.thrust_axis = *opt.thrust_axis;
     if (opt.thrust_sign) rr.geometry.thrust_sign = *opt.thrust_sign;
     if (opt.torque_sign) rr.geometry.torque_sign = *opt.torque_sign;
-    if (opt.arm_m || opt.thrust_axis || opt.thrust_sign || opt.torque_sign) rr.geometry_source += " and options";
+    if (opt.arm_m || opt.thrust_axis || opt.thrust_sign || opt.torque_sign)
+      rr.geometry_source += " and options";
     if (!(rr.geometry.arm_m > 0.0) || !std::isfinite(rr.geometry.arm_m)) {
-      return OutOfRangeError(fmt::format("load-cell arm must be positive, got {}", rr.geometry.arm_m));
+      return OutOfRangeError(
+          fmt::format("load-cell arm must be positive, got {}", rr.geometry.arm_m));
     }
     rr.propeller_arm_m = opt.propeller_arm_m ? opt.propeller_arm_m : rig.propeller_arm_m;
 
@@ -108,12 +115,16 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
     const reduction::StreamRates rates =
         reduction::MergeStreamRates(rig.rates, reduction::EstimateStreamRates(series));
     auto windows = reduction::ReduceWindows(series, rates, wopt);
-    if (!windows.ok()) return InvalidArgumentError(fmt::format("{}: run {}: {}", log.path, r, windows.status().message()));
+    if (!windows.ok())
+      return InvalidArgumentError(
+          fmt::format("{}: run {}: {}", log.path, r, windows.status().message()));
     rr.windows = std::move(*windows);
-    for (const std::string& n : rr.windows.notes) out.notes.push_back(fmt::format("run {}: {}", r, n));
+    for (const std::string& n : rr.windows.notes)
+      out.notes.push_back(fmt::format("run {}: {}", r, n));
 
     if (rr.kind == "wing") rr.wing = reduction::ReduceWing(rr.windows, rr.geometry, opt.kinds);
-    if (rr.kind == "tare" || rr.kind == "prop") rr.tare = reduction::ReduceTare(rr.windows, rr.geometry, opt.kinds);
+    if (rr.kind == "tare" || rr.kind == "prop")
+      rr.tare = reduction::ReduceTare(rr.windows, rr.geometry, opt.kinds);
     if (rr.kind == "motor") rr.motor = reduction::ReduceMotor(rr.windows, opt.kinds);
     if (rr.kind == "hil") rr.hil = reduction::ReduceHil(rr.windows, rr.geometry, opt.kinds);
     kinds.insert(rr.kind);
@@ -128,9 +139,10 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
   } else if (kinds == std::set<std::string>{"tare", "prop"}) {
     out.kind = "prop";
   } else if (kinds.size() > 1) {
-    return InvalidArgumentError(fmt::format("{}: the log holds {} runs, whose points do not share one file; "
-                                            "choose one with --kind",
-                                            log.path, JoinKinds(kinds)));
+    return InvalidArgumentError(
+        fmt::format("{}: the log holds {} runs, whose points do not share one file; "
+                    "choose one with --kind",
+                    log.path, JoinKinds(kinds)));
   } else {
     out.kind = "wing";
   }
@@ -143,14 +155,16 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
       std::vector<sysid::TarePoint> tare;
       for (const RunReduction& rr : out.runs) {
         for (const auto& p : rr.tare.points) {
-          if (rr.windows.windows[p.window].complete) tare.push_back({p.omega_rad_per_s.mean, p.torque_Nm.mean});
+          if (rr.windows.windows[p.window].complete)
+            tare.push_back({p.omega_rad_per_s.mean, p.torque_Nm.mean});
         }
       }
       if (tare.size() < 2) {
-        return InvalidArgumentError(fmt::format(
-            "{}: a prop run needs the platform drag k_d: the log has {} complete tare window{} (spins with the "
-            "supply off); give --k-d (from `samara sysid tare` on the campaign's tare)",
-            log.path, tare.size(), tare.size() == 1 ? "" : "s"));
+        return InvalidArgumentError(
+            fmt::format("{}: a prop run needs the platform drag k_d: the log has {} complete tare "
+                        "window{} (spins with the "
+                        "supply off); give --k-d (from `samara sysid tare` on the campaign's tare)",
+                        log.path, tare.size(), tare.size() == 1 ? "" : "s"));
       }
       auto fit = sysid::FitPlatformDrag(tare);
       if (!fit.ok()) {
@@ -163,13 +177,14 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
     for (RunReduction& rr : out.runs) {
       if (rr.kind != "prop") continue;
       if (!rr.propeller_arm_m) {
-        return InvalidArgumentError(fmt::format(
-            "{}: run {}: the log's rig file gives no propeller radius r_m ([sim.propeller] or [propeller] r_m); "
-            "give --r-m",
-            log.path, rr.run));
+        return InvalidArgumentError(
+            fmt::format("{}: run {}: the log's rig file gives no propeller radius r_m "
+                        "([sim.propeller] or [propeller] r_m); "
+                        "give --r-m",
+                        log.path, rr.run));
       }
-      auto prop = reduction::ReduceProp(rr.windows, rr.geometry, {*rr.propeller_arm_m, out.k_d->k_d_N_m_s2},
-                                        opt.kinds);
+      auto prop = reduction::ReduceProp(rr.windows, rr.geometry,
+                                        {*rr.propeller_arm_m, out.k_d->k_d_N_m_s2}, opt.kinds);
       if (!prop.ok()) return InvalidArgumentError(log.path + ": " + prop.status().message());
       rr.prop = std::move(*prop);
     }
@@ -204,7 +219,8 @@ std::string DescribeNoData(const RecordedLog& log, const LogReduction& red) {
   std::string s = fmt::format("{}: no complete measurement window", log.path);
   if (log.read.events == 0) return s + ": the log holds no events (nothing was recorded)";
   std::vector<std::string> parts;
-  for (const ChannelCount& c : log.channels) parts.push_back(fmt::format("{} {}", c.events, c.channel));
+  for (const ChannelCount& c : log.channels)
+    parts.push_back(fmt::format("{} {}", c.events, c.channel));
   s += fmt::format(" in {} events (", log.read.events);
   for (size_t i = 0; i < parts.size(); ++i) s += (i ? ", " : "") + parts[i];
   s += ")";
@@ -214,8 +230,8 @@ std::string DescribeNoData(const RecordedLog& log, const LogReduction& red) {
   for (const RunReduction& rr : red.runs) {
     const reduction::RunWindows& w = rr.windows;
     const RecordedRun& run = log.runs[rr.run];
-    s += fmt::format("; run {} ({} {}, {} markers{}):", rr.run, rr.kind, run.config, run.series.markers.size(),
-                     w.finished ? "" : ", no DONE marker");
+    s += fmt::format("; run {} ({} {}, {} markers{}):", rr.run, rr.kind, run.config,
+                     run.series.markers.size(), w.finished ? "" : ", no DONE marker");
     if (w.windows.empty()) s += " no MEASURE phase";
     for (const MeasureWindow& m : w.windows) {
       s += fmt::format(" step {}:", m.marker.step);
@@ -235,11 +251,14 @@ std::string DescribeNoData(const RecordedLog& log, const LogReduction& red) {
       s += ";";
     }
     if (!w.missing_steps.empty()) {
-      s += fmt::format(" steps {} of {} not in the log;", reduction::FormatSteps(w.missing_steps), w.planned_steps);
+      s += fmt::format(" steps {} of {} not in the log;", reduction::FormatSteps(w.missing_steps),
+                       w.planned_steps);
     }
-    for (const auto* kr : {&rr.wing.skipped, &rr.tare.skipped, &rr.motor.skipped, &rr.prop.skipped, &rr.hil.skipped}) {
+    for (const auto* kr : {&rr.wing.skipped, &rr.tare.skipped, &rr.motor.skipped, &rr.prop.skipped,
+                           &rr.hil.skipped}) {
       for (const reduction::SkippedWindow& sk : *kr) {
-        if (w.windows[sk.window].unusable.empty()) s += fmt::format(" step {}: {};", w.windows[sk.window].marker.step, sk.reason);
+        if (w.windows[sk.window].unusable.empty())
+          s += fmt::format(" step {}: {};", w.windows[sk.window].marker.step, sk.reason);
       }
     }
   }

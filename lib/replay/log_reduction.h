@@ -36,15 +36,16 @@ struct ReduceOptions {
 };
 
 struct RunReduction {
-  size_t run = 0;             // index into RecordedLog::runs
-  std::string kind;           // the reduction applied
-  std::string kind_source;    // "markers", "--kind", "markers predate kind: wing"
+  size_t run = 0;           // index into RecordedLog::runs
+  std::string kind;         // the reduction applied
+  std::string kind_source;  // "markers", "--kind", "markers predate kind: wing"
   reduction::LoadCellGeometry geometry;
   std::string geometry_source;
   std::optional<double> propeller_arm_m;
   reduction::RunWindows windows;
   reduction::KindReduction<reduction::WingPoint> wing;
-  reduction::KindReduction<reduction::TarePoint> tare;  // tare runs, and a prop run's supply-off spins
+  reduction::KindReduction<reduction::TarePoint>
+      tare;  // tare runs, and a prop run's supply-off spins
   reduction::KindReduction<reduction::MotorPoint> motor;
   reduction::KindReduction<reduction::PropPoint> prop;
   reduction::KindReduction<reduction::HilTrial> hil;
@@ -61,10 +62,10 @@ struct LogReduction {
   std::string kind;  // what the points file holds: the log's one kind (prop for tare + prop)
   std::vector<RunReduction> runs;
   std::optional<PlatformDrag> k_d;  // for prop runs
-  int windows = 0;     // MEASURE windows in all
-  int complete = 0;    // usable and complete
-  int incomplete = 0;  // usable, shorter than planned
-  int unusable = 0;    // gave no point
+  int windows = 0;                  // MEASURE windows in all
+  int complete = 0;                 // usable and complete
+  int incomplete = 0;               // usable, shorter than planned
+  int unusable = 0;                 // gave no point
   std::vector<std::string> notes;
 
   // Points of `kind` over every run (incomplete ones included).

@@ -1,5 +1,6 @@
 #include "lib/replay/recorded_run.h"
 
+#include <fmt/format.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 
@@ -11,8 +12,6 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-
-#include <fmt/format.h>
 
 #include "lcmtypes/channels.h"
 #include "lib/logio/lcm_schema.h"
@@ -79,7 +78,7 @@ struct Cursor {
 // Offsets after the 8-byte fingerprint follow the .lcm member order; the
 // layouts are checked against lcm-gen's encoder once (LayoutsMatch()).
 
-constexpr size_t kFtFixedBytes = 85;      // up to num_gauges
+constexpr size_t kFtFixedBytes = 85;  // up to num_gauges
 constexpr size_t kPrefetchSamples = 16;
 constexpr size_t kTurntableBytes = 52;
 constexpr size_t kPowerBytes = 44;
@@ -147,7 +146,8 @@ bool GenDecode(const uint8_t* d, size_t n, Msg* m) {
 bool SlowFt(const uint8_t* d, size_t n, reduction::WrenchSample* s) {
   samara::force_torque_t m;
   if (!GenDecode(d, n, &m)) return false;
-  *s = {m.utime, {m.force[0], m.force[1], m.force[2], m.torque[0], m.torque[1], m.torque[2]},
+  *s = {m.utime,
+        {m.force[0], m.force[1], m.force[2], m.torque[0], m.torque[1], m.torque[2]},
         static_cast<uint32_t>(m.sequence)};
   return true;
 }
@@ -218,8 +218,8 @@ Layouts CheckLayouts() {
     m.fault_flags = 26;
     auto b = Encode(m);
     reduction::RateSample s;
-    ok.turntable = FastTurntable(b.data(), b.size(), &s) && s.utime == 21 && s.rate_rad_per_s == 24.25 &&
-                   s.commanded_rad_per_s == 25.5;
+    ok.turntable = FastTurntable(b.data(), b.size(), &s) && s.utime == 21 &&
+                   s.rate_rad_per_s == 24.25 && s.commanded_rad_per_s == 25.5;
   }
   {
     samara::power_t m{};
@@ -364,10 +364,14 @@ bool SanitizePlan(PhaseMarker* m) {
 int64_t ScheduleKey(const PhaseMarker& m) {
   const int64_t k = m.step;
   switch (m.phase) {
-    case Phase::kRest: return m.step < 0 ? -1 : 3 * k + 2;
-    case Phase::kSettle: return 3 * k;
-    case Phase::kMeasure: return 3 * k + 1;
-    case Phase::kDone: return 3 * k + 3;
+    case Phase::kRest:
+      return m.step < 0 ? -1 : 3 * k + 2;
+    case Phase::kSettle:
+      return 3 * k;
+    case Phase::kMeasure:
+      return 3 * k + 1;
+    case Phase::kDone:
+      return 3 * k + 3;
   }
   return 0;
 }
@@ -390,7 +394,18 @@ void ReserveOnHugePages(std::vector<T>* v, size_t n) {
   if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
 }
 
-enum class Chan { kFt, kTurntable, kPower, kSupply, kTach, kMarker, kSession, kLogInfo, kNotNeeded, kForeign };
+enum class Chan {
+  kFt,
+  kTurntable,
+  kPower,
+  kSupply,
+  kTach,
+  kMarker,
+  kSession,
+  kLogInfo,
+  kNotNeeded,
+  kForeign
+};
 
 Chan Classify(std::string_view c) {
   if (c == channels::kForceTorque) return Chan::kFt;
@@ -401,8 +416,8 @@ Chan Classify(std::string_view c) {
   if (c == channels::kRunMarker) return Chan::kMarker;
   if (c == channels::kSession) return Chan::kSession;
   if (c == channels::kLogInfo) return Chan::kLogInfo;
-  if (c == channels::kTurntableCommand || c == channels::kSupplyCommand || c == channels::kDeviceStatus ||
-      c == "LCM_SELF_TEST") {
+  if (c == channels::kTurntableCommand || c == channels::kSupplyCommand ||
+      c == channels::kDeviceStatus || c == "LCM_SELF_TEST") {
     return Chan::kNotNeeded;
   }
   return Chan::kForeign;
@@ -410,15 +425,24 @@ Chan Classify(std::string_view c) {
 
 const char* TypeOf(Chan c) {
   switch (c) {
-    case Chan::kFt: return "samara.force_torque_t";
-    case Chan::kTurntable: return "samara.turntable_state_t";
-    case Chan::kPower: return "samara.power_t";
-    case Chan::kSupply: return "samara.supply_state_t";
-    case Chan::kTach: return "samara.tachometer_t";
-    case Chan::kMarker: return "samara.run_marker_t";
-    case Chan::kSession: return "samara.session_info_t";
-    case Chan::kLogInfo: return "samara.log_info_t";
-    default: return "";
+    case Chan::kFt:
+      return "samara.force_torque_t";
+    case Chan::kTurntable:
+      return "samara.turntable_state_t";
+    case Chan::kPower:
+      return "samara.power_t";
+    case Chan::kSupply:
+      return "samara.supply_state_t";
+    case Chan::kTach:
+      return "samara.tachometer_t";
+    case Chan::kMarker:
+      return "samara.run_marker_t";
+    case Chan::kSession:
+      return "samara.session_info_t";
+    case Chan::kLogInfo:
+      return "samara.log_info_t";
+    default:
+      return "";
   }
 }
 
@@ -518,13 +542,14 @@ class Collector {
         samara::log_info_t m;
         ok = GenDecode(e.data, e.size, &m);
         if (ok && !log_.log_info) {
-          log_.log_info = LogInfo{m.software_version, m.hostname, m.lcm_url, m.channel_regex,
-                                  m.rig_file_name, m.rig_file_toml};
+          log_.log_info = LogInfo{m.software_version, m.hostname,      m.lcm_url,
+                                  m.channel_regex,    m.rig_file_name, m.rig_file_toml};
         }
         break;
       }
       case Chan::kNotNeeded:
-      case Chan::kForeign: break;
+      case Chan::kForeign:
+        break;
     }
     if (!ok) ++count.undecodable;
   }
@@ -550,7 +575,8 @@ class Collector {
   }
 
   size_t ChannelIndex(std::string_view channel) {
-    if (last_ < log_.channels.size() && SameName(log_.channels[last_].channel, channel)) return last_;
+    if (last_ < log_.channels.size() && SameName(log_.channels[last_].channel, channel))
+      return last_;
     for (size_t i = 0; i < log_.channels.size(); ++i) {
       if (SameName(log_.channels[i].channel, channel)) return last_ = i;
     }
@@ -572,7 +598,8 @@ class Collector {
     if (!v->empty() && s.utime < v->back().utime) unsorted_[series] = true;
     // Claim the cache line a few samples ahead for writing (the series is
     // written front to back into fresh memory).
-    if (v->size() + kPrefetchSamples < v->capacity()) __builtin_prefetch(v->data() + v->size() + kPrefetchSamples, 1);
+    if (v->size() + kPrefetchSamples < v->capacity())
+      __builtin_prefetch(v->data() + v->size() + kPrefetchSamples, 1);
     v->push_back(s);
   }
 
@@ -610,8 +637,9 @@ std::string Hex(int64_t id) { return fmt::format("{:016x}", static_cast<uint64_t
 Status Collector::CheckSessionsDoNotInterleave(const std::string& name) const {
   std::vector<const SessionInfo*> by_start;
   for (const SessionInfo& s : log_.sessions) by_start.push_back(&s);
-  std::sort(by_start.begin(), by_start.end(),
-            [](const SessionInfo* a, const SessionInfo* b) { return a->first_event < b->first_event; });
+  std::sort(by_start.begin(), by_start.end(), [](const SessionInfo* a, const SessionInfo* b) {
+    return a->first_event < b->first_event;
+  });
   const SessionInfo* reaching = nullptr;  // the earlier session that reaches furthest
   for (const SessionInfo* s : by_start) {
     if (reaching != nullptr && s->first_event < reaching->last_event) {
@@ -633,14 +661,16 @@ Status Collector::CheckSessionsDoNotInterleave(const std::string& name) const {
         return FailedPreconditionError(fmt::format(
             "{}: run markers without a session id (step {} {} at event {}) interleave with {}: two "
             "sources published run markers on this URL — record each rig on a URL of its own",
-            name, m.marker.step, reduction::PhaseName(m.marker.phase), m.event, DescribeSession(s)));
+            name, m.marker.step, reduction::PhaseName(m.marker.phase), m.event,
+            DescribeSession(s)));
       }
     }
   }
   return Status::Ok();
 }
 
-Status Collector::SplitRuns(const std::string& name, std::vector<std::vector<const MarkerAt*>>* runs) {
+Status Collector::SplitRuns(const std::string& name,
+                            std::vector<std::vector<const MarkerAt*>>* runs) {
   int64_t last_key = 0;
   const MarkerAt* last = nullptr;
   auto same = [](const PhaseMarker& a, const PhaseMarker& b) {
@@ -765,25 +795,29 @@ Result<RecordedLog> Collector::Finish(const std::string& name, const logio::Read
   // What was skipped, and why.
   for (const ChannelCount& c : log_.channels) {
     if (c.use == ChannelCount::Use::kForeign) {
-      log_.notes.push_back(fmt::format("skipped {} events on channel '{}': not a samara channel", c.events, c.channel));
+      log_.notes.push_back(fmt::format("skipped {} events on channel '{}': not a samara channel",
+                                       c.events, c.channel));
     }
     if (c.undecodable > 0) {
-      log_.notes.push_back(fmt::format("skipped {} of {} events on {}: they do not decode as {}", c.undecodable,
-                                       c.events, c.channel, TypeOf(kinds_[&c - log_.channels.data()])));
+      log_.notes.push_back(fmt::format("skipped {} of {} events on {}: they do not decode as {}",
+                                       c.undecodable, c.events, c.channel,
+                                       TypeOf(kinds_[&c - log_.channels.data()])));
     }
   }
   if (implausible_plans_ > 0) {
-    log_.notes.push_back(fmt::format("{} run markers carry a planned duration or step count no schedule can have "
-                                     "(taken as unknown)",
-                                     implausible_plans_));
+    log_.notes.push_back(
+        fmt::format("{} run markers carry a planned duration or step count no schedule can have "
+                    "(taken as unknown)",
+                    implausible_plans_));
   }
   if (log_.duplicate_markers > 0) {
-    log_.notes.push_back(fmt::format("dropped {} run markers logged twice", log_.duplicate_markers));
+    log_.notes.push_back(
+        fmt::format("dropped {} run markers logged twice", log_.duplicate_markers));
   }
   for (const std::string& w : stats.warnings) log_.notes.push_back(w);
   if (stats.corrupt_events > stats.warnings.size()) {
-    log_.notes.push_back(fmt::format("{} corrupt stretches in all ({} bytes) skipped", stats.corrupt_events,
-                                     stats.skipped_bytes));
+    log_.notes.push_back(fmt::format("{} corrupt stretches in all ({} bytes) skipped",
+                                     stats.corrupt_events, stats.skipped_bytes));
   }
   return std::move(log_);
 }
@@ -791,10 +825,11 @@ Result<RecordedLog> Collector::Finish(const std::string& name, const logio::Read
 }  // namespace
 
 std::string DescribeSession(const SessionInfo& s) {
-  if (!s.announced) return fmt::format("session {} (named by its run markers only)", Hex(s.session_id));
+  if (!s.announced)
+    return fmt::format("session {} (named by its run markers only)", Hex(s.session_id));
   return fmt::format("session {} (samara {} of rig '{}' on host {}, pid {})", Hex(s.session_id),
-                     s.command.empty() ? "?" : s.command, s.rig_name, s.hostname.empty() ? "?" : s.hostname,
-                     s.pid);
+                     s.command.empty() ? "?" : s.command, s.rig_name,
+                     s.hostname.empty() ? "?" : s.hostname, s.pid);
 }
 
 uint64_t RecordedLog::undecodable() const {
@@ -838,7 +873,8 @@ Result<RecordedLog> ReadRecordedLog(const std::string& path) {
     return NotFoundError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   }
   if (st.st_size > 0 && !logio::LooksLikeEventLog(path)) {
-    return InvalidArgumentError(path + ": not an LCM event log (it does not start with an event's sync word)");
+    return InvalidArgumentError(
+        path + ": not an LCM event log (it does not start with an event's sync word)");
   }
   auto reader = logio::EventLogReader::Open(path);
   if (!reader.ok()) return reader.status();

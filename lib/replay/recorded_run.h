@@ -77,29 +77,29 @@ struct ChannelCount {
 
 struct RecordedRun {
   reduction::RunSeries series;
-  int64_t session_id = 0;        // 0: the markers carry none
-  int session = -1;              // index into RecordedLog::sessions, −1 if not announced
-  std::string kind;              // of its markers; "" when they predate `kind`
+  int64_t session_id = 0;  // 0: the markers carry none
+  int session = -1;        // index into RecordedLog::sessions, −1 if not announced
+  std::string kind;        // of its markers; "" when they predate `kind`
   std::string config;
-  std::string rig_toml;          // the rig file it ran with, "" when the log has none
-  std::string rig_source;        // where rig_toml came from, for messages
+  std::string rig_toml;    // the rig file it ran with, "" when the log has none
+  std::string rig_source;  // where rig_toml came from, for messages
   std::string plan_toml;
-  bool legacy_markers = false;   // markers in a layout that predates kind/session/plan
-  uint64_t first_event = 0;      // log index of its first marker
+  bool legacy_markers = false;  // markers in a layout that predates kind/session/plan
+  uint64_t first_event = 0;     // log index of its first marker
 };
 
 struct RecordedLog {
   std::string path;
   uint64_t bytes = 0;
-  logio::ReadStats read;                 // events, corrupt stretches, truncated tail, warnings
-  std::vector<ChannelCount> channels;    // in order of first appearance
+  logio::ReadStats read;               // events, corrupt stretches, truncated tail, warnings
+  std::vector<ChannelCount> channels;  // in order of first appearance
   std::vector<SessionInfo> sessions;
   std::optional<LogInfo> log_info;
   // One entry per run; a log without markers gives one run without
   // markers, holding every sample (so the caller can say what was there).
   std::vector<RecordedRun> runs;
-  uint64_t duplicate_markers = 0;        // identical markers logged twice, dropped
-  std::vector<std::string> notes;        // what was skipped and why, one line each
+  uint64_t duplicate_markers = 0;  // identical markers logged twice, dropped
+  std::vector<std::string> notes;  // what was skipped and why, one line each
 
   uint64_t undecodable() const;
   uint64_t foreign_events() const;

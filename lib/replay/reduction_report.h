@@ -12,10 +12,9 @@
 // A value that is not finite is written as an empty cell, never "nan".
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lib/common/csv_writer.h"
 #include "lib/replay/log_reduction.h"

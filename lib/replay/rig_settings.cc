@@ -4,11 +4,11 @@
 #include <toml++/toml.h>
 
 // lhs = *expr, or return expr's error.
-#define RIG_ASSIGN(lhs, expr)                   \
-  do {                                          \
-    auto rig_result_ = (expr);                  \
+#define RIG_ASSIGN(lhs, expr)                           \
+  do {                                                  \
+    auto rig_result_ = (expr);                          \
     if (!rig_result_.ok()) return rig_result_.status(); \
-    lhs = *rig_result_;                         \
+    lhs = *rig_result_;                                 \
   } while (0)
 
 namespace samara::replay {
@@ -20,12 +20,13 @@ std::string Where(const toml::node& n, const std::string& source) {
 }
 
 // A number (integer or float) at `key` of `t`, if present.
-Result<std::optional<double>> Number(const toml::table& t, const char* key, const std::string& source,
-                                     const char* table_name) {
+Result<std::optional<double>> Number(const toml::table& t, const char* key,
+                                     const std::string& source, const char* table_name) {
   const toml::node* n = t.get(key);
   if (n == nullptr) return std::optional<double>{};
   if (auto v = n->value<double>()) return std::optional<double>{*v};
-  return InvalidArgumentError(fmt::format("{}: {}.{}: expected a number", Where(*n, source), table_name, key));
+  return InvalidArgumentError(
+      fmt::format("{}: {}.{}: expected a number", Where(*n, source), table_name, key));
 }
 
 Status ReadGeometry(const toml::table& t, const std::string& source, const char* table_name,
@@ -39,10 +40,13 @@ Status ReadGeometry(const toml::table& t, const std::string& source, const char*
   if (v) g->torque_sign = *v;
   if (const toml::node* n = t.get("thrust_axis")) {
     auto s = n->value<std::string>();
-    if (!s) return InvalidArgumentError(fmt::format("{}: {}.thrust_axis: expected a string", Where(*n, source), table_name));
+    if (!s)
+      return InvalidArgumentError(
+          fmt::format("{}: {}.thrust_axis: expected a string", Where(*n, source), table_name));
     auto axis = reduction::ParseWrenchAxis(*s);
-    if (!axis.ok()) return InvalidArgumentError(fmt::format("{}: {}.thrust_axis: {}", Where(*n, source), table_name,
-                                                            axis.status().message()));
+    if (!axis.ok())
+      return InvalidArgumentError(fmt::format("{}: {}.thrust_axis: {}", Where(*n, source),
+                                              table_name, axis.status().message()));
     g->thrust_axis = *axis;
   }
   return Status::Ok();
@@ -56,8 +60,8 @@ Result<RigSettings> ParseRigSettings(std::string_view text, const std::string& s
     rig = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    return InvalidArgumentError(fmt::format("{}:{}:{}: the rig file does not parse: {}", source, b.line, b.column,
-                                            e.description()));
+    return InvalidArgumentError(fmt::format("{}:{}:{}: the rig file does not parse: {}", source,
+                                            b.line, b.column, e.description()));
   }
   RigSettings out;
   if (auto v = rig["rig"]["name"].value<std::string>()) out.name = *v;
@@ -92,9 +96,12 @@ Result<RigSettings> ParseRigSettings(std::string_view text, const std::string& s
       RIG_ASSIGN(publish, Number(*d, "publish_rate_Hz", source, table.c_str()));
       // The simulator's defaults where the file leaves the rate out; a real
       // sensor streams at its own rate (estimated from the data instead).
-      if (kind == "force_torque") out.rates.wrench_Hz = rate ? *rate : is_sim ? 1000.0 : reduction::kUnknownRate;
-      if (kind == "power") out.rates.power_Hz = rate ? *rate : is_sim ? 30.0 : reduction::kUnknownRate;
-      if (kind == "tachometer") out.rates.tach_Hz = rate ? *rate : is_sim ? 2.0 : reduction::kUnknownRate;
+      if (kind == "force_torque")
+        out.rates.wrench_Hz = rate ? *rate : is_sim ? 1000.0 : reduction::kUnknownRate;
+      if (kind == "power")
+        out.rates.power_Hz = rate ? *rate : is_sim ? 30.0 : reduction::kUnknownRate;
+      if (kind == "tachometer")
+        out.rates.tach_Hz = rate ? *rate : is_sim ? 2.0 : reduction::kUnknownRate;
       if (kind == "turntable") out.rates.rate_Hz = publish ? *publish : 50.0;
       if (kind == "supply") out.rates.supply_Hz = publish ? *publish : 5.0;
     }
@@ -103,13 +110,15 @@ Result<RigSettings> ParseRigSettings(std::string_view text, const std::string& s
   // A real rig's [propeller] table, else the simulated one (whose default
   // radius applies to any simulated propeller payload).
   for (const char* table : {"propeller", "sim.propeller"}) {
-    const toml::table* p = std::string_view(table) == "propeller" ? rig["propeller"].as_table()
-                                                                   : rig["sim"]["propeller"].as_table();
+    const toml::table* p = std::string_view(table) == "propeller"
+                               ? rig["propeller"].as_table()
+                               : rig["sim"]["propeller"].as_table();
     if (p == nullptr) continue;
     RIG_ASSIGN(out.propeller_arm_m, Number(*p, "r_m", source, table));
     if (out.propeller_arm_m) break;
   }
-  if (!out.propeller_arm_m && sim != nullptr && (*sim)["payload"].value_or(std::string("wing")) != "wing") {
+  if (!out.propeller_arm_m && sim != nullptr &&
+      (*sim)["payload"].value_or(std::string("wing")) != "wing") {
     out.propeller_arm_m = 0.247;
   }
 

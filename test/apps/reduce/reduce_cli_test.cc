@@ -3,17 +3,17 @@
 // torque per speed must come back, each kind in the columns its `sysid`
 // command reads (checked by running that command on the output), cut and
 // mixed logs flagged or refused, and bad logs get one clear message.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "lcmtypes/channels.h"
 #include "lib/bus/lcm_bus.h"
@@ -87,7 +87,7 @@ void WriteRun(const fs::path& path, bool with_rig, bool nan_sample) {
   const double omega[2] = {8.0, 20.0};
   const int64_t s = 1'000'000;
   std::vector<std::pair<int64_t, samara::run_marker_t>> markers = {
-      {0, Marker(0, -1, 0, 0)},       {1 * s, Marker(0, 0, 1, omega[0])},
+      {0, Marker(0, -1, 0, 0)},           {1 * s, Marker(0, 0, 1, omega[0])},
       {2 * s, Marker(0, 0, 2, omega[0])}, {4 * s, Marker(0, 1, 1, omega[1])},
       {5 * s, Marker(0, 1, 2, omega[1])}, {7 * s, Marker(0, 2, 0, 0)},
       {8 * s, Marker(0, 2, 3, 0)}};
@@ -99,7 +99,9 @@ void WriteRun(const fs::path& path, bool with_rig, bool nan_sample) {
       Write(w->get(), channels::kRunMarker, m.utime, m);
       ++next_marker;
     }
-    const double rate = t >= 1 * s && t < 4 * s ? omega[0] : t >= 4 * s && t < 7 * s ? omega[1] : 0.0;
+    const double rate = t >= 1 * s && t < 4 * s   ? omega[0]
+                        : t >= 4 * s && t < 7 * s ? omega[1]
+                                                  : 0.0;
     samara::force_torque_t ft{};
     ft.utime = kT0 + t;
     ft.receive_utime = ft.utime + 300;
@@ -124,7 +126,9 @@ void WriteRun(const fs::path& path, bool with_rig, bool nan_sample) {
 class ReduceCliTest : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = logio::testing::MakeTempDir("reducecli"); }
-  void TearDown() override { if (!HasFailure()) fs::remove_all(dir_); }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
   int Samara(const std::vector<std::string>& args) {
     std::vector<std::string> argv = {SAMARA_CLI_PATH};
     argv.insert(argv.end(), args.begin(), args.end());
@@ -139,7 +143,8 @@ class ReduceCliTest : public ::testing::Test {
   std::string Err() { return logio::testing::ReadText(dir_ / "err.txt"); }
   std::string P(const char* name) { return (dir_ / name).string(); }
   // Writes a synthetic run as `samara log` records a session of `samara drive`.
-  void WriteSession(const char* name, reduction::RunSeries s, const std::string& rig_toml, int64_t id = 0x51) {
+  void WriteSession(const char* name, reduction::RunSeries s, const std::string& rig_toml,
+                    int64_t id = 0x51) {
     for (auto& m : s.markers) m.session_id = id;
     auto session = replay::testing::Session(id, "rig", rig_toml);
     WriteLog(P(name), EventsOf(s, {&session}));
@@ -149,7 +154,8 @@ class ReduceCliTest : public ::testing::Test {
 
 TEST_F(ReduceCliTest, RecoversThrustAndTorqueOfEachMeasuredSpeed) {
   WriteRun(dir_ / "run.lcm", /*with_rig=*/true, /*nan_sample=*/false);
-  ASSERT_EQ(Run({(dir_ / "run.lcm").string(), "--out", (dir_ / "points.csv").string()}), 0) << Err();
+  ASSERT_EQ(Run({(dir_ / "run.lcm").string(), "--out", (dir_ / "points.csv").string()}), 0)
+      << Err();
   auto table = CsvTable::ReadFile((dir_ / "points.csv").string());
   ASSERT_TRUE(table.ok()) << table.status().ToString();
   ASSERT_EQ(table->num_rows(), 2u);
@@ -194,7 +200,8 @@ TEST_F(ReduceCliTest, GeometryFromFlagsWhenTheLogHasNoRigFile) {
 TEST_F(ReduceCliTest, NonFiniteSampleIsSkippedAndReported) {
   WriteRun(dir_ / "run.lcm", /*with_rig=*/true, /*nan_sample=*/true);
   ASSERT_EQ(Run({(dir_ / "run.lcm").string(), "--out", (dir_ / "p.csv").string()}), 0) << Err();
-  EXPECT_NE(Err().find("step 0 (w2_b30): 1 non-finite samples skipped"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("step 0 (w2_b30): 1 non-finite samples skipped"), std::string::npos)
+      << Err();
   auto table = CsvTable::ReadFile(P("p.csv"));
   ASSERT_TRUE(table.ok());
   EXPECT_TRUE(table->RequireColumn("torque", ColumnCheck::kFinite).ok());
@@ -228,14 +235,19 @@ TEST_F(ReduceCliTest, TwoRigsOnOneLogAreRefusedNamingBoth) {
   b.session_id = 0x2222;
   b.seed = 8;
   auto ra = MakeRun(a), rb = MakeRun(b);
-  auto sa = replay::testing::Session(0x1111, "sim_wing", replay::testing::SimRig("sim_wing"), "hostA", 11);
-  auto sb = replay::testing::Session(0x2222, "sim_hil", replay::testing::SimRig("sim_hil"), "hostB", 22);
-  WriteLog(P("two.lcm"), replay::testing::Merge(EventsOf(ra.series, {&sa}), EventsOf(rb.series, {&sb, 900})));
+  auto sa = replay::testing::Session(0x1111, "sim_wing", replay::testing::SimRig("sim_wing"),
+                                     "hostA", 11);
+  auto sb =
+      replay::testing::Session(0x2222, "sim_hil", replay::testing::SimRig("sim_hil"), "hostB", 22);
+  WriteLog(P("two.lcm"),
+           replay::testing::Merge(EventsOf(ra.series, {&sa}), EventsOf(rb.series, {&sb, 900})));
   EXPECT_EQ(Run({P("two.lcm"), "--out", P("p.csv")}), 1);
   EXPECT_NE(Err().find("two sources"), std::string::npos) << Err();
-  EXPECT_NE(Err().find("0000000000001111 (samara drive of rig 'sim_wing' on host hostA, pid 11)"), std::string::npos)
+  EXPECT_NE(Err().find("0000000000001111 (samara drive of rig 'sim_wing' on host hostA, pid 11)"),
+            std::string::npos)
       << Err();
-  EXPECT_NE(Err().find("0000000000002222 (samara drive of rig 'sim_hil' on host hostB, pid 22)"), std::string::npos)
+  EXPECT_NE(Err().find("0000000000002222 (samara drive of rig 'sim_hil' on host hostB, pid 22)"),
+            std::string::npos)
       << Err();
   EXPECT_FALSE(fs::exists(P("p.csv")));
 
@@ -260,11 +272,14 @@ TEST_F(ReduceCliTest, CtrlCMidStepMarksTheWindowIncompleteAndNamesTheMissingStep
   auto made = MakeRun(spec);
   WriteSession("cut.lcm", made.series, replay::testing::SimRig("sim_wing"));
   ASSERT_EQ(Run({P("cut.lcm"), "--out", P("p.csv"), "--json", P("p.json")}), 0) << Err();
-  EXPECT_NE(Err().find("step 1 (w1_b30): incomplete window: 111 load-cell samples of 20000 planned (the log ends "
+  EXPECT_NE(Err().find("step 1 (w1_b30): incomplete window: 111 load-cell samples of 20000 planned "
+                       "(the log ends "
                        "inside it)"),
             std::string::npos)
       << Err();
-  EXPECT_NE(Err().find("steps 2 of the 3 planned have no MEASURE window in the log"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("steps 2 of the 3 planned have no MEASURE window in the log"),
+            std::string::npos)
+      << Err();
   EXPECT_NE(Err().find("no DONE marker"), std::string::npos) << Err();
   auto table = CsvTable::ReadFile(P("p.csv"));
   ASSERT_TRUE(table.ok());
@@ -295,8 +310,9 @@ TEST_F(ReduceCliTest, NoCompleteWindowIsNoDataWithWhatWasFound) {
   WriteSession("cut.lcm", made.series, replay::testing::SimRig("sim_wing"));
   EXPECT_EQ(Run({P("cut.lcm"), "--out", P("p.csv")}), kExitNoData);
   EXPECT_NE(Err().find("no complete measurement window"), std::string::npos) << Err();
-  EXPECT_NE(Err().find("step 0: 111 of 20000 planned load-cell samples (cut by the end of the log)"),
-            std::string::npos)
+  EXPECT_NE(
+      Err().find("step 0: 111 of 20000 planned load-cell samples (cut by the end of the log)"),
+      std::string::npos)
       << Err();
   EXPECT_NE(Err().find("steps 1 of 2 not in the log"), std::string::npos) << Err();
   EXPECT_FALSE(fs::exists(P("p.csv")));
@@ -320,20 +336,25 @@ TEST_F(ReduceCliTest, HostileLogReducesWhatIsThereAndSaysWhatItSkipped) {
   spec.torque_noise_Nm = 1e-4;
   auto made = MakeRun(spec);
   auto& w = made.series.wrench;
-  w.erase(std::remove_if(w.begin(), w.end(), [](const auto& s) { return s.sequence % 20 == 7; }), w.end());
+  w.erase(std::remove_if(w.begin(), w.end(), [](const auto& s) { return s.sequence % 20 == 7; }),
+          w.end());
   for (auto& m : made.series.markers) m.session_id = 3;
   auto session = replay::testing::Session(3, "rig", replay::testing::SimRig("sim_wing"));
   auto events = EventsOf(made.series, {&session});
-  events.insert(events.begin() + 50, replay::testing::Event{events[50].t, "VICON_POSE", std::vector<uint8_t>(64, 1)});
+  events.insert(events.begin() + 50,
+                replay::testing::Event{events[50].t, "VICON_POSE", std::vector<uint8_t>(64, 1)});
   events.insert(events.begin() + 60, replay::testing::Event{events[60].t, channels::kTurntableState,
                                                             std::vector<uint8_t>(52, 9)});
   WriteLog(P("hostile.lcm"), events);
   fs::resize_file(P("hostile.lcm"), fs::file_size(P("hostile.lcm")) - 5);
   ASSERT_EQ(Run({P("hostile.lcm"), "--out", P("p.csv"), "--json", P("p.json")}), 0) << Err();
-  EXPECT_NE(Err().find("skipped 1 events on channel 'VICON_POSE': not a samara channel"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("skipped 1 events on channel 'VICON_POSE': not a samara channel"),
+            std::string::npos)
+      << Err();
   EXPECT_NE(Err().find("do not decode as samara.turntable_state_t"), std::string::npos) << Err();
   EXPECT_NE(Err().find("last event cut short"), std::string::npos) << Err();
-  EXPECT_NE(Err().find("step 0 (w1_b30): 20 load-cell and 0 power samples lost"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("step 0 (w1_b30): 20 load-cell and 0 power samples lost"), std::string::npos)
+      << Err();
   auto table = CsvTable::ReadFile(P("p.csv"));
   ASSERT_TRUE(table.ok());
   ASSERT_EQ(table->num_rows(), 2u);
@@ -383,20 +404,25 @@ TEST_F(ReduceCliTest, PropLogGivesTareAndPropellerPointsThatIdentify) {
   ASSERT_EQ(Run({P("prop.lcm"), "--out", P("prop.csv"), "--tare-out", P("tare.csv")}), 0) << Err();
   EXPECT_NE(Out().find("platform drag k_d"), std::string::npos) << Out();
 
-  ASSERT_EQ(Samara({"sysid", "tare", "--input", P("tare.csv"), "--json", P("tare.json")}), 0) << Err();
+  ASSERT_EQ(Samara({"sysid", "tare", "--input", P("tare.csv"), "--json", P("tare.json")}), 0)
+      << Err();
   auto tare = nlohmann::json::parse(logio::testing::ReadText(dir_ / "tare.json"));
-  EXPECT_NEAR(tare["k_d"].get<double>(), kKd, 3 * tare["k_d_se"].get<double>() + 1e-8) << tare.dump();
+  EXPECT_NEAR(tare["k_d"].get<double>(), kKd, 3 * tare["k_d_se"].get<double>() + 1e-8)
+      << tare.dump();
   EXPECT_EQ(tare["n"], 7);
 
-  std::ofstream(dir_ / "motor.json") << "{\"k_m\": " << motor.k_m_V_s_per_rad << ", \"R_m\": " << motor.R_m_ohm << "}";
-  ASSERT_EQ(Samara({"sysid", "prop", "--input", P("prop.csv"), "--motor", P("motor.json"), "--radius", "0.02",
-                    "--json", P("fit.json")}),
+  std::ofstream(dir_ / "motor.json")
+      << "{\"k_m\": " << motor.k_m_V_s_per_rad << ", \"R_m\": " << motor.R_m_ohm << "}";
+  ASSERT_EQ(Samara({"sysid", "prop", "--input", P("prop.csv"), "--motor", P("motor.json"),
+                    "--radius", "0.02", "--json", P("fit.json")}),
             0)
       << Err() << Out();
   auto fit = nlohmann::json::parse(logio::testing::ReadText(dir_ / "fit.json"));
   EXPECT_EQ(fit["n"], 17);
-  EXPECT_NEAR(fit["c1"].get<double>(), prop.c1, 4 * fit["c1_se"].get<double>() + 0.02 * prop.c1) << fit.dump();
-  EXPECT_NEAR(fit["c2"].get<double>(), prop.c2, 4 * fit["c2_se"].get<double>() + 0.02 * prop.c2) << fit.dump();
+  EXPECT_NEAR(fit["c1"].get<double>(), prop.c1, 4 * fit["c1_se"].get<double>() + 0.02 * prop.c1)
+      << fit.dump();
+  EXPECT_NEAR(fit["c2"].get<double>(), prop.c2, 4 * fit["c2_se"].get<double>() + 0.02 * prop.c2)
+      << fit.dump();
 }
 
 TEST_F(ReduceCliTest, MotorSweepOfThreeLoadsIdentifiesTheMotor) {
@@ -424,7 +450,8 @@ TEST_F(ReduceCliTest, MotorSweepOfThreeLoadsIdentifiesTheMotor) {
       return Truth{{}, s.voltage_V, st.current_A, st.omega_rad_per_s};
     };
     auto made = MakeRun(spec);
-    auto session = replay::testing::Session(id, "sim_motor", replay::testing::SimRig("sim_motor", "prop"));
+    auto session =
+        replay::testing::Session(id, "sim_motor", replay::testing::SimRig("sim_motor", "prop"));
     auto e = EventsOf(made.series, {&session});
     for (auto& x : e) x.t += shift;  // one run after the other in the log
     shift = e.back().t + 1'000'000 - e.front().t + shift;
@@ -435,9 +462,11 @@ TEST_F(ReduceCliTest, MotorSweepOfThreeLoadsIdentifiesTheMotor) {
   auto table = CsvTable::ReadFile(P("motor.csv"));
   ASSERT_TRUE(table.ok());
   EXPECT_EQ(table->num_rows(), 15u);
-  ASSERT_EQ(Samara({"sysid", "motor", "--input", P("motor.csv"), "--json", P("m.json")}), 0) << Err();
+  ASSERT_EQ(Samara({"sysid", "motor", "--input", P("motor.csv"), "--json", P("m.json")}), 0)
+      << Err();
   auto m = nlohmann::json::parse(logio::testing::ReadText(dir_ / "m.json"));
-  EXPECT_NEAR(m["k_m"].get<double>(), motor.k_m_V_s_per_rad, 4 * m["k_m_se"].get<double>()) << m.dump();
+  EXPECT_NEAR(m["k_m"].get<double>(), motor.k_m_V_s_per_rad, 4 * m["k_m_se"].get<double>())
+      << m.dump();
   EXPECT_NEAR(m["R_m"].get<double>(), motor.R_m_ohm, 4 * m["R_m_se"].get<double>()) << m.dump();
 }
 
@@ -489,15 +518,17 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
     return t;
   };
   auto made = MakeRun(spec);
-  auto session = replay::testing::Session(0x10660, "sim_wing", replay::testing::SimRig("sim_wing", "wing", 100));
+  auto session = replay::testing::Session(0x10660, "sim_wing",
+                                          replay::testing::SimRig("sim_wing", "wing", 100));
   auto events = EventsOf(made.series, {&session});
 
   const std::string url = "udpm://239.255.76.67:7693?ttl=0";
   const fs::path log = dir_ / "lcm-logger.lcm";
   // In a process group of its own, stopped as Ctrl-C stops it (pip's
   // lcm-logger is a script around the real one; see event_log_test).
-  logio::testing::Child logger({LCM_LOGGER_PATH, "-q", "--flush-interval=10", "--lcm-url=" + url, log.string()},
-                               "", "", /*own_process_group=*/true);
+  logio::testing::Child logger(
+      {LCM_LOGGER_PATH, "-q", "--flush-interval=10", "--lcm-url=" + url, log.string()}, "", "",
+      /*own_process_group=*/true);
   ASSERT_TRUE(logger.started());
   bus::LcmBus bus(url);
   ASSERT_TRUE(bus.ok());
@@ -505,13 +536,16 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
   const uint8_t probe = 0;
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   std::error_code ec;
-  while ((!fs::exists(log, ec) || fs::file_size(log, ec) == 0) && std::chrono::steady_clock::now() < deadline) {
+  while ((!fs::exists(log, ec) || fs::file_size(log, ec) == 0) &&
+         std::chrono::steady_clock::now() < deadline) {
     lcm_publish(lcm, "PROBE", &probe, 1);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_GT(fs::file_size(log, ec), 0u) << "lcm-logger did not start";
   for (const auto& e : events) {
-    ASSERT_EQ(lcm_publish(lcm, e.channel.c_str(), e.data.data(), static_cast<unsigned>(e.data.size())), 0);
+    ASSERT_EQ(
+        lcm_publish(lcm, e.channel.c_str(), e.data.data(), static_cast<unsigned>(e.data.size())),
+        0);
     // Paced: lcm-logger's 30-message queue drops silently when its thread stalls.
     std::this_thread::sleep_for(std::chrono::microseconds(700));
   }

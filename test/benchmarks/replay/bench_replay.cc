@@ -9,7 +9,9 @@
 // announcements; ≈ 17 MB, 150 k events). The figures that matter are the
 // bytes_per_second of BM_ReadRecordedLog and BM_ReduceLog against BM_RawRead
 // (the issue asks for ≥ 25 %).
+#include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -17,9 +19,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
-#include <fmt/format.h>
 
 #include "lcmtypes/channels.h"
 #include "lib/logio/event_log.h"
@@ -77,8 +76,10 @@ void WriteDemoLog(const std::string& path) {
   session.rig_name = "sim_wing";
   session.rig_file_name = "sim_wing.toml";
   session.rig_file_toml =
-      "[rig]\nname = \"sim_wing\"\n[devices.load_cell]\nkind = \"force_torque\"\nuri = \"sim://\"\nrate_Hz = 1000\n"
-      "[devices.turntable]\nkind = \"turntable\"\nuri = \"sim://\"\npublish_rate_Hz = 50\n[sim]\npayload = \"wing\"\n";
+      "[rig]\nname = \"sim_wing\"\n[devices.load_cell]\nkind = \"force_torque\"\nuri = "
+      "\"sim://\"\nrate_Hz = 1000\n"
+      "[devices.turntable]\nkind = \"turntable\"\nuri = \"sim://\"\npublish_rate_Hz = "
+      "50\n[sim]\npayload = \"wing\"\n";
   session.plan_file_name = session.plan_toml = "";
   std::vector<uint8_t> buf;
   double start = 0.0;

@@ -216,13 +216,15 @@ TEST_F(EventLogTest, ManyEventsStreamAcrossReadChunks) {
 TEST_F(EventLogTest, MappedStreamedAndViewReadsAgree) {
   std::vector<Expected> events;
   for (int i = 0; i < 3000; ++i) {
-    events.push_back({"CH" + std::to_string(i % 5), i,
-                      std::vector<uint8_t>(static_cast<size_t>(1000 + i % 1500), static_cast<uint8_t>(i))});
+    events.push_back(
+        {"CH" + std::to_string(i % 5), i,
+         std::vector<uint8_t>(static_cast<size_t>(1000 + i % 1500), static_cast<uint8_t>(i))});
   }
   WriteEvents(dir_ / "big.log", events);
   std::vector<uint8_t> bytes = ReadAll(dir_ / "big.log");
   const std::vector<uint8_t> junk = {'j', 'u', 'n', 'k', 0xED, 0xA1};
-  bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(OffsetOf(events, 1234)), junk.begin(), junk.end());
+  bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(OffsetOf(events, 1234)), junk.begin(),
+               junk.end());
   bytes.resize(bytes.size() - 100);  // the last event cut short
   WriteAll(dir_ / "big.log", bytes);
 

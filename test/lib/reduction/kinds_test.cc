@@ -2,9 +2,9 @@
 // the points must come back within the noise, with the drift removed.
 #include "lib/reduction/kinds.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "test/lib/reduction/synthetic_run.h"
 
@@ -85,7 +85,8 @@ TEST(KindsTest, TareTorqueAgainstOmegaGivesThePlatformDrag) {
     den += std::pow(omega, 4);
   }
   EXPECT_NEAR(-num / den, kKd, 0.01 * kKd);  // least squares through the origin
-  EXPECT_TRUE(ReduceWing(w, LoadCellGeometry{}).points.size() == 7u);  // other kinds still reduce if asked
+  EXPECT_TRUE(ReduceWing(w, LoadCellGeometry{}).points.size() ==
+              7u);  // other kinds still reduce if asked
 }
 
 // u = i R + k ω at every step (MODELS.md §4), the motor loaded by a
@@ -147,7 +148,8 @@ TEST(KindsTest, MotorSweepFromThePowerSensorAndTheTachometer) {
   spec.with_power = true;
   auto no_tach = ReduceMotor(Windows(spec));
   EXPECT_TRUE(no_tach.points.empty());
-  EXPECT_NE(no_tach.skipped[0].reason.find("tachometer"), std::string::npos) << no_tach.skipped[0].reason;
+  EXPECT_NE(no_tach.skipped[0].reason.find("tachometer"), std::string::npos)
+      << no_tach.skipped[0].reason;
 }
 
 // A prop run as sim_prop.toml schedules it: tare spins with the supply off,
@@ -157,7 +159,8 @@ TEST(KindsTest, PropThrustFromTheVerticalTorqueWithThePlatformDragRemoved) {
   auto thrust = [](double u, double v_s) { return 0.04 * u - 0.003 * v_s; };
   Spec spec;
   spec.kind = "prop";
-  spec.steps = {{10, kNaN}, {20, kNaN}, {30, kNaN}, {0, 1.0}, {0, 2.0}, {10, 1.94}, {20, 1.94}, {40, 1.94}};
+  spec.steps = {{10, kNaN}, {20, kNaN}, {30, kNaN}, {0, 1.0},
+                {0, 2.0},   {10, 1.94}, {20, 1.94}, {40, 1.94}};
   spec.with_power = spec.with_tach = true;
   spec.torque_noise_Nm = 1e-4;
   spec.power_noise = 0.005;
@@ -189,7 +192,8 @@ TEST(KindsTest, PropThrustFromTheVerticalTorqueWithThePlatformDragRemoved) {
     } else {
       EXPECT_NEAR(p.v_s_m_per_s, s.rate_rad_per_s * kRm, 1e-4);
     }
-    EXPECT_NEAR(p.thrust_N.mean, thrust(s.voltage_V, s.rate_rad_per_s * kRm), Tol(1e-4, 400) / (2 * kRm));
+    EXPECT_NEAR(p.thrust_N.mean, thrust(s.voltage_V, s.rate_rad_per_s * kRm),
+                Tol(1e-4, 400) / (2 * kRm));
     EXPECT_NEAR(p.u_m_V.mean, s.voltage_V, 0.005);
     EXPECT_NEAR(p.omega_rad_per_s.mean, 1000.0 * s.voltage_V, 1e-6);
     EXPECT_EQ(p.source, ElectricalSource::kPowerSensor);
@@ -197,9 +201,11 @@ TEST(KindsTest, PropThrustFromTheVerticalTorqueWithThePlatformDragRemoved) {
   // Leaving k_d out biases the free-stream points by k_d Ω² / (2 r_m).
   auto no_kd = ReduceProp(w, LoadCellGeometry{}, {kRm, 0.0});
   ASSERT_TRUE(no_kd.ok());
-  EXPECT_NEAR(prop->points[4].thrust_N.mean - no_kd->points[4].thrust_N.mean, kKd * 1600 / (2 * kRm), 1e-6);
+  EXPECT_NEAR(prop->points[4].thrust_N.mean - no_kd->points[4].thrust_N.mean,
+              kKd * 1600 / (2 * kRm), 1e-6);
   EXPECT_EQ(ReduceProp(w, LoadCellGeometry{}, {0.0, kKd}).status().code(), StatusCode::kOutOfRange);
-  EXPECT_EQ(ReduceProp(w, LoadCellGeometry{}, {kRm, kNaN}).status().code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(ReduceProp(w, LoadCellGeometry{}, {kRm, kNaN}).status().code(),
+            StatusCode::kOutOfRange);
 }
 
 TEST(KindsTest, HilTrialsMeanPowerAndTheFlightCondition) {
@@ -248,7 +254,8 @@ TEST(KindsTest, ARepeatFarFromTheOthersIsFlaggedAsAnOutlier) {
   };
   auto made = MakeRun(spec);
   // The third repeat of 20 rad/s (step 5) is knocked: +2 mN·m on Tx for its whole window.
-  const int64_t t0 = testing::kT0 + static_cast<int64_t>(made.measure_start_s[5] * testing::kSecond);
+  const int64_t t0 =
+      testing::kT0 + static_cast<int64_t>(made.measure_start_s[5] * testing::kSecond);
   for (auto& s : made.series.wrench) {
     if (s.utime >= t0 && s.utime < t0 + 2 * testing::kSecond) s.wrench[kTx] += 0.002;
   }
@@ -263,9 +270,10 @@ TEST(KindsTest, ARepeatFarFromTheOthersIsFlaggedAsAnOutlier) {
 }
 
 TEST(KindsTest, OutlierRuleNeedsThreeRepeatsAndScalesWithTheirSpread) {
-  std::vector<RepeatValue> v = {{"a", 1.000, 0.001}, {"a", 1.001, 0.001}, {"a", 0.999, 0.001}, {"a", 1.200, 0.001},
-                                {"b", 5.0, 0.01},    {"b", 9.0, 0.01},    {"c", 2.00, 0.001},  {"c", 2.05, 0.001},
-                                {"c", 1.95, 0.001},  {"c", 2.10, 0.001}};
+  std::vector<RepeatValue> v = {{"a", 1.000, 0.001}, {"a", 1.001, 0.001}, {"a", 0.999, 0.001},
+                                {"a", 1.200, 0.001}, {"b", 5.0, 0.01},    {"b", 9.0, 0.01},
+                                {"c", 2.00, 0.001},  {"c", 2.05, 0.001},  {"c", 1.95, 0.001},
+                                {"c", 2.10, 0.001}};
   auto f = FlagRepeatOutliers(v);
   EXPECT_TRUE(f[3].outlier);
   for (int i : {0, 1, 2, 4, 5, 6, 7, 8, 9}) EXPECT_FALSE(f[i].outlier) << i;
@@ -282,7 +290,8 @@ TEST(KindsTest, WindowsWithoutTheTurntableGiveNoWingPoint) {
   auto r = ReduceWing(*w, LoadCellGeometry{});
   EXPECT_TRUE(r.points.empty());
   ASSERT_EQ(r.skipped.size(), 1u);
-  EXPECT_NE(r.skipped[0].reason.find("0 turntable samples"), std::string::npos) << r.skipped[0].reason;
+  EXPECT_NE(r.skipped[0].reason.find("0 turntable samples"), std::string::npos)
+      << r.skipped[0].reason;
 }
 
 }  // namespace

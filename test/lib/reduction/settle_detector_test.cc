@@ -1,9 +1,9 @@
 #include "lib/reduction/settle_detector.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace samara::reduction {
 namespace {
@@ -33,7 +33,8 @@ struct Feed {
       const double t = us * 1e-6;
       const double rate = setpoint * (1.0 - std::exp(-t / tau_s));
       if (us % 20000 == 0) d.AddRate(kStart + us, rate + rate_noise * unit(rng));
-      d.AddLoad(kStart + us, load_per_rate2 * rate * rate + load_ramp_per_s * t + load_noise * unit(rng));
+      d.AddLoad(kStart + us,
+                load_per_rate2 * rate * rate + load_ramp_per_s * t + load_noise * unit(rng));
       if (d.Update(kStart + us) != SettleState::kSettling) break;
     }
     return {d.state(), d};
@@ -52,7 +53,8 @@ TEST(SettleDetectorTest, SettlesOnceSpeedAndLoadMeanHaveStopped) {
   EXPECT_LT(d.settle_time_s(), 3.6);
   EXPECT_TRUE(d.diagnostics().rate_ok);
   EXPECT_TRUE(d.diagnostics().load_ok);
-  EXPECT_EQ(d.decided_utime(), kStart + static_cast<int64_t>(std::llround(d.settle_time_s() * kSecond)));
+  EXPECT_EQ(d.decided_utime(),
+            kStart + static_cast<int64_t>(std::llround(d.settle_time_s() * kSecond)));
 }
 
 TEST(SettleDetectorTest, ASlowerTurntableSettlesLater) {

@@ -27,8 +27,8 @@ struct Step {
 
 // What the instruments read at steady state for a step.
 struct Truth {
-  Wrench wrench{};           // bias-free load-cell reading
-  double voltage_V = 0.0;    // power sensor / supply
+  Wrench wrench{};         // bias-free load-cell reading
+  double voltage_V = 0.0;  // power sensor / supply
   double current_A = 0.0;
   double rotor_rad_per_s = 0.0;  // tachometer
 };
@@ -45,7 +45,8 @@ struct Spec {
   bool with_power = false, with_supply = false, with_tach = false;
   // Load-cell bias: its value at the start of the run and drift per s.
   Wrench bias0{}, bias_drift_per_s{};
-  double force_noise_N = 0.0, torque_noise_Nm = 0.0, rate_noise = 0.0, power_noise = 0.0, tach_noise = 0.0;
+  double force_noise_N = 0.0, torque_noise_Nm = 0.0, rate_noise = 0.0, power_noise = 0.0,
+         tach_noise = 0.0;
   // Turntable first-order time constant after a setpoint change (0: a step).
   double rate_tau_s = 0.0;
   std::function<Truth(const Step&)> truth;
@@ -145,7 +146,8 @@ inline Made MakeRun(const Spec& spec) {
       rate_change_s = since;
     }
     if (spec.rate_tau_s <= 0.0) return s.rate_rad_per_s;
-    return s.rate_rad_per_s + (rate_from - s.rate_rad_per_s) * std::exp(-(ts - rate_change_s) / spec.rate_tau_s);
+    return s.rate_rad_per_s +
+           (rate_from - s.rate_rad_per_s) * std::exp(-(ts - rate_change_s) / spec.rate_tau_s);
   };
   auto steady = [&](double ts) {
     double since;
@@ -163,13 +165,15 @@ inline Made MakeRun(const Spec& spec) {
     double since;
     const Step s = at(ts, &since);
     const double w = rate_at(ts);
-    const double fraction = s.rate_rad_per_s != 0.0 ? (w * w) / (s.rate_rad_per_s * s.rate_rad_per_s) : 1.0;
+    const double fraction =
+        s.rate_rad_per_s != 0.0 ? (w * w) / (s.rate_rad_per_s * s.rate_rad_per_s) : 1.0;
     WrenchSample ws;
     ws.utime = kT0 + static_cast<int64_t>(std::llround(ts * kSecond));
     ws.sequence = i;
     for (int a = 0; a < 6; ++a) {
       const double noise = a < 3 ? spec.force_noise_N : spec.torque_noise_Nm;
-      ws.wrench[a] = tr.wrench[a] * fraction + spec.bias0[a] + spec.bias_drift_per_s[a] * ts + noise * unit(rng);
+      ws.wrench[a] = tr.wrench[a] * fraction + spec.bias0[a] + spec.bias_drift_per_s[a] * ts +
+                     noise * unit(rng);
     }
     run.wrench.push_back(ws);
   }
@@ -179,8 +183,8 @@ inline Made MakeRun(const Spec& spec) {
     if (ts >= end_s) break;
     double since;
     const double commanded = at(ts, &since).rate_rad_per_s;
-    run.rate.push_back({kT0 + static_cast<int64_t>(std::llround(ts * kSecond)), rate_at(ts) + spec.rate_noise * unit(rng),
-                        commanded});
+    run.rate.push_back({kT0 + static_cast<int64_t>(std::llround(ts * kSecond)),
+                        rate_at(ts) + spec.rate_noise * unit(rng), commanded});
   }
   auto stream = [&](double hz, auto emit) {
     for (int64_t i = 0;; ++i) {
@@ -191,7 +195,8 @@ inline Made MakeRun(const Spec& spec) {
   };
   if (spec.with_power) {
     stream(spec.power_Hz, [&](int64_t i, int64_t u, const Truth& tr) {
-      run.power.push_back({u, tr.voltage_V + spec.power_noise * unit(rng), tr.current_A + spec.power_noise * unit(rng), i});
+      run.power.push_back({u, tr.voltage_V + spec.power_noise * unit(rng),
+                           tr.current_A + spec.power_noise * unit(rng), i});
     });
   }
   if (spec.with_supply) {

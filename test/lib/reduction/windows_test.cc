@@ -1,8 +1,8 @@
 #include "lib/reduction/windows.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "test/lib/reduction/synthetic_run.h"
 
@@ -51,15 +51,20 @@ TEST(WindowsTest, DriftBetweenRestsIsRemovedLinearlyAndReported) {
   EXPECT_NEAR(apart_s, 7.0, 0.01);
   for (int a = 0; a < 6; ++a) {
     const double noise_se = (a < 3 ? spec.force_noise_N : spec.torque_noise_Nm) / std::sqrt(100.0);
-    EXPECT_NEAR(r->bias.Drift()[a], spec.bias_drift_per_s[a] * apart_s, 5 * noise_se * std::sqrt(2.0)) << a;
-    EXPECT_NEAR(r->bias.DriftPerS()[a], spec.bias_drift_per_s[a], 5 * noise_se * std::sqrt(2.0) / apart_s) << a;
+    EXPECT_NEAR(r->bias.Drift()[a], spec.bias_drift_per_s[a] * apart_s,
+                5 * noise_se * std::sqrt(2.0))
+        << a;
+    EXPECT_NEAR(r->bias.DriftPerS()[a], spec.bias_drift_per_s[a],
+                5 * noise_se * std::sqrt(2.0) / apart_s)
+        << a;
   }
   for (size_t k = 0; k < 2; ++k) {
     const MeasureWindow& w = r->windows[k];
     const double w2 = spec.steps[k].rate_rad_per_s * spec.steps[k].rate_rad_per_s;
     // Bias and drift gone: the means are the truth within the noise (a
     // drift of 4e-4 N·m/s left in would be 1e-3 N·m here, 30 SEs).
-    EXPECT_NEAR(w.wrench[kTx].mean, kCt * w2 * kArm, 5 * spec.torque_noise_Nm / std::sqrt(400.0) + 2e-5);
+    EXPECT_NEAR(w.wrench[kTx].mean, kCt * w2 * kArm,
+                5 * spec.torque_noise_Nm / std::sqrt(400.0) + 2e-5);
     EXPECT_NEAR(w.wrench[kTz].mean, kCq * w2, 5 * spec.torque_noise_Nm / std::sqrt(400.0) + 2e-5);
     EXPECT_NEAR(w.wrench[kFx].mean, 0.0, 5 * spec.force_noise_N / std::sqrt(400.0) + 2e-4);
     EXPECT_EQ(w.wrench_count.n, 400);  // 2 s at 200 Hz
@@ -190,11 +195,14 @@ TEST(WindowsTest, AWindowWithTooFewSamplesIsUnusableNotAnError) {
   auto made = MakeRun(spec);
   auto& w = made.series.wrench;
   w.erase(std::remove_if(w.begin(), w.end(),
-                         [](const WrenchSample& s) { return s.utime >= kT0 + 2 * kSecond && s.utime < kT0 + 4 * kSecond; }),
+                         [](const WrenchSample& s) {
+                           return s.utime >= kT0 + 2 * kSecond && s.utime < kT0 + 4 * kSecond;
+                         }),
           w.end());
   auto r = ReduceWindows(made.series, {200.0, 50.0});
   ASSERT_TRUE(r.ok());
-  EXPECT_NE(r->windows[0].unusable.find("0 load-cell samples"), std::string::npos) << r->windows[0].unusable;
+  EXPECT_NE(r->windows[0].unusable.find("0 load-cell samples"), std::string::npos)
+      << r->windows[0].unusable;
   EXPECT_FALSE(r->windows[0].complete);
   EXPECT_TRUE(r->windows[1].unusable.empty());
 }
@@ -248,7 +256,8 @@ TEST(WindowsTest, SettleCheckSaysWhetherTheRecordedWindowBeganSettled) {
   ASSERT_TRUE(v.ok());
   EXPECT_EQ(v->windows[0].settle, SettleState::kSettling);
   EXPECT_TRUE(std::isnan(v->windows[0].settle_time_s));
-  EXPECT_NE(v->windows[0].settle_note.find("not settled by the end of the window"), std::string::npos)
+  EXPECT_NE(v->windows[0].settle_note.find("not settled by the end of the window"),
+            std::string::npos)
       << v->windows[0].settle_note;
 }
 
@@ -286,7 +295,8 @@ TEST(WindowsTest, AMissingMarkerLimitsTheWindowToItsPlan) {
   spec.steps = {{4 * M_PI}, {10 * M_PI}, {6 * M_PI}};
   auto made = MakeRun(spec);
   auto& m = made.series.markers;
-  m.erase(std::remove_if(m.begin(), m.end(), [](const PhaseMarker& x) { return x.step == 1; }), m.end());
+  m.erase(std::remove_if(m.begin(), m.end(), [](const PhaseMarker& x) { return x.step == 1; }),
+          m.end());
   auto r = ReduceWindows(made.series, EstimateStreamRates(made.series));
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->windows.size(), 2u);

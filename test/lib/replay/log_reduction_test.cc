@@ -1,9 +1,9 @@
 #include "lib/replay/log_reduction.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
-
-#include <gtest/gtest.h>
 
 #include "lib/common/csv_reader.h"
 #include "lib/replay/reduction_report.h"
@@ -36,7 +36,8 @@ Spec PropSpec() {
   s.config = "prop_pair";
   s.wing = "prop20";
   s.beta_deg = kNaN;
-  s.steps = {{10, kNaN}, {20, kNaN}, {30, kNaN}, {40, kNaN}, {0, 1.0}, {0, 2.0}, {20, 1.94}, {40, 1.94}};
+  s.steps = {{10, kNaN}, {20, kNaN}, {30, kNaN}, {40, kNaN},
+             {0, 1.0},   {0, 2.0},   {20, 1.94}, {40, 1.94}};
   s.with_power = s.with_tach = true;
   s.measure_s = 4.0;
   s.torque_noise_Nm = 1e-4;
@@ -48,7 +49,8 @@ Spec PropSpec() {
     Truth t;
     const double omega = st.rate_rad_per_s;
     const bool powered = std::isfinite(st.voltage_V);
-    t.wrench[kTz] = 2 * kRm * (powered ? PropThrust(st.voltage_V, omega * kRm) : 0.0) - kKd * omega * omega;
+    t.wrench[kTz] =
+        2 * kRm * (powered ? PropThrust(st.voltage_V, omega * kRm) : 0.0) - kKd * omega * omega;
     t.voltage_V = powered ? st.voltage_V : 0.0;
     t.current_A = powered ? 1.2 * st.voltage_V : 0.0;
     t.rotor_rad_per_s = powered ? 900 * st.voltage_V : 0.0;
@@ -63,7 +65,8 @@ class LogReductionTest : public ::testing::Test {
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);
   }
-  RecordedLog Write(reduction::RunSeries s, const std::string& rig_toml, const char* name = "run.lcm") {
+  RecordedLog Write(reduction::RunSeries s, const std::string& rig_toml,
+                    const char* name = "run.lcm") {
     auto session = testing::Session(42, "rig", rig_toml);
     for (auto& m : s.markers) m.session_id = 42;
     WriteLog((dir_ / name).string(), EventsOf(s, {&session}));
@@ -91,7 +94,8 @@ TEST_F(LogReductionTest, PropRunTakesKdFromItsOwnTareSpins) {
   ASSERT_EQ(rr.prop.points.size(), 4u);
   for (const auto& p : rr.prop.points) {
     const auto& m = rr.windows.windows[p.window].marker;
-    EXPECT_NEAR(p.thrust_N.mean, PropThrust(m.setpoint_voltage_V, m.setpoint_rate_rad_per_s * kRm), 2e-4);
+    EXPECT_NEAR(p.thrust_N.mean, PropThrust(m.setpoint_voltage_V, m.setpoint_rate_rad_per_s * kRm),
+                2e-4);
   }
   EXPECT_EQ(red->complete, 8);
   EXPECT_EQ(red->PointCount("prop"), 4u);
@@ -103,7 +107,8 @@ TEST_F(LogReductionTest, PropRunTakesKdFromItsOwnTareSpins) {
   EXPECT_EQ(prop.text().find("nan"), std::string::npos) << prop.text();
   auto pt = CsvTable::Parse(prop.text(), "prop.csv");
   ASSERT_TRUE(pt.ok()) << pt.status().ToString();
-  for (const char* c : {"u_m", "v_s", "thrust", "omega", "complete", "n_planned", "lost", "outlier"}) {
+  for (const char* c :
+       {"u_m", "v_s", "thrust", "omega", "complete", "n_planned", "lost", "outlier"}) {
     EXPECT_TRUE(pt->ColumnIndex(c).has_value()) << c;
   }
   auto tt = CsvTable::Parse(tare.text(), "tare.csv");
@@ -199,7 +204,8 @@ TEST_F(LogReductionTest, RunsOfTwoKindsNeedOneChosen) {
   ASSERT_EQ(log->runs.size(), 2u);
   auto red = ReduceRecordedLog(*log);
   ASSERT_FALSE(red.ok());
-  EXPECT_NE(red.status().message().find("motor and wing"), std::string::npos) << red.status().message();
+  EXPECT_NE(red.status().message().find("motor and wing"), std::string::npos)
+      << red.status().message();
   EXPECT_NE(red.status().message().find("--kind"), std::string::npos);
 }
 
@@ -216,12 +222,16 @@ TEST_F(LogReductionTest, ACutRunSaysWhatItFound) {
   EXPECT_EQ(red->incomplete, 1);
   const std::string m = DescribeNoData(log, *red);
   EXPECT_NE(m.find("no complete measurement window"), std::string::npos) << m;
-  EXPECT_NE(m.find("step 0: 111 of 400 planned load-cell samples (cut by the end of the log)"), std::string::npos) << m;
+  EXPECT_NE(m.find("step 0: 111 of 400 planned load-cell samples (cut by the end of the log)"),
+            std::string::npos)
+      << m;
   EXPECT_NE(m.find("steps 1–3 of 4 not in the log"), std::string::npos) << m;
   EXPECT_NE(m.find("no DONE marker"), std::string::npos) << m;
   std::string warnings;
   for (const auto& w : Warnings(log, *red)) warnings += w + "\n";
-  EXPECT_NE(warnings.find("incomplete window: 111 load-cell samples of 400 planned"), std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("incomplete window: 111 load-cell samples of 400 planned"),
+            std::string::npos)
+      << warnings;
 }
 
 TEST_F(LogReductionTest, NoMarkersIsNoDataWithTheCounts) {
@@ -274,10 +284,12 @@ TEST(RigSettingsTest, RealRigGeometryTableAndErrorsNameThePlace) {
   EXPECT_FALSE(s->propeller_arm_m);
   auto bad = ParseRigSettings("[load_cell_geometry]\narm_m = \"far\"\n", "lab.toml");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("lab.toml:2:9"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("lab.toml:2:9"), std::string::npos)
+      << bad.status().message();
   auto broken = ParseRigSettings("[rig\nname=1", "x.toml");
   ASSERT_FALSE(broken.ok());
-  EXPECT_NE(broken.status().message().find("x.toml:1:"), std::string::npos) << broken.status().message();
+  EXPECT_NE(broken.status().message().find("x.toml:1:"), std::string::npos)
+      << broken.status().message();
   auto axis = ParseRigSettings("[sim.load_cell]\nthrust_axis = \"Tq\"\n", "s.toml");
   EXPECT_NE(axis.status().message().find("thrust_axis"), std::string::npos);
 }

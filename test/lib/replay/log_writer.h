@@ -5,12 +5,12 @@
 // interleaved by arrival. Two sources are written by merging their events.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "lcmtypes/channels.h"
 #include "lib/logio/event_log.h"
@@ -39,7 +39,8 @@ Event Encoded(int64_t t, const char* channel, const Msg& m) {
   return e;
 }
 
-inline samara::session_info_t Session(int64_t id, const std::string& rig_name, const std::string& rig_toml,
+inline samara::session_info_t Session(int64_t id, const std::string& rig_name,
+                                      const std::string& rig_toml,
                                       const std::string& host = "bench1", int32_t pid = 4242) {
   samara::session_info_t s;
   s.utime = 0;
@@ -75,7 +76,8 @@ inline samara::run_marker_t MarkerMsg(const reduction::PhaseMarker& p) {
 }
 
 struct Options {
-  const samara::session_info_t* session = nullptr;  // announced at the start, with markers, each second
+  const samara::session_info_t* session =
+      nullptr;  // announced at the start, with markers, each second
   int64_t arrival_delay_us = 300;
 };
 
@@ -170,7 +172,8 @@ inline void WriteLog(const std::string& path, const std::vector<Event>& events,
     Event e = Encoded(events.empty() ? 0 : events.front().t, channels::kLogInfo, *log_info);
     ASSERT_TRUE((*w)->Write(e.channel, e.t, e.data.data(), e.data.size()).ok());
   }
-  for (const Event& e : events) ASSERT_TRUE((*w)->Write(e.channel, e.t, e.data.data(), e.data.size()).ok());
+  for (const Event& e : events)
+    ASSERT_TRUE((*w)->Write(e.channel, e.t, e.data.data(), e.data.size()).ok());
   ASSERT_TRUE((*w)->Close().ok());
 }
 
@@ -187,11 +190,15 @@ inline samara::log_info_t LogInfo(const std::string& rig_name, const std::string
 }
 
 // A rig file as the simulated bench's: geometry and rates a reduction reads.
-inline std::string SimRig(const std::string& name, const std::string& payload = "wing", double ft_Hz = 200.0) {
-  return "[rig]\nname = \"" + name + "\"\n[devices.load_cell]\nkind = \"force_torque\"\nuri = \"sim://\"\nrate_Hz = " +
+inline std::string SimRig(const std::string& name, const std::string& payload = "wing",
+                          double ft_Hz = 200.0) {
+  return "[rig]\nname = \"" + name +
+         "\"\n[devices.load_cell]\nkind = \"force_torque\"\nuri = \"sim://\"\nrate_Hz = " +
          std::to_string(ft_Hz) +
-         "\n[devices.turntable]\nkind = \"turntable\"\nuri = \"sim://\"\npublish_rate_Hz = 50\n[sim]\npayload = \"" +
-         payload + "\"\n[sim.load_cell]\narm_m = 0.150\nthrust_axis = \"Tx\"\n[sim.propeller]\nr_m = 0.247\n";
+         "\n[devices.turntable]\nkind = \"turntable\"\nuri = \"sim://\"\npublish_rate_Hz = "
+         "50\n[sim]\npayload = \"" +
+         payload +
+         "\"\n[sim.load_cell]\narm_m = 0.150\nthrust_axis = \"Tx\"\n[sim.propeller]\nr_m = 0.247\n";
 }
 
 }  // namespace samara::replay::testing

@@ -1,10 +1,10 @@
 #include "lib/replay/recorded_run.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "samara_legacy/run_marker_t.hpp"
 #include "test/lib/logio/test_util.h"
@@ -60,7 +60,9 @@ class RecordedRunTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(RecordedRunTest, FastDecodersMatchTheLcmGenTypes) { EXPECT_TRUE(FastDecodersMatchLcmTypes()); }
+TEST_F(RecordedRunTest, FastDecodersMatchTheLcmGenTypes) {
+  EXPECT_TRUE(FastDecodersMatchLcmTypes());
+}
 
 TEST_F(RecordedRunTest, EveryStreamComesBackExactlyAsEncoded) {
   Spec spec = AllStreams();
@@ -134,7 +136,8 @@ TEST_F(RecordedRunTest, TwoSessionsInterleavedAreRefusedNamingBoth) {
   auto ra = MakeRun(a), rb = MakeRun(b);
   auto sa = testing::Session(a.session_id, "sim_wing", testing::SimRig("sim_wing"), "bench1", 100);
   auto sb = testing::Session(b.session_id, "sim_hil", testing::SimRig("sim_hil"), "bench2", 200);
-  WriteLog(Path("two.lcm"), Merge(EventsOf(ra.series, {&sa, 300}), EventsOf(rb.series, {&sb, 700})));
+  WriteLog(Path("two.lcm"),
+           Merge(EventsOf(ra.series, {&sa, 300}), EventsOf(rb.series, {&sb, 700})));
   auto log = ReadRecordedLog(Path("two.lcm"));
   ASSERT_FALSE(log.ok());
   EXPECT_EQ(log.status().code(), StatusCode::kFailedPrecondition);
@@ -155,8 +158,10 @@ TEST_F(RecordedRunTest, IdenticalStepsFromAnUnknownSecondSourceAreRefused) {
   auto log = ReadRecordedLog(Path("two.lcm"));
   ASSERT_FALSE(log.ok());
   EXPECT_EQ(log.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(log.status().message().find("two sources interleave"), std::string::npos) << log.status().message();
-  EXPECT_NE(log.status().message().find("without a session id"), std::string::npos) << log.status().message();
+  EXPECT_NE(log.status().message().find("two sources interleave"), std::string::npos)
+      << log.status().message();
+  EXPECT_NE(log.status().message().find("without a session id"), std::string::npos)
+      << log.status().message();
 }
 
 TEST_F(RecordedRunTest, MarkersWithoutSessionInsideAnotherSessionAreRefused) {
@@ -168,7 +173,8 @@ TEST_F(RecordedRunTest, MarkersWithoutSessionInsideAnotherSessionAreRefused) {
   WriteLog(Path("two.lcm"), Merge(EventsOf(ra.series, {&sa}), EventsOf(rb.series)));
   auto log = ReadRecordedLog(Path("two.lcm"));
   ASSERT_FALSE(log.ok());
-  EXPECT_NE(log.status().message().find("without a session id"), std::string::npos) << log.status().message();
+  EXPECT_NE(log.status().message().find("without a session id"), std::string::npos)
+      << log.status().message();
 }
 
 TEST_F(RecordedRunTest, SessionsOneAfterTheOtherAreTwoRunsEachWithItsRig) {
@@ -225,7 +231,8 @@ TEST_F(RecordedRunTest, MarkersOfTheLayoutBeforeKindAndSessionStillDecode) {
     m.phase = static_cast<int8_t>(p.phase);
     events.push_back(testing::Encoded(p.utime, channels::kRunMarker, m));
   }
-  std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+  std::stable_sort(events.begin(), events.end(),
+                   [](const auto& a, const auto& b) { return a.t < b.t; });
   WriteLog(Path("old.lcm"), events);
   auto log = ReadRecordedLog(Path("old.lcm"));
   ASSERT_TRUE(log.ok()) << log.status().ToString();
@@ -244,9 +251,12 @@ TEST_F(RecordedRunTest, MarkersOfTheLayoutBeforeKindAndSessionStillDecode) {
 TEST_F(RecordedRunTest, HostileLogReadsWhatIsThereAndSaysWhatItSkipped) {
   auto made = MakeRun(AllStreams());
   auto events = EventsOf(made.series);
-  events.insert(events.begin() + 100, testing::Event{events[100].t, "OTHER_LAB_POSE", std::vector<uint8_t>(40, 7)});
-  events.insert(events.begin() + 200, testing::Event{events[200].t, "OTHER_LAB_POSE", std::vector<uint8_t>(40, 7)});
-  events.insert(events.begin() + 300, testing::Event{events[300].t, channels::kForceTorque, std::vector<uint8_t>(85, 1)});
+  events.insert(events.begin() + 100,
+                testing::Event{events[100].t, "OTHER_LAB_POSE", std::vector<uint8_t>(40, 7)});
+  events.insert(events.begin() + 200,
+                testing::Event{events[200].t, "OTHER_LAB_POSE", std::vector<uint8_t>(40, 7)});
+  events.insert(events.begin() + 300,
+                testing::Event{events[300].t, channels::kForceTorque, std::vector<uint8_t>(85, 1)});
   WriteLog(Path("bad.lcm"), events);
   {
     // Garbage bytes between two events, and a cut tail.
@@ -267,7 +277,9 @@ TEST_F(RecordedRunTest, HostileLogReadsWhatIsThereAndSaysWhatItSkipped) {
   EXPECT_EQ(log->undecodable(), 1u);
   std::string notes;
   for (const auto& n : log->notes) notes += n + "\n";
-  EXPECT_NE(notes.find("2 events on channel 'OTHER_LAB_POSE': not a samara channel"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("2 events on channel 'OTHER_LAB_POSE': not a samara channel"),
+            std::string::npos)
+      << notes;
   EXPECT_NE(notes.find("1 of"), std::string::npos) << notes;
   EXPECT_NE(notes.find("samara.force_torque_t"), std::string::npos) << notes;
   EXPECT_NE(notes.find("cut short"), std::string::npos) << notes;
@@ -283,7 +295,8 @@ TEST_F(RecordedRunTest, RigFromTheSessionElseFromLogInfo) {
   auto log = ReadRecordedLog(Path("info.lcm"));
   ASSERT_TRUE(log.ok());
   EXPECT_NE(log->runs[0].rig_toml.find("from_log_info"), std::string::npos);
-  EXPECT_NE(log->runs[0].rig_source.find("log_info_t (logged.toml)"), std::string::npos) << log->runs[0].rig_source;
+  EXPECT_NE(log->runs[0].rig_source.find("log_info_t (logged.toml)"), std::string::npos)
+      << log->runs[0].rig_source;
 
   // The session's rig file wins over what the logger was told.
   for (auto& m : made.series.markers) m.session_id = 9;
