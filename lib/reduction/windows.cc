@@ -552,6 +552,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     out.notes.push_back("no rest period with load-cell samples: no bias removed");
   }
 
+  const BiasModel no_bias;
   std::set<int> measured;
   for (size_t m = 0; m < run.markers.size(); ++m) {
     const PhaseMarker& marker = run.markers[m];
@@ -578,7 +579,8 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
       lo.fill(std::numeric_limits<double>::infinity());
       hi.fill(-std::numeric_limits<double>::infinity());
       SequenceCounter<WrenchSample> gaps(rates.wrench_Hz, &w.wrench_count);
-      BiasModel::Piece piece = out.bias.PieceAt(w.start_utime);
+      const BiasModel& bias = opt.remove_bias ? out.bias : no_bias;
+      BiasModel::Piece piece = bias.PieceAt(w.start_utime);
       if (!ordered_range(f, l)) return unordered;
       for (size_t k = f; k < l; ++k) {
         const WrenchSample& s = run.wrench[k];
@@ -591,7 +593,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
           ++w.wrench_count.invalid;
           continue;
         }
-        if (s.utime >= piece.until) piece = out.bias.PieceAt(s.utime);
+        if (s.utime >= piece.until) piece = bias.PieceAt(s.utime);
         const Wrench b = piece.At(s.utime);
         for (int a = 0; a < 6; ++a) {
           const double x = s.wrench[a] - b[a];
@@ -603,18 +605,18 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
       for (int a = 0; a < 6; ++a) w.wrench[a] = axis[a].Get();
       w.wrench_count.n = axis[0].n();
       gaps.Edges(run.wrench, f, l, w.start_utime, w.end_utime);
-      w.bias = out.bias.At(w.start_utime + (w.end_utime - w.start_utime) / 2);
+      w.bias = bias.At(w.start_utime + (w.end_utime - w.start_utime) / 2);
       for (int a : AxesOfKind(kind, opt.geometry)) {
         const MeanAndSd& st = w.wrench[a];
         if (!(st.sd > 0.0)) continue;
         const double limit = opt.spike_sigmas * st.sd;
         if (hi[a] - st.mean <= limit && st.mean - lo[a] <= limit)
           continue;  // none beyond the limit
-        piece = out.bias.PieceAt(w.start_utime);
+        piece = bias.PieceAt(w.start_utime);
         for (size_t k = f; k < l; ++k) {
           const WrenchSample& s = run.wrench[k];
           if (!AllFinite(s.wrench)) continue;
-          if (s.utime >= piece.until) piece = out.bias.PieceAt(s.utime);
+          if (s.utime >= piece.until) piece = bias.PieceAt(s.utime);
           const double x =
               s.wrench[a] -
               (piece.at[a] + piece.slope_per_us[a] * static_cast<double>(s.utime - piece.from));
@@ -734,7 +736,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
 
     if (opt.check_settle && m > 0 && run.markers[m - 1].phase == Phase::kSettle &&
         run.markers[m - 1].step == marker.step) {
-      CheckSettle(run, out.bias, run.markers[m - 1], &w, opt);
+      CheckSettle(run, opt.remove_bias ? out.bias : no_bias, run.markers[m - 1], &w, opt);
     }
     out.windows.push_back(std::move(w));
   }

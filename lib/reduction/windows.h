@@ -67,7 +67,11 @@ struct WindowOptions {
   int min_wrench_samples = 10;  // fewer in a window: no load-cell means from it
   int min_rate_samples = 3;
   double spike_sigmas = 6.0;
-  int supply_channel = 1;     // the motors' supply channel
+  int supply_channel = 1;  // the motors' supply channel
+  // Subtract the bias line from the load cell (the rests' knots are
+  // computed and reported either way). false: raw means, as the first API
+  // (window_reduction.h) gave them.
+  bool remove_bias = true;
   LoadCellGeometry geometry;  // which axis is the settle signal and is checked for spikes
   bool check_settle = true;
   SettleCriteria settle;

@@ -72,6 +72,21 @@ TEST(WindowsTest, DriftBetweenRestsIsRemovedLinearlyAndReported) {
   }
 }
 
+TEST(WindowsTest, RawMeansWhenAskedKeepTheBiasButStillReportTheDrift) {
+  Spec spec = WingSpec();
+  auto made = MakeRun(spec);
+  WindowOptions raw;
+  raw.remove_bias = false;
+  auto r = ReduceWindows(made.series, EstimateStreamRates(made.series), raw);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->bias.drift_available());
+  // Step 0's window, 2–4 s: the bias there is bias0 + drift · 3 s on average.
+  const double w2 = spec.steps[0].rate_rad_per_s * spec.steps[0].rate_rad_per_s;
+  EXPECT_NEAR(r->windows[0].wrench[kTz].mean,
+              kCq * w2 + spec.bias0[kTz] + spec.bias_drift_per_s[kTz] * 3.0, 3e-5);
+  EXPECT_EQ(r->windows[0].bias, Wrench{});
+}
+
 TEST(WindowsTest, WithoutAnEndRestTheFirstRestsBiasIsRemoved) {
   Spec spec = WingSpec();
   spec.bias_drift_per_s = {};
