@@ -522,7 +522,8 @@ TEST_F(ReduceCliTest, LcmLoggerLogWithTheSessionReducesWithNoFlags) {
                                           replay::testing::SimRig("sim_wing", "wing", 100));
   auto events = EventsOf(made.series, {&session});
 
-  const std::string url = "udpm://239.255.76.67:7693?ttl=0";
+  // A port no other test uses: ctest runs tests in parallel in one network namespace.
+  const std::string url = "udpm://239.255.76.67:7781?ttl=0";
   const fs::path log = dir_ / "lcm-logger.lcm";
   // In a process group of its own, stopped as Ctrl-C stops it (pip's
   // lcm-logger is a script around the real one; see event_log_test).
