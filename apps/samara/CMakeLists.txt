@@ -20,6 +20,9 @@ target_link_libraries(samara PRIVATE samara::doctor)
 # Recording.
 target_sources(samara PRIVATE drive_command.cc stop_signals.cc)
 target_link_libraries(samara PRIVATE samara::driver_runtime)
+# Campaigns.
+target_sources(samara PRIVATE run_command.cc)
+target_link_libraries(samara PRIVATE samara::campaign)
 # Logs.
 target_sources(samara PRIVATE log_commands.cc)
 target_link_libraries(samara PRIVATE samara::logger samara::log_export)

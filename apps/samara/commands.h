@@ -25,5 +25,6 @@ void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
 void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
 void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
 void AddDesignCommand(CLI::App& app);  // design_command.cc: design
+void AddRunCommand(CLI::App& app);     // run_command.cc: run
 
 }  // namespace samara::cli

@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
   samara::cli::AddDoctorCommand(app);
   samara::cli::AddDashboardCommand(app);
   samara::cli::AddDesignCommand(app);
+  samara::cli::AddRunCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

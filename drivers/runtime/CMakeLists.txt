@@ -2,18 +2,24 @@
 # guards and watchdog, and the runtime loop publishing on LCM (`samara drive`).
 add_library(samara_driver_runtime
   backend_registry.cc
+  campaign_console.cc
+  campaign_runner.cc
   experiment.cc
   guards.cc
   lcm_convert.cc
+  log_recorder.cc
   real_backends.cc
   rig_file.cc
   runtime.cc
   session.cc
+  settle_judge.cc
   threaded_supply.cc
 )
 add_library(samara::driver_runtime ALIAS samara_driver_runtime)
 target_link_libraries(samara_driver_runtime
   PUBLIC samara::driver_interfaces Threads::Threads samara::sim_bench samara::bus samara::lcmtypes tomlplusplus::tomlplusplus
+         samara::logio samara::campaign
+  PRIVATE nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt)
 # The real backends (real_backends.cc); each factory's header and library.
 target_link_libraries(samara_driver_runtime PRIVATE

@@ -85,19 +85,77 @@ int32_t ExperimentRunner::steps_complete() const {
   return n;
 }
 
+int8_t SettledCode(SettleVerdict verdict) {
+  switch (verdict) {
+    case SettleVerdict::kSettled: return samara::run_marker_t::SETTLED_YES;
+    case SettleVerdict::kTimedOut: return samara::run_marker_t::SETTLED_TIMED_OUT;
+    default: return samara::run_marker_t::SETTLED_FIXED;
+  }
+}
+
+namespace {
+
+class FixedSettleJudge final : public SettleJudge {
+ public:
+  void Begin(const ExperimentPhase& settle, int64_t t_us) override {
+    start_us_ = t_us;
+    length_us_ = static_cast<int64_t>(std::llround(settle.duration_s * 1e6));
+  }
+  SettleVerdict Update(int64_t t_us) override {
+    return t_us - start_us_ >= length_us_ ? SettleVerdict::kElapsed : SettleVerdict::kSettling;
+  }
+  std::string Describe() const override { return fmt::format("fixed settle time {:.2f} s", length_us_ * 1e-6); }
+
+ private:
+  int64_t start_us_ = 0;
+  int64_t length_us_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<SettleJudge> MakeFixedSettleJudge() { return std::make_unique<FixedSettleJudge>(); }
+
+bool ExperimentRunner::Judged(const ExperimentPhase& p) const {
+  return judge_ != nullptr && p.phase == samara::run_marker_t::PHASE_SETTLE && p.step >= 0 &&
+         p.step < planned_steps();
+}
+
+bool ExperimentRunner::judging() const {
+  return started_ && !done_ && index_ < phases_.size() && Judged(phases_[index_]);
+}
+
 std::optional<ExperimentPhase> ExperimentRunner::Update(int64_t t_us) {
   if (done_) return std::nullopt;
   if (!started_) {
     started_ = true;
     phase_start_us_ = t_us;
+    if (Judged(phases_[0])) judge_->Begin(phases_[0], t_us);
     return phases_[0];
   }
   bool changed = false;
-  while (index_ < phases_.size() &&
-         t_us - phase_start_us_ >= static_cast<int64_t>(std::llround(phases_[index_].duration_s * 1e6))) {
-    phase_start_us_ += static_cast<int64_t>(std::llround(phases_[index_].duration_s * 1e6));
+  while (index_ < phases_.size()) {
+    const ExperimentPhase& p = phases_[index_];
+    if (Judged(p)) {
+      const SettleVerdict v = judge_->Update(t_us);
+      if (v == SettleVerdict::kSettling) break;
+      // The MEASURE window that follows says how its settle ended.
+      if (index_ + 1 < phases_.size() && phases_[index_ + 1].phase == samara::run_marker_t::PHASE_MEASURE) {
+        phases_[index_ + 1].settled = SettledCode(v);
+        phases_[index_ + 1].settle_time_s = (t_us - phase_start_us_) * 1e-6;
+      }
+      if (v == SettleVerdict::kTimedOut) ++unsettled_;
+      phase_start_us_ = t_us;
+    } else {
+      const int64_t length_us = static_cast<int64_t>(std::llround(p.duration_s * 1e6));
+      if (t_us - phase_start_us_ < length_us) break;
+      if (index_ + 1 < phases_.size() && phases_[index_ + 1].phase == samara::run_marker_t::PHASE_MEASURE) {
+        phases_[index_ + 1].settle_time_s = p.duration_s;
+      }
+      phase_start_us_ += length_us;
+    }
     ++index_;
     changed = true;
+    if (index_ < phases_.size() && Judged(phases_[index_])) judge_->Begin(phases_[index_], phase_start_us_);
   }
   if (index_ >= phases_.size()) {
     done_ = true;

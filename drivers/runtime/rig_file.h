@@ -46,6 +46,21 @@ struct ExperimentStep {
   std::string where;
 };
 
+// When a step's SETTLE phase ends and its MEASURE window begins. A rig
+// file's schedule settles for a fixed settle_s; a campaign plan may ask for
+// settling from the data: the speed within tolerance of the setpoint and the
+// load cell's moving mean no longer drifting, after at least settle_s and at
+// most timeout_s (then the window begins marked unsettled).
+struct SettleSettings {
+  bool detect = false;
+  double timeout_s = 30.0;
+  double rate_tolerance_rad_per_s = 0.05;
+  double rate_tolerance_fraction = 0.01;
+  double load_window_s = 1.0;
+  double load_drift_fraction = 0.01;
+  double load_drift_sigmas = 3.0;
+};
+
 // What a run measures, which decides its reduction (MODELS.md §2, §4–§7):
 // "wing", "tare", "motor", "prop" or "hil".
 bool IsRunKind(std::string_view kind);
@@ -62,8 +77,9 @@ struct Experiment {
   std::string supply_channel_where;  // "rig.toml:L:C: " of the key (or of [experiment])
   double current_limit_A = 0.0;  // default: the rig's max_supply_current_A
   std::vector<ExperimentStep> steps;
+  SettleSettings settle;
 
-  // Total scheduled time, s.
+  // Total scheduled time, s (every settle at its settle_s).
   double DurationS() const;
 };
 

@@ -241,6 +241,8 @@ struct Runtime::Impl {
 
   samara::session_info_t session_msg;
   int64_t next_session_steady_us = 0;
+  int64_t next_session_rig_us = 0;  // reproducible sessions beat on the rig clock
+  LiveReadings live;
   double last_dt_s = 0.0;  // runtime time the last AdvanceClock covered
   uint64_t handler_errors = 0;
   std::vector<lcm::Subscription*> subscriptions;
@@ -274,20 +276,31 @@ struct Runtime::Impl {
   }
 
   void Log(const std::string& line) {
-    if (options.log != nullptr) std::fprintf(options.log, "samara drive: %s\n", line.c_str());
+    if (options.log != nullptr) std::fprintf(options.log, "samara %s: %s\n", options.command.c_str(), line.c_str());
   }
   int64_t NowUtime() const { return sim_rig ? sim_rig->NowUtime() : start_host_utime + now_us; }
 
+  // Onto LCM (unless in-process only) and into every sink, encoded once.
   template <typename Msg>
   void Publish(const std::string& channel, const Msg& msg) {
-    Status s = encoder.Publish(bus->raw(), channel, msg);
-    if (s.ok()) ++summary->published;
+    auto bytes = encoder.Encode(msg);
+    if (!bytes.ok()) return;
+    bool delivered = !options.sinks.empty();
+    if (options.publish_on_bus) {
+      delivered = bus->raw().publish(channel, bytes->first, static_cast<unsigned int>(bytes->second)) == 0 || delivered;
+    }
+    if (!options.sinks.empty()) {
+      const int64_t utime = NowUtime();
+      for (MessageSink* sink : options.sinks) sink->Write(channel, utime, bytes->first, static_cast<size_t>(bytes->second));
+    }
+    if (delivered) ++summary->published;
   }
 
   Status Build(const BackendRegistry& registry) {
     if (rig.sim) {
       sim::SimParams p = *rig.sim;
-      Result<std::unique_ptr<sim::SimRig>> r = sim::SimRig::Create(p, drivers::HostUtimeNow());
+      Result<std::unique_ptr<sim::SimRig>> r =
+          sim::SimRig::Create(p, options.sim_epoch_utime.value_or(drivers::HostUtimeNow()));
       if (!r.ok()) return Status(r.status().code(), rig.source + ": " + r.status().message());
       sim_rig = std::move(*r);
       time_scale = options.time_scale.value_or(p.time_scale);
@@ -343,8 +356,8 @@ struct Runtime::Impl {
                                            e.supply_channel_where, e.supply_channel, supply_spec->name,
                                            supply->channel_count(), supply->channel_count() == 1 ? "" : "s"));
       }
-      experiment = std::make_unique<ExperimentRunner>(*rig.experiment,
-                                                        rig.limits.max_turntable_accel_rad_per_s2);
+      experiment = std::make_unique<ExperimentRunner>(*rig.experiment, rig.limits.max_turntable_accel_rad_per_s2,
+                                                      options.settle_judge ? options.settle_judge() : nullptr);
     }
     tick_us = static_cast<int64_t>(std::llround(1e6 / options.control_rate_Hz));
     last_snapshots.resize(slots.size());
@@ -353,17 +366,7 @@ struct Runtime::Impl {
   }
 
   void InitSession() {
-    session_msg.utime = 0;
-    session_msg.session_id = NewSessionId();
-    session_msg.software_version = SoftwareVersion();
-    session_msg.hostname = HostName();
-    session_msg.pid = static_cast<int32_t>(::getpid());
-    session_msg.command = options.command;
-    session_msg.rig_name = rig.name;
-    session_msg.rig_file_name = rig.source;
-    session_msg.rig_file_toml = rig.text;
-    session_msg.plan_file_name = "";
-    session_msg.plan_toml = "";
+    session_msg = MakeSessionInfo(options.session, options.command, rig.name, rig.source, rig.text);
     summary->session_id = session_msg.session_id;
   }
 
@@ -371,9 +374,17 @@ struct Runtime::Impl {
   // heartbeat is due (wall, not rig, clock: a listener's presence window
   // is wall time whatever the sim's time scale).
   void PublishSession(bool now) {
-    const int64_t steady = SteadyUs();
-    if (!now && steady < next_session_steady_us) return;
-    next_session_steady_us = steady + static_cast<int64_t>(kSessionHeartbeatS * 1e6);
+    const int64_t period_us = static_cast<int64_t>(kSessionHeartbeatS * 1e6);
+    if (options.session.reproducible) {
+      // Nobody listens for this session on a URL; the log's copies keep to
+      // the rig clock so that the log is the same however fast the host ran.
+      if (!now && now_us < next_session_rig_us) return;
+      next_session_rig_us = now_us + period_us;
+    } else {
+      const int64_t steady = SteadyUs();
+      if (!now && steady < next_session_steady_us) return;
+      next_session_steady_us = steady + period_us;
+    }
     session_msg.utime = NowUtime();
     Publish(channels::kSession, session_msg);
   }
@@ -485,9 +496,25 @@ struct Runtime::Impl {
       m.setpoint_rate_rad_per_s = began->rate_rad_per_s;
       m.setpoint_voltage_V = began->voltage_V.value_or(std::numeric_limits<double>::quiet_NaN());
       m.phase = began->phase;
+      m.settled = began->phase == samara::run_marker_t::PHASE_MEASURE ? began->settled : 0;
+      m.settle_time_s = began->phase == samara::run_marker_t::PHASE_MEASURE
+                            ? began->settle_time_s
+                            : std::numeric_limits<double>::quiet_NaN();
+      if (began->phase == samara::run_marker_t::PHASE_SETTLE && experiment->judging()) {
+        // Open-ended: it lasts until the data settle, at most the timeout.
+        m.planned_duration_s = std::max(began->duration_s, e.settle.detect ? e.settle.timeout_s : began->duration_s);
+      }
       Publish(channels::kRunMarker, m);
+      live.phase = began->phase;
+      live.step = began->step;
+      live.phase_planned_s = m.planned_duration_s;
+      if (options.observer != nullptr) options.observer->OnMarker(m);
+      if (began->phase == samara::run_marker_t::PHASE_MEASURE && began->settled == samara::run_marker_t::SETTLED_TIMED_OUT) {
+        Log(fmt::format("step {}: not settled within {} s ({}); the window begins unsettled", began->step,
+                        e.settle.timeout_s, experiment->judge() != nullptr ? experiment->judge()->Describe() : ""));
+      }
       static const char* kNames[] = {"rest", "settle", "measure", "done"};
-      Log(fmt::format("t={:.2f} s: step {} {} (rate {} rad/s{})", now_us * 1e-6, began->step, kNames[began->phase & 3],
+      if (options.log_phases) Log(fmt::format("t={:.2f} s: step {} {} (rate {} rad/s{})", now_us * 1e-6, began->step, kNames[began->phase & 3],
                       began->rate_rad_per_s, began->voltage_V ? fmt::format(", {} V", *began->voltage_V) : ""));
       if (began->bias_at_start && ft_pump) ft_pump->RequestBias();
     }
@@ -545,6 +572,8 @@ struct Runtime::Impl {
     turntable_feedback_failures = 0;
     drivers::TurntableState state = *st;
     last_measured_rate = state.rate_rad_per_s;
+    live.rate_rad_per_s = state.rate_rad_per_s;
+    if (experiment && experiment->judging()) experiment->judge()->AddRate(now_us, state.rate_rad_per_s);
     state.commanded_rate_rad_per_s = turntable->state() == LifecycleState::kActive ? wire : 0.0;
     state.fault_flags |= guard.fault_flags() | watchdog_flag;
     if (turntable->state() == LifecycleState::kFault) state.fault_flags |= drivers::kTurntableFaultDevice;
@@ -601,20 +630,46 @@ struct Runtime::Impl {
       }
       ToLcm(*st, &supply_msg);
       Publish(ch_supply, supply_msg);
+      if (power_pump == nullptr && experiment != nullptr && ch == experiment->experiment().supply_channel) {
+        live.voltage_V = st->measured_voltage_V;
+        live.current_A = st->measured_current_A;
+        live.power_W = st->measured_voltage_V * st->measured_current_A;
+        if (experiment->judging()) experiment->judge()->AddCurrent(now_us, st->measured_current_A);
+      }
     }
   }
 
+  // A sample's time on the runtime clock (its utime less the clock's epoch).
+  int64_t RuntimeUs(int64_t sample_utime) const { return sample_utime - (NowUtime() - now_us); }
+
   void PublishSensors() {
+    SettleJudge* judge = experiment && experiment->judging() ? experiment->judge() : nullptr;
     if (ft_pump) {
-      for (const drivers::ForceTorqueSample& s : ft_pump->Collect(now_us)) {
+      const std::vector<drivers::ForceTorqueSample>& batch = ft_pump->Collect(now_us);
+      for (const drivers::ForceTorqueSample& s : batch) {
         ToLcm(s, &ft_msg);
         Publish(ch_ft, ft_msg);
+        if (judge != nullptr) {
+          judge->AddWrench(RuntimeUs(s.time.sample_utime), {s.force_N[0], s.force_N[1], s.force_N[2], s.torque_Nm[0],
+                                                            s.torque_Nm[1], s.torque_Nm[2]});
+        }
+      }
+      if (!batch.empty()) {
+        live.have_wrench = true;
+        for (int i = 0; i < 3; ++i) {
+          live.force_N[i] = batch.back().force_N[i];
+          live.torque_Nm[i] = batch.back().torque_Nm[i];
+        }
       }
     }
     if (power_pump) {
       for (const drivers::PowerSample& s : power_pump->Collect(now_us)) {
         ToLcm(s, &power_msg);
         Publish(ch_power, power_msg);
+        live.voltage_V = s.voltage_V;
+        live.current_A = s.current_A;
+        live.power_W = s.voltage_V * s.current_A;
+        if (judge != nullptr) judge->AddCurrent(RuntimeUs(s.time.sample_utime), s.current_A);
       }
     }
     if (tach_pump) {
@@ -704,6 +759,17 @@ struct Runtime::Impl {
     for (int i = 0; i < 10000 && n.ok() && *n > 0; ++i) n = bus->HandleFor(0);
   }
 
+  void Observe() {
+    if (options.observer == nullptr) return;
+    live.t_us = now_us;
+    live.stopping = shutting_down;
+    if (experiment) {
+      live.planned_steps = experiment->planned_steps();
+      live.phase_elapsed_s = (now_us - experiment->phase_start_us()) * 1e-6;
+    }
+    options.observer->OnTick(live);
+  }
+
   void Tick(double dt_s) {
     RunExperiment();
     ControlTurntable(dt_s);
@@ -711,6 +777,7 @@ struct Runtime::Impl {
     PublishSensors();
     PublishStatus(false);
     PublishSession(false);
+    Observe();
   }
 };
 
@@ -769,7 +836,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
     summary_.end_reason = EndReason::kStopRequested;
     summary_.stop_signal = stop_signal != nullptr ? stop_signal->load() : 0;
   };
-  if (!url_claimed_) SAMARA_RETURN_IF_ERROR(ClaimUrl(stop_requested));
+  if (!url_claimed_ && !m.options.url_claimed) SAMARA_RETURN_IF_ERROR(ClaimUrl(stop_requested));
   if (m.experiment) summary_.planned_steps = m.experiment->planned_steps();
   if (stop_asked()) {
     // Nothing was configured: nothing to make safe.
@@ -780,13 +847,14 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   SAMARA_RETURN_IF_ERROR(m.Subscribe());
   m.PublishSession(true);  // a rig that is starting is already there
   SAMARA_RETURN_IF_ERROR(m.StartDevices());
-  m.Log(fmt::format("rig '{}' running ({} devices{}), session {:016x}", rig_.name, m.slots.size(),
+  if (m.options.log_phases) m.Log(fmt::format("rig '{}' running ({} devices{}), session {:016x}", rig_.name, m.slots.size(),
                     m.sim_rig ? (m.time_scale == 0.0 ? ", sim as fast as possible"
                                                      : fmt::format(", sim at {}x", m.time_scale))
                               : "",
                     m.session_msg.session_id));
   m.PublishSession(true);
   m.PublishStatus(true);
+  summary_.start_utime = m.NowUtime();
   const int64_t duration_us = m.options.duration_s ? static_cast<int64_t>(*m.options.duration_s * 1e6)
                                                    : std::numeric_limits<int64_t>::max();
   const char* why = "stop requested";
@@ -819,8 +887,9 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
     const ExperimentPhase& at = p != nullptr ? *p : m.experiment->phases().back();
     summary_.step_reached = at.step;
     summary_.phase_reached = p != nullptr ? at.phase : samara::run_marker_t::PHASE_DONE;
+    summary_.steps_unsettled = m.experiment->steps_unsettled();
   }
-  m.Log(fmt::format("{} at t={:.2f} s: ramping the turntable to zero, supply off", why, m.now_us * 1e-6));
+  if (m.options.log_phases || summary_.end_reason == EndReason::kDeviceFault) m.Log(fmt::format("{} at t={:.2f} s: ramping the turntable to zero, supply off", why, m.now_us * 1e-6));
 
   // Safe stop: supply off at once, the turntable ramped down at the
   // acceleration limit while every sensor keeps publishing.
@@ -840,6 +909,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
     m.PublishSensors();
     m.PublishStatus(false);
     m.PublishSession(false);
+    m.Observe();
   }
   // The last word on the bus is the safe state.
   m.ControlTurntable(0.0);
@@ -849,8 +919,9 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   m.PublishStatus(true);
   m.Unsubscribe();
   summary_.runtime_s = m.now_us * 1e-6;
+  summary_.end_utime = m.NowUtime();
   summary_.wall_s = (SteadyUs() - m.start_steady_us) * 1e-6;
-  m.Log(fmt::format("stopped after {:.2f} s ({:.2f} s wall), {} messages published, {} commands rejected",
+  if (m.options.log_phases) m.Log(fmt::format("stopped after {:.2f} s ({:.2f} s wall), {} messages published, {} commands rejected",
                     summary_.runtime_s, summary_.wall_s, summary_.published, summary_.commands_rejected));
   return Status::Ok();
 }

@@ -17,21 +17,55 @@
 // sim sensors are polled in the loop, in step with the simulated clock.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "drivers/runtime/backend_registry.h"
+#include "drivers/runtime/experiment.h"
+#include "drivers/runtime/message_sink.h"
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/session.h"
 #include "lib/bus/lcm_bus.h"
 #include "lib/common/status.h"
+#include "samara/run_marker_t.hpp"
 
 namespace samara::runtime {
+
+// The latest readings, for progress lines and dashboards.
+struct LiveReadings {
+  int64_t t_us = 0;  // runtime clock
+  double rate_rad_per_s = std::numeric_limits<double>::quiet_NaN();  // measured turntable rate
+  bool have_wrench = false;
+  std::array<double, 3> force_N{};
+  std::array<double, 3> torque_Nm{};
+  // The power sensor's, else the supply's readings; NaN without either.
+  double voltage_V = std::numeric_limits<double>::quiet_NaN();
+  double current_A = std::numeric_limits<double>::quiet_NaN();
+  double power_W = std::numeric_limits<double>::quiet_NaN();
+  // The schedule's phase (run_marker_t::PHASE_*, -1 before it starts).
+  int8_t phase = -1;
+  int32_t step = -1;
+  int32_t planned_steps = 0;
+  double phase_elapsed_s = 0.0;
+  double phase_planned_s = 0.0;  // a judged SETTLE: its shortest length
+  bool stopping = false;          // in the safe stop
+};
+
+// Watches a run from the control loop's thread: keep both calls cheap.
+class RuntimeObserver {
+ public:
+  virtual ~RuntimeObserver() = default;
+  virtual void OnMarker(const samara::run_marker_t& marker) {}
+  virtual void OnTick(const LiveReadings& live) {}
+};
 
 struct RuntimeOptions {
   std::optional<double> time_scale;  // overrides [sim] time_scale
@@ -41,6 +75,8 @@ struct RuntimeOptions {
   // Optional progress lines (phase changes, faults) — e.g. stderr. A write
   // that fails (a closed pipe) is not an error here: the caller decides.
   std::FILE* log = nullptr;
+  // Also a line per phase and at start and end (off: faults and warnings only).
+  bool log_phases = true;
   // Presence check (session.h): how long to listen before starting, and
   // whether another session on the URL is only warned about (the explicit
   // override) rather than refused.
@@ -48,6 +84,22 @@ struct RuntimeOptions {
   bool allow_shared_url = false;
   // session_info_t.command: "drive", "run", "hil".
   std::string command = "drive";
+
+  // In-process consumers of every published message (the run's log), and
+  // whether messages go on LCM at all (false: in-process only).
+  std::vector<MessageSink*> sinks;
+  bool publish_on_bus = true;
+  // The session announced (id, plan, reproducibility).
+  SessionSettings session;
+  // Sim rigs: host utime of simulated time 0 (default: the host clock at start).
+  std::optional<int64_t> sim_epoch_utime;
+  // The URL was claimed for this session already (the campaign runner
+  // checks once for all its runs): Run() does not listen again.
+  bool url_claimed = false;
+  RuntimeObserver* observer = nullptr;
+  // Makes the judge of the schedule's SETTLE phases; default: each lasts
+  // its settle_s, as a rig file's schedule does.
+  std::function<std::unique_ptr<SettleJudge>()> settle_judge;
 };
 
 // Why Run() ended; the campaign runner branches on it.
@@ -74,6 +126,9 @@ struct RuntimeSummary {
   int32_t steps_complete = 0;    // setpoints whose measure window ran to its end
   int32_t step_reached = -1;     // run_marker_t.step of the phase running at the end
   int8_t phase_reached = 0;      // run_marker_t.PHASE_* of that phase
+  int32_t steps_unsettled = 0;   // MEASURE windows that began unsettled
+  int64_t start_utime = 0;       // runtime clock's utime at start and at the end
+  int64_t end_utime = 0;
 };
 
 class Runtime {

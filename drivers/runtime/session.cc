@@ -40,6 +40,24 @@ bool IsRigChannel(const std::string& channel) {
   return !(channel.size() >= 4 && channel.compare(channel.size() - 4, 4, "_CMD") == 0);
 }
 
+samara::session_info_t MakeSessionInfo(const SessionSettings& settings, const std::string& command,
+                                       const std::string& rig_name, const std::string& rig_file_name,
+                                       const std::string& rig_file_toml) {
+  samara::session_info_t m;
+  m.utime = 0;
+  m.session_id = settings.session_id != 0 ? settings.session_id : NewSessionId();
+  m.software_version = SoftwareVersion();
+  m.hostname = HostName();
+  m.pid = settings.reproducible ? 0 : static_cast<int32_t>(::getpid());
+  m.command = command;
+  m.rig_name = rig_name;
+  m.rig_file_name = rig_file_name;
+  m.rig_file_toml = rig_file_toml;
+  m.plan_file_name = settings.plan_file_name;
+  m.plan_toml = settings.plan_toml;
+  return m;
+}
+
 namespace {
 
 struct Heard {

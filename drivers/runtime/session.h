@@ -41,6 +41,22 @@ std::string HostName();
 // commander may send, and SAMARA_LOG_INFO.
 bool IsRigChannel(const std::string& channel);
 
+// What a session announces besides the rig (the runtime and, between the
+// runs of a campaign, the campaign runner publish the same message).
+struct SessionSettings {
+  int64_t session_id = 0;  // 0: a new random id (NewSessionId)
+  std::string plan_file_name;
+  std::string plan_toml;   // the resolved plan (geometry inlined), "" when none
+  // A simulated session recorded in-process only: pid 0 and the heartbeat
+  // on the rig clock, so the same plan and seed give bit-identical logs.
+  bool reproducible = false;
+};
+
+// session_info_t for a session (utime left 0: the publisher stamps it).
+samara::session_info_t MakeSessionInfo(const SessionSettings& settings, const std::string& command,
+                                       const std::string& rig_name, const std::string& rig_file_name,
+                                       const std::string& rig_file_toml);
+
 struct PresenceOptions {
   double window_s = kPresenceWindowS;
   // Messages of this session (its own id) are not foreign.

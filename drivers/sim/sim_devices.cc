@@ -259,12 +259,14 @@ class SimTurntable final : public drivers::TurntableDriver {
 
 class SimSupply final : public drivers::BenchSupply {
  public:
-  // Ranges of the GPD-3303S, which the sim stands in for.
+  // Ranges of the GPD-3303S, which the sim stands in for: 3.2 A a
+  // channel, 6.4 A with its two channels in parallel (max_current_A).
   static constexpr double kMaxVoltageV = 32.0;
   static constexpr double kMaxCurrentA = 3.2;
+  static constexpr double kMaxParallelCurrentA = 6.4;
 
-  SimSupply(SimRig* rig, std::string name, int channels, FaultSettings faults)
-      : BenchSupply(name), rig_(rig), channels_(channels), faults_(faults) {}
+  SimSupply(SimRig* rig, std::string name, int channels, double max_current_A, FaultSettings faults)
+      : BenchSupply(name), rig_(rig), channels_(channels), max_current_A_(max_current_A), faults_(faults) {}
 
   Result<std::string> Identify() override { return std::string("SIM,GPD-3303S,SN:SIM0001,V1.00"); }
   Status SetVoltage(int channel, double voltage_V) override {
@@ -277,8 +279,8 @@ class SimSupply final : public drivers::BenchSupply {
   }
   Status SetCurrentLimit(int channel, double current_A) override {
     SAMARA_RETURN_IF_ERROR(CheckWrite(channel));
-    if (!(current_A >= 0.0 && current_A <= kMaxCurrentA)) {
-      return OutOfRangeError(fmt::format("{}: current {} A outside 0–{} A", name(), current_A, kMaxCurrentA));
+    if (!(current_A >= 0.0 && current_A <= max_current_A_)) {
+      return OutOfRangeError(fmt::format("{}: current {} A outside 0–{} A", name(), current_A, max_current_A_));
     }
     rig_->SetSupplyCurrentLimit(channel, std::round(current_A * 1000.0) / 1000.0);
     return Status::Ok();
@@ -328,6 +330,7 @@ class SimSupply final : public drivers::BenchSupply {
 
   SimRig* rig_;
   int channels_;
+  double max_current_A_;
   FaultSettings faults_;
   DeviceCounters counters_;
   uint64_t reads_ = 0;
@@ -380,8 +383,14 @@ Result<std::unique_ptr<drivers::BenchSupply>> CreateSimSupply(
   if (!faults.ok()) return faults.status();
   Result<int64_t> channels = s.Int("channels", 2, 1, SimRig::kSupplyChannels);
   if (!channels.ok()) return channels.status();
+  Result<double> max_current = s.PositiveDouble("max_current_A", SimSupply::kMaxCurrentA);
+  if (!max_current.ok()) return max_current.status();
+  if (*max_current > SimSupply::kMaxParallelCurrentA) {
+    return OutOfRangeError(s.Where("max_current_A") + fmt::format(": at most {} A (the GPD-3303S's channels in parallel)",
+                                                                  SimSupply::kMaxParallelCurrentA));
+  }
   return std::unique_ptr<drivers::BenchSupply>(
-      std::make_unique<SimSupply>(rig, std::move(name), static_cast<int>(*channels), *faults));
+      std::make_unique<SimSupply>(rig, std::move(name), static_cast<int>(*channels), *max_current, *faults));
 }
 
 }  // namespace samara::sim

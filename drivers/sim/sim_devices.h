@@ -13,6 +13,7 @@
 //   fault_nan_every          every Nth sample is NaN (0 = never)
 //   fault_dropout_every      every Nth sample is lost (a sequence gap)
 //   channels                 supply channel count (default 2)
+//   max_current_A            supply current range (default 3.2 A; 6.4 A: the GPD-3303S's channels in parallel)
 #pragma once
 
 #include <memory>

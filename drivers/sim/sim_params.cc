@@ -27,6 +27,17 @@ const toml::table* SubTable(const toml::table& sim, std::string_view key) {
 
 }  // namespace
 
+uint64_t RunSeed(uint64_t campaign_seed, std::string_view run_key) {
+  // FNV-1a of the key, mixed with the seed through splitmix64's finalizer.
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : run_key) h = (h ^ ch) * 1099511628211ull;
+  uint64_t z = campaign_seed ^ (h + 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return z & 0x7fffffffffffffffull;
+}
+
 Result<SimParams> ParseSimParams(const toml::table& sim, const std::string& source) {
   SimParams p;
   SAMARA_RETURN_IF_ERROR(CheckKeys(sim, source, "sim",

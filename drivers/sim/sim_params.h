@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -73,5 +74,16 @@ struct SimParams {
 
 // Reads [sim]; every error names the key and its line:column in `source`.
 Result<SimParams> ParseSimParams(const toml::table& sim, const std::string& source);
+
+// The seed of one run of a simulated campaign: every run draws its own noise
+// and load-cell bias, fixed by the campaign's seed (the rig's [sim] seed) and
+// the run's key (its configuration id), so re-running or resuming a campaign
+// reproduces each run whatever ran before it. 63 bits.
+uint64_t RunSeed(uint64_t campaign_seed, std::string_view run_key);
+
+// Simulated time 0 of a reproducible session (2000-01-01T00:00:00Z): a sim
+// clock that does not start at the host's time makes the same plan and seed
+// give bit-identical logs.
+inline constexpr int64_t kReproducibleEpochUtime = 946684800LL * 1000000LL;
 
 }  // namespace samara::sim
