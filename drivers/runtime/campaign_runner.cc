@@ -331,8 +331,13 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
         options.out_dir, has_json ? "a campaign (campaign.json)" : "event logs"));
   }
   if (!dir_exists) {
-    fs::create_directories(dir, ec);
-    if (ec) return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", options.out_dir, ec.message()));
+    // Created when the campaign starts; here only checked that it can be.
+    fs::path parent = fs::absolute(dir, ec).parent_path();
+    while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.parent_path()) parent = parent.parent_path();
+    if (!fs::is_directory(parent, ec)) {
+      return InvalidArgumentError(fmt::format("{}: cannot create the folder ({} is not a folder)", options.out_dir,
+                                              parent.string()));
+    }
   }
   // One session for every run of the campaign (and of its resumptions).
   m.session.plan_file_name = c->plan_.source;
@@ -453,6 +458,9 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     }
     if (!free.ok()) return free;
   }
+  std::error_code ec;
+  fs::create_directories(m.options.out_dir, ec);
+  if (ec) return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", m.options.out_dir, ec.message()));
   SAMARA_RETURN_IF_ERROR(m.WriteJson());
 
   const std::vector<Pending> pending = PendingRuns();

@@ -122,10 +122,11 @@ class CampaignConsole {
 
 class CampaignRunner {
  public:
-  // The registry is copied. Validates the plan against the rig, and every run's schedule and
-  // simulated configuration by building its devices (nothing configured or
-  // moved), and the output folder (a campaign there needs --resume or
-  // --force; --resume needs the same plan); creates the folder.
+  // Validates the plan against the rig, every run's schedule and simulated
+  // configuration by building its devices (nothing configured or moved),
+  // and the output folder (a campaign there needs --resume or --force;
+  // --resume needs the same plan). Nothing is written yet: Run() creates
+  // the folder. The registry is copied.
   static Result<std::unique_ptr<CampaignRunner>> Create(campaign::Plan plan, RigFile rig,
                                                         const BackendRegistry& registry, CampaignOptions options);
   ~CampaignRunner();

@@ -128,6 +128,7 @@ Status LogRecorder::Close() {
   data_cv_.notify_all();
   space_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
+  if (writer_ == nullptr) return error_;  // never opened
   Status s = writer_->Close();
   std::lock_guard<std::mutex> lock(mu_);
   if (!s.ok() && error_.ok()) error_ = s;

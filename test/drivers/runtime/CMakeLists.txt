@@ -15,3 +15,5 @@ if(SAMARA_FUZZ)
   set_target_properties(fuzz_rig_file PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test/fuzz/rig_file)
   add_dependencies(samara_fuzzers fuzz_rig_file)
 endif()
+samara_add_test(campaign_runner_test SOURCES campaign_runner_test.cc
+  LIBS samara::driver_runtime samara::campaign samara::logio samara::models nlohmann_json::nlohmann_json fmt::fmt)
