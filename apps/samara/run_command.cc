@@ -4,14 +4,13 @@
 // a progress line, DIR/campaign.json after every run, --resume. The work is
 // drivers/runtime's CampaignRunner; the stop path is StopSignals, as for
 // `samara drive`.
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
@@ -42,7 +41,8 @@ void RunCampaign(const RunOptions& o) {
     throw CommandError{o.json_path + ": exists; pass --force to replace it", kExitBadInput};
   }
   if (rig->experiment) {
-    std::fprintf(stderr, "samara run: %s: its [experiment] is not used; the plan's runs are\n", rig->source.c_str());
+    std::fprintf(stderr, "samara run: %s: its [experiment] is not used; the plan's runs are\n",
+                 rig->source.c_str());
   }
 
   runtime::CampaignOptions co;
@@ -64,12 +64,16 @@ void RunCampaign(const RunOptions& o) {
   for (const auto& p : pending) prompts += p.prompt.empty() ? 0 : 1;
   if (prompts > 0 && !o.yes && !::isatty(STDIN_FILENO)) {
     for (const auto& p : pending) {
-      if (!p.prompt.empty()) std::fprintf(stderr, "  run %d %s: %s\n", p.run->index + 1, p.run->config.c_str(), p.prompt.c_str());
+      if (!p.prompt.empty())
+        std::fprintf(stderr, "  run %d %s: %s\n", p.run->index + 1, p.run->config.c_str(),
+                     p.prompt.c_str());
     }
-    throw CommandError{fmt::format("the plan asks the operator {} time{} (listed above) and stdin is not a terminal; "
-                                   "answer them with --yes (unattended or simulated runs); nothing was moved",
-                                   prompts, prompts == 1 ? "" : "s"),
-                       kExitUsage};
+    throw CommandError{
+        fmt::format(
+            "the plan asks the operator {} time{} (listed above) and stdin is not a terminal; "
+            "answer them with --yes (unattended or simulated runs); nothing was moved",
+            prompts, prompts == 1 ? "" : "s"),
+        kExitUsage};
   }
   runtime::ConsoleOptions console_options;
   console_options.tty = ::isatty(STDERR_FILENO) != 0;
@@ -84,10 +88,13 @@ void RunCampaign(const RunOptions& o) {
     messages += r.messages;
     lost += r.lost;
   }
-  std::printf("campaign %s: %s, %s; %.1f s on the rig clock, %.1f s wall (%.1fx), %llu messages, %llu lost -> %s\n",
-              c.plan().name.c_str(), sum.status.c_str(), sum.message.c_str(), sum.rig_time_s, sum.wall_time_s,
-              sum.wall_time_s > 0.0 ? sum.rig_time_s / sum.wall_time_s : 0.0,
-              static_cast<unsigned long long>(messages), static_cast<unsigned long long>(lost), o.out_dir.c_str());
+  std::printf(
+      "campaign %s: %s, %s; %.1f s on the rig clock, %.1f s wall (%.1fx), %llu messages, %llu lost "
+      "-> %s\n",
+      c.plan().name.c_str(), sum.status.c_str(), sum.message.c_str(), sum.rig_time_s,
+      sum.wall_time_s, sum.wall_time_s > 0.0 ? sum.rig_time_s / sum.wall_time_s : 0.0,
+      static_cast<unsigned long long>(messages), static_cast<unsigned long long>(lost),
+      o.out_dir.c_str());
   std::fflush(stdout);  // a closed stdout fails here quietly: SIGPIPE is ignored
   if (!o.json_path.empty()) {
     Status w = WriteFileAtomically(o.json_path, c.CampaignJson() + "\n");
@@ -98,8 +105,8 @@ void RunCampaign(const RunOptions& o) {
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.stopped_at_prompt) throw CommandError{sum.message, kExitInterrupted};
   const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
-  throw CommandError{fmt::format("stopped by {}{}: {}", SignalName(sig), sig == SIGPIPE ? " (stdout or stderr closed)" : "",
-                                 sum.message),
+  throw CommandError{fmt::format("stopped by {}{}: {}", SignalName(sig),
+                                 sig == SIGPIPE ? " (stdout or stderr closed)" : "", sum.message),
                      ExitForSignal(sig)};
 }
 
@@ -107,19 +114,29 @@ void RunCampaign(const RunOptions& o) {
 
 void AddRunCommand(CLI::App& app) {
   auto opts = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "run", "Run every configuration of a campaign plan on the rig, recording each run as an LCM event log in DIR");
-  cmd->add_option("plan", opts->plan_path, "Campaign plan (TOML); see datasets/plans/README.md")->required();
-  cmd->add_option("--rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")->required();
-  cmd->add_option("--out", opts->out_dir, "Output folder: one log per run and campaign.json")->required();
+  CLI::App* cmd = app.add_subcommand("run",
+                                     "Run every configuration of a campaign plan on the rig, "
+                                     "recording each run as an LCM event log in DIR");
+  cmd->add_option("plan", opts->plan_path, "Campaign plan (TOML); see datasets/plans/README.md")
+      ->required();
+  cmd->add_option("--rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")
+      ->required();
+  cmd->add_option("--out", opts->out_dir, "Output folder: one log per run and campaign.json")
+      ->required();
   cmd->add_option("--time-scale", opts->time_scale,
-                  "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); overrides [sim] time_scale");
+                  "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); "
+                  "overrides [sim] time_scale");
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
-  cmd->add_flag("--resume", opts->resume, "Continue the campaign in DIR: skip the runs recorded complete");
-  cmd->add_flag("--force", opts->force, "Start afresh over a DIR that holds a campaign (logs replaced atomically)");
-  cmd->add_option("--url", opts->url, "Also publish on this LCM URL (claimed first: one URL carries one rig)");
-  cmd->add_flag("--allow-shared-url", opts->allow_shared_url, "With --url: start even when another rig publishes there");
-  cmd->add_option("--json", opts->json_path, "Write the campaign summary (campaign.json's content) here too");
+  cmd->add_flag("--resume", opts->resume,
+                "Continue the campaign in DIR: skip the runs recorded complete");
+  cmd->add_flag("--force", opts->force,
+                "Start afresh over a DIR that holds a campaign (logs replaced atomically)");
+  cmd->add_option("--url", opts->url,
+                  "Also publish on this LCM URL (claimed first: one URL carries one rig)");
+  cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
+                "With --url: start even when another rig publishes there");
+  cmd->add_option("--json", opts->json_path,
+                  "Write the campaign summary (campaign.json's content) here too");
   cmd->callback([opts] { RunCampaign(*opts); });
 }
 

@@ -1,12 +1,11 @@
 #include "drivers/runtime/campaign_console.h"
 
+#include <fmt/format.h>
 #include <poll.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace samara::runtime {
 
@@ -23,10 +22,14 @@ namespace {
 
 const char* PhaseName(int8_t phase) {
   switch (phase) {
-    case samara::run_marker_t::PHASE_REST: return "rest";
-    case samara::run_marker_t::PHASE_SETTLE: return "settle";
-    case samara::run_marker_t::PHASE_MEASURE: return "measure";
-    case samara::run_marker_t::PHASE_DONE: return "done";
+    case samara::run_marker_t::PHASE_REST:
+      return "rest";
+    case samara::run_marker_t::PHASE_SETTLE:
+      return "settle";
+    case samara::run_marker_t::PHASE_MEASURE:
+      return "measure";
+    case samara::run_marker_t::PHASE_DONE:
+      return "done";
   }
   return "start";
 }
@@ -34,13 +37,15 @@ const char* PhaseName(int8_t phase) {
 std::string StepText(const LiveReadings& l) {
   if (l.stopping) return "safe stop";
   if (l.phase < 0) return "starting";
-  if (l.step < 0) return fmt::format("first rest {:.0f}/{:.0f} s", l.phase_elapsed_s, l.phase_planned_s);
+  if (l.step < 0)
+    return fmt::format("first rest {:.0f}/{:.0f} s", l.phase_elapsed_s, l.phase_planned_s);
   if (l.step >= l.planned_steps) {
-    return fmt::format("{} {:.0f}/{:.0f} s", l.phase == samara::run_marker_t::PHASE_SETTLE ? "spin-down" : "last rest",
+    return fmt::format("{} {:.0f}/{:.0f} s",
+                       l.phase == samara::run_marker_t::PHASE_SETTLE ? "spin-down" : "last rest",
                        l.phase_elapsed_s, l.phase_planned_s);
   }
-  return fmt::format("step {}/{} {} {:.0f}/{:.0f} s", l.step + 1, l.planned_steps, PhaseName(l.phase), l.phase_elapsed_s,
-                     l.phase_planned_s);
+  return fmt::format("step {}/{} {} {:.0f}/{:.0f} s", l.step + 1, l.planned_steps,
+                     PhaseName(l.phase), l.phase_elapsed_s, l.phase_planned_s);
 }
 
 }  // namespace
@@ -50,10 +55,11 @@ std::string FormatProgress(const CampaignProgress& p) {
   std::string s = fmt::format("run {}/{} {} | {} | {} elapsed, ETA {} | ", p.run, p.runs,
                               p.planned != nullptr ? p.planned->config : "", StepText(l),
                               FormatDuration(p.elapsed_wall_s), FormatDuration(p.eta_wall_s));
-  s += std::isfinite(l.rate_rad_per_s) ? fmt::format("Ω {:6.2f} rad/s", l.rate_rad_per_s) : "Ω — rad/s";
+  s += std::isfinite(l.rate_rad_per_s) ? fmt::format("Ω {:6.2f} rad/s", l.rate_rad_per_s)
+                                       : "Ω — rad/s";
   if (l.have_wrench) {
-    s += fmt::format("  F {:+.3f} {:+.3f} {:+.3f} N  τz {:+.2e} N·m", l.force_N[0], l.force_N[1], l.force_N[2],
-                     l.torque_Nm[2]);
+    s += fmt::format("  F {:+.3f} {:+.3f} {:+.3f} N  τz {:+.2e} N·m", l.force_N[0], l.force_N[1],
+                     l.force_N[2], l.torque_Nm[2]);
   }
   s += std::isfinite(l.power_W) ? fmt::format("  P {:.2f} W", l.power_W) : "  P — W";
   return s;
@@ -82,7 +88,9 @@ bool TerminalConsole::Prompt(const campaign::PlannedRun& run, const std::string&
     return true;
   }
   ClearLine();
-  std::fprintf(o_.out, "\n>>> run %d/%d %s: %s\n    Press Enter when done, or type q and Enter to stop the campaign: ",
+  std::fprintf(o_.out,
+               "\n>>> run %d/%d %s: %s\n    Press Enter when done, or type q and Enter to stop the "
+               "campaign: ",
                i, n, run.config.c_str(), text.c_str());
   std::fflush(o_.out);
   std::string answer;
@@ -117,9 +125,9 @@ void TerminalConsole::OnRunStart(const CampaignProgress& p) {
   std::string what = r.kind;
   if (!r.wing.empty()) what += " " + r.wing;
   if (std::isfinite(r.beta_deg)) what += fmt::format(" at {:g}°", r.beta_deg);
-  Line(fmt::format("run {}/{} {} ({}): {} steps × {}, {} planned on the rig clock; ETA {}", p.run, p.runs, r.config,
-                   what, r.steps.size(), r.repeats, FormatDuration(r.PlannedDurationS()),
-                   FormatDuration(p.eta_wall_s)));
+  Line(fmt::format("run {}/{} {} ({}): {} steps × {}, {} planned on the rig clock; ETA {}", p.run,
+                   p.runs, r.config, what, r.steps.size(), r.repeats,
+                   FormatDuration(r.PlannedDurationS()), FormatDuration(p.eta_wall_s)));
   next_plain_ = Clock::now() + std::chrono::milliseconds(static_cast<int>(o_.plain_every_s * 1000));
 }
 
@@ -144,10 +152,11 @@ void TerminalConsole::OnTick(const CampaignProgress& p) {
 void TerminalConsole::OnRunEnd(const RunRecord& r) {
   std::string faults;
   for (const std::string& f : r.faults) faults += "; " + f;
-  Line(fmt::format("run {}/{} {}: {}, {} messages, {} lost, {:.1f} s rig / {:.2f} s wall{} → {}{}", run_, runs_,
-                   r.config, r.status, r.messages, r.lost, r.rig_time_s, r.wall_time_s,
-                   r.steps_unsettled > 0 ? fmt::format(", {} windows began unsettled", r.steps_unsettled) : "", r.log,
-                   faults));
+  Line(fmt::format(
+      "run {}/{} {}: {}, {} messages, {} lost, {:.1f} s rig / {:.2f} s wall{} → {}{}", run_, runs_,
+      r.config, r.status, r.messages, r.lost, r.rig_time_s, r.wall_time_s,
+      r.steps_unsettled > 0 ? fmt::format(", {} windows began unsettled", r.steps_unsettled) : "",
+      r.log, faults));
 }
 
 }  // namespace samara::runtime

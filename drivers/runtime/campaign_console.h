@@ -15,10 +15,10 @@ namespace samara::runtime {
 
 struct ConsoleOptions {
   std::FILE* out = stderr;
-  bool tty = false;         // `out` is a terminal: rewrite one line in place
-  bool assume_yes = false;  // answer every prompt (--yes)
-  int input_fd = 0;         // where the operator answers (a terminal)
-  double refresh_s = 0.2;   // TTY line refresh, wall s
+  bool tty = false;             // `out` is a terminal: rewrite one line in place
+  bool assume_yes = false;      // answer every prompt (--yes)
+  int input_fd = 0;             // where the operator answers (a terminal)
+  double refresh_s = 0.2;       // TTY line refresh, wall s
   double plain_every_s = 10.0;  // plain progress lines at most this often, wall s
 };
 

@@ -1,20 +1,20 @@
 #include "drivers/runtime/campaign_runner.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <set>
+#include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
 #include <thread>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
+#include "drivers/interfaces/devices.h"
 #include "drivers/runtime/log_recorder.h"
 #include "drivers/runtime/settle_judge.h"
-#include "drivers/interfaces/devices.h"
 #include "lcmtypes/channels.h"
 #include "lib/common/file_io.h"
 #include "samara/session_info_t.hpp"
@@ -31,7 +31,9 @@ double SteadyS() {
   return duration_cast<duration<double>>(steady_clock::now().time_since_epoch()).count();
 }
 
-nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json NumberOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json ToJson(const RunRecord& r) {
   return nlohmann::json{{"config", r.config},
@@ -62,8 +64,9 @@ Result<RunRecord> RecordFromJson(const nlohmann::json& j, const std::string& whe
   try {
     r.config = j.at("config").get<std::string>();
     r.wing = j.value("wing", "");
-    r.beta_deg = j.contains("beta_deg") && j["beta_deg"].is_number() ? j["beta_deg"].get<double>()
-                                                                    : std::numeric_limits<double>::quiet_NaN();
+    r.beta_deg = j.contains("beta_deg") && j["beta_deg"].is_number()
+                     ? j["beta_deg"].get<double>()
+                     : std::numeric_limits<double>::quiet_NaN();
     r.kind = j.at("kind").get<std::string>();
     r.log = j.at("log").get<std::string>();
     r.messages = j.value("messages", uint64_t{0});
@@ -90,7 +93,8 @@ Result<RunRecord> RecordFromJson(const nlohmann::json& j, const std::string& whe
 // Run markers' planned length of a run: the schedule plus the spin-down.
 double PlannedRunS(const PlannedRun& run, double accel) {
   const double last = run.steps.empty() ? 0.0 : run.steps.back().rate_rad_per_s;
-  const double spin_down = accel > 0.0 && last != 0.0 ? std::abs(last) / accel + kSpinDownMarginS : 0.0;
+  const double spin_down =
+      accel > 0.0 && last != 0.0 ? std::abs(last) / accel + kSpinDownMarginS : 0.0;
   return run.PlannedDurationS() + spin_down;
 }
 
@@ -119,19 +123,19 @@ struct CampaignRunner::Impl : RuntimeObserver {
   SessionSettings session;
   std::string fingerprint;
   std::vector<double> planned_s;  // per run, with the spin-down
-  std::set<int> complete;  // run indices recorded complete by an earlier invocation
-  double previous_wall_s = 0.0;  // earlier invocations
+  std::set<int> complete;         // run indices recorded complete by an earlier invocation
+  double previous_wall_s = 0.0;   // earlier invocations
   double previous_rig_s = 0.0;
   std::string settle_note;
 
   // Progress of the run going on.
   CampaignConsole* console = nullptr;
   CampaignProgress progress;
-  double start_wall_s = 0.0;      // this invocation
+  double start_wall_s = 0.0;  // this invocation
   double run_start_wall_s = 0.0;
-  double wall_in_runs_s = 0.0;    // this invocation's completed runs
+  double wall_in_runs_s = 0.0;  // this invocation's completed runs
   double rig_in_runs_s = 0.0;
-  double later_planned_s = 0.0;   // planned time of the runs after this one
+  double later_planned_s = 0.0;  // planned time of the runs after this one
 
   bool reproducible() const { return options.url.empty() && self->rig_.sim.has_value(); }
 
@@ -148,7 +152,8 @@ struct CampaignRunner::Impl : RuntimeObserver {
     if (rig_runs > 1.0 && wall_runs > 0.2) {
       progress.eta_wall_s = progress.remaining_rig_s * wall_runs / rig_runs;
     } else {
-      const double scale = self->rig_.sim ? options.time_scale.value_or(self->rig_.sim->time_scale) : 1.0;
+      const double scale =
+          self->rig_.sim ? options.time_scale.value_or(self->rig_.sim->time_scale) : 1.0;
       progress.eta_wall_s = scale > 0.0 ? progress.remaining_rig_s / scale : -1.0;
     }
   }
@@ -174,7 +179,8 @@ struct CampaignRunner::Impl : RuntimeObserver {
   }
 
   Status WriteJson() const {
-    return WriteFileAtomically((fs::path(options.out_dir) / kCampaignJson).string(), self->CampaignJson() + "\n");
+    return WriteFileAtomically((fs::path(options.out_dir) / kCampaignJson).string(),
+                               self->CampaignJson() + "\n");
   }
 };
 
@@ -193,7 +199,8 @@ Result<RigFile> CampaignRunner::RigForRun(const PlannedRun& run) const {
   e.repeats = run.repeats;
   e.supply_channel = run.supply_channel;
   e.supply_channel_where = run.where + run.what + ".supply_channel: ";
-  e.current_limit_A = run.current_limit_A > 0.0 ? run.current_limit_A : rig_.limits.max_supply_current_A;
+  e.current_limit_A =
+      run.current_limit_A > 0.0 ? run.current_limit_A : rig_.limits.max_supply_current_A;
   for (const campaign::PlanStep& s : run.steps) {
     e.steps.push_back({s.rate_rad_per_s, s.voltage_V, s.settle_s, s.measure_s, s.where + ": "});
   }
@@ -210,7 +217,8 @@ Result<RigFile> CampaignRunner::RigForRun(const PlannedRun& run) const {
     p.seed = sim::RunSeed(rig_.sim->seed, run.config);
     if (!run.wing.empty() && (run.kind == "wing" || run.kind == "hil")) {
       const campaign::WingStations* w = plan_.Wing(run.wing);
-      if (w == nullptr) return NotFoundError(run.where + run.what + ": wing '" + run.wing + "' has no geometry");
+      if (w == nullptr)
+        return NotFoundError(run.where + run.what + ": wing '" + run.wing + "' has no geometry");
       p.wing_name = w->wing;
       p.wing_r_m = w->r_m;
       p.wing_chord_m = w->chord_m;
@@ -219,7 +227,8 @@ Result<RigFile> CampaignRunner::RigForRun(const PlannedRun& run) const {
     if (run.kind == "motor") {
       auto it = plan_.sim_loads.find(run.load);
       if (it == plan_.sim_loads.end()) {
-        return NotFoundError(run.where + run.what + ": no [sim.loads." + run.load + "] for the simulated bench");
+        return NotFoundError(run.where + run.what + ": no [sim.loads." + run.load +
+                             "] for the simulated bench");
       }
       p.c1 = it->second.c1;
       p.c2 = it->second.c2;
@@ -242,9 +251,11 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
   m.registry = registry;
   m.options = options;
   if (options.out_dir.empty()) return InvalidArgumentError("no output folder (--out DIR)");
-  if (options.resume && options.force) return InvalidArgumentError("--resume continues a campaign, --force replaces it: give one");
+  if (options.resume && options.force)
+    return InvalidArgumentError("--resume continues a campaign, --force replaces it: give one");
   if (options.time_scale && !c->rig_.sim && *options.time_scale != 1.0) {
-    return InvalidArgumentError("--time-scale applies to sim:// rigs only; " + c->rig_.source + " drives real devices");
+    return InvalidArgumentError("--time-scale applies to sim:// rigs only; " + c->rig_.source +
+                                " drives real devices");
   }
   SAMARA_RETURN_IF_ERROR(campaign::CheckPlanAgainstRig(c->plan_, CapabilitiesOf(c->rig_)));
 
@@ -260,7 +271,9 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
     ro.time_scale = options.time_scale;
     ro.publish_on_bus = false;
     Result<std::unique_ptr<Runtime>> rt = Runtime::Create(std::move(*r), registry, &dry, ro);
-    if (!rt.ok()) return Status(rt.status().code(), run.where + run.what + " (" + run.config + "): " + rt.status().message());
+    if (!rt.ok())
+      return Status(rt.status().code(),
+                    run.where + run.what + " (" + run.config + "): " + rt.status().message());
     m.planned_s.push_back(PlannedRunS(run, c->rig_.limits.max_turntable_accel_rad_per_s2));
   }
   {
@@ -278,7 +291,8 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
   const fs::path json_path = dir / kCampaignJson;
   std::error_code ec;
   const bool dir_exists = fs::exists(dir, ec);
-  if (dir_exists && !fs::is_directory(dir, ec)) return InvalidArgumentError(options.out_dir + ": exists and is not a folder");
+  if (dir_exists && !fs::is_directory(dir, ec))
+    return InvalidArgumentError(options.out_dir + ": exists and is not a folder");
   bool has_logs = false;
   if (dir_exists) {
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
@@ -288,8 +302,8 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
   const bool has_json = dir_exists && fs::exists(json_path, ec);
   if (options.resume) {
     if (!has_json) {
-      return NotFoundError(fmt::format("{}: no {} to resume (start the campaign without --resume)", options.out_dir,
-                                       kCampaignJson));
+      return NotFoundError(fmt::format("{}: no {} to resume (start the campaign without --resume)",
+                                       options.out_dir, kCampaignJson));
     }
     Result<std::string> text = ReadFileToString(json_path.string());
     if (!text.ok()) return text.status();
@@ -297,22 +311,27 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
     try {
       j = nlohmann::json::parse(*text);
     } catch (const nlohmann::json::parse_error& e) {
-      return InvalidArgumentError(fmt::format("{}: byte {}: {}", json_path.string(), e.byte, e.what()));
+      return InvalidArgumentError(
+          fmt::format("{}: byte {}: {}", json_path.string(), e.byte, e.what()));
     }
     const nlohmann::json camp = j.value("campaign", nlohmann::json::object());
     const std::string fp = camp.value("plan_fingerprint", "");
     if (fp != m.fingerprint) {
-      return FailedPreconditionError(fmt::format(
-          "{}: holds campaign '{}' of another plan (plan fingerprint {}, {} has {}); resume it with the plan it was "
-          "started with, or start afresh in another folder",
-          json_path.string(), camp.value("name", "?"), fp.empty() ? "none" : fp, c->plan_.source, m.fingerprint));
+      return FailedPreconditionError(
+          fmt::format("{}: holds campaign '{}' of another plan (plan fingerprint {}, {} has {}); "
+                      "resume it with the plan it was "
+                      "started with, or start afresh in another folder",
+                      json_path.string(), camp.value("name", "?"), fp.empty() ? "none" : fp,
+                      c->plan_.source, m.fingerprint));
     }
     m.session.session_id = camp.value("session_id", int64_t{0});
     m.previous_wall_s = j.value("wall_time_s", 0.0);
     m.previous_rig_s = j.value("rig_time_s", 0.0);
-    if (!j.contains("runs") || !j["runs"].is_array()) return InvalidArgumentError(json_path.string() + ": no runs list");
+    if (!j.contains("runs") || !j["runs"].is_array())
+      return InvalidArgumentError(json_path.string() + ": no runs list");
     for (size_t i = 0; i < j["runs"].size(); ++i) {
-      Result<RunRecord> r = RecordFromJson(j["runs"][i], fmt::format("{}: runs[{}]", json_path.string(), i));
+      Result<RunRecord> r =
+          RecordFromJson(j["runs"][i], fmt::format("{}: runs[{}]", json_path.string(), i));
       if (!r.ok()) return r.status();
       // A run recorded as running was cut off (the process was killed).
       if (r->status == "running") r->status = "aborted";
@@ -320,23 +339,26 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
     }
     for (const RunRecord& r : sum.runs) {
       if (r.status == "complete" && fs::exists(dir / r.log, ec) && r.index >= 0 &&
-          r.index < static_cast<int>(c->plan_.runs.size()) && c->plan_.runs[r.index].config == r.config) {
+          r.index < static_cast<int>(c->plan_.runs.size()) &&
+          c->plan_.runs[r.index].config == r.config) {
         m.complete.insert(r.index);
       }
     }
   } else if ((has_json || has_logs) && !options.force) {
-    return FailedPreconditionError(fmt::format(
-        "{}: holds {} already; pass --resume to continue that campaign, or --force to start afresh (its logs are "
-        "replaced atomically, run by run)",
-        options.out_dir, has_json ? "a campaign (campaign.json)" : "event logs"));
+    return FailedPreconditionError(
+        fmt::format("{}: holds {} already; pass --resume to continue that campaign, or --force to "
+                    "start afresh (its logs are "
+                    "replaced atomically, run by run)",
+                    options.out_dir, has_json ? "a campaign (campaign.json)" : "event logs"));
   }
   if (!dir_exists) {
     // Created when the campaign starts; here only checked that it can be.
     fs::path parent = fs::absolute(dir, ec).parent_path();
-    while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.parent_path()) parent = parent.parent_path();
+    while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.parent_path())
+      parent = parent.parent_path();
     if (!fs::is_directory(parent, ec)) {
-      return InvalidArgumentError(fmt::format("{}: cannot create the folder ({} is not a folder)", options.out_dir,
-                                              parent.string()));
+      return InvalidArgumentError(fmt::format("{}: cannot create the folder ({} is not a folder)",
+                                              options.out_dir, parent.string()));
     }
   }
   // One session for every run of the campaign (and of its resumptions).
@@ -409,7 +431,8 @@ class PromptHeartbeat {
       while (!done_) {
         msg_.utime = drivers::HostUtimeNow();
         (void)bus_->Publish(channels::kSession, msg_);
-        for (int i = 0; i < 10 && !done_; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        for (int i = 0; i < 10 && !done_; ++i)
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
     });
   }
@@ -449,9 +472,11 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     p.own_session_id = m.session.session_id;
     p.stop_requested = stop_requested;
     Status free = CheckUrlIsFree(m.bus.get(), p);
-    if (!free.ok() && free.code() == StatusCode::kFailedPrecondition && m.options.allow_shared_url) {
+    if (!free.ok() && free.code() == StatusCode::kFailedPrecondition &&
+        m.options.allow_shared_url) {
       if (m.options.log != nullptr) {
-        std::fprintf(m.options.log, "samara %s: sharing the URL as asked (--allow-shared-url): %s\n",
+        std::fprintf(m.options.log,
+                     "samara %s: sharing the URL as asked (--allow-shared-url): %s\n",
                      m.options.command.c_str(), free.message().c_str());
       }
       free = Status::Ok();
@@ -460,7 +485,9 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
   }
   std::error_code ec;
   fs::create_directories(m.options.out_dir, ec);
-  if (ec) return InvalidArgumentError(fmt::format("{}: cannot create the folder: {}", m.options.out_dir, ec.message()));
+  if (ec)
+    return InvalidArgumentError(
+        fmt::format("{}: cannot create the folder: {}", m.options.out_dir, ec.message()));
   SAMARA_RETURN_IF_ERROR(m.WriteJson());
 
   const std::vector<Pending> pending = PendingRuns();
@@ -476,10 +503,12 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     // Reproducible runs start where the runs before them in the plan ended.
     int64_t epoch_utime = sim::kReproducibleEpochUtime;
     for (const RunRecord& r : sum.runs) {
-      if (r.status == "complete" && r.index < run.index) epoch_utime = std::max(epoch_utime, r.end_utime);
+      if (r.status == "complete" && r.index < run.index)
+        epoch_utime = std::max(epoch_utime, r.end_utime);
     }
     m.later_planned_s = 0.0;
-    for (size_t j = k + 1; j < pending.size(); ++j) m.later_planned_s += m.planned_s[pending[j].run->index];
+    for (size_t j = k + 1; j < pending.size(); ++j)
+      m.later_planned_s += m.planned_s[pending[j].run->index];
     m.progress = CampaignProgress{};
     m.progress.run = run.index + 1;
     m.progress.runs = n;
@@ -487,20 +516,23 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
 
     if (stop_asked()) {
       sum.stop_signal = stop_signal != nullptr ? stop_signal->load() : 0;
-      finish("aborted", fmt::format("stopped before run {} of {} ({})", run.index + 1, n, run.config));
+      finish("aborted",
+             fmt::format("stopped before run {} of {} ({})", run.index + 1, n, run.config));
       break;
     }
     if (!pending[k].prompt.empty() && console != nullptr) {
       std::unique_ptr<PromptHeartbeat> beat;
       if (!m.options.url.empty()) {
         beat = std::make_unique<PromptHeartbeat>(
-            m.bus.get(), MakeSessionInfo(m.session, m.options.command, rig_.name, rig_.source, rig_.text));
+            m.bus.get(),
+            MakeSessionInfo(m.session, m.options.command, rig_.name, rig_.source, rig_.text));
       }
       const bool go = console->Prompt(run, pending[k].prompt, run.index + 1, n, stop_requested);
       if (!go || stop_asked()) {
         sum.stop_signal = stop_asked() && stop_signal != nullptr ? stop_signal->load() : 0;
         sum.stopped_at_prompt = !stop_asked();
-        finish("aborted", fmt::format("stopped at the prompt before run {} of {} ({})", run.index + 1, n, run.config));
+        finish("aborted", fmt::format("stopped at the prompt before run {} of {} ({})",
+                                      run.index + 1, n, run.config));
         break;
       }
     }
@@ -532,7 +564,8 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       rec.faults.push_back(recorder.status().message());
       sum.runs.push_back(rec);
       sum.faults.push_back(recorder.status().message());
-      finish("fault", fmt::format("run {} ({}): cannot record: {}", run.index + 1, run.config, recorder.status().message()));
+      finish("fault", fmt::format("run {} ({}): cannot record: {}", run.index + 1, run.config,
+                                  recorder.status().message()));
       break;
     }
     sum.runs.push_back(rec);
@@ -549,13 +582,16 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     if (m.session.reproducible) ro.sim_epoch_utime = epoch_utime;
     ro.url_claimed = true;
     ro.observer = &m;
-    ro.settle_judge = [judged = *run_rig->experiment, rig = *run_rig] { return MakeSettleJudge(judged, rig, nullptr); };
+    ro.settle_judge = [judged = *run_rig->experiment, rig = *run_rig] {
+      return MakeSettleJudge(judged, rig, nullptr);
+    };
     if (console != nullptr) {
       m.Fill(LiveReadings{});
       console->OnRunStart(m.progress);
     }
     m.run_start_wall_s = SteadyS();
-    Result<std::unique_ptr<Runtime>> rt = Runtime::Create(std::move(*run_rig), m.registry, m.bus.get(), ro);
+    Result<std::unique_ptr<Runtime>> rt =
+        Runtime::Create(std::move(*run_rig), m.registry, m.bus.get(), ro);
     Status ran = rt.ok() ? (*rt)->Run(stop_requested, stop_signal) : rt.status();
     Status closed = (*recorder)->Close();
     RunRecord& r = sum.runs.back();
@@ -594,7 +630,8 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     m.rig_in_runs_s += r.rig_time_s;
     sum.rig_time_s += r.rig_time_s;
     sum.wall_time_s = m.previous_wall_s + (SteadyS() - m.start_wall_s);
-    for (const std::string& f : r.faults) sum.faults.push_back(fmt::format("run {} ({}): {}", run.index + 1, run.config, f));
+    for (const std::string& f : r.faults)
+      sum.faults.push_back(fmt::format("run {} ({}): {}", run.index + 1, run.config, f));
     SAMARA_RETURN_IF_ERROR(m.WriteJson());
     if (console != nullptr) console->OnRunEnd(r);
     if (r.status == "complete") {
@@ -602,11 +639,14 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       continue;
     }
     if (r.status == "aborted") {
-      finish("aborted", fmt::format("stopped in run {} of {} ({}), {} of {} steps complete; the rig was left safe",
-                                    run.index + 1, n, run.config, r.steps_complete, r.steps_planned));
+      finish("aborted",
+             fmt::format(
+                 "stopped in run {} of {} ({}), {} of {} steps complete; the rig was left safe",
+                 run.index + 1, n, run.config, r.steps_complete, r.steps_planned));
     } else {
-      finish("fault", fmt::format("run {} of {} ({}): {}; the rig was left safe", run.index + 1, n, run.config,
-                                  r.faults.empty() ? "device fault" : r.faults.front()));
+      finish("fault",
+             fmt::format("run {} of {} ({}): {}; the rig was left safe", run.index + 1, n,
+                         run.config, r.faults.empty() ? "device fault" : r.faults.front()));
     }
     break;
   }

@@ -48,22 +48,23 @@ inline constexpr char kCampaignJson[] = "campaign.json";
 struct CampaignOptions {
   std::string out_dir;
   std::optional<double> time_scale;  // sim rigs: overrides [sim] time_scale
-  bool resume = false;  // continue the campaign recorded in out_dir
-  bool force = false;   // start afresh over an out_dir that holds a campaign (logs replaced atomically)
+  bool resume = false;               // continue the campaign recorded in out_dir
+  bool force =
+      false;  // start afresh over an out_dir that holds a campaign (logs replaced atomically)
   // "" records in-process only (no LCM traffic); else also publishes on
   // this URL, after claiming it with the presence check.
   std::string url;
   bool allow_shared_url = false;
   double presence_window_s = kPresenceWindowS;
-  std::string command = "run";   // session_info_t.command
-  std::FILE* log = nullptr;      // the runtime's fault lines (e.g. stderr)
+  std::string command = "run";  // session_info_t.command
+  std::FILE* log = nullptr;     // the runtime's fault lines (e.g. stderr)
   size_t recorder_queue_bytes = size_t{256} << 20;
 };
 
 // One entry of campaign.json "runs".
 struct RunRecord {
-  int index = 0;       // plan order, 0-based
-  int attempt = 1;     // 2, 3, … after a resume re-ran it
+  int index = 0;    // plan order, 0-based
+  int attempt = 1;  // 2, 3, … after a resume re-ran it
   std::string config, wing, kind;
   double beta_deg = 0.0;  // NaN where it does not apply (JSON null)
   std::string log;        // relative to out_dir
@@ -73,7 +74,7 @@ struct RunRecord {
   double rig_time_s = 0.0, wall_time_s = 0.0;
   int64_t start_utime = 0, end_utime = 0;  // rig clock
   int steps_planned = 0, steps_complete = 0, steps_unsettled = 0;
-  uint64_t seed = 0;      // sim rigs: the run's seed
+  uint64_t seed = 0;  // sim rigs: the run's seed
   std::vector<std::string> faults;
   std::string end_reason;  // runtime::EndReasonName
 };
@@ -86,11 +87,11 @@ struct CampaignSummary {
   int64_t session_id = 0;
   std::vector<RunRecord> runs;
   int planned_runs = 0;
-  int skipped_runs = 0;       // recorded complete by an earlier invocation (resume)
+  int skipped_runs = 0;  // recorded complete by an earlier invocation (resume)
   std::vector<std::string> faults;
-  int stop_signal = 0;        // aborted by a signal: which
+  int stop_signal = 0;             // aborted by a signal: which
   bool stopped_at_prompt = false;  // aborted by the operator at a prompt
-  std::string message;        // why it ended, one line
+  std::string message;             // why it ended, one line
 };
 
 // What the runner shows the operator; the app supplies a terminal.
@@ -100,7 +101,7 @@ struct CampaignProgress {
   LiveReadings live;
   double elapsed_wall_s = 0.0;  // this invocation
   double elapsed_rig_s = 0.0;
-  double eta_wall_s = -1.0;     // < 0: not known yet
+  double eta_wall_s = -1.0;  // < 0: not known yet
   double remaining_rig_s = 0.0;
 };
 
@@ -128,7 +129,8 @@ class CampaignRunner {
   // --resume needs the same plan). Nothing is written yet: Run() creates
   // the folder. The registry is copied.
   static Result<std::unique_ptr<CampaignRunner>> Create(campaign::Plan plan, RigFile rig,
-                                                        const BackendRegistry& registry, CampaignOptions options);
+                                                        const BackendRegistry& registry,
+                                                        CampaignOptions options);
   ~CampaignRunner();
 
   // Runs still to be made, with the prompt each will ask ("" for none).

@@ -1,12 +1,11 @@
 #include "drivers/runtime/log_recorder.h"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 namespace samara::runtime {
 
@@ -18,10 +17,12 @@ Result<std::unique_ptr<LogRecorder>> LogRecorder::Open(const LogRecorderOptions&
   const bool exists = std::filesystem::exists(options.path, ec);
   r->write_path_ = options.path;
   if (exists && options.replace) {
-    if (std::filesystem::is_directory(options.path, ec)) return InvalidArgumentError(options.path + ": is a directory");
+    if (std::filesystem::is_directory(options.path, ec))
+      return InvalidArgumentError(options.path + ": is a directory");
     r->write_path_ = fmt::format("{}.tmp-{}", options.path, ::getpid());
   }
-  Result<std::unique_ptr<logio::EventLogWriter>> w = logio::EventLogWriter::Create(r->write_path_, r->write_path_ != options.path);
+  Result<std::unique_ptr<logio::EventLogWriter>> w =
+      logio::EventLogWriter::Create(r->write_path_, r->write_path_ != options.path);
   if (!w.ok()) return w.status();
   r->writer_ = std::move(*w);
   r->pending_.bytes.reserve(size_t{1} << 20);
@@ -48,7 +49,8 @@ uint32_t LogRecorder::ChannelIndex(const std::string& channel) {
   return it->second;
 }
 
-void LogRecorder::Write(const std::string& channel, int64_t utime, const uint8_t* data, size_t size) {
+void LogRecorder::Write(const std::string& channel, int64_t utime, const uint8_t* data,
+                        size_t size) {
   const uint32_t ch = ChannelIndex(channel);
   std::unique_lock<std::mutex> lock(mu_);
   if (stopping_ || !error_.ok()) return;
@@ -61,11 +63,15 @@ void LogRecorder::Write(const std::string& channel, int64_t utime, const uint8_t
     }
     // Back-pressure: wait for the writer to take the batch (never on a
     // real rig, whose loop must keep feeding the watchdogs).
-    space_cv_.wait(lock, [&] { return queued() + size <= options_.max_queue_bytes || stopping_ || !error_.ok() || pending_.bytes.empty(); });
+    space_cv_.wait(lock, [&] {
+      return queued() + size <= options_.max_queue_bytes || stopping_ || !error_.ok() ||
+             pending_.bytes.empty();
+    });
     if (stopping_ || !error_.ok()) return;
   }
   const bool was_empty = pending_.records.empty();
-  pending_.records.push_back({utime, ch, static_cast<uint32_t>(pending_.bytes.size()), static_cast<uint32_t>(size)});
+  pending_.records.push_back(
+      {utime, ch, static_cast<uint32_t>(pending_.bytes.size()), static_cast<uint32_t>(size)});
   pending_.bytes.insert(pending_.bytes.end(), data, data + size);
   if (was_empty) data_cv_.notify_one();
 }
@@ -136,7 +142,8 @@ Status LogRecorder::Close() {
     std::error_code ec;
     std::filesystem::rename(write_path_, options_.path, ec);
     if (ec && error_.ok()) {
-      error_ = DataLossError(fmt::format("{}: cannot rename {} into place: {}", options_.path, write_path_, ec.message()));
+      error_ = DataLossError(fmt::format("{}: cannot rename {} into place: {}", options_.path,
+                                         write_path_, ec.message()));
     }
   }
   return error_;

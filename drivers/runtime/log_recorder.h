@@ -43,7 +43,7 @@ struct RecordedChannel {
   std::string channel;
   uint64_t messages = 0;  // written to the log
   uint64_t bytes = 0;
-  uint64_t lost = 0;      // dropped: the writer fell behind
+  uint64_t lost = 0;  // dropped: the writer fell behind
 };
 
 class LogRecorder final : public MessageSink {
@@ -91,7 +91,7 @@ class LogRecorder final : public MessageSink {
   const std::string* last_channel_ = nullptr;
   uint32_t last_index_ = 0;
 
-  mutable std::mutex mu_;  // guards everything below
+  mutable std::mutex mu_;             // guards everything below
   std::condition_variable data_cv_;   // writer waits for data
   std::condition_variable space_cv_;  // a blocked producer waits for room
   Batch pending_;

@@ -16,7 +16,8 @@ class MessageSink {
   // epoch µs, or the simulated clock of a sim rig). Called on the control
   // loop's thread; the bytes are valid only during the call. A sink that
   // would block the loop of a real rig must not (see LogRecorder).
-  virtual void Write(const std::string& channel, int64_t utime, const uint8_t* data, size_t size) = 0;
+  virtual void Write(const std::string& channel, int64_t utime, const uint8_t* data,
+                     size_t size) = 0;
 };
 
 }  // namespace samara::runtime

@@ -7,7 +7,8 @@ namespace samara::runtime {
 // MEASURE markers say so (SETTLED_FIXED).
 bool SettleDetectionAvailable() { return false; }
 
-std::unique_ptr<SettleJudge> MakeSettleJudge(const Experiment& experiment, const RigFile& rig, std::string* note) {
+std::unique_ptr<SettleJudge> MakeSettleJudge(const Experiment& experiment, const RigFile& rig,
+                                             std::string* note) {
   (void)rig;
   if (experiment.settle.detect && note != nullptr) {
     *note = "settling from the data is not in this build: every step settles for its settle_s";

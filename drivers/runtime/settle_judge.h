@@ -15,6 +15,7 @@ bool SettleDetectionAvailable();
 
 // The judge for `experiment` on `rig`. When detection is asked for but
 // cannot be had, the fixed settle time is used and *note says why.
-std::unique_ptr<SettleJudge> MakeSettleJudge(const Experiment& experiment, const RigFile& rig, std::string* note);
+std::unique_ptr<SettleJudge> MakeSettleJudge(const Experiment& experiment, const RigFile& rig,
+                                             std::string* note);
 
 }  // namespace samara::runtime

@@ -68,15 +68,15 @@ struct SimLoad {
 
 struct WingStations {
   std::string wing;
-  std::vector<double> r_m;      // root → tip
+  std::vector<double> r_m;  // root → tip
   std::vector<double> chord_m;
 };
 
 struct PlannedRun {
-  int index = 0;            // 0-based position in the campaign
-  std::string kind;         // a run kind
-  std::string config;       // unique in the plan; letters, digits, '_', '-', '.'
-  std::string wing;         // wing name (wing, hil), propeller load (motor), propeller name (prop)
+  int index = 0;       // 0-based position in the campaign
+  std::string kind;    // a run kind
+  std::string config;  // unique in the plan; letters, digits, '_', '-', '.'
+  std::string wing;    // wing name (wing, hil), propeller load (motor), propeller name (prop)
   double beta_deg = std::numeric_limits<double>::quiet_NaN();
   std::string load;         // motor sweep: the propeller load fitted
   double rest_s = 5.0;      // at rest first; the load cell is biased at its start
@@ -124,7 +124,8 @@ struct Plan {
 
 // Parses and validates a plan. `base_dir` is where a relative geometry path
 // is found (the plan file's folder). Every error names file:line:column.
-Result<Plan> ParsePlan(std::string_view text, const std::string& source, const std::string& base_dir);
+Result<Plan> ParsePlan(std::string_view text, const std::string& source,
+                       const std::string& base_dir);
 Result<Plan> LoadPlan(const std::string& path);
 
 // What the rig offers, from its rig file (drivers/runtime fills it).

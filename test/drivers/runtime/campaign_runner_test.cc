@@ -6,20 +6,20 @@
 // completes the campaign without touching what was recorded.
 #include "drivers/runtime/campaign_runner.h"
 
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "drivers/runtime/log_recorder.h"
 #include "lcmtypes/channels.h"
@@ -54,7 +54,8 @@ std::string ReadText(const std::string& path) {
 }
 
 // A simulated bench with every device, as fast as possible.
-std::string RigText(const std::string& payload, const std::string& device_extra = "", uint64_t seed = 11) {
+std::string RigText(const std::string& payload, const std::string& device_extra = "",
+                    uint64_t seed = 11) {
   return R"([rig]
 name = "test_rig"
 [limits]
@@ -68,7 +69,8 @@ kind = "force_torque"
 uri = "sim://"
 rate_Hz = 1000
 sensor_timeout_s = 0.5
-)" + device_extra + R"(
+)" + device_extra +
+         R"(
 [devices.turntable]
 kind = "turntable"
 uri = "sim://"
@@ -83,8 +85,10 @@ kind = "tachometer"
 uri = "sim://"
 rate_Hz = 10
 [sim]
-payload = ")" + payload + R"("
-seed = )" + std::to_string(seed) + R"(
+payload = ")" +
+         payload + R"("
+seed = )" +
+         std::to_string(seed) + R"(
 time_scale = 0
 [sim.wing]
 r_m = [0.03, 0.30]
@@ -193,7 +197,8 @@ class TestConsole final : public CampaignConsole {
   int stop_in_run = 0;  // 1-based run whose first MEASURE asks the stop
   int ticks = 0;
   double last_eta = -1.0;
-  bool Prompt(const campaign::PlannedRun& run, const std::string& text, int, int, const std::atomic<bool>*) override {
+  bool Prompt(const campaign::PlannedRun& run, const std::string& text, int, int,
+              const std::atomic<bool>*) override {
     prompts.push_back(run.config + ": " + text);
     return true;
   }
@@ -217,13 +222,15 @@ struct Outcome {
   int ticks = 0;
 };
 
-Outcome RunCampaign(const std::string& plan, const std::string& rig, const std::string& dir, CampaignOptions o = {},
-                    TestConsole* console = nullptr, std::atomic<bool>* stop = nullptr, std::atomic<int>* sig = nullptr) {
+Outcome RunCampaign(const std::string& plan, const std::string& rig, const std::string& dir,
+                    CampaignOptions o = {}, TestConsole* console = nullptr,
+                    std::atomic<bool>* stop = nullptr, std::atomic<int>* sig = nullptr) {
   Outcome out;
   o.out_dir = dir;
   TestConsole local;
   if (console == nullptr) console = &local;
-  Result<std::unique_ptr<CampaignRunner>> c = CampaignRunner::Create(Plan(plan), Rig(rig), BackendRegistry::Default(), o);
+  Result<std::unique_ptr<CampaignRunner>> c =
+      CampaignRunner::Create(Plan(plan), Rig(rig), BackendRegistry::Default(), o);
   out.create = c.status();
   if (!c.ok()) return out;
   std::atomic<bool> no_stop{false};
@@ -371,9 +378,10 @@ TEST(CampaignRunner, WingCampaignFliesEachConfigurationsOwnWing) {
   const campaign::Plan plan = Plan(kWingPlan);
   Outcome o = RunCampaign(kWingPlan, RigText("wing"), dir);
   ExpectCompleteCampaign(o, dir, plan);
-  EXPECT_EQ(o.prompts, (std::vector<std::string>{"wa_b10: Mount wing wa and set the pitch jig to 10°",
-                                                 "wa_b30: Set the pitch jig to 30° (wing wa)",
-                                                 "wb_b20: Mount wing wb and set the pitch jig to 20°"}));
+  EXPECT_EQ(o.prompts,
+            (std::vector<std::string>{"wa_b10: Mount wing wa and set the pitch jig to 10°",
+                                      "wa_b30: Set the pitch jig to 30° (wing wa)",
+                                      "wb_b20: Mount wing wb and set the pitch jig to 20°"}));
   EXPECT_GT(o.ticks, 1000);
   // C_T from the thrust moment of the last MEASURE window against the
   // model of the run's own wing at its pitch (not the rig's [sim.wing]).
@@ -386,7 +394,8 @@ TEST(CampaignRunner, WingCampaignFliesEachConfigurationsOwnWing) {
     Result<models::WingCoefficients<double>> c =
         models::PredictWingCoefficients(*g, k, p.beta_deg * std::numbers::pi / 180.0, 1.204);
     ASSERT_TRUE(c.ok());
-    LogView v = ReadLog((fs::path(dir) / fmt::format("{:03d}_{}.lcm", p.index + 1, p.config)).string());
+    LogView v =
+        ReadLog((fs::path(dir) / fmt::format("{:03d}_{}.lcm", p.index + 1, p.config)).string());
     int64_t from = 0, to = 0;
     for (size_t i = 0; i + 1 < v.markers.size(); ++i) {
       if (v.markers[i].phase == samara::run_marker_t::PHASE_MEASURE) {
@@ -415,7 +424,9 @@ TEST(CampaignRunner, TareCampaign) {
   const std::string dir = TempDir("tare");
   Outcome o = RunCampaign(kTarePlan, RigText("prop"), dir);
   ExpectCompleteCampaign(o, dir, Plan(kTarePlan));
-  EXPECT_EQ(o.prompts, (std::vector<std::string>{"tare: Remove the propellers: the platform spins alone (tare)"}));
+  EXPECT_EQ(
+      o.prompts,
+      (std::vector<std::string>{"tare: Remove the propellers: the platform spins alone (tare)"}));
 }
 
 TEST(CampaignRunner, MotorSweepSwapsThePropellerLoad) {
@@ -424,16 +435,19 @@ TEST(CampaignRunner, MotorSweepSwapsThePropellerLoad) {
   Outcome o = RunCampaign(kMotorPlan, RigText("prop"), dir);
   ExpectCompleteCampaign(o, dir, plan);
   ASSERT_EQ(o.prompts.size(), 2u);
-  EXPECT_EQ(o.prompts[1], "motor_full: Fit propeller load full on the motor and aim the tachometer at it");
+  EXPECT_EQ(o.prompts[1],
+            "motor_full: Fit propeller load full on the motor and aim the tachometer at it");
   // The speed at 3.0 V is the steady state of the run's own load.
   std::vector<double> omega;
   for (const campaign::PlannedRun& p : plan.runs) {
     const campaign::SimLoad& l = plan.sim_loads.at(p.load);
     Result<models::MotorPropellerState<double>> want = models::SolveMotorPropeller(
-        models::MotorConstants{6.58e-4, 0.87}, models::PropellerCoefficients<double>{l.c1, l.c2, l.c3, l.kappa_p},
+        models::MotorConstants{6.58e-4, 0.87},
+        models::PropellerCoefficients<double>{l.c1, l.c2, l.c3, l.kappa_p},
         models::PropellerSpec{l.r_p, 1.204}, 3.0, 0.0);
     ASSERT_TRUE(want.ok());
-    LogView v = ReadLog((fs::path(dir) / fmt::format("{:03d}_{}.lcm", p.index + 1, p.config)).string());
+    LogView v =
+        ReadLog((fs::path(dir) / fmt::format("{:03d}_{}.lcm", p.index + 1, p.config)).string());
     int64_t from = 0, to = 0;
     for (size_t i = 0; i + 1 < v.markers.size(); ++i) {
       if (v.markers[i].phase == samara::run_marker_t::PHASE_MEASURE) {
@@ -472,7 +486,8 @@ TEST(CampaignRunner, SamePlanAndSeedGiveBitIdenticalLogs) {
     const std::string x = ReadText((fs::path(a) / log).string());
     EXPECT_GT(x.size(), 100000u);
     EXPECT_TRUE(x == ReadText((fs::path(b) / log).string())) << log;
-    EXPECT_FALSE(x == ReadText((fs::path(c) / log).string())) << log << ": another seed, the same log";
+    EXPECT_FALSE(x == ReadText((fs::path(c) / log).string()))
+        << log << ": another seed, the same log";
   }
   // Each run draws its own noise: two runs of a campaign never share a seed.
   const nlohmann::json j = CampaignJsonOf(a);
@@ -522,7 +537,8 @@ TEST(CampaignRunner, FaultEndsSafeThenResumeCompletes) {
   EXPECT_EQ(o.summary.runs[0].status, "complete");
   EXPECT_EQ(o.summary.runs[1].status, "fault");
   ASSERT_FALSE(o.summary.runs[1].faults.empty());
-  EXPECT_NE(o.summary.runs[1].faults[0].find("load_cell"), std::string::npos) << o.summary.runs[1].faults[0];
+  EXPECT_NE(o.summary.runs[1].faults[0].find("load_cell"), std::string::npos)
+      << o.summary.runs[1].faults[0];
   nlohmann::json j = CampaignJsonOf(dir);
   EXPECT_EQ(j["status"], "fault");
   EXPECT_EQ(j["in_progress"], false);
@@ -532,7 +548,8 @@ TEST(CampaignRunner, FaultEndsSafeThenResumeCompletes) {
   EXPECT_EQ(v.read.corrupt_events, 0u);
   EXPECT_FALSE(v.read.truncated_tail);
   EXPECT_EQ(v.events, j["runs"][1]["messages"].get<uint64_t>());
-  EXPECT_NE(v.markers.back().phase, +samara::run_marker_t::PHASE_DONE);  // no DONE for a faulted schedule
+  EXPECT_NE(v.markers.back().phase,
+            +samara::run_marker_t::PHASE_DONE);  // no DONE for a faulted schedule
   ExpectEndedSafe(v);
   // The supply was on when the fault came.
   bool was_on = false;
@@ -623,7 +640,8 @@ TEST(CampaignRunner, OutputFolderGuards) {
   resume.resume = true;
   Outcome other = RunCampaign(kPropPlan, RigText("prop"), dir, resume);
   EXPECT_EQ(other.create.code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(other.create.message().find("another plan"), std::string::npos) << other.create.message();
+  EXPECT_NE(other.create.message().find("another plan"), std::string::npos)
+      << other.create.message();
   // --resume of a complete campaign has nothing to do.
   Outcome done = RunCampaign(kTarePlan, RigText("prop"), dir, resume);
   EXPECT_EQ(done.summary.status, "complete");
@@ -645,8 +663,9 @@ TEST(CampaignRunner, OutputFolderGuards) {
 
 TEST(CampaignRunner, EveryRunIsValidatedBeforeAnythingMoves) {
   // The last run's rate is beyond the rig's limit: refused at Create.
-  const std::string plan = std::string(kTarePlan) + "[[configs]]\nkind = \"tare\"\nconfig = \"fast\"\nsettle_s = 5\n"
-                                                   "rates_rad_per_s = [45.0]\n";
+  const std::string plan = std::string(kTarePlan) +
+                           "[[configs]]\nkind = \"tare\"\nconfig = \"fast\"\nsettle_s = 5\n"
+                           "rates_rad_per_s = [45.0]\n";
   const std::string dir = TempDir("validate");
   Outcome o = RunCampaign(plan, RigText("prop"), dir);
   EXPECT_EQ(o.create.code(), StatusCode::kOutOfRange);
@@ -670,7 +689,8 @@ TEST(LogRecorder, BackPressureLosesNothingAndAFullQueueCountsLosses) {
     Result<std::unique_ptr<LogRecorder>> r = LogRecorder::Open(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     const uint64_t n = 200000;
-    for (uint64_t i = 0; i < n; ++i) (*r)->Write(ch, static_cast<int64_t>(i), msg.data(), msg.size());
+    for (uint64_t i = 0; i < n; ++i)
+      (*r)->Write(ch, static_cast<int64_t>(i), msg.data(), msg.size());
     ASSERT_TRUE((*r)->Close().ok());
     const uint64_t written = (*r)->messages(), lost = (*r)->lost();
     EXPECT_EQ(written + lost, n);

@@ -4,14 +4,14 @@
 // beyond the rig's — names file:line:column.
 #include "lib/campaign/plan.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "lib/common/csv_reader.h"
 
@@ -32,7 +32,7 @@ TEST(ShippedPlans, WingCampaignIsThePapers29Configurations) {
   ASSERT_EQ(p.runs.size(), 29u);
   // CLI.md: w1 β 10–50° by 10, w2 5–45°, w3 10–50°, w4 0–40°, w5 10–50°, w6 15–45°.
   const std::vector<std::pair<std::string, std::vector<double>>> expected = {
-      {"w1", {10, 20, 30, 40, 50}}, {"w2", {5, 15, 25, 35, 45}}, {"w3", {10, 20, 30, 40, 50}},
+      {"w1", {10, 20, 30, 40, 50}}, {"w2", {5, 15, 25, 35, 45}},  {"w3", {10, 20, 30, 40, 50}},
       {"w4", {0, 10, 20, 30, 40}},  {"w5", {10, 20, 30, 40, 50}}, {"w6", {15, 25, 35, 45}}};
   size_t k = 0;
   for (const auto& [wing, betas] : expected) {
@@ -59,7 +59,8 @@ TEST(ShippedPlans, WingCampaignIsThePapers29Configurations) {
   // The geometry is the `sysid wing --geometry` table, stations as in the CSV.
   EXPECT_EQ(std::filesystem::path(p.geometry_file).filename(), "geometry.csv");
   EXPECT_EQ(std::filesystem::path(p.geometry_file).parent_path().filename(), "wing");
-  Result<CsvTable> csv = CsvTable::ReadFile(std::string(SAMARA_DATASETS_DIR) + "/sysid/wing/geometry.csv");
+  Result<CsvTable> csv =
+      CsvTable::ReadFile(std::string(SAMARA_DATASETS_DIR) + "/sysid/wing/geometry.csv");
   ASSERT_TRUE(csv.ok());
   Result<std::vector<double>> r = csv->RequireColumn("r");
   ASSERT_TRUE(r.ok());
@@ -109,7 +110,8 @@ TEST(ShippedPlans, TareMotorAndPropCampaigns) {
 }
 
 TEST(ResolvedPlan, ReadsBackAloneToTheSameRuns) {
-  for (const char* name : {"wing_campaign.toml", "tare_campaign.toml", "motor_sweep.toml", "prop_campaign.toml"}) {
+  for (const char* name :
+       {"wing_campaign.toml", "tare_campaign.toml", "motor_sweep.toml", "prop_campaign.toml"}) {
     Plan p = Load(name);
     // No base folder, no geometry CSV: everything is in the text.
     Result<Plan> back = ParsePlan(p.resolved_toml, "resolved.toml", "/nonexistent");
@@ -157,10 +159,12 @@ TEST(Prompts, FollowTheManualChanges) {
   EXPECT_EQ(prop.runs[1].prompt, "Fit the propellers (prop20) on the platform");
   EXPECT_EQ(prop.runs[2].prompt, "");  // same propellers
   Plan motor = Load("motor_sweep.toml");
-  EXPECT_EQ(motor.runs[1].prompt, "Fit propeller load p090 on the motor and aim the tachometer at it");
-  Result<Plan> hil = ParsePlan("[campaign]\nname = \"h\"\n[[configs]]\nkind = \"hil\"\nrate_rad_per_s = 18.8\n"
-                               "voltages_V = [2.53]\nprompt = \"Mount the robot, battery disconnected\"\n",
-                               "h.toml", "");
+  EXPECT_EQ(motor.runs[1].prompt,
+            "Fit propeller load p090 on the motor and aim the tachometer at it");
+  Result<Plan> hil = ParsePlan(
+      "[campaign]\nname = \"h\"\n[[configs]]\nkind = \"hil\"\nrate_rad_per_s = 18.8\n"
+      "voltages_V = [2.53]\nprompt = \"Mount the robot, battery disconnected\"\n",
+      "h.toml", "");
   ASSERT_TRUE(hil.ok()) << hil.status().ToString();
   EXPECT_EQ(hil->runs[0].prompt, "Mount the robot, battery disconnected");
   EXPECT_EQ(hil->runs[0].setup, "Mount the robot on the turntable");
@@ -182,8 +186,10 @@ std::string Geometry() {
 void ExpectError(const std::string& text, int line, int column, const std::string& fragment) {
   Result<Plan> p = ParsePlan(text, "plan.toml", "");
   ASSERT_FALSE(p.ok()) << "accepted:\n" << text;
-  const std::string where = "plan.toml:" + std::to_string(line) + ":" + std::to_string(column) + ": ";
-  EXPECT_EQ(p.status().message().rfind(where, 0), 0u) << p.status().message() << "\nexpected at " << where;
+  const std::string where =
+      "plan.toml:" + std::to_string(line) + ":" + std::to_string(column) + ": ";
+  EXPECT_EQ(p.status().message().rfind(where, 0), 0u)
+      << p.status().message() << "\nexpected at " << where;
   EXPECT_NE(p.status().message().find(fragment), std::string::npos) << p.status().message();
 }
 
@@ -192,96 +198,138 @@ const std::string kHead = "[campaign]\nname = \"t\"\n";  // lines 1–2
 TEST(PlanErrors, SyntaxError) { ExpectError(kHead + "[[configs]\n", 3, 11, "expected ']'"); }
 
 TEST(PlanErrors, UnknownKeys) {
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nmesure_s = 3\n", 6, 12,
-              "configs[0].mesure_s: unknown key");
-  ExpectError(kHead + "[defaults]\nwing = \"w1\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 4, 8,
-              "defaults.wing: unknown key");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nmesure_s = 3\n", 6,
+              12, "configs[0].mesure_s: unknown key");
+  ExpectError(
+      kHead + "[defaults]\nwing = \"w1\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n",
+      4, 8, "defaults.wing: unknown key");
   ExpectError(kHead + "[schedule]\nrest_s = 1\n", 3, 1, "schedule: unknown key");
-  ExpectError("[campaign]\nname = \"t\"\nseed = 3\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 3, 8,
-              "campaign.seed: unknown key");
-  ExpectError(kHead + "[settle]\ntimeout = 3\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 4, 11,
-              "settle.timeout: unknown key");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\n[[configs.steps]]\nrate_rad_per_s = 1.0\nvolts = 2\n", 7, 9,
-              "configs[0].steps[0].volts: unknown key");
+  ExpectError(
+      "[campaign]\nname = \"t\"\nseed = 3\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n",
+      3, 8, "campaign.seed: unknown key");
+  ExpectError(
+      kHead + "[settle]\ntimeout = 3\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 4,
+      11, "settle.timeout: unknown key");
+  ExpectError(
+      kHead + "[[configs]]\nkind = \"tare\"\n[[configs.steps]]\nrate_rad_per_s = 1.0\nvolts = 2\n",
+      7, 9, "configs[0].steps[0].volts: unknown key");
 }
 
 TEST(PlanErrors, MissingValues) {
-  ExpectError("[campaign]\ndescription = \"x\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 1, 1,
-              "missing key 'name'");
+  ExpectError(
+      "[campaign]\ndescription = \"x\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 1,
+      1, "missing key 'name'");
   ExpectError(kHead + "[[configs]]\nrates_rad_per_s = [1.0]\n", 3, 1, "missing key 'kind'");
   ExpectError(kHead + "[[configs]]\nkind = \"tare\"\n", 3, 1, "no setpoints");
-  ExpectError(kHead + "geometry = \"" + Geometry() + "\"\n[[configs]]\nkind = \"wing\"\nbeta_deg = 10\n"
+  ExpectError(kHead + "geometry = \"" + Geometry() +
+                  "\"\n[[configs]]\nkind = \"wing\"\nbeta_deg = 10\n"
                   "rates_rad_per_s = [1.0]\n",
               4, 1, "missing key 'wing'");
-  ExpectError(kHead + "geometry = \"" + Geometry() + "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w1\"\n"
+  ExpectError(kHead + "geometry = \"" + Geometry() +
+                  "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w1\"\n"
                   "rates_rad_per_s = [1.0]\n",
               4, 1, "missing key 'beta_deg'");
-  ExpectError(kHead + "[[configs]]\nkind = \"motor\"\nvoltages_V = [1.0]\n", 3, 1, "missing key 'load'");
-  ExpectError(kHead + "[sim.loads.p1]\nc1 = 1e-8\nc2 = 0.5\nc3 = 1e-10\nkappa_p = 1\n[[configs]]\nkind = \"motor\"\n"
+  ExpectError(kHead + "[[configs]]\nkind = \"motor\"\nvoltages_V = [1.0]\n", 3, 1,
+              "missing key 'load'");
+  ExpectError(kHead +
+                  "[sim.loads.p1]\nc1 = 1e-8\nc2 = 0.5\nc3 = 1e-10\nkappa_p = 1\n[[configs]]\nkind "
+                  "= \"motor\"\n"
                   "load = \"p1\"\nvoltages_V = [1.0]\n",
               3, 1, "missing key 'r_p'");
-  ExpectError(kHead + "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n", 5, 8,
-              "needs the wing geometry");
-  ExpectError(kHead + "[[configs]]\nkind = \"prop\"\nvoltage_V = 1.9\nfree_stream_m_per_s = [1.0]\n", 6, 23,
-              "[campaign] r_m");
+  ExpectError(
+      kHead +
+          "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n",
+      5, 8, "needs the wing geometry");
+  ExpectError(
+      kHead + "[[configs]]\nkind = \"prop\"\nvoltage_V = 1.9\nfree_stream_m_per_s = [1.0]\n", 6, 23,
+      "[campaign] r_m");
   ExpectError(kHead, 1, 1, "no [[configs]]");
 }
 
 TEST(PlanErrors, BadValues) {
-  ExpectError(kHead + "[[configs]]\nkind = \"spin\"\nrates_rad_per_s = [1.0]\n", 4, 8, "unknown run kind 'spin'");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0, -2.0]\n", 5, 25, "is negative");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0, \"x\"]\n", 5, 25, "expected a number");
+  ExpectError(kHead + "[[configs]]\nkind = \"spin\"\nrates_rad_per_s = [1.0]\n", 4, 8,
+              "unknown run kind 'spin'");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0, -2.0]\n", 5, 25,
+              "is negative");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0, \"x\"]\n", 5, 25,
+              "expected a number");
   ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = []\n", 5, 19, "empty list");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nrepeats = 0\n", 6, 11, "must be in [1, 1000]");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nmeasure_s = 0\n", 6, 13, "must be >");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nconfig = \"tare/1\"\nrates_rad_per_s = [1.0]\n", 5, 10,
-              "config id 'tare/1'");
-  ExpectError(kHead + "geometry = \"" + Geometry() + "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w1\"\n"
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nrepeats = 0\n", 6, 11,
+              "must be in [1, 1000]");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nmeasure_s = 0\n", 6,
+              13, "must be >");
+  ExpectError(
+      kHead + "[[configs]]\nkind = \"tare\"\nconfig = \"tare/1\"\nrates_rad_per_s = [1.0]\n", 5, 10,
+      "config id 'tare/1'");
+  ExpectError(kHead + "geometry = \"" + Geometry() +
+                  "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w1\"\n"
                   "beta_deg = [10, 95]\nrates_rad_per_s = [1.0]\n",
               7, 17, "outside [0, 90]");
-  ExpectError(kHead + "[settle]\nmode = \"eyeball\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 4, 8,
-              "expected \"detect\"");
-  ExpectError(kHead + "r_m = -1\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 3, 7, "must be >");
+  ExpectError(
+      kHead +
+          "[settle]\nmode = \"eyeball\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n",
+      4, 8, "expected \"detect\"");
+  ExpectError(kHead + "r_m = -1\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 3, 7,
+              "must be >");
 }
 
 TEST(PlanErrors, ImpossibleSequences) {
   const std::string geo = kHead + "geometry = \"" + Geometry() + "\"\n";  // lines 1–3
-  ExpectError(geo + "[[configs]]\nkind = \"wing\"\nwing = \"w9\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n", 6, 8,
-              "wing 'w9' is not in the geometry (w1, w2");
-  ExpectError(geo + "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = [10, 10]\nrates_rad_per_s = [1.0]\n", 7, 17,
-              "pitch 10° twice");
-  ExpectError(geo + "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n"
-                    "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [2.0]\n",
-              12, 12, "config 'w1_b10' is already planned (plan.toml:7:12");
-  ExpectError(geo + "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\nvoltage_V = 2\n",
+  ExpectError(
+      geo + "[[configs]]\nkind = \"wing\"\nwing = \"w9\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n",
+      6, 8, "wing 'w9' is not in the geometry (w1, w2");
+  ExpectError(geo +
+                  "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = [10, "
+                  "10]\nrates_rad_per_s = [1.0]\n",
+              7, 17, "pitch 10° twice");
+  ExpectError(
+      geo +
+          "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [1.0]\n"
+          "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = [2.0]\n",
+      12, 12, "config 'w1_b10' is already planned (plan.toml:7:12");
+  ExpectError(geo +
+                  "[[configs]]\nkind = \"wing\"\nwing = \"w1\"\nbeta_deg = 10\nrates_rad_per_s = "
+                  "[1.0]\nvoltage_V = 2\n",
               9, 13, "a wing run drives no motor");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nvoltage_V = 2\n", 6, 13,
-              "without propellers driven");
-  ExpectError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"p\"\nrate_rad_per_s = 3\nvoltages_V = [1.0]\n", 6, 18,
-              "the turntable stays at rest");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nvoltages_V = [1.0]\n", 6, 14,
-              "a second list of setpoints");
-  ExpectError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\nvoltage_V = 2\n", 6, 13, "set by configs[0].voltages_V");
-  ExpectError(kHead + "[settle]\ntimeout_s = 4\n[[configs]]\nkind = \"tare\"\nsettle_s = 5\nrates_rad_per_s = [1.0]\n",
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nvoltage_V = 2\n", 6,
+              13, "without propellers driven");
+  ExpectError(
+      kHead +
+          "[[configs]]\nkind = \"motor\"\nload = \"p\"\nrate_rad_per_s = 3\nvoltages_V = [1.0]\n",
+      6, 18, "the turntable stays at rest");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\nvoltages_V = [1.0]\n",
+              6, 14, "a second list of setpoints");
+  ExpectError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\nvoltage_V = 2\n", 6, 13,
+              "set by configs[0].voltages_V");
+  ExpectError(kHead +
+                  "[settle]\ntimeout_s = 4\n[[configs]]\nkind = \"tare\"\nsettle_s = "
+                  "5\nrates_rad_per_s = [1.0]\n",
               8, 20, "longer than [settle] timeout_s");
-  ExpectError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"a\"\nloads = [\"b\"]\nvoltages_V = [1.0]\n", 6, 9,
-              "load or loads, not both");
-  ExpectError(kHead + "[sim.loads.p2]\nc1 = 1e-8\nc2 = 0.5\nc3 = 1e-10\nkappa_p = 1\nr_p = 0.02\n[[configs]]\n"
-                  "kind = \"motor\"\nload = \"p1\"\nvoltages_V = [1.0]\n",
-              3, 1, "no motor run fits load 'p2'");
-  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nbeta_deg = 3\nrates_rad_per_s = [1.0]\n", 5, 12,
-              "does not apply to a tare run");
-  ExpectError(kHead + "geometry = \"no_such_geometry.csv\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", 3,
-              12, "geometry:");
+  ExpectError(
+      kHead + "[[configs]]\nkind = \"motor\"\nload = \"a\"\nloads = [\"b\"]\nvoltages_V = [1.0]\n",
+      6, 9, "load or loads, not both");
+  ExpectError(
+      kHead +
+          "[sim.loads.p2]\nc1 = 1e-8\nc2 = 0.5\nc3 = 1e-10\nkappa_p = 1\nr_p = 0.02\n[[configs]]\n"
+          "kind = \"motor\"\nload = \"p1\"\nvoltages_V = [1.0]\n",
+      3, 1, "no motor run fits load 'p2'");
+  ExpectError(kHead + "[[configs]]\nkind = \"tare\"\nbeta_deg = 3\nrates_rad_per_s = [1.0]\n", 5,
+              12, "does not apply to a tare run");
+  ExpectError(kHead +
+                  "geometry = \"no_such_geometry.csv\"\n[[configs]]\nkind = "
+                  "\"tare\"\nrates_rad_per_s = [1.0]\n",
+              3, 12, "geometry:");
 }
 
 TEST(PlanErrors, GeometryCsvErrorsNameTheCsvLine) {
   const std::string bad = ::testing::TempDir() + "/plan_test_bad_geometry.csv";
   std::ofstream(bad) << "wing,r,chord\nw1,0.03,0.04\nw1,0.02,0.09\n";
-  Result<Plan> p = ParsePlan(kHead + "geometry = \"" + bad + "\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1]\n",
-                             "plan.toml", "");
+  Result<Plan> p = ParsePlan(
+      kHead + "geometry = \"" + bad + "\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1]\n",
+      "plan.toml", "");
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.status().message().find("plan_test_bad_geometry.csv:3: column 'r': 0.02 m is not beyond the previous"),
+  EXPECT_NE(p.status().message().find(
+                "plan_test_bad_geometry.csv:3: column 'r': 0.02 m is not beyond the previous"),
             std::string::npos)
       << p.status().message();
 }
@@ -299,54 +347,65 @@ RigCapabilities Rig() {
   return r;
 }
 
-void ExpectRigError(const std::string& text, const RigCapabilities& rig, int line, int column, const std::string& fragment) {
+void ExpectRigError(const std::string& text, const RigCapabilities& rig, int line, int column,
+                    const std::string& fragment) {
   Result<Plan> p = ParsePlan(text, "plan.toml", "");
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   Status s = CheckPlanAgainstRig(*p, rig);
   ASSERT_FALSE(s.ok()) << "accepted:\n" << text;
-  const std::string where = "plan.toml:" + std::to_string(line) + ":" + std::to_string(column) + ": ";
+  const std::string where =
+      "plan.toml:" + std::to_string(line) + ":" + std::to_string(column) + ": ";
   EXPECT_EQ(s.message().rfind(where, 0), 0u) << s.message() << "\nexpected at " << where;
   EXPECT_NE(s.message().find(fragment), std::string::npos) << s.message();
 }
 
 TEST(PlanAgainstRig, LimitsBeyondTheRigs) {
-  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nsettle_s = 10\nrates_rad_per_s = [10.0, 45.0]\n", Rig(), 6, 26,
-                 "exceeds rig.toml's limits.max_turntable_rate_rad_per_s = 40");
+  ExpectRigError(
+      kHead + "[[configs]]\nkind = \"tare\"\nsettle_s = 10\nrates_rad_per_s = [10.0, 45.0]\n",
+      Rig(), 6, 26, "exceeds rig.toml's limits.max_turntable_rate_rad_per_s = 40");
   ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0, 3.5]\n", Rig(), 5, 20,
                  "exceeds rig.toml's limits.max_supply_voltage_V = 3");
-  ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\ncurrent_limit_A = 2.5\nvoltages_V = [1.0]\n", Rig(), 3, 1,
-                 "current_limit_A = 2.5 A exceeds");
+  ExpectRigError(
+      kHead + "[[configs]]\nkind = \"prop\"\ncurrent_limit_A = 2.5\nvoltages_V = [1.0]\n", Rig(), 3,
+      1, "current_limit_A = 2.5 A exceeds");
   // 0 → 30 rad/s at 10 rad/s² takes 3 s.
-  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nsettle_s = 2\nrates_rad_per_s = [30.0]\n", Rig(), 6, 20,
-                 "shorter than the 3.00 s ramp");
+  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nsettle_s = 2\nrates_rad_per_s = [30.0]\n",
+                 Rig(), 6, 20, "shorter than the 3.00 s ramp");
   // A repeat ramps from the last rate back to the first.
-  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nrepeats = 2\nsettle_s = 1.5\nrates_rad_per_s = [10.0, 20.0, 30.0]\n",
+  ExpectRigError(kHead +
+                     "[[configs]]\nkind = \"tare\"\nrepeats = 2\nsettle_s = 1.5\nrates_rad_per_s = "
+                     "[10.0, 20.0, 30.0]\n",
                  Rig(), 7, 20, "on a repeat");
   RigCapabilities no_current = Rig();
   no_current.max_supply_current_A = 0.0;
-  ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\n", no_current, 5, 15, "current limit of 0 A");
-  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nsettle_s = 10\nrates_rad_per_s = [10.0, 60.0]\n"
-                         "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n",
+  ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\n", no_current, 5, 15,
+                 "current limit of 0 A");
+  ExpectRigError(kHead +
+                     "[[configs]]\nkind = \"tare\"\nsettle_s = 10\nrates_rad_per_s = [10.0, 60.0]\n"
+                     "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n",
                  Rig(), 6, 26, "max_turntable_rate");
 }
 
 TEST(PlanAgainstRig, DevicesAndPayloadTheRigLacks) {
   RigCapabilities r = Rig();
   r.turntable = false;
-  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", r, 3, 1, "has no turntable");
+  ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", r, 3, 1,
+                 "has no turntable");
   r = Rig();
   r.supply = false;
-  ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\n", r, 3, 1, "has no supply");
+  ExpectRigError(kHead + "[[configs]]\nkind = \"prop\"\nvoltages_V = [1.0]\n", r, 3, 1,
+                 "has no supply");
   r = Rig();
   r.tachometer = false;
-  ExpectRigError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"p\"\nvoltages_V = [1.0]\n", r, 3, 1, "no tachometer");
+  ExpectRigError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"p\"\nvoltages_V = [1.0]\n", r, 3,
+                 1, "no tachometer");
   r = Rig();
   r.sim_payload = "wing";
   ExpectRigError(kHead + "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1.0]\n", r, 3, 1,
                  "needs [sim] payload = \"prop\"");
   r.sim_payload = "prop";
-  ExpectRigError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"p\"\nvoltages_V = [1.0]\n", r, 3, 1,
-                 "[sim.loads.p]");
+  ExpectRigError(kHead + "[[configs]]\nkind = \"motor\"\nload = \"p\"\nvoltages_V = [1.0]\n", r, 3,
+                 1, "[sim.loads.p]");
 }
 
 TEST(PlanAgainstRig, ShippedPlansFitTheirRigs) {

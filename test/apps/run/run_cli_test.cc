@@ -1,0 +1,573 @@
+// `samara run` as the operator runs it (a subprocess): a campaign to
+// "complete" with campaign.json as CLI.md pins it; prompts refused without a
+// terminal and --yes, answered on a terminal with a live progress line;
+// every stop signal mid-campaign ends "aborted" with 128 + the signal, safe
+// and with readable logs; a device fault ends 4 and --resume completes;
+// folder guards; plan errors with file:line:column; bit-identical logs from
+// two invocations; and `--url` recorded by Debian's lcm-logger gives a log
+// that carries the session with the rig and the resolved plan.
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lcmtypes/channels.h"
+#include "lib/campaign/plan.h"
+#include "lib/logio/event_log.h"
+#include "samara/run_marker_t.hpp"
+#include "samara/session_info_t.hpp"
+#include "samara/supply_state_t.hpp"
+#include "samara/turntable_state_t.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string Datasets(const std::string& rel) {
+  return std::string(SAMARA_DATASETS_DIR) + "/" + rel;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class RunCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/samara_run_cli_XXXXXX";
+    dir_ = mkdtemp(tmpl);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name)) << text;
+    return Path(name);
+  }
+  std::string dir_;
+};
+
+struct Ending {
+  bool exited = false;
+  int code = -1;
+  bool timed_out = false;
+};
+
+// Starts the CLI with stdout/stderr to `out` and stdin from `in` (default
+// /dev/null: no terminal); default signal dispositions.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& out,
+            const std::string& in = "/dev/null") {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int i = open(in.c_str(), O_RDONLY);
+    dup2(o, 1);
+    dup2(o, 2);
+    dup2(i, 0);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) signal(sig, SIG_DFL);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+Ending WaitEnd(pid_t pid, std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  const auto end = Clock::now() + timeout;
+  Ending e;
+  while (Clock::now() < end) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      e.exited = WIFEXITED(status);
+      e.code = e.exited ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      return e;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  e.timed_out = true;
+  return e;
+}
+
+std::pair<int, std::string> RunSamara(const std::vector<std::string>& args,
+                                      const std::string& out) {
+  std::vector<std::string> full = {SAMARA_CLI_PATH};
+  full.insert(full.end(), args.begin(), args.end());
+  const Ending e = WaitEnd(Spawn(full, out));
+  EXPECT_FALSE(e.timed_out);
+  EXPECT_TRUE(e.exited);
+  return {e.code, ReadFile(out)};
+}
+
+// Two short tare runs and a driven one on the shipped propeller rig (10, 16
+// and 20 s of rig time).
+const char kPlan[] = R"([campaign]
+name = "cli_tare"
+[defaults]
+kind = "tare"
+rest_s = 1.0
+settle_s = 3.0
+measure_s = 2.0
+[[configs]]
+config = "slow"
+rates_rad_per_s = [10.0]
+[[configs]]
+config = "fast"
+rates_rad_per_s = [10.0, 20.0]
+[[configs]]
+kind = "prop"
+config = "driven"
+rate_rad_per_s = 10.0
+voltages_V = [1.0, 1.5, 2.0]
+)";
+
+struct LogView {
+  samara::logio::ReadStats read;
+  uint64_t events = 0;
+  std::map<std::string, uint64_t> count;
+  std::vector<samara::session_info_t> sessions;
+  std::vector<samara::run_marker_t> markers;
+  std::vector<samara::turntable_state_t> turntable;
+  std::vector<samara::supply_state_t> supply;
+};
+
+LogView ReadLog(const std::string& path) {
+  LogView v;
+  auto r = samara::logio::EventLogReader::Open(path);
+  EXPECT_TRUE(r.ok()) << path;
+  if (!r.ok()) return v;
+  samara::logio::LogEvent e;
+  while (true) {
+    auto more = (*r)->Next(&e);
+    if (!more.ok() || !*more) break;
+    ++v.events;
+    ++v.count[e.channel];
+    const int n = static_cast<int>(e.data.size());
+    if (e.channel == samara::channels::kSession) {
+      samara::session_info_t m;
+      if (m.decode(e.data.data(), 0, n) >= 0) v.sessions.push_back(m);
+    } else if (e.channel == samara::channels::kRunMarker) {
+      samara::run_marker_t m;
+      if (m.decode(e.data.data(), 0, n) >= 0) v.markers.push_back(m);
+    } else if (e.channel == samara::channels::kTurntableState) {
+      samara::turntable_state_t m;
+      if (m.decode(e.data.data(), 0, n) >= 0) v.turntable.push_back(m);
+    } else if (e.channel == samara::channels::kSupplyState) {
+      samara::supply_state_t m;
+      if (m.decode(e.data.data(), 0, n) >= 0) v.supply.push_back(m);
+    }
+  }
+  v.read = (*r)->stats();
+  return v;
+}
+
+void ExpectSafeEnd(const LogView& v) {
+  EXPECT_EQ(v.read.corrupt_events, 0u);
+  EXPECT_FALSE(v.read.truncated_tail);
+  ASSERT_FALSE(v.turntable.empty());
+  EXPECT_EQ(v.turntable.back().commanded_rate_rad_per_s, 0.0);
+  EXPECT_LT(std::abs(v.turntable.back().rate_rad_per_s), 0.1);
+  ASSERT_GE(v.supply.size(), 2u);
+  EXPECT_FALSE(v.supply.back().output_on);
+  EXPECT_FALSE(v.supply[v.supply.size() - 2].output_on);
+}
+
+nlohmann::json Json(const std::string& path) { return nlohmann::json::parse(ReadFile(path)); }
+
+TEST_F(RunCli, CompletesWithCampaignJsonAsCliMdPinsIt) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", out,
+                                 "--time-scale", "0", "--yes", "--json", Path("summary.json")},
+                                Path("stdout.txt"));
+  ASSERT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("campaign cli_tare: complete, 3 of 3 runs complete"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("0 lost"), std::string::npos) << text;
+  // Plain progress lines without a terminal: each run's start and end.
+  EXPECT_NE(text.find("run 1/3 slow (tare): 1 steps × 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("run 3/3 driven: complete"), std::string::npos) << text;
+  EXPECT_NE(text.find("(answered by --yes)"), std::string::npos) << text;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j, Json(Path("summary.json")));
+  EXPECT_EQ(j["status"], "complete");
+  EXPECT_GT(j["rig_time_s"].get<double>(), 40.0);
+  EXPECT_GT(j["wall_time_s"].get<double>(), 0.0);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  const char* configs[] = {"slow", "fast", "driven"};
+  for (int i = 0; i < 3; ++i) {
+    const nlohmann::json& r = j["runs"][i];
+    EXPECT_EQ(r["config"], configs[i]);
+    EXPECT_EQ(r["kind"], i < 2 ? "tare" : "prop");
+    EXPECT_TRUE(r["beta_deg"].is_null());
+    EXPECT_TRUE(r["wing"].is_string());
+    EXPECT_EQ(r["log"], fmt::format("{:03d}_{}.lcm", i + 1, configs[i]));
+    EXPECT_EQ(r["lost"], 0);
+    const LogView v = ReadLog(out + "/" + r["log"].get<std::string>());
+    EXPECT_EQ(v.events, r["messages"].get<uint64_t>());
+    EXPECT_EQ(v.read.corrupt_events, 0u);
+    ASSERT_FALSE(v.markers.empty());
+    EXPECT_EQ(v.markers.back().phase, +samara::run_marker_t::PHASE_DONE);
+  }
+  // A second --json over an existing file needs --force.
+  auto [again, again_text] =
+      RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out2"),
+                 "--time-scale", "0", "--yes", "--json", Path("summary.json")},
+                Path("stdout2.txt"));
+  EXPECT_EQ(again, 1) << again_text;
+  EXPECT_FALSE(fs::exists(Path("out2")));
+}
+
+TEST_F(RunCli, PromptsWithoutATerminalOrYesAreRefusedBeforeAnythingMoves) {
+  const std::string plan = Write("plan.toml", kPlan);
+  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out",
+                                 Path("out"), "--time-scale", "0"},
+                                Path("stdout.txt"));
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("run 1 slow: Remove the propellers: the platform spins alone (tare)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("run 3 driven: Fit the propellers on the platform"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("asks the operator 2 times"), std::string::npos) << text;
+  EXPECT_NE(text.find("--yes"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunCli, OnATerminalPromptsAreAnsweredAndTheProgressLineRuns) {
+  const std::string plan = Write("plan.toml", kPlan);
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cli = SAMARA_CLI_PATH, rig = Datasets("rigs/sim_prop.toml"),
+                      out = Path("out");
+    execl(cli.c_str(), cli.c_str(), "run", plan.c_str(), "--rig", rig.c_str(), "--out", out.c_str(),
+          "--time-scale", "20", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Answer both prompts with Enter as they appear, reading everything.
+  std::string screen;
+  int answered = 0;
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  int status = 0;
+  bool exited = false;
+  while (Clock::now() < end) {
+    char buf[4096];
+    fcntl(master, F_SETFL, O_NONBLOCK);
+    const ssize_t n = read(master, buf, sizeof buf);
+    if (n > 0) screen.append(buf, static_cast<size_t>(n));
+    size_t prompts = 0;
+    for (size_t at = 0; (at = screen.find("Press Enter when done", at)) != std::string::npos; ++at)
+      ++prompts;
+    if (static_cast<int>(prompts) > answered) {
+      (void)!write(master, "\n", 1);
+      ++answered;
+    }
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+  close(master);
+  ASSERT_TRUE(exited) << screen;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << screen;
+  EXPECT_EQ(answered, 2) << screen;
+  EXPECT_NE(screen.find(">>> run 1/3 slow: Remove the propellers"), std::string::npos) << screen;
+  // The progress line, rewritten in place: run i/N, step, elapsed, ETA, speed, force, power.
+  EXPECT_NE(screen.find("\r\033[2Krun 2/3 fast | step "), std::string::npos) << screen;
+  EXPECT_NE(screen.find(" elapsed, ETA "), std::string::npos) << screen;
+  EXPECT_NE(screen.find("rad/s  F "), std::string::npos) << screen;
+  EXPECT_NE(screen.find("  P "), std::string::npos) << screen;
+  EXPECT_EQ(Json(Path("out/campaign.json"))["status"], "complete");
+}
+
+TEST_F(RunCli, OperatorStopsAtAPromptExit130) {
+  const std::string plan = Write("plan.toml", kPlan);
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cli = SAMARA_CLI_PATH, rig = Datasets("rigs/sim_prop.toml"),
+                      out = Path("out");
+    execl(cli.c_str(), cli.c_str(), "run", plan.c_str(), "--rig", rig.c_str(), "--out", out.c_str(),
+          "--time-scale", "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string screen;
+  bool sent = false;
+  int status = 0;
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  bool exited = false;
+  fcntl(master, F_SETFL, O_NONBLOCK);
+  while (Clock::now() < end && !exited) {
+    char buf[4096];
+    const ssize_t n = read(master, buf, sizeof buf);
+    if (n > 0) screen.append(buf, static_cast<size_t>(n));
+    if (!sent && screen.find("Press Enter when done") != std::string::npos) {
+      (void)!write(master, "q\n", 2);
+      sent = true;
+    }
+    exited = waitpid(pid, &status, WNOHANG) == pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+  close(master);
+  ASSERT_TRUE(exited) << screen;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << screen;
+  const nlohmann::json j = Json(Path("out/campaign.json"));
+  EXPECT_EQ(j["status"], "aborted");
+  EXPECT_TRUE(j["runs"].empty());  // nothing ran
+}
+
+// Every stop signal mid-campaign: the run in progress ends in the safe
+// stop, campaign.json says aborted, every log reads, exit 128 + signal.
+class RunCliSignal : public RunCli, public ::testing::WithParamInterface<int> {};
+
+TEST_P(RunCliSignal, StopsMidCampaignSafelyWithEveryLogReadable) {
+  const int sig = GetParam();
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  // At 10× the runs take 1.25, 1.75 and 2.7 s of wall time.
+  const pid_t pid = Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"),
+                           "--out", out, "--time-scale", "10", "--yes"},
+                          Path("stdout.txt"));
+  // Wait until the third run is under way (campaign.json lists it running).
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  bool third = false;
+  while (Clock::now() < end && !third) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      const nlohmann::json j = Json(out + "/campaign.json");
+      third = j["runs"].size() == 3 && j["runs"][2]["status"] == "running";
+    } catch (...) {
+    }
+  }
+  ASSERT_TRUE(third) << ReadFile(Path("stdout.txt"));
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(1200));  // into its steps: supply on, platform turning
+  kill(pid, sig);
+  const Ending e = WaitEnd(pid);
+  const std::string text = ReadFile(Path("stdout.txt"));
+  ASSERT_TRUE(e.exited) << text;
+  EXPECT_EQ(e.code, 128 + sig) << text;
+  EXPECT_NE(text.find("stopped by SIG"), std::string::npos) << text;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "aborted");
+  EXPECT_EQ(j["in_progress"], false);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_EQ(j["runs"][0]["status"], "complete");
+  EXPECT_EQ(j["runs"][2]["status"], "aborted");
+  for (int i = 0; i < 3; ++i) {
+    const LogView v = ReadLog(out + "/" + j["runs"][i]["log"].get<std::string>());
+    EXPECT_EQ(v.events, j["runs"][i]["messages"].get<uint64_t>());
+    ExpectSafeEnd(v);
+  }
+  const LogView cut = ReadLog(out + "/003_driven.lcm");
+  bool was_on = false;
+  for (const auto& s : cut.supply) was_on = was_on || s.output_on;
+  EXPECT_TRUE(was_on);  // the stop came while the motors were driven
+  // --resume completes the campaign.
+  auto [code, resumed] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out",
+                                    out, "--time-scale", "0", "--yes", "--resume"},
+                                   Path("stdout2.txt"));
+  EXPECT_EQ(code, 0) << resumed;
+  EXPECT_EQ(Json(out + "/campaign.json")["status"], "complete");
+  EXPECT_TRUE(fs::exists(out + "/003_driven.retry1.lcm"));
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryStopSignal, RunCliSignal,
+                         ::testing::Values(SIGINT, SIGTERM, SIGHUP, SIGQUIT),
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           switch (p.param) {
+                             case SIGINT:
+                               return std::string("SIGINT");
+                             case SIGTERM:
+                               return std::string("SIGTERM");
+                             case SIGHUP:
+                               return std::string("SIGHUP");
+                             default:
+                               return std::string("SIGQUIT");
+                           }
+                         });
+
+TEST_F(RunCli, DeviceFaultExit4ThenResumeCompletes) {
+  const std::string plan = Write("plan.toml", kPlan);
+  std::string rig = ReadFile(Datasets("rigs/sim_prop.toml"));
+  // The load cell stops answering 13 s into a run (one read per 10 ms):
+  // the first run (10 s) completes, the second (16 s) faults.
+  rig.replace(rig.find("rate_Hz = 1000"), 14, "rate_Hz = 1000\nfault_stop_after_reads = 1300");
+  const std::string faulty = Write("faulty.toml", rig);
+  const std::string out = Path("out");
+  auto [code, text] =
+      RunSamara({"run", plan, "--rig", faulty, "--out", out, "--time-scale", "0", "--yes"},
+                Path("stdout.txt"));
+  EXPECT_EQ(code, 4) << text;
+  EXPECT_NE(text.find("load_cell"), std::string::npos) << text;
+  nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "fault");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][1]["status"], "fault");
+  ExpectSafeEnd(ReadLog(out + "/002_fast.lcm"));
+  // Without --resume the folder is not started over.
+  auto [refused, refused_text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"),
+                                            "--out", out, "--time-scale", "0", "--yes"},
+                                           Path("stdout2.txt"));
+  EXPECT_EQ(refused, 1) << refused_text;
+  EXPECT_NE(refused_text.find("--resume"), std::string::npos) << refused_text;
+  auto [resumed, resumed_text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"),
+                                            "--out", out, "--time-scale", "0", "--yes", "--resume"},
+                                           Path("stdout3.txt"));
+  EXPECT_EQ(resumed, 0) << resumed_text;
+  j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "complete");
+  EXPECT_EQ(j["runs"].size(), 4u);
+  EXPECT_TRUE(fs::exists(out + "/002_fast.lcm"));  // the partial log is kept
+}
+
+TEST_F(RunCli, PlanErrorsNameFileLineColumn) {
+  const std::string plan = Write("bad.toml", std::string(kPlan) +
+                                                 "[[configs]]\nkind = \"tare\"\nconfig = \"x\"\n"
+                                                 "rates_rad_per_s = [10.0]\nmesure_s = 3\n");
+  auto [code, text] = RunSamara(
+      {"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--yes"},
+      Path("stdout.txt"));
+  EXPECT_EQ(code, 1) << text;
+  EXPECT_NE(text.find(plan + ":23:12: configs[3].mesure_s: unknown key"), std::string::npos)
+      << text;
+  // Beyond the rig's limits.
+  const std::string fast = Write("fast.toml", std::string(kPlan) +
+                                                  "[[configs]]\nkind = \"tare\"\nconfig = \"x\"\n"
+                                                  "settle_s = 6\nrates_rad_per_s = [50.0]\n");
+  auto [code2, text2] = RunSamara(
+      {"run", fast, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--yes"},
+      Path("stdout2.txt"));
+  EXPECT_EQ(code2, 1) << text2;
+  EXPECT_NE(text2.find(fast + ":23:20: configs[3].rates_rad_per_s[0]: 50 rad/s exceeds"),
+            std::string::npos)
+      << text2;
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunCli, TwoInvocationsGiveBitIdenticalLogs) {
+  const std::string plan = Write("plan.toml", kPlan);
+  for (const char* out : {"a", "b"}) {
+    auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out",
+                                   Path(out), "--time-scale", "0", "--yes"},
+                                  Path(std::string(out) + ".txt"));
+    ASSERT_EQ(code, 0) << text;
+  }
+  for (const char* log : {"001_slow.lcm", "002_fast.lcm", "003_driven.lcm"}) {
+    const std::string a = ReadFile(Path(std::string("a/") + log));
+    EXPECT_GT(a.size(), 100000u);
+    EXPECT_TRUE(a == ReadFile(Path(std::string("b/") + log))) << log;
+  }
+}
+
+// `samara run --url` recorded by Debian's lcm-logger and by `samara log`:
+// each log describes itself — session with rig file and resolved plan
+// (geometry inlined) — with no other file.
+TEST_F(RunCli, RecordedByLcmLoggerTheLogCarriesRigAndResolvedPlan) {
+  if (std::string(LCM_LOGGER_PATH).empty())
+    GTEST_SKIP() << "lcm-logger was not found when the build was configured";
+  const std::string url = "udpm://239.255.76.67:7717?ttl=0";
+  const std::string plan_text = std::string(R"([campaign]
+name = "logger_wing"
+geometry = ")") + Datasets("sysid/wing/geometry.csv") +
+                                R"("
+[[configs]]
+kind = "wing"
+wing = "w3"
+beta_deg = [20, 30]
+rest_s = 1.0
+settle_s = 3.0
+measure_s = 2.0
+rates_rad_per_s = [15.708]
+)";
+  const std::string plan = Write("plan.toml", plan_text);
+  const std::string lcm_log = Path("lcm-logger.lcm");
+  const pid_t logger =
+      Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url, lcm_log}, Path("logger.txt"));
+  const std::string samara_log = Path("samara-log.lcm");
+  const pid_t recorder =
+      Spawn({SAMARA_CLI_PATH, "log", "--out", samara_log, "--url", url}, Path("recorder.txt"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // lcm-logger subscribed
+  // Paced (2x) so that lcm-logger, which drops when its queue fills, keeps up.
+  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_wing.toml"), "--out",
+                                 Path("out"), "--time-scale", "2", "--yes", "--url", url},
+                                Path("stdout.txt"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(logger, SIGINT);
+  kill(recorder, SIGINT);
+  WaitEnd(logger);
+  WaitEnd(recorder);
+  ASSERT_EQ(code, 0) << text;
+  for (const std::string& path : {lcm_log, samara_log}) {
+    SCOPED_TRACE(path);
+    const LogView v = ReadLog(path);
+    ASSERT_FALSE(v.sessions.empty()) << ReadFile(Path("logger.txt"));
+    samara::Result<samara::campaign::Plan> want = samara::campaign::LoadPlan(plan);
+    ASSERT_TRUE(want.ok());
+    const std::string rig_text = ReadFile(Datasets("rigs/sim_wing.toml"));
+    for (const samara::session_info_t& s : v.sessions) {
+      EXPECT_EQ(s.command, "run");
+      EXPECT_EQ(s.rig_file_toml, rig_text);
+      EXPECT_EQ(s.plan_toml, want->resolved_toml);
+      EXPECT_NE(s.pid, 0);  // a live session on a URL names its process
+      EXPECT_EQ(s.session_id, v.sessions.front().session_id);
+    }
+    // The plan replays from the log alone: geometry inlined.
+    samara::Result<samara::campaign::Plan> from_log =
+        samara::campaign::ParsePlan(v.sessions.front().plan_toml, "log", "/nonexistent");
+    ASSERT_TRUE(from_log.ok()) << from_log.status().ToString();
+    EXPECT_EQ(samara::campaign::PlanFingerprint(*from_log),
+              samara::campaign::PlanFingerprint(*want));
+    ASSERT_NE(from_log->Wing("w3"), nullptr);
+    // Both runs' markers, under the one session.
+    std::set<std::string> configs;
+    for (const auto& m : v.markers) {
+      EXPECT_EQ(m.session_id, v.sessions.front().session_id);
+      configs.insert(m.config);
+    }
+    EXPECT_EQ(configs, (std::set<std::string>{"w3_b20", "w3_b30"}));
+    EXPECT_GT(v.count.at(samara::channels::kForceTorque), 1000u);
+  }
+  // samara's own logs hold the same session.
+  const LogView own = ReadLog(Path("out/001_w3_b20.lcm"));
+  ASSERT_FALSE(own.sessions.empty());
+  EXPECT_EQ(own.sessions.front().session_id, ReadLog(lcm_log).sessions.front().session_id);
+}
+
+}  // namespace
