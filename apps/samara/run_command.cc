@@ -8,10 +8,10 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <optional>
 #include <string>
 
+#include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/stop_signals.h"
@@ -19,7 +19,6 @@
 #include "drivers/runtime/campaign_console.h"
 #include "drivers/runtime/campaign_runner.h"
 #include "lib/campaign/plan.h"
-#include "lib/common/file_io.h"
 
 namespace samara::cli {
 namespace {
@@ -27,7 +26,8 @@ namespace {
 struct RunOptions {
   std::string plan_path, rig_path, out_dir, json_path, url;
   std::optional<double> time_scale;
-  bool yes = false, resume = false, force = false, allow_shared_url = false;
+  bool yes = false, resume = false, allow_shared_url = false;
+  const CommandFiles* files = nullptr;  // --force, and the --json output
 };
 
 void RunCampaign(const RunOptions& o) {
@@ -36,10 +36,6 @@ void RunCampaign(const RunOptions& o) {
   if (!plan.ok()) throw CommandError{plan.status().message(), kExitBadInput};
   Result<runtime::RigFile> rig = runtime::LoadRigFile(o.rig_path);
   if (!rig.ok()) throw CommandError{rig.status().message(), kExitBadInput};
-  std::error_code ec;
-  if (!o.json_path.empty() && std::filesystem::exists(o.json_path, ec) && !o.force) {
-    throw CommandError{o.json_path + ": exists; pass --force to replace it", kExitBadInput};
-  }
   if (rig->experiment) {
     std::fprintf(stderr, "samara run: %s: its [experiment] is not used; the plan's runs are\n",
                  rig->source.c_str());
@@ -49,7 +45,7 @@ void RunCampaign(const RunOptions& o) {
   co.out_dir = o.out_dir;
   co.time_scale = o.time_scale;
   co.resume = o.resume;
-  co.force = o.force;
+  co.force = o.files->force();
   co.url = o.url;
   co.allow_shared_url = o.allow_shared_url;
   co.log = stderr;
@@ -97,8 +93,7 @@ void RunCampaign(const RunOptions& o) {
       o.out_dir.c_str());
   std::fflush(stdout);  // a closed stdout fails here quietly: SIGPIPE is ignored
   if (!o.json_path.empty()) {
-    Status w = WriteFileAtomically(o.json_path, c.CampaignJson() + "\n");
-    if (!w.ok()) throw CommandError{w.message(), kExitBadInput};
+    WriteOutputOrThrow(o.json_path, c.CampaignJson() + "\n");
   }
 
   if (sum.status == "complete") return;
@@ -129,15 +124,17 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
   cmd->add_flag("--resume", opts->resume,
                 "Continue the campaign in DIR: skip the runs recorded complete");
-  cmd->add_flag("--force", opts->force,
-                "Start afresh over a DIR that holds a campaign (logs replaced atomically)");
   cmd->add_option("--url", opts->url,
                   "Also publish on this LCM URL (claimed first: one URL carries one rig)");
   cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
                 "With --url: start even when another rig publishes there");
   cmd->add_option("--json", opts->json_path,
                   "Write the campaign summary (campaign.json's content) here too");
-  cmd->callback([opts] { RunCampaign(*opts); });
+  // --force (added here) also starts afresh over a DIR that holds a
+  // campaign, replacing its logs atomically, run by run.
+  CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});
+  opts->files = &files;
+  files.Run([opts] { RunCampaign(*opts); });
 }
 
 }  // namespace samara::cli
