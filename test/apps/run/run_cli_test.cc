@@ -570,4 +570,25 @@ rates_rad_per_s = [15.708]
   EXPECT_EQ(own.sessions.front().session_id, ReadLog(lcm_log).sessions.front().session_id);
 }
 
+// One URL carries one rig: `samara run --url` is refused where a drive is
+// publishing, before anything moves or is written.
+TEST_F(RunCli, BusyUrlIsRefusedBeforeAnythingMoves) {
+  const std::string url = "udpm://239.255.76.67:7718?ttl=0";
+  const pid_t drive = Spawn({SAMARA_CLI_PATH, "drive", Datasets("rigs/sim_wing.toml"), "--url", url, "--time-scale",
+                             "1", "--quiet"},
+                            Path("drive.txt"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // its own presence window, then publishing
+  const std::string plan = Write("plan.toml", kPlan);
+  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"),
+                                 "--time-scale", "0", "--yes", "--url", url},
+                                Path("stdout.txt"));
+  kill(drive, SIGINT);
+  const Ending d = WaitEnd(drive);
+  EXPECT_EQ(code, 1) << text;
+  EXPECT_NE(text.find("already carries a rig: rig 'sim_wing'"), std::string::npos) << text;
+  EXPECT_NE(text.find("nothing was moved"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(Path("out")));
+  EXPECT_EQ(d.code, 130) << ReadFile(Path("drive.txt"));
+}
+
 }  // namespace

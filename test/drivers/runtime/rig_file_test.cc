@@ -42,7 +42,7 @@ void ExpectError(const std::string& text, StatusCode code, const std::string& fr
 }
 
 TEST(RigFile, ShippedRigsLoad) {
-  for (const char* name : {"sim_wing.toml", "sim_prop.toml", "sim_hil.toml", "real_example.toml"}) {
+  for (const char* name : {"sim_wing.toml", "sim_prop.toml", "sim_motor.toml", "sim_hil.toml", "real_example.toml"}) {
     Result<RigFile> r = LoadRigFile(std::string(SAMARA_DATASETS_DIR) + "/rigs/" + name);
     ASSERT_TRUE(r.ok()) << name << ": " << r.status().ToString();
     EXPECT_FALSE(r->name.empty());
