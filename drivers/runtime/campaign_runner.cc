@@ -577,6 +577,7 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     ro.log_phases = false;  // the console shows the progress
     ro.command = m.options.command;
     ro.sinks = {recorder->get()};
+    ro.sinks.insert(ro.sinks.end(), m.options.sinks.begin(), m.options.sinks.end());
     ro.publish_on_bus = !m.options.url.empty();
     ro.session = m.session;
     if (m.session.reproducible) ro.sim_epoch_utime = epoch_utime;

@@ -59,6 +59,10 @@ struct CampaignOptions {
   std::string command = "run";  // session_info_t.command
   std::FILE* log = nullptr;     // the runtime's fault lines (e.g. stderr)
   size_t recorder_queue_bytes = size_t{256} << 20;
+  // More in-process consumers of every run's messages besides its log (e.g.
+  // a dashboard's state: `samara run --dashboard`), on the control loop's
+  // thread; they must not block a real rig's loop.
+  std::vector<MessageSink*> sinks;
 };
 
 // One entry of campaign.json "runs".

@@ -420,13 +420,30 @@ TEST(CampaignRunner, WingCampaignFliesEachConfigurationsOwnWing) {
   EXPECT_GT(std::abs(measured[1] - measured[0]), 0.2 * measured[0]);  // the pitch changed
 }
 
+// Counts what an extra in-process consumer (a dashboard) is handed.
+struct CountingSink final : MessageSink {
+  uint64_t messages = 0;
+  std::map<std::string, uint64_t> by_channel;
+  void Write(const std::string& channel, int64_t, const uint8_t*, size_t) override {
+    ++messages;
+    ++by_channel[channel];
+  }
+};
+
 TEST(CampaignRunner, TareCampaign) {
   const std::string dir = TempDir("tare");
-  Outcome o = RunCampaign(kTarePlan, RigText("prop"), dir);
-  ExpectCompleteCampaign(o, dir, Plan(kTarePlan));
+  CountingSink sink;
+  CampaignOptions o;
+  o.sinks = {&sink};
+  Outcome out = RunCampaign(kTarePlan, RigText("prop"), dir, o);
+  ExpectCompleteCampaign(out, dir, Plan(kTarePlan));
   EXPECT_EQ(
-      o.prompts,
+      out.prompts,
       (std::vector<std::string>{"tare: Remove the propellers: the platform spins alone (tare)"}));
+  // Every message of the log went to the extra sink too.
+  EXPECT_EQ(sink.messages, out.summary.runs.at(0).messages);
+  EXPECT_EQ(sink.by_channel[channels::kForceTorque],
+            ReadLog(dir + "/001_tare.lcm").count[channels::kForceTorque]);
 }
 
 TEST(CampaignRunner, MotorSweepSwapsThePropellerLoad) {
