@@ -627,6 +627,16 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       r.status = "fault";
       r.faults.push_back("log: " + closed.message());
     }
+    if (r.status == "aborted" && r.messages == 0) {
+      // Stopped before the devices started: nothing ran, nothing to keep.
+      std::error_code rm;
+      fs::remove(fs::path(m.options.out_dir) / r.log, rm);
+      sum.runs.pop_back();
+      sum.stop_signal = stop_signal != nullptr ? stop_signal->load() : 0;
+      finish("aborted",
+             fmt::format("stopped before run {} of {} ({}) started", run.index + 1, n, run.config));
+      break;
+    }
     m.wall_in_runs_s += r.wall_time_s;
     m.rig_in_runs_s += r.rig_time_s;
     sum.rig_time_s += r.rig_time_s;

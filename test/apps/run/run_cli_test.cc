@@ -423,6 +423,49 @@ INSTANTIATE_TEST_SUITE_P(EveryStopSignal, RunCliSignal,
                            }
                          });
 
+// The reader of the output goes away (`samara run ... | head`): a stop
+// request of its own, safe stop, exit 141.
+TEST_F(RunCli, ClosedOutputPipeStopsSafelyExit141) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 1);
+    dup2(fds[1], 2);
+    close(fds[0]);
+    close(fds[1]);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) signal(sig, SIG_DFL);
+    const std::string cli = SAMARA_CLI_PATH, rig = Datasets("rigs/sim_prop.toml");
+    execl(cli.c_str(), cli.c_str(), "run", plan.c_str(), "--rig", rig.c_str(), "--out", out.c_str(),
+          "--time-scale", "10", "--yes", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  // Read until the second run starts, then go away like `head` does (the
+  // output left unread meanwhile fits in the pipe).
+  std::string seen;
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < end && seen.find("run 2/3 fast (tare)") == std::string::npos) {
+    char buf[1024];
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n <= 0) break;
+    seen.append(buf, static_cast<size_t>(n));
+  }
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(600));  // into the run: the platform turning
+  close(fds[0]);
+  const Ending e = WaitEnd(pid);
+  ASSERT_TRUE(e.exited) << seen;
+  EXPECT_EQ(e.code, 141) << seen;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "aborted");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][1]["status"], "aborted");
+  ExpectSafeEnd(ReadLog(out + "/002_fast.lcm"));
+}
+
 TEST_F(RunCli, DeviceFaultExit4ThenResumeCompletes) {
   const std::string plan = Write("plan.toml", kPlan);
   std::string rig = ReadFile(Datasets("rigs/sim_prop.toml"));
@@ -574,13 +617,14 @@ rates_rad_per_s = [15.708]
 // publishing, before anything moves or is written.
 TEST_F(RunCli, BusyUrlIsRefusedBeforeAnythingMoves) {
   const std::string url = "udpm://239.255.76.67:7718?ttl=0";
-  const pid_t drive = Spawn({SAMARA_CLI_PATH, "drive", Datasets("rigs/sim_wing.toml"), "--url", url, "--time-scale",
-                             "1", "--quiet"},
+  const pid_t drive = Spawn({SAMARA_CLI_PATH, "drive", Datasets("rigs/sim_wing.toml"), "--url", url,
+                             "--time-scale", "1", "--quiet"},
                             Path("drive.txt"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // its own presence window, then publishing
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(2500));  // its own presence window, then publishing
   const std::string plan = Write("plan.toml", kPlan);
-  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"),
-                                 "--time-scale", "0", "--yes", "--url", url},
+  auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out",
+                                 Path("out"), "--time-scale", "0", "--yes", "--url", url},
                                 Path("stdout.txt"));
   kill(drive, SIGINT);
   const Ending d = WaitEnd(drive);

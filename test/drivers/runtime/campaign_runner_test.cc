@@ -194,7 +194,8 @@ class TestConsole final : public CampaignConsole {
   std::vector<std::string> prompts;
   std::atomic<bool>* stop = nullptr;
   std::atomic<int>* stop_signal = nullptr;
-  int stop_in_run = 0;  // 1-based run whose first MEASURE asks the stop
+  int stop_in_run = 0;      // 1-based run whose first MEASURE asks the stop
+  int stop_before_run = 0;  // 1-based run whose start asks the stop
   int ticks = 0;
   double last_eta = -1.0;
   bool Prompt(const campaign::PlannedRun& run, const std::string& text, int, int,
@@ -205,6 +206,12 @@ class TestConsole final : public CampaignConsole {
   void OnMarker(const CampaignProgress& p, const samara::run_marker_t& m) override {
     if (stop != nullptr && p.run == stop_in_run && m.phase == samara::run_marker_t::PHASE_MEASURE) {
       stop_signal->store(SIGINT);
+      stop->store(true);
+    }
+  }
+  void OnRunStart(const CampaignProgress& p) override {
+    if (stop != nullptr && p.run == stop_before_run) {
+      stop_signal->store(SIGTERM);
       stop->store(true);
     }
   }
@@ -643,6 +650,28 @@ TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {
   CampaignOptions resume;
   resume.resume = true;
   EXPECT_EQ(RunCampaign(kFaultPlan, RigText("prop"), dir, resume).summary.status, "complete");
+}
+
+TEST(CampaignRunner, StopBeforeARunStartsLeavesNoTraceOfIt) {
+  const std::string dir = TempDir("stop_before");
+  std::atomic<bool> stop{false};
+  std::atomic<int> sig{0};
+  TestConsole console;
+  console.stop = &stop;
+  console.stop_signal = &sig;
+  console.stop_before_run = 2;
+  Outcome o = RunCampaign(kFaultPlan, RigText("prop"), dir, {}, &console, &stop, &sig);
+  ASSERT_TRUE(o.run.ok());
+  EXPECT_EQ(o.summary.status, "aborted");
+  EXPECT_EQ(o.summary.stop_signal, SIGTERM);
+  ASSERT_EQ(o.summary.runs.size(), 1u);  // nothing ran in run 2: no record, no log
+  EXPECT_FALSE(fs::exists(dir + "/002_spin.lcm"));
+  EXPECT_EQ(CampaignJsonOf(dir)["runs"].size(), 1u);
+  CampaignOptions resume;
+  resume.resume = true;
+  Outcome r = RunCampaign(kFaultPlan, RigText("prop"), dir, resume);
+  EXPECT_EQ(r.summary.status, "complete");
+  EXPECT_TRUE(fs::exists(dir + "/002_spin.lcm"));  // not a retry: nothing was there
 }
 
 TEST(CampaignRunner, OutputFolderGuards) {
