@@ -644,6 +644,8 @@ struct Runtime::Impl {
 
   void PublishSensors() {
     SettleJudge* judge = experiment && experiment->judging() ? experiment->judge() : nullptr;
+    // Nothing turns on a rig without a turntable (a motor bench).
+    if (judge != nullptr && turntable == nullptr) judge->AddRate(now_us, 0.0);
     if (ft_pump) {
       const std::vector<drivers::ForceTorqueSample>& batch = ft_pump->Collect(now_us);
       for (const drivers::ForceTorqueSample& s : batch) {
