@@ -279,6 +279,14 @@ struct run_marker_t {
   double beta_deg; double setpoint_rate_rad_per_s; double setpoint_voltage_V; int8_t phase;
   int64_t session_id; double planned_duration_s; int32_t planned_steps;
 })";
+// With `kind`, before the settle fields (settled, settle_time_s): every
+// field a reduction uses, so not "legacy" for the report.
+constexpr char kMarkerV2[] = R"(package samara;
+struct run_marker_t {
+  int64_t utime; int64_t receive_utime; int32_t step; string kind; string config; string wing;
+  double beta_deg; double setpoint_rate_rad_per_s; double setpoint_voltage_V; int8_t phase;
+  int64_t session_id; double planned_duration_s; int32_t planned_steps;
+})";
 
 uint64_t FingerprintOf(const char* source) {
   auto parsed = logio::ParseLcmSource(source, "legacy run_marker_t");
@@ -289,6 +297,7 @@ uint64_t FingerprintOf(const char* source) {
 struct LegacyFingerprints {
   uint64_t v0 = FingerprintOf(kMarkerV0);
   uint64_t v1 = FingerprintOf(kMarkerV1);
+  uint64_t v2 = FingerprintOf(kMarkerV2);
 };
 const LegacyFingerprints& Legacy() {
   static const LegacyFingerprints fp;
@@ -316,6 +325,23 @@ int DecodeMarker(const uint8_t* d, size_t n, PhaseMarker* out) {
     out->planned_duration_s = m.planned_duration_s;
     out->planned_steps = m.planned_steps;
     phase = m.phase;
+    layout = 1;
+  } else if (n >= 8 && LoadU64(d) == Legacy().v2) {
+    Cursor c{d, n};
+    out->utime = c.I64();
+    c.I64();  // receive_utime
+    out->step = c.I32();
+    out->kind = c.Str();
+    out->config = c.Str();
+    out->wing = c.Str();
+    out->beta_deg = c.F64();
+    out->setpoint_rate_rad_per_s = c.F64();
+    out->setpoint_voltage_V = c.F64();
+    phase = c.I8();
+    out->session_id = c.I64();
+    out->planned_duration_s = c.F64();
+    out->planned_steps = c.I32();
+    if (!c.ok || c.pos != n) return 0;
     layout = 1;
   } else if (n >= 8 && (LoadU64(d) == Legacy().v0 || LoadU64(d) == Legacy().v1)) {
     const bool v1 = LoadU64(d) == Legacy().v1;

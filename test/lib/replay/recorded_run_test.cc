@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "samara_legacy/run_marker_t.hpp"
+#include "samara_legacy_v2/run_marker_t.hpp"
 #include "test/lib/logio/test_util.h"
 #include "test/lib/reduction/synthetic_run.h"
 #include "test/lib/replay/log_writer.h"
@@ -243,6 +244,47 @@ TEST_F(RecordedRunTest, MarkersOfTheLayoutBeforeKindAndSessionStillDecode) {
   EXPECT_EQ(run.series.markers[4].setpoint_voltage_V, 1.5);
   EXPECT_EQ(run.series.markers[4].phase, reduction::Phase::kMeasure);
   EXPECT_TRUE(std::isnan(run.series.markers[4].planned_duration_s));
+  EXPECT_EQ(log->undecodable(), 0u);
+}
+
+// Logs recorded with kind, session and plan fields but before the settle
+// fields (settled, settle_time_s) of the MEASURE markers.
+TEST_F(RecordedRunTest, MarkersOfTheLayoutBeforeTheSettleFieldsStillDecode) {
+  auto made = MakeRun(AllStreams());
+  std::vector<testing::Event> events;
+  for (const auto& e : EventsOf(made.series)) {
+    if (e.channel != channels::kRunMarker) events.push_back(e);
+  }
+  for (const auto& p : made.series.markers) {
+    samara_legacy_v2::run_marker_t m;
+    m.utime = p.utime;
+    m.receive_utime = p.utime;
+    m.step = p.step;
+    m.kind = "prop";
+    m.config = p.config;
+    m.wing = p.wing;
+    m.beta_deg = p.beta_deg;
+    m.setpoint_rate_rad_per_s = p.setpoint_rate_rad_per_s;
+    m.setpoint_voltage_V = p.setpoint_voltage_V;
+    m.phase = static_cast<int8_t>(p.phase);
+    m.session_id = 77;
+    m.planned_duration_s = 2.5;
+    m.planned_steps = 3;
+    events.push_back(testing::Encoded(p.utime, channels::kRunMarker, m));
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const auto& a, const auto& b) { return a.t < b.t; });
+  WriteLog(Path("v2.lcm"), events);
+  auto log = ReadRecordedLog(Path("v2.lcm"));
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  const RecordedRun& run = log->runs[0];
+  EXPECT_FALSE(run.legacy_markers);
+  EXPECT_EQ(run.kind, "prop");
+  EXPECT_EQ(run.session_id, 77);
+  ASSERT_EQ(run.series.markers.size(), made.series.markers.size());
+  EXPECT_EQ(run.series.markers[4].setpoint_voltage_V, 1.5);
+  EXPECT_EQ(run.series.markers[4].phase, reduction::Phase::kMeasure);
+  EXPECT_EQ(run.series.markers[4].planned_duration_s, 2.5);
   EXPECT_EQ(log->undecodable(), 0u);
 }
 
