@@ -127,6 +127,8 @@ std::pair<int, std::string> RunSamara(const std::vector<std::string>& args,
 // and 20 s of rig time).
 const char kPlan[] = R"([campaign]
 name = "cli_tare"
+[settle]
+mode = "fixed"    # the fault and signal cases count on the runs' lengths
 [defaults]
 kind = "tare"
 rest_s = 1.0
@@ -508,7 +510,7 @@ TEST_F(RunCli, PlanErrorsNameFileLineColumn) {
       {"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--yes"},
       Path("stdout.txt"));
   EXPECT_EQ(code, 1) << text;
-  EXPECT_NE(text.find(plan + ":23:12: configs[3].mesure_s: unknown key"), std::string::npos)
+  EXPECT_NE(text.find(plan + ":25:12: configs[3].mesure_s: unknown key"), std::string::npos)
       << text;
   // Beyond the rig's limits.
   const std::string fast = Write("fast.toml", std::string(kPlan) +
@@ -518,7 +520,7 @@ TEST_F(RunCli, PlanErrorsNameFileLineColumn) {
       {"run", fast, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--yes"},
       Path("stdout2.txt"));
   EXPECT_EQ(code2, 1) << text2;
-  EXPECT_NE(text2.find(fast + ":23:20: configs[3].rates_rad_per_s[0]: 50 rad/s exceeds"),
+  EXPECT_NE(text2.find(fast + ":25:20: configs[3].rates_rad_per_s[0]: 50 rad/s exceeds"),
             std::string::npos)
       << text2;
   EXPECT_FALSE(fs::exists(Path("out")));
@@ -603,6 +605,11 @@ rates_rad_per_s = [15.708]
     for (const auto& m : v.markers) {
       EXPECT_EQ(m.session_id, v.sessions.front().session_id);
       configs.insert(m.config);
+      // Settled from the data (the plan's default), and the marker says so.
+      if (m.phase == samara::run_marker_t::PHASE_MEASURE) {
+        EXPECT_EQ(m.settled, +samara::run_marker_t::SETTLED_YES);
+        EXPECT_GE(m.settle_time_s, 3.0);
+      }
     }
     EXPECT_EQ(configs, (std::set<std::string>{"w3_b20", "w3_b30"}));
     EXPECT_GT(v.count.at(samara::channels::kForceTorque), 1000u);

@@ -367,9 +367,17 @@ void ExpectCompleteCampaign(const Outcome& o, const std::string& dir, const camp
       if (m.phase == samara::run_marker_t::PHASE_MEASURE) {
         const campaign::PlanStep& s = p.steps[measures % p.steps.size()];
         EXPECT_EQ(m.setpoint_rate_rad_per_s, s.rate_rad_per_s);
-        // Fixed settling in this build: the marker says so, and how long.
-        EXPECT_EQ(m.settled, +samara::run_marker_t::SETTLED_FIXED);
-        EXPECT_DOUBLE_EQ(m.settle_time_s, s.settle_s);
+        // Settled from the data (the plans' default), after at least
+        // settle_s, within the timeout: the marker says so, and how long.
+        if (p.settle.detect) {
+          EXPECT_EQ(m.settled, +samara::run_marker_t::SETTLED_YES)
+              << p.config << " step " << m.step;
+          EXPECT_GE(m.settle_time_s, s.settle_s - 1e-9);
+          EXPECT_LT(m.settle_time_s, p.settle.timeout_s);
+        } else {
+          EXPECT_EQ(m.settled, +samara::run_marker_t::SETTLED_FIXED);
+          EXPECT_DOUBLE_EQ(m.settle_time_s, s.settle_s);
+        }
         ++measures;
       }
     }
@@ -523,6 +531,8 @@ TEST(CampaignRunner, SamePlanAndSeedGiveBitIdenticalLogs) {
 // the first run (9.5 s) completes, the second (19.5 s) does not.
 const char kFaultPlan[] = R"([campaign]
 name = "fault"
+[settle]
+mode = "fixed"    # the fault thresholds count on the runs' lengths
 [defaults]
 rest_s = 1.0
 settle_s = 2.0
@@ -650,6 +660,55 @@ TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {
   CampaignOptions resume;
   resume.resume = true;
   EXPECT_EQ(RunCampaign(kFaultPlan, RigText("prop"), dir, resume).summary.status, "complete");
+}
+
+TEST(CampaignRunner, FixedSettlingLastsSettleS) {
+  const std::string plan = std::string(kTarePlan).replace(
+      std::string(kTarePlan).find("[[configs]]"), 11, "[settle]\nmode = \"fixed\"\n[[configs]]");
+  const std::string dir = TempDir("fixed");
+  Outcome o = RunCampaign(plan, RigText("prop"), dir);
+  ExpectCompleteCampaign(o, dir, Plan(plan));  // SETTLED_FIXED, settle_time_s = settle_s
+  // 1 + 2 × 3 × (2 + 3) + 1 s and the spin-down from 30 rad/s (1.5 + 2 s).
+  EXPECT_NEAR(o.summary.runs[0].rig_time_s, 35.5, 0.02);
+}
+
+TEST(CampaignRunner, ASettleThatNeverComesTimesOutAndMarksTheWindowUnsettled) {
+  // Zero tolerances: the noise alone keeps every step from settling.
+  const std::string plan = R"([campaign]
+name = "never"
+[settle]
+timeout_s = 4.0
+load_window_s = 1.0
+rate_tolerance_rad_per_s = 0
+rate_tolerance_fraction = 0
+load_drift_fraction = 0
+load_drift_sigmas = 0
+[[configs]]
+kind = "tare"
+rest_s = 1.0
+settle_s = 2.0
+measure_s = 2.0
+rates_rad_per_s = [10.0, 20.0]
+)";
+  const std::string dir = TempDir("never");
+  Outcome o = RunCampaign(plan, RigText("prop"), dir);
+  ASSERT_TRUE(o.run.ok());
+  EXPECT_EQ(o.summary.status, "complete");  // unsettled windows are data, flagged
+  ASSERT_EQ(o.summary.runs.size(), 1u);
+  EXPECT_EQ(o.summary.runs[0].steps_unsettled, 2);
+  EXPECT_EQ(CampaignJsonOf(dir)["runs"][0]["steps_unsettled"], 2);
+  LogView v = ReadLog(dir + "/001_tare.lcm");
+  int unsettled = 0;
+  for (const samara::run_marker_t& m : v.markers) {
+    if (m.phase == samara::run_marker_t::PHASE_SETTLE && m.step >= 0 && m.step < 2) {
+      EXPECT_DOUBLE_EQ(m.planned_duration_s, 4.0);  // open-ended: at most the timeout
+    }
+    if (m.phase != samara::run_marker_t::PHASE_MEASURE) continue;
+    EXPECT_EQ(m.settled, +samara::run_marker_t::SETTLED_TIMED_OUT);
+    EXPECT_DOUBLE_EQ(m.settle_time_s, 4.0);
+    ++unsettled;
+  }
+  EXPECT_EQ(unsettled, 2);
 }
 
 TEST(CampaignRunner, StopBeforeARunStartsLeavesNoTraceOfIt) {
