@@ -1,10 +1,13 @@
 #include "lib/models/revolving_wing.h"
 
 #include <algorithm>
+#include <array>
+#include <iterator>
 #include <cmath>
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <optional>
 
 #include "lib/models/gauss_legendre.h"
 #include "lib/models/root_finding.h"
@@ -16,7 +19,7 @@ namespace {
 // Scan step for the smallest root. The inflow angle of a lifting element is
 // a few degrees to a few tens; 1.875° steps with an early stop cost ~5–15
 // evaluations and would only miss a pair of roots closer than that.
-constexpr int kScanSteps = 48;
+constexpr int kScanSteps = kInflowScanSteps;
 constexpr double kPhiMin = 1e-9;
 
 }  // namespace
@@ -50,6 +53,123 @@ InflowRoot SolveInflowAngle(const LiftDragCoefficients<double>& k, double chord,
   return out;
 }
 
+namespace {
+
+// sin, cos of φ_i and 2φ_i at the scan angles (the reference scan's).
+struct ScanAngles {
+  double phi[kInflowScanSteps + 1];
+  double sin_phi[kInflowScanSteps + 1], cos_phi[kInflowScanSteps + 1];
+  double sin_2phi[kInflowScanSteps + 1], cos_2phi[kInflowScanSteps + 1];
+  ScanAngles() {
+    const double step = (std::numbers::pi / 2.0) / kInflowScanSteps;
+    for (int i = 0; i <= kInflowScanSteps; ++i) {
+      phi[i] = i == 0 ? kPhiMin : (i == kInflowScanSteps ? std::numbers::pi / 2.0 : i * step);
+      sin_phi[i] = std::sin(phi[i]);
+      cos_phi[i] = std::cos(phi[i]);
+      sin_2phi[i] = std::sin(2.0 * phi[i]);
+      cos_2phi[i] = std::cos(2.0 * phi[i]);
+    }
+  }
+};
+
+const ScanAngles& Scan() {
+  static const ScanAngles angles;
+  return angles;
+}
+
+// F(r, φ) = (2/π) arccos(exp(−κ / sin φ)), κ = (r_tip − r)/r, and dF/dφ.
+void TipLossAndSlope(double kappa, double s, double co, double* f, double* df) {
+  const double e = std::exp(-kappa / s);
+  *f = (2.0 / std::numbers::pi) * std::acos(e);
+  const double one_minus_e2 = (1.0 - e) * (1.0 + e);
+  *df = e > 0.0 && one_minus_e2 > 0.0
+            ? -(2.0 / std::numbers::pi) * e * kappa * co / (s * s * std::sqrt(one_minus_e2))
+            : 0.0;
+}
+
+// g and dg/dφ at φ (one sincos, one exp, one acos): α = β − φ enters
+// through sin 2α, cos 2α by the angle-sum identities.
+InflowState EvaluateInflow(double phi, const LiftDragCoefficients<double>& k, double chord,
+                           double r, double kappa, double sin_2beta, double cos_2beta) {
+  InflowState st;
+  st.phi = phi;
+  const double s = std::sin(phi), co = std::cos(phi);
+  const double cos_2phi = 1.0 - 2.0 * s * s, sin_2phi = 2.0 * s * co;
+  st.sin_phi = s;
+  st.cos_phi = co;
+  st.sin_2alpha = sin_2beta * cos_2phi - cos_2beta * sin_2phi;
+  st.cos_2alpha = cos_2beta * cos_2phi + sin_2beta * sin_2phi;
+  const double cl = k.C_L0 + k.C_L1 * st.sin_2alpha;
+  const double cd = k.C_D0 + k.C_D1 * (1.0 - st.cos_2alpha);
+  const double dcl = -2.0 * k.C_L1 * st.cos_2alpha, dcd = -2.0 * k.C_D1 * st.sin_2alpha;
+  if (r > 0.0) {
+    TipLossAndSlope(kappa, s, co, &st.tip_loss, &st.dtip_loss_dphi);
+  }
+  const double four_pi_r = 4.0 * std::numbers::pi * r;
+  st.g = chord * (cl * co - cd * s) - four_pi_r * st.tip_loss * s * s;
+  st.dg_dphi = chord * (dcl * co - cl * s - dcd * s - cd * co) -
+               four_pi_r * (st.dtip_loss_dphi * s * s + 2.0 * st.tip_loss * s * co);
+  return st;
+}
+
+// A start inside [lo, hi] for the refinement: inverse quadratic
+// interpolation through the bracket's two scan values and a third scan
+// value beside it (error ~ step³), else false position.
+double InterpolatedRoot(double lo, double hi, double g_lo, double g_hi, double x3, double g3) {
+  const double false_position = lo + (hi - lo) * g_lo / (g_lo - g_hi);
+  if (!std::isfinite(g3) || g3 == g_lo || g3 == g_hi || g_lo == g_hi) return false_position;
+  const double x = lo * g_hi * g3 / ((g_lo - g_hi) * (g_lo - g3)) +
+                   hi * g_lo * g3 / ((g_hi - g_lo) * (g_hi - g3)) +
+                   x3 * g_lo * g_hi / ((g3 - g_lo) * (g3 - g_hi));
+  return x > lo && x < hi ? x : false_position;
+}
+
+// The state moved by δφ to first order (δφ ≤ 1e-8 rad: the error is δφ²).
+InflowState Advance(InflowState st, double dphi) {
+  const double s = st.sin_phi, co = st.cos_phi, s2 = st.sin_2alpha, c2 = st.cos_2alpha;
+  st.phi += dphi;
+  st.sin_phi = s + co * dphi;
+  st.cos_phi = co - s * dphi;
+  st.sin_2alpha = s2 - 2.0 * c2 * dphi;
+  st.cos_2alpha = c2 + 2.0 * s2 * dphi;
+  st.tip_loss += st.dtip_loss_dphi * dphi;
+  st.g = 0.0;
+  return st;
+}
+
+// The root in [lo, hi] (g(lo) > 0 ≥ g(hi)) from `phi`, by Newton steps kept
+// inside the shrinking bracket (bisection when a step would leave it). Once
+// a Newton step is below 1e-8 rad the state is advanced by it to first
+// order, which puts φ within ~1e-15 rad of the root (the reference's Brent
+// stops at 1e-13 rad).
+std::optional<InflowState> RefineInflowRoot(double phi, double lo, double hi,
+                                            const LiftDragCoefficients<double>& k, double chord,
+                                            double r, double kappa, double sin_2beta,
+                                            double cos_2beta) {
+  constexpr double kLinearStep = 1e-8;
+  constexpr double kTolerance = 1e-14;
+  for (int iter = 0; iter < 100; ++iter) {
+    const InflowState st = EvaluateInflow(phi, k, chord, r, kappa, sin_2beta, cos_2beta);
+    if (!std::isfinite(st.g) || !std::isfinite(st.dg_dphi)) return std::nullopt;
+    if (st.g == 0.0) return st;
+    if (st.g > 0.0) {
+      lo = phi;
+    } else {
+      hi = phi;
+    }
+    const double step = st.dg_dphi != 0.0 ? -st.g / st.dg_dphi : 0.0;
+    double next = phi + step;
+    if (st.dg_dphi != 0.0 && std::abs(step) <= kLinearStep && next >= lo && next <= hi) {
+      return Advance(st, step);
+    }
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (hi - lo <= kTolerance) return st;
+    phi = next;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 }  // namespace internal
 
 namespace {
@@ -125,33 +245,114 @@ Result<RevolvingWingModel> RevolvingWingModel::Create(const WingGeometry& geomet
   m.nodes_per_panel_ =
       nodes_per_panel > 0 ? nodes_per_panel : CachedConvergedNodesPerPanel(geometry);
   BuildQuadrature(geometry, m.nodes_per_panel_, m.r_, m.weight_, m.chord_);
+  const double r_tip = geometry.r_tip_m();
+  const internal::ScanAngles& scan = internal::Scan();
+  constexpr int kAngles = internal::kInflowScanSteps + 1;
+  m.scan_momentum_.resize(m.r_.size() * kAngles);
+  for (std::size_t k = 0; k < m.r_.size(); ++k) {
+    const double r = m.r_[k];
+    m.kappa_.push_back(r > 0.0 ? (r_tip - r) / r : 0.0);
+    for (int i = 0; i < kAngles; ++i) {
+      double f = 1.0, df = 0.0;
+      if (r > 0.0) internal::TipLossAndSlope(m.kappa_[k], scan.sin_phi[i], scan.cos_phi[i], &f, &df);
+      m.scan_momentum_[k * kAngles + i] =
+          4.0 * std::numbers::pi * r * f * scan.sin_phi[i] * scan.sin_phi[i];
+    }
+  }
   return m;
+}
+
+internal::StationSolution RevolvingWingModel::SolveStation(
+    std::size_t k, const double* scan_lift, const LiftDragCoefficients<double>& coeffs,
+    double sin_2beta, double cos_2beta, bool exact) const {
+  internal::StationSolution out;
+  const double r = r_[k], c = chord_[k], kappa = kappa_[k];
+  if (!(c > 0.0) || !(r < geometry_.r_tip_m())) return out;
+  const internal::ScanAngles& scan = internal::Scan();
+  constexpr int kAngles = internal::kInflowScanSteps + 1;
+  // g at scan angle i: c u_i − 4π r F sin² φ_i.
+  const double* momentum = &scan_momentum_[k * kAngles];
+  auto g_at = [&](int i) { return c * scan_lift[i] - momentum[i]; };
+  double g_lo = g_at(0);
+  if (!(g_lo > 0.0)) return out;  // the element does not lift: no load
+  for (int i = 1; i < kAngles; ++i) {
+    const double g_hi = g_at(i);
+    if (!std::isfinite(g_hi)) return out;
+    if (g_hi <= 0.0) {
+      const int third = i < internal::kInflowScanSteps ? i + 1 : i - 2;
+      const double start = internal::InterpolatedRoot(scan.phi[i - 1], scan.phi[i], g_lo, g_hi,
+                                                      scan.phi[third], g_at(third));
+      std::optional<internal::InflowState> st;
+      if (exact) {
+        st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
+                                        sin_2beta, cos_2beta);
+      } else {
+        st = internal::EvaluateInflow(start, coeffs, c, r, kappa, sin_2beta, cos_2beta);
+      }
+      if (!st || !std::isfinite(st->g) || !(std::abs(st->dg_dphi) > 0.0) ||
+          !std::isfinite(st->dg_dphi)) {
+        return out;
+      }
+      out.loaded = true;
+      out.state = *st;
+      return out;
+    }
+    g_lo = g_hi;
+  }
+  return out;
+}
+
+void RevolvingWingModel::SolveStations(const LiftDragCoefficients<double>& coeffs,
+                                       double pitch_rad,
+                                       std::vector<internal::StationSolution>* out,
+                                       bool exact) const {
+  // u_i = C_L(β − φ_i) cos φ_i − C_D(β − φ_i) sin φ_i: shared by every station.
+  const internal::ScanAngles& scan = internal::Scan();
+  const double sin_2beta = std::sin(2.0 * pitch_rad), cos_2beta = std::cos(2.0 * pitch_rad);
+  double lift[internal::kInflowScanSteps + 1];
+  for (int i = 0; i <= internal::kInflowScanSteps; ++i) {
+    const double sin_2a = sin_2beta * scan.cos_2phi[i] - cos_2beta * scan.sin_2phi[i];
+    const double cos_2a = cos_2beta * scan.cos_2phi[i] + sin_2beta * scan.sin_2phi[i];
+    const double cl = coeffs.C_L0 + coeffs.C_L1 * sin_2a;
+    const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - cos_2a);
+    lift[i] = cl * scan.cos_phi[i] - cd * scan.sin_phi[i];
+  }
+  out->resize(r_.size());
+  for (std::size_t k = 0; k < r_.size(); ++k) {
+    (*out)[k] = SolveStation(k, lift, coeffs, sin_2beta, cos_2beta, exact);
+  }
+}
+
+WingCoefficients<double> RevolvingWingModel::ApproximateCoefficients(
+    const LiftDragCoefficients<double>& coeffs, double pitch_rad, double rho_kg_per_m3) const {
+  thread_local std::vector<internal::StationSolution> solved;
+  SolveStations(coeffs, pitch_rad, &solved, /*exact=*/false);
+  return Loads(coeffs, solved, rho_kg_per_m3);
 }
 
 WingPrediction RevolvingWingModel::Predict(const LiftDragCoefficients<double>& coeffs,
                                            double pitch_rad, double rho_kg_per_m3) const {
   WingPrediction out;
-  const double r_tip = geometry_.r_tip_m();
+  std::vector<internal::StationSolution> solved;
+  SolveStations(coeffs, pitch_rad, &solved);
   for (size_t k = 0; k < r_.size(); ++k) {
     WingStation st;
     st.r_m = r_[k];
     st.chord_m = chord_[k];
     st.weight_m = weight_[k];
-    const internal::InflowRoot root =
-        internal::SolveInflowAngle(coeffs, chord_[k], r_[k], r_tip, pitch_rad);
-    st.loaded = root.loaded;
-    if (root.loaded) {
-      const double phi = root.phi_rad, s = std::sin(phi), co = std::cos(phi);
-      const double alpha = pitch_rad - phi;
-      const double cl = coeffs.Lift(alpha), cd = coeffs.Drag(alpha);
-      const double f = internal::TipLoss(phi, r_[k], r_tip);
-      const double four_pi_r_f = 4.0 * std::numbers::pi * r_[k] * f;
+    st.loaded = solved[k].loaded;
+    if (st.loaded) {
+      const internal::InflowState& in = solved[k].state;
+      const double s = in.sin_phi, co = in.cos_phi;
+      const double cl = coeffs.C_L0 + coeffs.C_L1 * in.sin_2alpha;
+      const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - in.cos_2alpha);
+      const double four_pi_r_f = 4.0 * std::numbers::pi * r_[k] * in.tip_loss;
       const double v =
           four_pi_r_f * r_[k] * s / (chord_[k] * (cl * s + cd * co) + four_pi_r_f * s * co);
-      const double q = rho_kg_per_m3 * chord_[k] * v * v * weight_[k];
-      st.phi_rad = phi;
-      st.alpha_rad = alpha;
-      st.tip_loss = f;
+      const double q = rho_kg_per_m3 * chord_[k] * weight_[k] * v * v;
+      st.phi_rad = in.phi;
+      st.alpha_rad = pitch_rad - in.phi;
+      st.tip_loss = in.tip_loss;
       st.v_over_omega_m = v;
       st.dC_T = q * (cl * co - cd * s);
       st.dC_Q = q * r_[k] * (cl * s + cd * co);
@@ -178,18 +379,29 @@ int ConvergedNodesPerPanel(const WingGeometry& geometry, double rel_tol) {
       {0.0, 1.5, 0.05, 1.0}, {0.2, 1.0, 0.1, 2.0}, {-0.1, 2.5, 0.02, 0.6}};
   static const double kPitchesDeg[] = {1.0, 10.0, 25.0, 40.0, 50.0};
   constexpr int kMaxNodes = 64;
+  constexpr int kChecks = std::size(kProbes) * std::size(kPitchesDeg);
   if (!geometry.Validate().ok()) return 2;
+  // Coefficients per node count, each computed once: the doubling and the
+  // bisection compare the same counts more than once.
+  std::map<int, RevolvingWingModel> models;
+  std::map<int, std::array<std::optional<WingCoefficients<double>>, kChecks>> memo;
+  auto coefficients = [&](int k, int check) {
+    std::optional<WingCoefficients<double>>& slot = memo[k][check];
+    if (!slot) {
+      auto it = models.find(k);
+      if (it == models.end()) it = models.emplace(k, *RevolvingWingModel::Create(geometry, k)).first;
+      const auto& probe = kProbes[check / std::size(kPitchesDeg)];
+      const double pitch = kPitchesDeg[check % std::size(kPitchesDeg)] * std::numbers::pi / 180.0;
+      slot = it->second.Coefficients(probe, pitch);
+    }
+    return *slot;
+  };
   auto changes_less = [&](int k) {
-    const RevolvingWingModel a = *RevolvingWingModel::Create(geometry, k);
-    const RevolvingWingModel b = *RevolvingWingModel::Create(geometry, 2 * k);
-    for (const auto& probe : kProbes) {
-      for (double pitch_deg : kPitchesDeg) {
-        const double pitch = pitch_deg * std::numbers::pi / 180.0;
-        const WingCoefficients<double> x = a.Coefficients(probe, pitch);
-        const WingCoefficients<double> y = b.Coefficients(probe, pitch);
-        if (std::abs(y.C_T) > 0.0 && std::abs(x.C_T - y.C_T) > rel_tol * std::abs(y.C_T)) return false;
-        if (std::abs(y.C_Q) > 0.0 && std::abs(x.C_Q - y.C_Q) > rel_tol * std::abs(y.C_Q)) return false;
-      }
+    for (int check = 0; check < kChecks; ++check) {
+      const WingCoefficients<double> x = coefficients(k, check);
+      const WingCoefficients<double> y = coefficients(2 * k, check);
+      if (std::abs(y.C_T) > 0.0 && std::abs(x.C_T - y.C_T) > rel_tol * std::abs(y.C_T)) return false;
+      if (std::abs(y.C_Q) > 0.0 && std::abs(x.C_Q - y.C_Q) > rel_tol * std::abs(y.C_Q)) return false;
     }
     return true;
   };

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <type_traits>
 #include <vector>
@@ -77,9 +78,43 @@ struct InflowRoot {
 };
 
 // Smallest root of g on (0, π/2): scan from 0⁺ to the first sign change,
-// then Brent. Unloaded when g(0⁺) ≤ 0 or no sign change exists.
+// then Brent. Unloaded when g(0⁺) ≤ 0 or no sign change exists. The
+// reference implementation (direct evaluations throughout); the model's own
+// solve (RevolvingWingModel) finds the same root from precomputed scan
+// tables and a safeguarded Newton refinement.
 InflowRoot SolveInflowAngle(const LiftDragCoefficients<double>& k, double chord, double r,
                             double r_tip, double pitch_rad);
+
+// The inflow scan: φ_0 = 1e-9 rad, φ_i = i π/96 (1.875°) up to π/2.
+inline constexpr int kInflowScanSteps = 48;
+
+// Everything one evaluation of g at φ yields: g and dg/dφ for the root
+// solve, and the pieces the loads and their derivatives are made of.
+struct InflowState {
+  double phi = 0.0;
+  double g = 0.0, dg_dphi = 0.0;
+  double sin_phi = 0.0, cos_phi = 0.0;
+  double sin_2alpha = 0.0, cos_2alpha = 0.0;  // α = β − φ
+  double tip_loss = 1.0, dtip_loss_dphi = 0.0;
+};
+
+// A solved blade element (the model's fast path).
+struct StationSolution {
+  bool loaded = false;
+  InflowState state;
+};
+
+// ∂/∂φ-linear "lift" of a double quantity into T: for a Jet, value + slope·dφ.
+template <typename T>
+T WithPhiSlope(double value, double slope, const T& dphi) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return value;
+  } else {
+    T out(value);
+    out.v = slope * dphi.v;
+    return out;
+  }
+}
 
 template <typename T>
 double Value(const T& x) {
@@ -125,12 +160,41 @@ class RevolvingWingModel {
                                         double pitch_rad, double omega_rad_per_s,
                                         double rho_kg_per_m3 = kAirDensity20C) const;
 
+  /// C_T, C_Q with every inflow angle from the scan's interpolation alone
+  /// (one evaluation of g per station instead of a converged root: φ to
+  /// ~1e-5 rad, C_T and C_Q to ~1e-4 relative). For ranking candidate
+  /// coefficients (a fit's start grid), never for a result.
+  WingCoefficients<double> ApproximateCoefficients(const LiftDragCoefficients<double>& coeffs,
+                                                   double pitch_rad,
+                                                   double rho_kg_per_m3 = kAirDensity20C) const;
+
+  /// The inflow state of every station for (coeffs, pitch): the smallest
+  /// root of g (the same root internal::SolveInflowAngle finds, to 1e-13
+  /// rad), or with exact = false the scan's interpolated estimate of it.
+  /// `out` is resized to stations().
+  void SolveStations(const LiftDragCoefficients<double>& coeffs, double pitch_rad,
+                     std::vector<internal::StationSolution>* out, bool exact = true) const;
+
  private:
+  internal::StationSolution SolveStation(std::size_t k, const double* scan_lift,
+                                         const LiftDragCoefficients<double>& coeffs,
+                                         double sin_2beta, double cos_2beta, bool exact) const;
+  template <typename T>
+  WingCoefficients<T> Loads(const LiftDragCoefficients<T>& coeffs,
+                            const std::vector<internal::StationSolution>& solved,
+                            double rho_kg_per_m3) const;
+
   WingGeometry geometry_;
   int nodes_per_panel_ = 0;
   std::vector<double> r_;
   std::vector<double> weight_;
   std::vector<double> chord_;
+  // (r_tip − r)/r: the tip-loss exponent is ε = kappa / sin φ.
+  std::vector<double> kappa_;
+  // Per station, 4π r F(r, φ_i) sin² φ_i at the kInflowScanSteps + 1 scan
+  // angles (station-major): g(φ_i) = c u_i(θ, β) − table, with u_i linear
+  // in θ, so the scan costs one multiply-add per angle.
+  std::vector<double> scan_momentum_;
 };
 
 /// Smallest Gauss nodes per chord-table panel (each wing quadrature doubles
@@ -147,31 +211,43 @@ template <typename T>
 WingCoefficients<T> RevolvingWingModel::Coefficients(const LiftDragCoefficients<T>& coeffs,
                                                      double pitch_rad,
                                                      double rho_kg_per_m3) const {
-  using std::cos;
-  using std::sin;
   const LiftDragCoefficients<double> k0{internal::Value(coeffs.C_L0), internal::Value(coeffs.C_L1),
                                         internal::Value(coeffs.C_D0), internal::Value(coeffs.C_D1)};
-  const double r_tip = geometry_.r_tip_m();
+  thread_local std::vector<internal::StationSolution> solved;
+  SolveStations(k0, pitch_rad, &solved);
+  return Loads(coeffs, solved, rho_kg_per_m3);
+}
+
+template <typename T>
+WingCoefficients<T> RevolvingWingModel::Loads(
+    const LiftDragCoefficients<T>& coeffs, const std::vector<internal::StationSolution>& solved,
+    double rho_kg_per_m3) const {
   WingCoefficients<T> out{T(0.0), T(0.0)};
   for (size_t k = 0; k < r_.size(); ++k) {
+    if (!solved[k].loaded) continue;
+    const internal::InflowState& st = solved[k].state;
     const double r = r_[k], c = chord_[k];
-    const internal::InflowRoot root = internal::SolveInflowAngle(k0, c, r, r_tip, pitch_rad);
-    if (!root.loaded) continue;
-    T phi;
-    if constexpr (std::is_arithmetic_v<T>) {
-      phi = root.phi_rad;
-    } else {
-      phi = T(root.phi_rad) -
-            internal::InflowResidual(T(root.phi_rad), coeffs, c, r, r_tip, pitch_rad) /
-                root.dg_dphi;
+    T dphi;
+    if constexpr (!std::is_arithmetic_v<T>) {
+      // Implicit-function theorem on g(φ; θ) = 0: dφ/dθ = −g_θ / g_φ, with
+      // g_θ = c (cos φ, sin 2α cos φ, −sin φ, −(1 − cos 2α) sin φ).
+      const double scale = -c / st.dg_dphi;
+      dphi = T(0.0);
+      dphi.v = scale * (st.cos_phi * coeffs.C_L0.v + st.sin_2alpha * st.cos_phi * coeffs.C_L1.v -
+                        st.sin_phi * coeffs.C_D0.v -
+                        (1.0 - st.cos_2alpha) * st.sin_phi * coeffs.C_D1.v);
     }
-    const T alpha = pitch_rad - phi;
-    const T cl = coeffs.Lift(alpha), cd = coeffs.Drag(alpha);
-    const T s = sin(phi), co = cos(phi);
-    const T f = internal::TipLoss(phi, r, r_tip);
-    const T four_pi_r_f = 4.0 * std::numbers::pi * r * f;
+    // d sin 2α/dφ = −2 cos 2α and d cos 2α/dφ = 2 sin 2α (α = β − φ).
+    const T s = internal::WithPhiSlope<T>(st.sin_phi, st.cos_phi, dphi);
+    const T co = internal::WithPhiSlope<T>(st.cos_phi, -st.sin_phi, dphi);
+    const T sin_2a = internal::WithPhiSlope<T>(st.sin_2alpha, -2.0 * st.cos_2alpha, dphi);
+    const T cos_2a = internal::WithPhiSlope<T>(st.cos_2alpha, 2.0 * st.sin_2alpha, dphi);
+    const T f = internal::WithPhiSlope<T>(st.tip_loss, st.dtip_loss_dphi, dphi);
+    const T cl = coeffs.C_L0 + coeffs.C_L1 * sin_2a;
+    const T cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - cos_2a);
+    const T four_pi_r_f = (4.0 * std::numbers::pi * r) * f;
     const T v = four_pi_r_f * r * s / (c * (cl * s + cd * co) + four_pi_r_f * s * co);
-    const T q = rho_kg_per_m3 * c * v * v * weight_[k];
+    const T q = (rho_kg_per_m3 * c * weight_[k]) * v * v;
     out.C_T += q * (cl * co - cd * s);
     out.C_Q += q * r * (cl * s + cd * co);
   }

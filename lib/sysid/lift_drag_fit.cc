@@ -1,16 +1,19 @@
 #include "lib/sysid/lift_drag_fit.h"
-#include "lib/sysid/solver_options.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <set>
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 #include <nlopt.hpp>
+
+#include "lib/sysid/parallel.h"
+#include "lib/sysid/solver_options.h"
 
 namespace samara::sysid {
 namespace {
@@ -18,11 +21,12 @@ namespace {
 using models::LiftDragCoefficients;
 using models::RevolvingWingModel;
 
-// Generic bounds of flat-wing LEV coefficients; wide enough that no
-// plausible answer sits on them, narrow enough to keep the inner root solve
-// meaningful (C_D ≥ 0 makes g(π/2) < 0, so every lifting element has a root).
-constexpr std::array<double, 4> kLower = {-1.0, 0.05, 0.0, 0.0};
-constexpr std::array<double, 4> kUpper = {1.5, 5.0, 2.0, 6.0};
+// The bounds (lift_drag_fit.h) are wide enough that no plausible answer
+// sits on them, narrow enough to keep the inner root solve meaningful
+// (C_D ≥ 0 makes g(π/2) < 0, so every lifting element has a root).
+constexpr const double* kLower = kLiftDragLower;
+constexpr const double* kUpper = kLiftDragUpper;
+const std::vector<std::string> kNames = {"C_L0", "C_L1", "C_D0", "C_D1"};
 // The coarse start grid: generic values spanning the bounds, 4x4x3x3.
 const std::vector<double> kGridCL0 = {-0.3, 0.0, 0.3, 0.6};
 const std::vector<double> kGridCL1 = {0.5, 1.2, 2.0, 3.0};
@@ -53,11 +57,19 @@ struct LiftDragResidual {
   }
 };
 
+LiftDragResidual ResidualOf(const Problem& p, std::size_t i) {
+  return {p.model[i], p.pitch[i], p.C_T[i], p.C_Q[i], p.inv_mean_T, p.inv_mean_Q, p.rho};
+}
+
+// Eq. 21; `approximate` ranks grid points with the scan-interpolated
+// inflow angles (RevolvingWingModel::ApproximateCoefficients).
 double Objective(const Problem& p, const LiftDragCoefficients<double>& k,
-                 const std::vector<const RevolvingWingModel*>& models) {
+                 const std::vector<const RevolvingWingModel*>& models, bool approximate = false) {
   double sum = 0.0;
   for (size_t i = 0; i < p.pitch.size(); ++i) {
-    const models::WingCoefficients<double> c = models[i]->Coefficients(k, p.pitch[i], p.rho);
+    const models::WingCoefficients<double> c =
+        approximate ? models[i]->ApproximateCoefficients(k, p.pitch[i], p.rho)
+                    : models[i]->Coefficients(k, p.pitch[i], p.rho);
     const double a = (c.C_T - p.C_T[i]) * p.inv_mean_T, b = (c.C_Q - p.C_Q[i]) * p.inv_mean_Q;
     sum += a * a + b * b;
   }
@@ -68,6 +80,7 @@ struct Solution {
   std::array<double, 4> theta{};
   double objective = std::numeric_limits<double>::infinity();
   bool converged = false;
+  std::string termination;
   int evaluations = 0;
 };
 
@@ -77,8 +90,7 @@ Solution SolveCeres(const Problem& p, const std::array<double, 4>& start) {
   ceres::Problem problem;
   for (size_t i = 0; i < p.pitch.size(); ++i) {
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<LiftDragResidual, 2, 4>(new LiftDragResidual{
-            p.model[i], p.pitch[i], p.C_T[i], p.C_Q[i], p.inv_mean_T, p.inv_mean_Q, p.rho}),
+        new ceres::AutoDiffCostFunction<LiftDragResidual, 2, 4>(new LiftDragResidual(ResidualOf(p, i))),
         nullptr, s.theta.data());
   }
   for (int j = 0; j < 4; ++j) {
@@ -89,6 +101,7 @@ Solution SolveCeres(const Problem& p, const std::array<double, 4>& start) {
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   s.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  s.termination = summary.message;
   s.objective = 2.0 * summary.final_cost;
   s.evaluations = summary.num_residual_evaluations;
   return s;
@@ -97,8 +110,8 @@ Solution SolveCeres(const Problem& p, const std::array<double, 4>& start) {
 Solution SolveNelderMead(const Problem& p, const std::array<double, 4>& start) {
   Solution s;
   nlopt::opt opt(nlopt::LN_NELDERMEAD, 4);
-  opt.set_lower_bounds(std::vector<double>(kLower.begin(), kLower.end()));
-  opt.set_upper_bounds(std::vector<double>(kUpper.begin(), kUpper.end()));
+  opt.set_lower_bounds(std::vector<double>(kLower, kLower + 4));
+  opt.set_upper_bounds(std::vector<double>(kUpper, kUpper + 4));
   struct Data {
     const Problem* p;
     int evaluations;
@@ -120,8 +133,11 @@ Solution SolveNelderMead(const Problem& p, const std::array<double, 4>& start) {
   try {
     const nlopt::result r = opt.optimize(x, f);
     s.converged = r > 0 && r != nlopt::MAXEVAL_REACHED;
-  } catch (const std::exception&) {
+    s.termination = r == nlopt::MAXEVAL_REACHED ? "20000 evaluations without convergence"
+                                                : fmt::format("NLopt result {}", static_cast<int>(r));
+  } catch (const std::exception& e) {
     s.converged = false;
+    s.termination = e.what();
     f = std::numeric_limits<double>::infinity();
   }
   std::copy(x.begin(), x.end(), s.theta.begin());
@@ -136,17 +152,43 @@ const char* MethodName(LiftDragMethod m) {
                                      : "NLopt Nelder-Mead (bounded)";
 }
 
-// Best of kStarts runs of `method` from the grid's best points.
+// Best of the runs of `method` from the grid's best points, the starts
+// solved concurrently (the best is chosen in start order, so the answer
+// does not depend on the thread count).
 Solution SolveFromStarts(const Problem& p, const std::vector<std::array<double, 4>>& starts,
-                         LiftDragMethod method, int* converged_starts) {
+                         LiftDragMethod method, int threads, int* converged_starts) {
+  std::vector<Solution> solutions(starts.size());
+  internal::ParallelFor(static_cast<int>(starts.size()), threads, [&](int i) {
+    solutions[i] =
+        method == LiftDragMethod::kCeres ? SolveCeres(p, starts[i]) : SolveNelderMead(p, starts[i]);
+  });
   Solution best;
   *converged_starts = 0;
-  for (const auto& start : starts) {
-    Solution s = method == LiftDragMethod::kCeres ? SolveCeres(p, start) : SolveNelderMead(p, start);
+  for (const Solution& s : solutions) {
     if (s.converged) ++*converged_starts;
-    if (std::isfinite(s.objective) && (s.objective < best.objective)) best = s;
+    const bool better = s.converged > best.converged ||
+                        (s.converged == best.converged && s.objective < best.objective);
+    if (std::isfinite(s.objective) && better) best = s;
   }
+  if (!std::isfinite(best.objective) && !solutions.empty()) best = solutions.front();
   return best;
+}
+
+// ∂r/∂θ (2n × 4, rows C_T then C_Q of each config) at θ, by the
+// implicit-function derivatives of the model.
+Eigen::MatrixXd Jacobian(const Problem& p, const std::array<double, 4>& theta) {
+  using J = ceres::Jet<double, 4>;
+  const J t[4] = {J(theta[0], 0), J(theta[1], 1), J(theta[2], 2), J(theta[3], 3)};
+  Eigen::MatrixXd jac(2 * p.pitch.size(), 4);
+  for (std::size_t i = 0; i < p.pitch.size(); ++i) {
+    J r[2];
+    ResidualOf(p, i)(t, r);
+    for (int j = 0; j < 4; ++j) {
+      jac(2 * i, j) = r[0].v[j];
+      jac(2 * i + 1, j) = r[1].v[j];
+    }
+  }
+  return jac;
 }
 
 }  // namespace
@@ -155,8 +197,6 @@ Result<double> LiftDragObjective(const std::vector<WingConfiguration>& configs,
                                  const std::vector<models::WingGeometry>& geometries,
                                  const models::LiftDragCoefficients<double>& coeffs,
                                  double rho_kg_per_m3) {
-  LiftDragFitOptions options;
-  options.rho_kg_per_m3 = rho_kg_per_m3;
   // Shares the validation and normalization of the fit.
   std::map<std::string, RevolvingWingModel> by_wing;
   for (const auto& g : geometries) {
@@ -198,26 +238,41 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
     return InvalidArgumentError(fmt::format(
         "too few configurations for 4 lift/drag coefficients: {} (need at least 3)", n));
   }
-  std::map<std::string, RevolvingWingModel> full, coarse;
+  // The quadratures (each geometry's converged node count) concurrently.
+  std::set<std::string> names;
   for (const auto& g : geometries) {
-    if (full.count(g.name())) {
+    if (!names.insert(g.name()).second) {
       return InvalidArgumentError(fmt::format("wing '{}' has two geometries", g.name()));
     }
-    Result<RevolvingWingModel> m = RevolvingWingModel::Create(g, options.nodes_per_panel);
-    if (!m.ok()) return m.status();
-    Result<RevolvingWingModel> mc = RevolvingWingModel::Create(
-        g, std::min(kGridNodesPerPanel, m->nodes_per_panel()));
-    if (!mc.ok()) return mc.status();
-    full.emplace(g.name(), std::move(m).value());
-    coarse.emplace(g.name(), std::move(mc).value());
+  }
+  std::vector<std::optional<Result<RevolvingWingModel>>> built_full(geometries.size()),
+      built_coarse(geometries.size());
+  internal::ParallelFor(static_cast<int>(geometries.size()), options.threads, [&](int w) {
+    built_full[w] = RevolvingWingModel::Create(geometries[w], options.nodes_per_panel);
+    if (built_full[w]->ok()) {
+      built_coarse[w] = RevolvingWingModel::Create(
+          geometries[w], std::min(kGridNodesPerPanel, (*built_full[w])->nodes_per_panel()));
+    }
+  });
+  std::map<std::string, RevolvingWingModel> full, coarse;
+  for (std::size_t w = 0; w < geometries.size(); ++w) {
+    if (!built_full[w]->ok()) return built_full[w]->status();
+    if (!built_coarse[w]->ok()) return built_coarse[w]->status();
+    full.emplace(geometries[w].name(), std::move(*built_full[w]).value());
+    coarse.emplace(geometries[w].name(), std::move(*built_coarse[w]).value());
   }
   Problem p;
   std::vector<const RevolvingWingModel*> coarse_model;
   double sum_t = 0.0, sum_q = 0.0;
+  int with_se = 0;
   for (int i = 0; i < n; ++i) {
     const WingConfiguration& c = configs[i];
-    if (!std::isfinite(c.pitch_rad) || !std::isfinite(c.C_T) || !std::isfinite(c.C_Q)) {
+    if (!std::isfinite(c.pitch_rad) || !std::isfinite(c.C_T) || !std::isfinite(c.C_Q) ||
+        (c.C_T_se && !std::isfinite(*c.C_T_se)) || (c.C_Q_se && !std::isfinite(*c.C_Q_se))) {
       return InvalidArgumentError(fmt::format("config '{}': value is not finite", c.config));
+    }
+    if ((c.C_T_se && *c.C_T_se < 0.0) || (c.C_Q_se && *c.C_Q_se < 0.0)) {
+      return OutOfRangeError(fmt::format("config '{}': negative standard error", c.config));
     }
     if (std::abs(c.pitch_rad) >= std::numbers::pi / 2.0) {
       return OutOfRangeError(fmt::format("config '{}': pitch {} rad is not within ±90°", c.config,
@@ -234,6 +289,7 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
     p.C_Q.push_back(c.C_Q);
     sum_t += c.C_T;
     sum_q += c.C_Q;
+    with_se += c.C_T_se && c.C_Q_se && *c.C_T_se > 0.0 && *c.C_Q_se > 0.0;
   }
   if (!(sum_t > 0.0) || !(sum_q > 0.0)) {
     return OutOfRangeError(fmt::format(
@@ -244,16 +300,20 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
   p.inv_mean_Q = n / sum_q;
   p.rho = options.rho_kg_per_m3;
 
-  // Coarse grid on the cheap quadrature; keep the best few distinct points.
-  std::vector<std::pair<double, std::array<double, 4>>> grid;
+  // Coarse grid on the cheap quadrature and the interpolated inflow angles;
+  // keep the best few points.
+  std::vector<std::array<double, 4>> points;
   for (double a : kGridCL0)
     for (double b : kGridCL1)
       for (double c : kGridCD0)
-        for (double d : kGridCD1) {
-          grid.push_back({Objective(p, {a, b, c, d}, coarse_model), {a, b, c, d}});
-        }
-  std::partial_sort(grid.begin(), grid.begin() + kStarts, grid.end(),
-                    [](const auto& x, const auto& y) { return x.first < y.first; });
+        for (double d : kGridCD1) points.push_back({a, b, c, d});
+  std::vector<std::pair<double, std::array<double, 4>>> grid(points.size());
+  internal::ParallelFor(static_cast<int>(points.size()), options.threads, [&](int g) {
+    const auto& x = points[g];
+    grid[g] = {Objective(p, {x[0], x[1], x[2], x[3]}, coarse_model, /*approximate=*/true), x};
+  });
+  std::stable_sort(grid.begin(), grid.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   std::vector<std::array<double, 4>> starts;
   for (int i = 0; i < kStarts; ++i) starts.push_back(grid[i].second);
   const std::string grid_text =
@@ -261,11 +321,7 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
                   kGridCL1.size(), kGridCD0.size(), kGridCD1.size(), kStarts);
 
   int converged = 0;
-  const Solution best = SolveFromStarts(p, starts, options.method, &converged);
-  if (!std::isfinite(best.objective) || converged == 0) {
-    return InternalError(fmt::format("lift/drag identification did not converge from any of {} starts ({})",
-                                     kStarts, MethodName(options.method)));
-  }
+  const Solution best = SolveFromStarts(p, starts, options.method, options.threads, &converged);
 
   LiftDragFit fit;
   fit.n = n;
@@ -276,54 +332,40 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
   fit.method = fmt::format("{} {} ({} converged)", MethodName(options.method), grid_text, converged);
   for (const auto& [name, m] : full) fit.stations_per_wing[name] = m.stations();
 
-  // Covariance from the Jacobian at the optimum (for either method), scaled
-  // by s² = objective / (2n − 4).
-  {
-    std::array<double, 4> theta = best.theta;
-    ceres::Problem problem;
-    for (int i = 0; i < n; ++i) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<LiftDragResidual, 2, 4>(new LiftDragResidual{
-              p.model[i], p.pitch[i], p.C_T[i], p.C_Q[i], p.inv_mean_T, p.inv_mean_Q, p.rho}),
-          nullptr, theta.data());
-    }
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.null_space_rank = -1;
-    ceres::Covariance covariance(copt);
-    std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
-    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> cov;
-    if (!covariance.Compute(blocks, &problem) ||
-        !covariance.GetCovarianceBlock(theta.data(), theta.data(), cov.data())) {
-      return InternalError("lift/drag covariance is singular: the configurations do not determine all four coefficients");
-    }
-    const double s2 = fit.objective / (2 * n - 4);
-    fit.covariance = s2 * cov;
-  }
-  fit.C_L0 = {best.theta[0], std::sqrt(fit.covariance(0, 0))};
-  fit.C_L1 = {best.theta[1], std::sqrt(fit.covariance(1, 1))};
-  fit.C_D0 = {best.theta[2], std::sqrt(fit.covariance(2, 2))};
-  fit.C_D1 = {best.theta[3], std::sqrt(fit.covariance(3, 3))};
+  Identification& id = fit.identification;
+  id.parameters = kNames;
+  id.converged = converged > 0;
+  id.convergence = converged > 0 ? best.termination
+                                 : fmt::format("none of {} starts converged: {}", kStarts, best.termination);
+  CheckBounds({best.theta.begin(), best.theta.end()}, {kLower, kLower + 4}, {kUpper, kUpper + 4}, &id);
 
-  const LiftDragCoefficients<double> k = fit.coefficients();
-  std::vector<double> normalized;
+  // Residuals (normalized, C_T then C_Q of each config) and predictions.
+  const LiftDragCoefficients<double> k{best.theta[0], best.theta[1], best.theta[2], best.theta[3]};
+  Eigen::VectorXd residual(2 * n);
+  std::vector<double> normalized, alpha_deg, beta_deg;
   double sst = 0.0, ssq = 0.0;
   for (int i = 0; i < n; ++i) {
-    const models::WingCoefficients<double> c = p.model[i]->Coefficients(k, p.pitch[i], p.rho);
+    const models::WingPrediction pred = p.model[i]->Predict(k, p.pitch[i], p.rho);
     ConfigurationPrediction pr;
     pr.config = configs[i].config;
     pr.wing = configs[i].wing;
     pr.pitch_rad = p.pitch[i];
     pr.C_T = p.C_T[i];
     pr.C_Q = p.C_Q[i];
-    pr.C_T_pred = c.C_T;
-    pr.C_Q_pred = c.C_Q;
-    pr.C_T_residual = p.C_T[i] - c.C_T;
-    pr.C_Q_residual = p.C_Q[i] - c.C_Q;
+    pr.C_T_pred = pred.C_T;
+    pr.C_Q_pred = pred.C_Q;
+    pr.C_T_residual = p.C_T[i] - pred.C_T;
+    pr.C_Q_residual = p.C_Q[i] - pred.C_Q;
     sst += pr.C_T_residual * pr.C_T_residual;
     ssq += pr.C_Q_residual * pr.C_Q_residual;
+    residual(2 * i) = -pr.C_T_residual * p.inv_mean_T;
+    residual(2 * i + 1) = -pr.C_Q_residual * p.inv_mean_Q;
     normalized.push_back(pr.C_T_residual * p.inv_mean_T);
     normalized.push_back(pr.C_Q_residual * p.inv_mean_Q);
+    beta_deg.push_back(p.pitch[i] * 180.0 / std::numbers::pi);
+    for (const models::WingStation& st : pred.stations) {
+      if (st.loaded) alpha_deg.push_back(st.alpha_rad * 180.0 / std::numbers::pi);
+    }
     fit.configs.push_back(std::move(pr));
   }
   fit.rmse_C_T = std::sqrt(sst / n);
@@ -331,13 +373,51 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
   std::set<int> outliers;
   for (int j : SummarizeResiduals(normalized, 4).outliers) outliers.insert(j / 2);
   fit.outlier_configs.assign(outliers.begin(), outliers.end());
+  fit.data_range = {RangeOf("beta_deg", "deg", beta_deg), RangeOf("alpha_deg", "deg", alpha_deg)};
+
+  // The sandwich covariance of the Eq. 21 estimate. Residual variance per
+  // series s (C_T, C_Q): ω_i = φ_s w_i, w_i = (se_i/C̄)² when every config
+  // has standard errors (else 1), φ_s = mean over s of r_i² / ((1 − h_i) w_i)
+  // with h the leverages, so the level comes from the residuals (model error
+  // included) and the shape across configurations from the ctcq fits.
+  const Eigen::MatrixXd jac = Jacobian(p, best.theta);
+  AnalyzeJacobian(jac, &id);
+  const bool shaped = with_se == n;
+  Eigen::VectorXd shape = Eigen::VectorXd::Ones(2 * n);
+  if (shaped) {
+    for (int i = 0; i < n; ++i) {
+      shape(2 * i) = std::pow(*configs[i].C_T_se * p.inv_mean_T, 2);
+      shape(2 * i + 1) = std::pow(*configs[i].C_Q_se * p.inv_mean_Q, 2);
+    }
+  }
+  const Eigen::VectorXd h = Leverages(jac);
+  double level[2] = {0.0, 0.0};
+  for (int i = 0; i < 2 * n; ++i) {
+    level[i % 2] += residual(i) * residual(i) / (std::max(1.0 - h(i), 1e-6) * shape(i)) / n;
+  }
+  Eigen::VectorXd variance(2 * n);
+  for (int i = 0; i < 2 * n; ++i) variance(i) = level[i % 2] * shape(i);
+  fit.covariance = SandwichCovariance(jac, variance);
+  id.covariance =
+      shaped ? "sandwich (robust) covariance of the Eq. 21 estimate: residual variance per series "
+               "(C_T, C_Q) from the residuals, shaped across configurations by their C_T_se, "
+               "C_Q_se from sysid ctcq"
+             : "sandwich (robust) covariance of the Eq. 21 estimate: residual variance per series "
+               "(C_T, C_Q) from the residuals, equal across configurations (no C_T_se, C_Q_se "
+               "given)";
+  const std::vector<double> se = StandardErrors(fit.covariance, &id);
+  fit.C_L0 = {best.theta[0], se[0]};
+  fit.C_L1 = {best.theta[1], se[1]};
+  fit.C_D0 = {best.theta[2], se[2]};
+  fit.C_D1 = {best.theta[3], se[3]};
+  SetReason(&id);
 
   if (options.cross_check) {
     const LiftDragMethod other = options.method == LiftDragMethod::kCeres
                                      ? LiftDragMethod::kNelderMead
                                      : LiftDragMethod::kCeres;
     int other_converged = 0;
-    const Solution s = SolveFromStarts(p, starts, other, &other_converged);
+    const Solution s = SolveFromStarts(p, starts, other, options.threads, &other_converged);
     LiftDragCrossCheck cc;
     cc.method = other;
     cc.coefficients = {s.theta[0], s.theta[1], s.theta[2], s.theta[3]};

@@ -26,6 +26,10 @@ struct WingConfiguration {
   double pitch_rad = 0.0;
   double C_T = 0.0;  ///< N·s²
   double C_Q = 0.0;  ///< N·m·s²
+  /// Their standard errors from the ctcq fit (`sysid ctcq --out`), when
+  /// known: they shape the residual variance of the reported covariance
+  /// (never the estimate, which is Eq. 21's).
+  std::optional<double> C_T_se, C_Q_se;
 };
 
 enum class LiftDragMethod {
@@ -40,7 +44,15 @@ struct LiftDragFitOptions {
   bool cross_check = false;
   /// Gauss nodes per chord panel; ≤ 0 picks a converged count per geometry.
   int nodes_per_panel = 0;
+  /// Threads for the geometries' quadratures, the start grid and the starts
+  /// (the result does not depend on it).
+  int threads = 2;
 };
+
+/// Generic bounds of flat-wing LEV coefficients (order C_L0, C_L1, C_D0,
+/// C_D1): an estimate on one of them is not identified.
+inline constexpr double kLiftDragLower[4] = {-1.0, 0.05, 0.0, 0.0};
+inline constexpr double kLiftDragUpper[4] = {1.5, 5.0, 2.0, 6.0};
 
 struct ConfigurationPrediction {
   std::string config;
@@ -61,7 +73,18 @@ struct LiftDragCrossCheck {
 
 struct LiftDragFit {
   Estimate C_L0, C_L1, C_D0, C_D1;
-  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();  ///< order C_L0, C_L1, C_D0, C_D1
+  /// Order C_L0, C_L1, C_D0, C_D1: the sandwich (robust) covariance of the
+  /// Eq. 21 estimate, (JᵀJ)⁻¹ Jᵀ Ω J (JᵀJ)⁻¹, with Ω the residual variance
+  /// per series (C_T, C_Q) estimated from the residuals (leverage-corrected)
+  /// and shaped across configurations by their C_T_se, C_Q_se when every
+  /// configuration has them. identification.covariance says which.
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
+  /// Converged, bounds, rank and conditioning of the normalized Jacobian.
+  Identification identification;
+  /// beta_deg (the configurations' pitches) and alpha_deg (the angle of
+  /// attack of every loaded station at the estimate): where C_L(α), C_D(α)
+  /// were seen.
+  std::vector<QuantityRange> data_range;
   double objective = 0.0;  ///< Eq. 21 at the estimate
   double rmse_C_T = 0.0;   ///< N·s²
   double rmse_C_Q = 0.0;   ///< N·m·s²
@@ -81,11 +104,14 @@ struct LiftDragFit {
   }
 };
 
+/// A fit that did not identify (no start converged, an estimate on a
+/// bound, a singular or ill-conditioned Jacobian) is returned with
+/// identification.identified() false: callers must check it.
 /// Errors: INVALID_ARGUMENT for non-finite inputs, fewer than 3
 /// configurations (2n ≤ 4) or a duplicate geometry; NOT_FOUND for a wing
 /// name without geometry;
-/// OUT_OF_RANGE for non-positive C_T/C_Q means or |pitch| ≥ 90°; INTERNAL
-/// when no start converges.
+/// OUT_OF_RANGE for non-positive C_T/C_Q means, a negative standard error
+/// or |pitch| ≥ 90°.
 Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>& configs,
                                             const std::vector<models::WingGeometry>& geometries,
                                             const LiftDragFitOptions& options = {});
