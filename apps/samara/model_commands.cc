@@ -1,6 +1,9 @@
 // samara model wing|prop — the forward models for what-if questions and
 // cross-checks (CLI.md, "Forward models").
+#include <algorithm>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -9,6 +12,7 @@
 
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
 #include "apps/samara/sysid_inputs.h"
@@ -29,11 +33,44 @@ struct ModelWingOptions {
   std::string geometry;
   std::string wing;
   double beta_deg = 0.0;
-  double C_L0 = 0.0, C_L1 = 0.0, C_D0 = 0.0, C_D1 = 0.0;
+  std::optional<double> C_L0, C_L1, C_D0, C_D1;
+  std::string lift_drag;  // a `sysid wing --json` file instead of the four flags
+  bool extrapolate = false;
   double rho = models::kAirDensity20C;
   double omega = 0.0;  // 0: not given
   std::string json;
 };
+
+// The coefficients from --lift-drag (with the range of the data they were
+// fitted to) or from the four flags.
+models::LiftDragCoefficients<double> LiftDragOrThrow(const ModelWingOptions& options,
+                                                     std::vector<sysid::QuantityRange>* range) {
+  const bool any_flag = options.C_L0 || options.C_L1 || options.C_D0 || options.C_D1;
+  const bool all_flags = options.C_L0 && options.C_L1 && options.C_D0 && options.C_D1;
+  if (options.lift_drag.empty()) {
+    if (!all_flags) {
+      throw CommandError{"model wing: give the lift/drag coefficients: --lift-drag wing.json "
+                         "(what `samara sysid wing --json` wrote), or all of --cl0, --cl1, "
+                         "--cd0, --cd1",
+                         kExitUsage};
+    }
+    return {*options.C_L0, *options.C_L1, *options.C_D0, *options.C_D1};
+  }
+  if (any_flag) {
+    throw CommandError{"model wing: --lift-drag and --cl0/--cl1/--cd0/--cd1 both give the "
+                       "coefficients; give one of them",
+                       kExitUsage};
+  }
+  const LiftDragModelFile file = ValueOrThrow(
+      LiftDragModelFromJson(ValueOrThrow(ReadJsonObject(options.lift_drag)), options.lift_drag));
+  if (!file.identified) {
+    throw CommandError{fmt::format("{}: the lift/drag fit did not identify (converged: false); "
+                                   "its coefficients are not a model",
+                                   options.lift_drag)};
+  }
+  *range = file.data_range;
+  return file.coefficients;
+}
 
 void RunModelWing(const ModelWingOptions& options) {
   const CsvTable table = ReadCsvOrThrow(options.geometry);
@@ -48,10 +85,24 @@ void RunModelWing(const ModelWingOptions& options) {
   }
   const models::RevolvingWingModel model =
       ValueOrThrow(models::RevolvingWingModel::Create(wing->geometry));
-  const models::LiftDragCoefficients<double> coeffs{options.C_L0, options.C_L1, options.C_D0,
-                                                    options.C_D1};
+  std::vector<sysid::QuantityRange> range;
+  const models::LiftDragCoefficients<double> coeffs = LiftDragOrThrow(options, &range);
   const models::WingPrediction prediction =
       model.Predict(coeffs, DegToRad(options.beta_deg), options.rho);
+  // C_L(α), C_D(α) are known where the fit saw α: the pitch and every
+  // loaded station's angle of attack are checked against its range.
+  ExtrapolationCheck extrapolation(range, options.lift_drag);
+  extrapolation.Check("beta_deg", options.beta_deg);
+  double alpha_min = std::numeric_limits<double>::infinity(), alpha_max = -alpha_min;
+  for (const models::WingStation& s : prediction.stations) {
+    if (!s.loaded) continue;
+    alpha_min = std::min(alpha_min, RadToDeg(s.alpha_rad));
+    alpha_max = std::max(alpha_max, RadToDeg(s.alpha_rad));
+  }
+  if (alpha_min <= alpha_max) {
+    extrapolation.Check("alpha_deg", alpha_min);
+    extrapolation.Check("alpha_deg", alpha_max);
+  }
 
   json out;
   out["command"] = "model wing";
@@ -59,10 +110,11 @@ void RunModelWing(const ModelWingOptions& options) {
   out["wing"] = options.wing;
   out["beta_deg"] = options.beta_deg;
   out["rho"] = options.rho;
-  out["C_L0"] = options.C_L0;
-  out["C_L1"] = options.C_L1;
-  out["C_D0"] = options.C_D0;
-  out["C_D1"] = options.C_D1;
+  if (!options.lift_drag.empty()) out["lift_drag"] = options.lift_drag;
+  out["C_L0"] = coeffs.C_L0;
+  out["C_L1"] = coeffs.C_L1;
+  out["C_D0"] = coeffs.C_D0;
+  out["C_D1"] = coeffs.C_D1;
   out["C_T"] = prediction.C_T;
   out["C_Q"] = prediction.C_Q;
   out["aspect_ratio"] = wing->geometry.AspectRatio();
@@ -83,6 +135,7 @@ void RunModelWing(const ModelWingOptions& options) {
   out["phi_deg"] = std::move(phi);
   out["chord"] = std::move(chord);
   out["loaded"] = std::move(loaded);
+  extrapolation.Finish(options.extrapolate, &out);
   if (options.omega > 0.0) {
     out["omega"] = options.omega;
     out["thrust"] = prediction.C_T * options.omega * options.omega;
@@ -93,8 +146,9 @@ void RunModelWing(const ModelWingOptions& options) {
              "rho = {} kg/m³\n",
              options.wing, options.geometry, model.stations(), wing->geometry.AspectRatio(),
              options.beta_deg, options.rho);
-  fmt::print("  C_L = {} + {} sin 2a, C_D = {} + {} (1 - cos 2a)\n", options.C_L0, options.C_L1,
-             options.C_D0, options.C_D1);
+  fmt::print("  C_L = {} + {} sin 2a, C_D = {} + {} (1 - cos 2a){}\n", FormatValue(coeffs.C_L0),
+             FormatValue(coeffs.C_L1), FormatValue(coeffs.C_D0), FormatValue(coeffs.C_D1),
+             options.lift_drag.empty() ? "" : " (from " + options.lift_drag + ")");
   fmt::print("  C_T = {} N·s²\n  C_Q = {} N·m·s²\n", FormatValue(prediction.C_T),
              FormatValue(prediction.C_Q));
   if (options.omega > 0.0) {
@@ -114,7 +168,7 @@ void RunModelWing(const ModelWingOptions& options) {
   }
   fmt::print("{}", FormatTextTable({"r (m)", "chord (m)", "alpha (deg)", "phi (deg)"}, rows,
                                    {true, true, true, true}));
-  WriteJsonOrThrow(options.json, out);
+  FinishFit(std::move(out), sysid::Identification{}, options.json, options.geometry);
 }
 
 void SetupModelWing(CLI::App& model) {
@@ -127,18 +181,26 @@ void SetupModelWing(CLI::App& model) {
   cmd->add_option("--beta-deg", options->beta_deg, "pitch angle, degrees")
       ->required()
       ->check(OpenInterval(-90.0, 90.0));
-  cmd->add_option("--cl0", options->C_L0, "C_L0")->required()->check(FiniteNumber());
-  cmd->add_option("--cl1", options->C_L1, "C_L1")->required()->check(FiniteNumber());
-  cmd->add_option("--cd0", options->C_D0, "C_D0")->required()->check(FiniteNumber());
-  cmd->add_option("--cd1", options->C_D1, "C_D1")->required()->check(FiniteNumber());
+  cmd->add_option("--lift-drag", options->lift_drag,
+                  "the JSON `samara sysid wing --json` wrote: its coefficients, and the range of "
+                  "pitch and angle of attack they were fitted to (checked)");
+  cmd->add_option("--cl0", options->C_L0, "C_L0 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
+  cmd->add_option("--cl1", options->C_L1, "C_L1 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
+  cmd->add_option("--cd0", options->C_D0, "C_D0 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
+  cmd->add_option("--cd1", options->C_D1, "C_D1 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
+  cmd->add_flag("--extrapolate", options->extrapolate,
+                "compute even far outside the data --lift-drag was fitted to (README, "
+                "\"Extrapolation\")");
   cmd->add_option("--rho", options->rho, "air density, kg/m³")
       ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kAirDensity))
       ->capture_default_str();
   cmd->add_option("--omega", options->omega,
                   "also give thrust and torque at this revolving speed, rad/s")
-      ->check(PositiveFiniteNumber());
+      ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kOmega));
   cmd->add_option("--json", options->json, "write the results as JSON");
-  DeclareFiles(cmd, {"--geometry"}, {"--json"}).Run([options] { RunModelWing(*options); });
+  DeclareFiles(cmd, {"--geometry", "--lift-drag"}, {"--json"}).Run([options] { RunModelWing(*options); });
 }
 
 // ---------------------------------------------------------------- prop
@@ -148,6 +210,7 @@ struct ModelPropOptions {
   std::string motor;
   double u_m = 0.0;
   double v_s = 0.0;
+  bool extrapolate = false;
   std::string json;
 };
 
@@ -164,6 +227,14 @@ void RunModelProp(const ModelPropOptions& options) {
         "motor.json, or fit it with `samara sysid prop --motor`)",
         options.prop)};
   }
+  if (!file.identified) {
+    throw CommandError{fmt::format("{}: the propeller fit did not identify (converged: false); "
+                                   "its coefficients are not a model",
+                                   options.prop)};
+  }
+  ExtrapolationCheck extrapolation(file.data_range, options.prop);
+  extrapolation.Check("u_m", options.u_m);
+  extrapolation.Check("v_s", options.v_s);
   Result<models::MotorPropellerState<double>> state = models::SolveMotorPropeller(
       *file.motor, file.coefficients, file.spec, options.u_m, options.v_s);
   ThrowIfError(WithSource(state.status(),
@@ -184,6 +255,10 @@ void RunModelProp(const ModelPropOptions& options) {
   out["R_m"] = file.motor->R_m_ohm;
   out["radius"] = file.spec.radius_m;
   out["rho"] = file.spec.rho_kg_per_m3;
+  // The outputs the fit saw too: ω (measured or modelled) and thrust.
+  extrapolation.Check("omega", state->omega_rad_per_s);
+  extrapolation.Check("thrust", state->thrust_N);
+  extrapolation.Finish(options.extrapolate, &out);
 
   fmt::print("samara model prop: {} at u_m = {} V, v_s = {} m/s\n", options.prop, options.u_m,
              options.v_s);
@@ -194,7 +269,7 @@ void RunModelProp(const ModelPropOptions& options) {
                                     {"power", FormatValue(state->power_W), "W"},
                                     {"torque", FormatValue(state->torque_N_m), "N·m"}},
                                    {false, true, false}));
-  WriteJsonOrThrow(options.json, out);
+  FinishFit(std::move(out), sysid::Identification{}, options.json, options.prop);
 }
 
 void SetupModelProp(CLI::App& model) {
@@ -207,10 +282,15 @@ void SetupModelProp(CLI::App& model) {
                   "motor JSON (`samara sysid motor --json`); overrides k_m, R_m of --prop");
   cmd->add_option("--u-m", options->u_m, "supply voltage, V")
       ->required()
-      ->check(PositiveFiniteNumber());
+      ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kVoltage));
   cmd->add_option("--v-s", options->v_s, "axial free-stream speed, m/s")
       ->required()
-      ->check(NonNegativeFiniteNumber());
+      ->check(NonNegativeFiniteNumber())
+      ->check(PlausibleNumber(ranges::kFreeStream));
+  cmd->add_flag("--extrapolate", options->extrapolate,
+                "compute even far outside the data the propeller was fitted to (README, "
+                "\"Extrapolation\")");
   cmd->add_option("--json", options->json, "write the results as JSON");
   DeclareFiles(cmd, {"--prop", "--motor"}, {"--json"}).Run([options] { RunModelProp(*options); });
 }

@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <utility>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "apps/samara/command_io.h"
+#include "apps/samara/exit_codes.h"
 #include "apps/samara/json_output.h"
 
 namespace samara::cli {
@@ -180,6 +183,18 @@ CLI::Validator OpenInterval(double lo, double hi) {
       fmt::format("({}, {})", lo, hi));
 }
 
+CLI::Validator PlausibleNumber(const PlausibleRange& range) {
+  return CLI::Validator(
+      [range](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!ParseFlagNumber(text, &value)) return "'" + text + "' is not a number";
+        if (!std::isfinite(value)) return "'" + text + "' is not a finite number";
+        if (value < range.min || value > range.max) return OutsideRangeText(value, range);
+        return {};
+      },
+      fmt::format("[{:g}, {:g}] {}", range.min, range.max, range.unit));
+}
+
 void ThrowIfError(const Status& status) {
   if (!status.ok()) throw CommandError{status.message()};
 }
@@ -244,8 +259,193 @@ std::string FormatTextTable(const std::vector<std::string>& header,
   return text;
 }
 
-std::string FormatValue(double value) { return fmt::format("{:.6g}", value); }
-std::string FormatSe(double se) { return fmt::format("{:.3g}", se); }
+std::string FormatValue(double value) {
+  return std::isfinite(value) ? fmt::format("{:.6g}", value) : "—";
+}
+std::string FormatSe(double se) { return std::isfinite(se) ? fmt::format("{:.3g}", se) : "—"; }
+
+void EstimateJson(nlohmann::json* out, const std::string& name, const sysid::Estimate& e) {
+  (*out)[name] = e.value;
+  (*out)[name + "_se"] = std::isfinite(e.se) ? nlohmann::json(e.se) : nlohmann::json(nullptr);
+}
+
+void IdentificationToJson(const sysid::Identification& id, const Eigen::MatrixXd& covariance,
+                          nlohmann::json* out) {
+  using nlohmann::json;
+  (*out)["converged"] = id.identified();
+  (*out)["solver_converged"] = id.converged;
+  (*out)["reason"] = id.identified() ? json(nullptr) : json(id.reason);
+  (*out)["at_bounds"] = id.at_bounds;
+  (*out)["not_identifiable"] = id.not_identifiable;
+  json pinned = json::array();
+  for (const sysid::PinnedCombination& c : id.pinned) {
+    pinned.push_back({{"name", c.name},
+                      {"definition", c.definition},
+                      {"meaning", c.meaning},
+                      {"unit", c.unit},
+                      {"value", c.estimate.value},
+                      {"se", c.estimate.se}});
+  }
+  (*out)["pinned"] = std::move(pinned);
+  auto known = [&](std::size_t j) {
+    auto listed = [&](const std::vector<std::string>& names) {
+      return std::find(names.begin(), names.end(), id.parameters[j]) != names.end();
+    };
+    return j < id.parameters.size() && !listed(id.not_identifiable) && !listed(id.at_bounds);
+  };
+  const std::size_t p = id.parameters.size();
+  json correlation = json::array(), matrix = json::array();
+  for (std::size_t i = 0; i < p; ++i) {
+    json crow = json::array(), mrow = json::array();
+    for (std::size_t j = 0; j < p; ++j) {
+      const bool ok = known(i) && known(j);
+      crow.push_back(ok && i < static_cast<std::size_t>(id.correlation.rows())
+                         ? json(id.correlation(i, j))
+                         : json(nullptr));
+      mrow.push_back(ok && i < static_cast<std::size_t>(covariance.rows()) &&
+                             j < static_cast<std::size_t>(covariance.cols())
+                         ? json(covariance(i, j))
+                         : json(nullptr));
+    }
+    correlation.push_back(std::move(crow));
+    matrix.push_back(std::move(mrow));
+  }
+  (*out)["identifiability"] = {{"parameters", id.parameters},
+                               {"rank", id.rank},
+                               {"condition_number", std::isfinite(id.condition_number)
+                                                        ? json(id.condition_number)
+                                                        : json(nullptr)},
+                               {"singular_values", id.singular_values},
+                               {"correlation", std::move(correlation)}};
+  (*out)["covariance"] = {{"method", id.covariance}, {"order", id.parameters}, {"matrix", std::move(matrix)}};
+}
+
+void DataRangeToJson(const std::vector<sysid::QuantityRange>& ranges, nlohmann::json* out) {
+  nlohmann::json json = nlohmann::json::object();
+  for (const sysid::QuantityRange& r : ranges) {
+    json[r.quantity] = {{"min", r.min}, {"max", r.max}, {"unit", r.unit}};
+  }
+  (*out)["data_range"] = std::move(json);
+}
+
+std::string IdentificationSummary(const sysid::Identification& id) {
+  std::string text = fmt::format("  covariance: {}\n", id.covariance);
+  if (!id.parameters.empty()) {
+    // The strongest correlation, the first thing to look at when SEs are large.
+    double worst = 0.0;
+    std::string pair;
+    for (Eigen::Index i = 0; i < id.correlation.rows(); ++i) {
+      for (Eigen::Index j = i + 1; j < id.correlation.cols(); ++j) {
+        if (std::abs(id.correlation(i, j)) > std::abs(worst)) {
+          worst = id.correlation(i, j);
+          pair = id.parameters[i] + ", " + id.parameters[j];
+        }
+      }
+    }
+    text += fmt::format("  identifiability: rank {} of {}, condition number {}", id.rank,
+                        id.parameters.size(), FormatSe(id.condition_number));
+    if (!pair.empty()) text += fmt::format(", largest correlation {:+.4f} ({})", worst, pair);
+    text += "\n";
+  }
+  if (!id.not_identifiable.empty()) {
+    text += fmt::format("  not identifiable from these data (no standard error): {}\n",
+                        fmt::join(id.not_identifiable, ", "));
+  }
+  if (!id.pinned.empty()) {
+    std::vector<std::vector<std::string>> rows;
+    for (const sysid::PinnedCombination& c : id.pinned) {
+      rows.push_back({c.name, c.definition, FormatValue(c.estimate.value), FormatSe(c.estimate.se),
+                      c.unit, c.meaning});
+    }
+    text += "  what the data do determine:\n";
+    text += FormatTextTable({"combination", "definition", "value", "SE", "unit", "meaning"}, rows,
+                            {false, false, true, true, false, false}, "    ");
+  }
+  if (!id.identified()) text += fmt::format("  NOT IDENTIFIED: {}\n", id.reason);
+  return text;
+}
+
+namespace {
+
+// The path of the first non-finite number in `value`, if any.
+std::optional<std::string> FirstNonFinite(const nlohmann::json& value, const std::string& path) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) return path;
+  if (value.is_object()) {
+    for (const auto& [key, item] : value.items()) {
+      if (auto found = FirstNonFinite(item, path.empty() ? key : path + "." + key)) return found;
+    }
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (auto found = FirstNonFinite(value[i], fmt::format("{}[{}]", path, i))) return found;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+void FinishFit(nlohmann::json out, const sysid::Identification& id, const std::string& json_path,
+               const std::string& source) {
+  std::string reason = id.identified() ? "" : id.reason;
+  if (const std::optional<std::string> key = FirstNonFinite(out, "")) {
+    reason = fmt::format("the fit produced a non-finite {}{}", *key,
+                         reason.empty() ? "" : "; " + reason);
+    out["converged"] = false;
+    out["reason"] = reason;
+  }
+  WriteJsonOrThrow(json_path, out);
+  if (!reason.empty()) {
+    throw CommandError{fmt::format("{}: not identified: {}", source, reason), kExitNotIdentified};
+  }
+}
+
+void ExtrapolationCheck::Check(const std::string& quantity, double value) {
+  for (const sysid::QuantityRange& r : ranges_) {
+    if (r.quantity != quantity) continue;
+    const double margin = kExtrapolationMargin * (r.max - r.min);
+    const bool inside = value >= r.min && value <= r.max;
+    const bool refused = value < r.min - margin || value > r.max + margin;
+    checked_.push_back({{"quantity", quantity},
+                        {"value", value},
+                        {"min", r.min},
+                        {"max", r.max},
+                        {"unit", r.unit},
+                        {"status", inside ? "inside" : (refused ? "refused" : "outside")}});
+    if (inside) return;
+    const std::string text = fmt::format(
+        "{} = {} {} is outside the data {} was fitted to ({} to {} {})", quantity,
+        FormatValue(value), r.unit, source_, FormatValue(r.min), FormatValue(r.max), r.unit);
+    if (refused) {
+      refusals_.push_back(fmt::format("{}, beyond the {:.0f} % margin ({} to {} {})", text,
+                                      100.0 * kExtrapolationMargin, FormatValue(r.min - margin),
+                                      FormatValue(r.max + margin), r.unit));
+    } else {
+      warnings_.push_back(text);
+    }
+    return;
+  }
+}
+
+void ExtrapolationCheck::Finish(bool allow, nlohmann::json* out) const {
+  if (!refusals_.empty() && !allow) {
+    throw CommandError{refusals_.front() + "; pass --extrapolate to compute it anyway",
+                       kExitBadInput};
+  }
+  for (const std::string& w : warnings_) std::fprintf(stderr, "samara: warning: %s\n", w.c_str());
+  for (const std::string& r : refusals_) {
+    std::fprintf(stderr, "samara: warning: %s (--extrapolate)\n", r.c_str());
+  }
+  (*out)["extrapolation"] = {{"margin", kExtrapolationMargin},
+                             {"extrapolating", !warnings_.empty() || !refusals_.empty()},
+                             {"checked", checked_}};
+}
+
+void ThrowIfFitError(const Status& status) {
+  if (status.ok()) return;
+  throw CommandError{status.message(), status.code() == StatusCode::kInternal
+                                           ? kExitNotIdentified
+                                           : kExitBadInput};
+}
 
 std::string FormatParameterTable(const std::vector<ParameterLine>& parameters) {
   std::vector<std::vector<std::string>> rows;

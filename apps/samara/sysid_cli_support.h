@@ -11,9 +11,12 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/samara/commands.h"
+#include "apps/samara/sysid_inputs.h"
 #include "lib/common/csv_reader.h"
 #include "lib/common/status.h"
 #include "lib/sysid/fit_types.h"
+
+#include <Eigen/Core>
 
 namespace samara::cli {
 
@@ -24,6 +27,8 @@ CLI::Validator PositiveFiniteNumber();
 CLI::Validator NonNegativeFiniteNumber();
 /// Finite and strictly between lo and hi.
 CLI::Validator OpenInterval(double lo, double hi);
+/// Within a PlausibleRange of sysid_inputs.h (README, "Input ranges").
+CLI::Validator PlausibleNumber(const PlausibleRange& range);
 
 /// Throws CommandError{status.message()} when status is not OK.
 void ThrowIfError(const Status& status);
@@ -70,9 +75,66 @@ struct ParameterLine {
 /// "parameter  value  SE  unit" table.
 std::string FormatParameterTable(const std::vector<ParameterLine>& parameters);
 
-/// Number formatting of the summaries: 6 and 3 significant digits.
+/// Number formatting of the summaries: 6 and 3 significant digits, so a
+/// column never grows past a dozen characters whatever the value; "—" for
+/// a value that is not finite (an SE the data do not determine).
 std::string FormatValue(double value);
 std::string FormatSe(double se);
+
+/// `name` and `name_se` (null when the data do not determine it).
+void EstimateJson(nlohmann::json* out, const std::string& name, const sysid::Estimate& e);
+
+/// The identification keys of every sysid JSON: `converged` (false when the
+/// fit did not identify, for whatever reason), `solver_converged`, `reason`
+/// (null when identified), `at_bounds`, `not_identifiable`, `pinned`
+/// [{name, definition, meaning, unit, value, se}], `identifiability`
+/// {parameters, rank, condition_number, singular_values, correlation} and
+/// `covariance` {method, order, matrix} (null entries where not
+/// identifiable).
+void IdentificationToJson(const sysid::Identification& id, const Eigen::MatrixXd& covariance,
+                          nlohmann::json* out);
+
+/// `data_range`: {quantity: {min, max, unit}}.
+void DataRangeToJson(const std::vector<sysid::QuantityRange>& ranges, nlohmann::json* out);
+
+/// The summary's lines on the covariance, identifiability, pinned
+/// combinations and, when the fit did not identify, why.
+std::string IdentificationSummary(const sysid::Identification& id);
+
+/// The end of every sysid command: checks that every number of `out` is
+/// finite (else the fit is marked not identified, naming the key), writes
+/// `out` to `json_path` (when given), and throws CommandError with
+/// kExitNotIdentified ("SOURCE: not identified: REASON") when the fit did
+/// not identify. The JSON is written either way, so a failed fit is on
+/// record with `converged: false` and its reason.
+void FinishFit(nlohmann::json out, const sysid::Identification& id, const std::string& json_path,
+               const std::string& source);
+
+/// `samara model` against the data a fit was made from: a value outside a
+/// quantity's data_range draws a warning; one beyond the margin
+/// (kExtrapolationMargin of the range's span past either end) is refused
+/// unless the operator passes --extrapolate (README, "Extrapolation").
+inline constexpr double kExtrapolationMargin = 0.25;
+class ExtrapolationCheck {
+ public:
+  ExtrapolationCheck(std::vector<sysid::QuantityRange> ranges, std::string source)
+      : ranges_(std::move(ranges)), source_(std::move(source)) {}
+  /// Checks `value` of `quantity` (nothing when the fit has no range for it).
+  void Check(const std::string& quantity, double value);
+  /// Prints the warnings on stderr; throws CommandError (kExitBadInput) for
+  /// the first refusal unless `allow`; adds `extrapolation` to `out`.
+  void Finish(bool allow, nlohmann::json* out) const;
+
+ private:
+  std::vector<sysid::QuantityRange> ranges_;
+  std::string source_;
+  std::vector<std::string> warnings_, refusals_;
+  nlohmann::json checked_ = nlohmann::json::array();
+};
+
+/// Throws CommandError for a fit's library error: kExitNotIdentified for
+/// INTERNAL (no usable estimate), kExitBadInput otherwise.
+void ThrowIfFitError(const Status& status);
 
 /// One measured series of a fit and where its points came from.
 struct ResidualSeries {

@@ -14,6 +14,7 @@
 
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
 #include "apps/samara/sysid_inputs.h"
@@ -53,9 +54,22 @@ void CheckPitchOrThrow(const CsvTable& table, const std::vector<double>& beta_de
   }
 }
 
-void EstimateJson(json* out, const char* name, const sysid::Estimate& e) {
-  (*out)[name] = e.value;
-  (*out)[std::string(name) + "_se"] = e.se;
+// A checked numeric column whose every value is also plausible (README,
+// "Input ranges"): 1e308 in one cell is refused naming file:line and column.
+std::vector<double> RangedColumnOrThrow(const CsvTable& table, const char* name,
+                                        ColumnCheck checks, const PlausibleRange& range) {
+  std::vector<double> values = ColumnOrThrow(table, name, checks);
+  ThrowIfError(CheckRange(table, name, values, range));
+  return values;
+}
+
+std::optional<std::vector<double>> OptionalRangedColumnOrThrow(const CsvTable& table,
+                                                               const char* name,
+                                                               ColumnCheck checks,
+                                                               const PlausibleRange& range) {
+  std::optional<std::vector<double>> values = ValueOrThrow(table.OptionalColumn(name, checks));
+  if (values) ThrowIfError(CheckRange(table, name, *values, range));
+  return values;
 }
 
 // ---------------------------------------------------------------- ctcq
@@ -71,9 +85,9 @@ void RunCtcq(const CtcqOptions& options) {
   const auto config = ValueOrThrow(table.RequireStringColumn("config"));
   const auto wing = ValueOrThrow(table.RequireStringColumn("wing"));
   const auto beta_deg = ColumnOrThrow(table, "beta_deg", ColumnCheck::kFinite);
-  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
-  const auto thrust = ColumnOrThrow(table, "thrust", ColumnCheck::kFinite);
-  const auto torque = ColumnOrThrow(table, "torque", ColumnCheck::kFinite);
+  const auto omega = RangedColumnOrThrow(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
+  const auto thrust = RangedColumnOrThrow(table, "thrust", ColumnCheck::kFinite, ranges::kThrust);
+  const auto torque = RangedColumnOrThrow(table, "torque", ColumnCheck::kFinite, ranges::kTorque);
   CheckPitchOrThrow(table, beta_deg);
 
   // Group rows by config in order of first appearance; a config's rows must
@@ -113,6 +127,10 @@ void RunCtcq(const CtcqOptions& options) {
   std::vector<std::vector<std::string>> rows;
   std::string outlier_text;
   std::string method;
+  // One identification for the command: each configuration's C_T, C_Q are
+  // linear slopes, identified unless a configuration's fit says otherwise.
+  sysid::Identification all;
+  std::vector<std::string> failures;
   CsvWriter csv({"config", "wing", "beta_deg", "C_T", "C_T_se", "C_Q", "C_Q_se", "n"});
   for (const Group& group : groups) {
     const std::size_t first = group.rows.front();
@@ -129,10 +147,14 @@ void RunCtcq(const CtcqOptions& options) {
       lines.push_back(table.line(row));
     }
     Result<sysid::ThrustTorqueFit> result = sysid::FitThrustTorqueCoefficients(points);
-    ThrowIfError(
+    ThrowIfFitError(
         WithSource(result.status(), fmt::format("{}: config '{}'", table.source(), name)));
     const sysid::ThrustTorqueFit& fit = *result;
     method = fit.method;
+    all.covariance = fit.identification.covariance;
+    if (!fit.identification.identified()) {
+      failures.push_back(fmt::format("config '{}': {}", name, fit.identification.reason));
+    }
 
     json entry;
     entry["config"] = name;
@@ -141,6 +163,8 @@ void RunCtcq(const CtcqOptions& options) {
     EstimateJson(&entry, "C_T", fit.C_T);
     EstimateJson(&entry, "C_Q", fit.C_Q);
     entry["n"] = fit.n;
+    entry["converged"] = fit.identification.identified();
+    DataRangeToJson(fit.data_range, &entry);
     entry["rmse_thrust"] = fit.thrust.rmse;
     entry["rmse_torque"] = fit.torque.rmse;
     entry["lines"] = lines;
@@ -167,6 +191,11 @@ void RunCtcq(const CtcqOptions& options) {
   out["method"] = method;
   out["configs"] = std::move(configs);
   out["outliers"] = std::move(all_outliers);
+  all.reason = fmt::format("{}", fmt::join(failures, "; "));
+  out["converged"] = all.identified();
+  out["reason"] = all.identified() ? json(nullptr) : json(all.reason);
+  out["covariance"] = {{"method", all.covariance}};
+  DataRangeToJson({sysid::RangeOf("omega", "rad/s", omega)}, &out);
 
   fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points, Counted(table.num_rows(), "point"),
              Counted(groups.size(), "configuration"));
@@ -180,11 +209,15 @@ void RunCtcq(const CtcqOptions& options) {
   } else {
     fmt::print("{}", outlier_text);
   }
-  if (!options.out.empty()) {
+  fmt::print("  covariance: {}
+", all.covariance);
+  if (!all.identified()) fmt::print("  NOT IDENTIFIED: {}
+", all.reason);
+  if (!options.out.empty() && all.identified()) {
     WriteOutputOrThrow(options.out, csv.text());
     fmt::print("wrote {}\n", options.out);
   }
-  WriteJsonOrThrow(options.json, out);
+  FinishFit(std::move(out), all, options.json, options.points);
 }
 
 void SetupCtcq(CLI::App& sysid) {
@@ -227,8 +260,16 @@ void RunWing(const WingOptions& options) {
   const auto config = ValueOrThrow(table.RequireStringColumn("config"));
   const auto wing = ValueOrThrow(table.RequireStringColumn("wing"));
   const auto beta_deg = ColumnOrThrow(table, "beta_deg", ColumnCheck::kFinite);
-  const auto C_T = ColumnOrThrow(table, "C_T", ColumnCheck::kFinite);
-  const auto C_Q = ColumnOrThrow(table, "C_Q", ColumnCheck::kFinite);
+  const auto C_T = RangedColumnOrThrow(table, "C_T", ColumnCheck::kFinite, ranges::kThrustCoefficient);
+  const auto C_Q = RangedColumnOrThrow(table, "C_Q", ColumnCheck::kFinite, ranges::kTorqueCoefficient);
+  // The standard errors `sysid ctcq --out` writes shape the covariance.
+  const auto C_T_se = OptionalRangedColumnOrThrow(table, "C_T_se", ColumnCheck::kNonNegative,
+                                                  ranges::kThrustCoefficientSe);
+  const auto C_Q_se = OptionalRangedColumnOrThrow(table, "C_Q_se", ColumnCheck::kNonNegative,
+                                                  ranges::kTorqueCoefficientSe);
+  if (C_T_se.has_value() != C_Q_se.has_value()) {
+    ThrowIfError(table.MissingColumnError(C_T_se ? "C_Q_se" : "C_T_se"));
+  }
   CheckPitchOrThrow(table, beta_deg);
   RequireRowsOrThrow(table, 3, "the lift/drag fit (4 parameters, 2 residuals per configuration)");
 
@@ -253,6 +294,10 @@ void RunWing(const WingOptions& options) {
                                                config[row], table.line(it->second))));
     }
     configs.push_back({config[row], wing[row], DegToRad(beta_deg[row]), C_T[row], C_Q[row]});
+    if (C_T_se) {
+      configs.back().C_T_se = (*C_T_se)[row];
+      configs.back().C_Q_se = (*C_Q_se)[row];
+    }
   }
 
   sysid::LiftDragFitOptions fit_options;
@@ -264,7 +309,7 @@ void RunWing(const WingOptions& options) {
       options.cross_check || options.method == sysid::LiftDragMethod::kNelderMead;
   Result<sysid::LiftDragFit> result =
       sysid::FitLiftDragCoefficients(configs, geometries, fit_options);
-  ThrowIfError(WithSource(result.status(), options.coeffs));
+  ThrowIfFitError(WithSource(result.status(), options.coeffs));
   const sysid::LiftDragFit& fit = *result;
 
   json out;
@@ -284,14 +329,9 @@ void RunWing(const WingOptions& options) {
   out["method_name"] = LiftDragMethodName(options.method);
   out["mean_C_T"] = fit.mean_C_T;
   out["mean_C_Q"] = fit.mean_C_Q;
-  json covariance = json::array();
-  for (int i = 0; i < 4; ++i) {
-    json row = json::array();
-    for (int j = 0; j < 4; ++j) row.push_back(fit.covariance(i, j));
-    covariance.push_back(std::move(row));
-  }
-  out["covariance"] = std::move(covariance);
+  IdentificationToJson(fit.identification, fit.covariance, &out);
   out["covariance_order"] = {"C_L0", "C_L1", "C_D0", "C_D1"};
+  DataRangeToJson(fit.data_range, &out);
   json predictions = json::array();
   json residual_C_T = json::array(), residual_C_Q = json::array();
   for (std::size_t i = 0; i < fit.configs.size(); ++i) {
@@ -338,11 +378,13 @@ void RunWing(const WingOptions& options) {
   }
   out["objectives"] = std::move(objectives);
   const models::LiftDragSummary peaks = models::SummarizeLiftDrag(fit.coefficients());
+  // An unbounded ratio (C_D reaching 0) is null in the JSON and said in words.
+  auto ratio = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   out["summary"] = {{"peak_C_L", peaks.peak_C_L},
                     {"alpha_peak_C_L_deg", RadToDeg(peaks.alpha_peak_C_L_rad)},
-                    {"max_glide_ratio", peaks.max_glide_ratio},
+                    {"max_glide_ratio", ratio(peaks.max_glide_ratio)},
                     {"alpha_max_glide_ratio_deg", RadToDeg(peaks.alpha_max_glide_ratio_rad)},
-                    {"max_power_factor", peaks.max_power_factor},
+                    {"max_power_factor", ratio(peaks.max_power_factor)},
                     {"alpha_max_power_factor_deg", RadToDeg(peaks.alpha_max_power_factor_rad)}};
 
   fmt::print("samara sysid wing: {} ({}, {} in {}), rho = {} kg/m³\n", options.coeffs,
@@ -366,11 +408,18 @@ void RunWing(const WingOptions& options) {
                FormatValue(fit.cross_check->coefficients.C_D0),
                FormatValue(fit.cross_check->coefficients.C_D1));
   }
-  fmt::print("  peak C_L {:.3f} at {:.1f} deg; max C_L/C_D {:.2f} at {:.1f} deg; "
-             "max C_L^1.5/C_D {:.2f} at {:.1f} deg\n",
-             peaks.peak_C_L, RadToDeg(peaks.alpha_peak_C_L_rad), peaks.max_glide_ratio,
-             RadToDeg(peaks.alpha_max_glide_ratio_rad), peaks.max_power_factor,
-             RadToDeg(peaks.alpha_max_power_factor_rad));
+  auto peak = [](double value, double alpha_rad) {
+    return std::isfinite(value) ? fmt::format("{} at {:.1f} deg", FormatValue(value), RadToDeg(alpha_rad))
+                                : std::string("unbounded (C_D reaches 0)");
+  };
+  fmt::print("  peak C_L {}; max C_L/C_D {}; max C_L^1.5/C_D {}\n",
+             peak(peaks.peak_C_L, peaks.alpha_peak_C_L_rad),
+             peak(peaks.max_glide_ratio, peaks.alpha_max_glide_ratio_rad),
+             peak(peaks.max_power_factor, peaks.alpha_max_power_factor_rad));
+  for (const sysid::QuantityRange& r : fit.data_range) {
+    fmt::print("  data range {}: {} to {} {}\n", r.quantity, FormatValue(r.min), FormatValue(r.max),
+               r.unit);
+  }
   if (fit.outlier_configs.empty()) {
     fmt::print("  outliers (normalized residual > 3 SD): none\n");
   } else {
@@ -381,7 +430,8 @@ void RunWing(const WingOptions& options) {
                  options.coeffs, table.line(i), p.config, p.C_T_residual, p.C_Q_residual);
     }
   }
-  WriteJsonOrThrow(options.json, out);
+  fmt::print("{}", IdentificationSummary(fit.identification));
+  FinishFit(std::move(out), fit.identification, options.json, options.coeffs);
 }
 
 void SetupWing(CLI::App& sysid) {
@@ -397,6 +447,7 @@ void SetupWing(CLI::App& sysid) {
       ->required();
   cmd->add_option("--rho", options->rho, "air density, kg/m³")
       ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kAirDensity))
       ->capture_default_str();
   cmd->add_option("--method", options->method,
                   "solver: ceres (Levenberg–Marquardt) or nelder-mead (the paper's; also "
@@ -419,16 +470,16 @@ struct MotorOptions {
 
 void RunMotor(const MotorOptions& options) {
   const CsvTable table = ReadCsvOrThrow(options.input);
-  const auto u_m = ColumnOrThrow(table, "u_m", ColumnCheck::kFinite);
-  const auto current = ColumnOrThrow(table, "current", ColumnCheck::kFinite);
-  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
+  const auto u_m = RangedColumnOrThrow(table, "u_m", ColumnCheck::kFinite, ranges::kVoltage);
+  const auto current = RangedColumnOrThrow(table, "current", ColumnCheck::kFinite, ranges::kCurrent);
+  const auto omega = RangedColumnOrThrow(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
   RequireRowsOrThrow(table, 3, "the motor fit (2 parameters)");
   std::vector<sysid::MotorPoint> points;
   for (std::size_t row = 0; row < table.num_rows(); ++row) {
     points.push_back({u_m[row], current[row], omega[row]});
   }
   Result<sysid::MotorFit> result = sysid::FitMotorConstants(points);
-  ThrowIfError(WithSource(result.status(), options.input));
+  ThrowIfFitError(WithSource(result.status(), options.input));
   const sysid::MotorFit& fit = *result;
 
   json out;
@@ -439,6 +490,8 @@ void RunMotor(const MotorOptions& options) {
   out["rmse_omega"] = fit.omega.rmse;
   out["n"] = fit.n;
   out["method"] = fit.method;
+  IdentificationToJson(fit.identification, fit.covariance, &out);
+  DataRangeToJson(fit.data_range, &out);
   ResidualReport report(options.input);
   report.Add({"omega", "rad/s", &fit.omega, AllLines(table)});
   report.AddToJson(&out);
@@ -448,7 +501,8 @@ void RunMotor(const MotorOptions& options) {
   fmt::print("{}", FormatParameterTable({{"k_m", fit.k_m.value, fit.k_m.se, "V·s/rad"},
                                          {"R_m", fit.R_m.value, fit.R_m.se, "Ω"}}));
   fmt::print("{}", report.Summary());
-  WriteJsonOrThrow(options.json, out);
+  fmt::print("{}", IdentificationSummary(fit.identification));
+  FinishFit(std::move(out), fit.identification, options.json, options.input);
 }
 
 void SetupMotor(CLI::App& sysid) {
@@ -471,15 +525,15 @@ struct TareOptions {
 
 void RunTare(const TareOptions& options) {
   const CsvTable table = ReadCsvOrThrow(options.input);
-  const auto omega = ColumnOrThrow(table, "omega", ColumnCheck::kNonNegative);
-  const auto torque = ColumnOrThrow(table, "torque", ColumnCheck::kFinite);
+  const auto omega = RangedColumnOrThrow(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
+  const auto torque = RangedColumnOrThrow(table, "torque", ColumnCheck::kFinite, ranges::kTorque);
   RequireRowsOrThrow(table, 2, "the platform-drag fit (1 parameter)");
   std::vector<sysid::TarePoint> points;
   for (std::size_t row = 0; row < table.num_rows(); ++row) {
     points.push_back({omega[row], torque[row]});
   }
   Result<sysid::PlatformDragFit> result = sysid::FitPlatformDrag(points);
-  ThrowIfError(WithSource(result.status(), options.input));
+  ThrowIfFitError(WithSource(result.status(), options.input));
   const sysid::PlatformDragFit& fit = *result;
 
   json out;
@@ -489,6 +543,9 @@ void RunTare(const TareOptions& options) {
   out["n"] = fit.n;
   out["rmse_torque"] = fit.torque.rmse;
   out["method"] = fit.method;
+  IdentificationToJson(fit.identification, Eigen::MatrixXd::Constant(1, 1, fit.k_d.se * fit.k_d.se),
+                       &out);
+  DataRangeToJson(fit.data_range, &out);
   ResidualReport report(options.input);
   report.Add({"torque", "N·m", &fit.torque, AllLines(table)});
   report.AddToJson(&out);
@@ -497,7 +554,8 @@ void RunTare(const TareOptions& options) {
   fmt::print("method: {}\n", fit.method);
   fmt::print("{}", FormatParameterTable({{"k_d", fit.k_d.value, fit.k_d.se, "N·m·s²"}}));
   fmt::print("{}", report.Summary());
-  WriteJsonOrThrow(options.json, out);
+  fmt::print("{}", IdentificationSummary(fit.identification));
+  FinishFit(std::move(out), fit.identification, options.json, options.input);
 }
 
 void SetupTare(CLI::App& sysid) {
@@ -530,8 +588,9 @@ struct PropOptions {
 // The column a form needs, with a hint when the file looks like the other
 // form (a common mix-up: omega measured but --motor given, or the reverse).
 std::vector<double> PropColumnOrThrow(const CsvTable& table, const char* name, ColumnCheck checks,
-                                      bool with_motor) {
+                                      const PlausibleRange& range, bool with_motor) {
   Result<std::vector<double>> column = table.RequireColumn(name, checks);
+  if (column.ok()) ThrowIfError(CheckRange(table, name, *column, range));
   if (column.status().code() == StatusCode::kNotFound) {
     const char* hint =
         with_motor ? " (with --motor the columns are u_m,v_s,thrust[,omega])"
@@ -553,10 +612,11 @@ void PrintPropHeader(const PropOptions& options, int n, const std::string& metho
 void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
   const models::MotorConstants motor =
       ValueOrThrow(MotorFromJson(ValueOrThrow(ReadJsonObject(options.motor)), options.motor));
-  const auto u_m = PropColumnOrThrow(table, "u_m", ColumnCheck::kPositive, true);
-  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, true);
-  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, true);
-  const auto omega = ValueOrThrow(table.OptionalColumn("omega", ColumnCheck::kPositive));
+  const auto u_m = PropColumnOrThrow(table, "u_m", ColumnCheck::kPositive, ranges::kVoltage, true);
+  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, ranges::kFreeStream, true);
+  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, ranges::kThrust, true);
+  const auto omega =
+      OptionalRangedColumnOrThrow(table, "omega", ColumnCheck::kPositive, ranges::kOmega);
   RequireRowsOrThrow(table, 5, "the motor-driven propeller fit (4 parameters)");
   std::vector<sysid::MotorPropellerPoint> points;
   for (std::size_t row = 0; row < table.num_rows(); ++row) {
@@ -569,7 +629,7 @@ void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
   fit_options.method = options.method;
   Result<sysid::MotorPropellerFit> result =
       sysid::FitMotorPropeller(points, motor, fit_options);
-  ThrowIfError(WithSource(result.status(), options.input));
+  ThrowIfFitError(WithSource(result.status(), options.input));
   const sysid::MotorPropellerFit& fit = *result;
 
   json out;
@@ -591,6 +651,8 @@ void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
   out["thrust_sigma"] = fit.thrust_sigma_N;
   if (fit.omega) out["omega_sigma"] = fit.omega_sigma_rad_per_s;
   out["method"] = fit.method;
+  IdentificationToJson(fit.identification, fit.covariance, &out);
+  DataRangeToJson(fit.data_range, &out);
   ResidualReport report(options.input);
   const std::vector<int> lines = AllLines(table);
   report.Add({"thrust", "N", &fit.thrust, lines});
@@ -606,14 +668,16 @@ void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
                                          {"c3", fit.c3.value, fit.c3.se, "N·m·s²"},
                                          {"kappa_p", fit.kappa_p.value, fit.kappa_p.se, "-"}}));
   fmt::print("{}", report.Summary());
-  WriteJsonOrThrow(options.json, out);
+  fmt::print("{}", IdentificationSummary(fit.identification));
+  FinishFit(std::move(out), fit.identification, options.json, options.input);
 }
 
 void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
-  const auto omega = PropColumnOrThrow(table, "omega", ColumnCheck::kPositive, false);
-  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, false);
-  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, false);
-  const auto torque = ValueOrThrow(table.OptionalColumn("torque", ColumnCheck::kFinite));
+  const auto omega = PropColumnOrThrow(table, "omega", ColumnCheck::kPositive, ranges::kOmega, false);
+  const auto v_s = PropColumnOrThrow(table, "v_s", ColumnCheck::kNonNegative, ranges::kFreeStream, false);
+  const auto thrust = PropColumnOrThrow(table, "thrust", ColumnCheck::kFinite, ranges::kThrust, false);
+  const auto torque =
+      OptionalRangedColumnOrThrow(table, "torque", ColumnCheck::kFinite, ranges::kTorque);
   RequireRowsOrThrow(table, 3,
                      torque ? "the propeller fit (4 parameters, thrust and torque)"
                             : "the propeller fit (2 parameters)");
@@ -627,7 +691,7 @@ void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
   fit_options.spec = {options.radius, options.rho};
   fit_options.method = options.method;
   Result<sysid::PropellerFit> result = sysid::FitPropeller(points, fit_options);
-  ThrowIfError(WithSource(result.status(), options.input));
+  ThrowIfFitError(WithSource(result.status(), options.input));
   const sysid::PropellerFit& fit = *result;
 
   json out;
@@ -652,6 +716,8 @@ void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
   out["rho"] = fit.spec.rho_kg_per_m3;
   out["objective"] = fit.objective;
   out["method"] = fit.method;
+  IdentificationToJson(fit.identification, fit.covariance, &out);
+  DataRangeToJson(fit.data_range, &out);
   ResidualReport report(options.input);
   const std::vector<int> lines = AllLines(table);
   report.Add({"thrust", "N", &fit.thrust, lines});
@@ -662,7 +728,8 @@ void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
   fmt::print("{}", FormatParameterTable(parameters));
   if (!fit.c3) fmt::print("  (no torque column: c3 and kappa_p are not identifiable)\n");
   fmt::print("{}", report.Summary());
-  WriteJsonOrThrow(options.json, out);
+  fmt::print("{}", IdentificationSummary(fit.identification));
+  FinishFit(std::move(out), fit.identification, options.json, options.input);
 }
 
 void RunProp(const PropOptions& options) {
@@ -686,9 +753,11 @@ void SetupProp(CLI::App& sysid) {
   cmd->add_option("--motor", options->motor, "motor JSON written by `samara sysid motor --json`");
   cmd->add_option("--radius", options->radius, "propeller radius r_p, m")
       ->required()
-      ->check(PositiveFiniteNumber());
+      ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kRadius));
   cmd->add_option("--rho", options->rho, "air density, kg/m³")
       ->check(PositiveFiniteNumber())
+      ->check(PlausibleNumber(ranges::kAirDensity))
       ->capture_default_str();
   cmd->add_option("--method", options->method, "solver: ceres or nelder-mead")
       ->transform(CLI::CheckedTransformer(kPropellerMethods, CLI::ignore_case)

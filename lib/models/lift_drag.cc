@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 #include <numbers>
 
@@ -42,13 +43,16 @@ std::pair<double, double> Maximize(F&& f) {
 LiftDragSummary SummarizeLiftDrag(const LiftDragCoefficients<double>& k) {
   LiftDragSummary s;
   std::tie(s.alpha_peak_C_L_rad, s.peak_C_L) = Maximize([&](double a) { return k.Lift(a); });
+  // Where C_D ≤ 0 with C_L > 0 the ratios are unbounded: +∞, not a number
+  // that looks like a result.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   std::tie(s.alpha_max_glide_ratio_rad, s.max_glide_ratio) = Maximize([&](double a) {
-    const double d = k.Drag(a);
-    return d > 0.0 ? k.Lift(a) / d : -1e300;
+    const double d = k.Drag(a), l = k.Lift(a);
+    return d > 0.0 ? l / d : (l > 0.0 ? kInf : -kInf);
   });
   std::tie(s.alpha_max_power_factor_rad, s.max_power_factor) = Maximize([&](double a) {
-    const double d = k.Drag(a);
-    return d > 0.0 ? k.PowerFactor(a) : -1e300;
+    const double d = k.Drag(a), l = k.Lift(a);
+    return d > 0.0 ? k.PowerFactor(a) : (l > 0.0 ? kInf : -kInf);
   });
   return s;
 }

@@ -44,7 +44,8 @@ struct LiftDragSummary {
   double alpha_max_power_factor_rad = 0.0;
 };
 
-/// Dense scan plus golden-section refinement; exact to ~1e-9 in α.
+/// Dense scan plus golden-section refinement; exact to ~1e-9 in α. The
+/// glide ratio and power factor are +∞ when C_D reaches 0 where C_L > 0.
 LiftDragSummary SummarizeLiftDrag(const LiftDragCoefficients<double>& coeffs);
 
 }  // namespace samara::models

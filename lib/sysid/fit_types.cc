@@ -148,8 +148,11 @@ std::vector<double> StandardErrors(const Eigen::MatrixXd& covariance, Identifica
   std::vector<bool> known(p, true);
   for (Eigen::Index j = 0; j < p; ++j) {
     const std::string& name = j < static_cast<Eigen::Index>(id->parameters.size()) ? id->parameters[j] : "";
+    // No SE for a direction the data do not see, nor for a parameter held
+    // by its bound (the curvature there says nothing about the data).
     known[j] = std::find(id->not_identifiable.begin(), id->not_identifiable.end(), name) ==
                    id->not_identifiable.end() &&
+               std::find(id->at_bounds.begin(), id->at_bounds.end(), name) == id->at_bounds.end() &&
                covariance(j, j) >= 0.0 && std::isfinite(covariance(j, j));
     if (known[j]) se[j] = std::sqrt(covariance(j, j));
   }
@@ -185,11 +188,13 @@ void SetReason(Identification* id) {
     std::string text = fmt::format("{} (rank {} of {}): the data do not determine {}", kind,
                                    id->rank, p, fmt::join(id->not_identifiable, ", "));
     for (const PinnedCombination& c : id->pinned) {
-      text += fmt::format("; they pin {} = {} = {:.6g} ± {:.3g}{}{}", c.name, c.definition,
-                          c.estimate.value, c.estimate.se, c.unit.empty() ? "" : " ", c.unit);
+      text += fmt::format("; they pin {} = {} = {:.6g} ± {:.3g}{}{}{}", c.name, c.definition,
+                          c.estimate.value, c.estimate.se, c.unit.empty() ? "" : " ", c.unit,
+                          c.meaning.empty() ? "" : " (" + c.meaning + ")");
     }
     parts.push_back(text);
   }
+  parts.insert(parts.end(), id->failures.begin(), id->failures.end());
   id->reason = fmt::format("{}", fmt::join(parts, "; "));
 }
 

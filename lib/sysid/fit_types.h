@@ -49,6 +49,7 @@ QuantityRange RangeOf(std::string quantity, std::string unit, const std::vector<
 struct PinnedCombination {
   std::string name;        ///< e.g. "k"
   std::string definition;  ///< e.g. "c1 (c2 - X0)"
+  std::string meaning;     ///< e.g. "thrust = k omega^2 at v_s = 0"
   std::string unit;
   Estimate estimate;
 };
@@ -84,6 +85,9 @@ struct Identification {
   Eigen::MatrixXd correlation;
   std::string covariance;  ///< which covariance the standard errors are from
   std::vector<PinnedCombination> pinned;
+  /// Other reasons the estimate cannot be used (e.g. constants that are not
+  /// physical), each a phrase for the reason line.
+  std::vector<std::string> failures;
   std::string reason;  ///< why the fit did not identify; empty when it did
 
   bool identified() const { return reason.empty(); }
@@ -112,7 +116,8 @@ void CheckBounds(const std::vector<double>& values, const std::vector<double>& l
                  const std::vector<double>& upper, Identification* id);
 
 /// Standard errors and correlation from `covariance` (p × p, the order of
-/// id->parameters): NaN SE for the parameters in not_identifiable.
+/// id->parameters): NaN SE for the parameters in not_identifiable or
+/// at_bounds (call CheckBounds first).
 std::vector<double> StandardErrors(const Eigen::MatrixXd& covariance, Identification* id);
 
 /// Sets id->reason from convergence, bounds, rank and conditioning (empty

@@ -36,6 +36,19 @@ Result<PlatformDragFit> FitPlatformDrag(const std::vector<TarePoint>& points) {
   }
   fit.torque = SummarizeResiduals(std::move(r), 1);
   fit.k_d.se = fit.torque.sd / std::sqrt(s4);
+  std::vector<double> omega(n), torque(n);
+  Eigen::MatrixXd design(n, 1);
+  for (int k = 0; k < n; ++k) {
+    omega[k] = points[k].omega_rad_per_s;
+    torque[k] = points[k].torque_N_m;
+    design(k, 0) = -omega[k] * omega[k];
+  }
+  fit.identification.parameters = {"k_d"};
+  AnalyzeJacobian(design, &fit.identification);
+  fit.identification.covariance = "Gauss-Newton (linear least squares): s^2 / sum(Omega^4), "
+                                  "s^2 = SSR/(n - 1)";
+  SetReason(&fit.identification);
+  fit.data_range = {RangeOf("omega", "rad/s", omega), RangeOf("torque", "N·m", torque)};
   fit.method = "linear least squares through the origin, torque_z = -k_d Omega^2";
   return fit;
 }

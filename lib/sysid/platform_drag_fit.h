@@ -26,6 +26,8 @@ struct PlatformDragFit {
   ResidualSummary torque;
   int n = 0;
   std::string method;
+  Identification identification;
+  std::vector<QuantityRange> data_range;  ///< omega (rad/s), torque (N·m)
 };
 
 /// Errors: INVALID_ARGUMENT for non-finite values or n < 2, OUT_OF_RANGE

@@ -99,6 +99,7 @@ struct Solution {
   std::array<double, 4> x{};
   double objective = std::numeric_limits<double>::infinity();
   bool converged = false;
+  std::string termination;
 };
 
 Solution SolveCeres(const Weighted& w, const std::array<double, 4>& start) {
@@ -118,7 +119,9 @@ Solution SolveCeres(const Weighted& w, const std::array<double, 4>& start) {
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   s.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
-  s.objective = s.converged ? 2.0 * summary.final_cost : std::numeric_limits<double>::infinity();
+  s.objective = summary.IsSolutionUsable() ? 2.0 * summary.final_cost
+                                           : std::numeric_limits<double>::infinity();
+  s.termination = summary.message;
   return s;
 }
 
@@ -150,12 +153,15 @@ Solution SolveNelderMead(const Weighted& w, const std::array<double, 4>& start) 
   try {
     const nlopt::result r = opt.optimize(x, f);
     s.converged = r > 0 && r != nlopt::MAXEVAL_REACHED && f < 1e300;
-  } catch (const std::exception&) {
+    s.termination = r == nlopt::MAXEVAL_REACHED ? "20000 evaluations without convergence"
+                                                : fmt::format("NLopt result {}", static_cast<int>(r));
+  } catch (const std::exception& e) {
     s.converged = false;
+    s.termination = e.what();
   }
   s.x = start;
   std::copy(x.begin(), x.end(), s.x.begin());
-  s.objective = s.converged ? f : std::numeric_limits<double>::infinity();
+  s.objective = f < 1e300 ? f : std::numeric_limits<double>::infinity();
   return s;
 }
 
@@ -190,43 +196,89 @@ Solution SolveFrom(const Weighted& w, const std::vector<std::array<double, 4>>& 
   for (const auto& x : starts) {
     Solution s = method == PropellerMethod::kCeres ? SolveCeres(w, x) : SolveNelderMead(w, x);
     if (s.converged) ++*converged;
-    if (s.objective < best.objective) best = s;
+    const bool better = s.converged > best.converged ||
+                        (s.converged == best.converged && s.objective < best.objective);
+    if (std::isfinite(s.objective) && better) best = s;
   }
   return best;
 }
 
-// cov(x) = s² (JᵀJ)⁻¹ from ceres::Covariance, s² = Σr²/(m − p).
-Result<Eigen::Matrix4d> Covariance(const Weighted& w, const std::array<double, 4>& x_opt,
-                                   double objective) {
+// ∂r/∂x of the weighted residuals at x (m × 4, or m × 2 when only a, c2
+// are free), by the implicit-function derivatives of the residuals.
+Eigen::MatrixXd WeightedJacobian(const Weighted& w, const std::array<double, 4>& x_opt) {
   std::array<double, 4> x = x_opt;
   ceres::Problem problem;
   w.add(problem, x.data(), x.data() + 2);
-  if (!w.four && problem.HasParameterBlock(x.data() + 2)) problem.SetParameterBlockConstant(x.data() + 2);
-  ceres::Covariance::Options copt;
-  copt.algorithm_type = ceres::DENSE_SVD;
-  copt.null_space_rank = -1;
-  ceres::Covariance cov(copt);
-  const int p = w.four ? 4 : 2;
-  const int m = w.num_points * w.residuals_per_point;
-  Eigen::Matrix4d out = Eigen::Matrix4d::Zero();
-  if (w.four) {
-    std::vector<const double*> blocks = {x.data(), x.data() + 2};
-    std::vector<std::pair<const double*, const double*>> pairs = {
-        {x.data(), x.data()}, {x.data(), x.data() + 2}, {x.data() + 2, x.data() + 2}};
-    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> c;
-    if (!cov.Compute(pairs, &problem) || !cov.GetCovarianceMatrix(blocks, c.data())) {
-      return InternalError("propeller covariance is singular: the data do not determine every coefficient");
-    }
-    out = c;
-  } else {
-    std::vector<std::pair<const double*, const double*>> pairs = {{x.data(), x.data()}};
-    Eigen::Matrix<double, 2, 2, Eigen::RowMajor> c;
-    if (!cov.Compute(pairs, &problem) || !cov.GetCovarianceBlock(x.data(), x.data(), c.data())) {
-      return InternalError("propeller covariance is singular: the data do not determine c1 and c2");
-    }
-    out.topLeftCorner<2, 2>() = c;
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {x.data()};
+  if (w.four) eo.parameter_blocks.push_back(x.data() + 2);
+  double cost = 0.0;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, &cost, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) jac(row, crs.cols[k]) = crs.values[k];
   }
-  return Eigen::Matrix4d(out * (objective / (m - p)));
+  return jac;
+}
+
+// The static-thrust and static-torque coefficients, thrust = k ω² and
+// shaft torque = k_tau ω² at v_s = 0: k = c1 (c2 − X0), k_tau = c3 + r_p k
+// κ_p X0, X0 = ½ sqrt(a² + 4 a c2) − a/2 (Eq. 25 at S = 0), as functions of
+// the dimensionless x.
+template <typename T>
+void StaticCoefficients(const T* x, const Scales& scales, double radius_m, T* k, T* k_tau) {
+  using std::sqrt;
+  const T a = x[0], c2 = x[1];
+  const T x0 = 0.5 * sqrt(a * a + 4.0 * a * c2) - 0.5 * a;
+  *k = a * scales.k1 * (c2 - x0);
+  *k_tau = x[2] * scales.k3 + radius_m * *k * x[3] * x0;
+}
+
+// Identification of a propeller fit at its estimate: rank and conditioning
+// of the weighted Jacobian, s² (JᵀJ)⁺ with s² = Σr²/(m − rank), bounds
+// (in physical units), and for static-only data the combinations the data
+// do pin. Returns the covariance of (c1, c2, c3, κ_p) (zero where not fitted).
+Eigen::Matrix4d Identify(const Weighted& w, const std::array<double, 4>& x, double objective,
+                         const Scales& scales, const PropellerSpec& spec, bool static_only,
+                         bool converged, const std::string& convergence, Identification* id) {
+  id->parameters = w.four ? std::vector<std::string>{"c1", "c2", "c3", "kappa_p"}
+                          : std::vector<std::string>{"c1", "c2"};
+  const int p = w.four ? 4 : 2;
+  const Eigen::MatrixXd jac = WeightedJacobian(w, x);
+  AnalyzeJacobian(jac, id);
+  const int m = static_cast<int>(jac.rows());
+  const double s2 = m > id->rank ? objective / (m - id->rank) : 0.0;
+  const Eigen::MatrixXd cov_x = s2 * NormalMatrixPseudoInverse(jac);
+  const Eigen::Vector4d d(scales.k1, 1.0, scales.k3, 1.0);
+  Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();
+  cov.topLeftCorner(p, p) = d.head(p).asDiagonal() * cov_x * d.head(p).asDiagonal();
+  id->converged = converged;
+  id->convergence = convergence;
+  const std::vector<double> values = {x[0] * scales.k1, x[1], x[2] * scales.k3, x[3]};
+  const std::vector<double> lower = {kLower[0] * scales.k1, kLower[1], kLower[2] * scales.k3, kLower[3]};
+  const std::vector<double> upper = {kUpper[0] * scales.k1, kUpper[1], kUpper[2] * scales.k3, kUpper[3]};
+  CheckBounds({values.begin(), values.begin() + p}, {lower.begin(), lower.begin() + p},
+              {upper.begin(), upper.begin() + p}, id);
+  id->covariance = "Gauss-Newton: s^2 (J^T J)^-1 of the weighted residuals, s^2 = SSR/(m - p)";
+  if (static_only && id->rank < p) {
+    using J = ceres::Jet<double, 4>;
+    const J xj[4] = {J(x[0], 0), J(x[1], 1), J(x[2], 2), J(x[3], 3)};
+    J k, k_tau;
+    StaticCoefficients(xj, scales, spec.radius_m, &k, &k_tau);
+    auto delta_se = [&](const J& g) {
+      const Eigen::VectorXd grad = Eigen::Map<const Eigen::Vector4d>(g.v.data()).head(p);
+      return std::sqrt(std::max(0.0, grad.dot(cov_x * grad)));
+    };
+    id->pinned.push_back({"k", "c1 (c2 - X0)", "thrust = k omega^2 at v_s = 0", "N·s²",
+                          {k.a, delta_se(k)}});
+    if (w.four) {
+      id->pinned.push_back({"k_tau", "c3 + r_p k kappa_p X0",
+                            "shaft torque = k_tau omega^2 at v_s = 0", "N·m·s²",
+                            {k_tau.a, delta_se(k_tau)}});
+    }
+  }
+  return cov;
 }
 
 double Rms(const std::vector<double>& v) {
@@ -312,8 +364,9 @@ Result<MotorPropellerFit> FitMotorPropeller(const std::vector<MotorPropellerPoin
   }
   int converged = 0;
   Solution best = SolveFrom(w, starts, options.method, &converged);
-  if (converged == 0) {
-    return InternalError(fmt::format("propeller identification did not converge from any of {} starts", starts.size()));
+  if (!std::isfinite(best.objective)) {
+    return InternalError(fmt::format(
+        "propeller identification found no usable estimate from any of {} starts", starts.size()));
   }
   auto residuals = [&](const std::array<double, 4>& x, std::vector<double>* rt, std::vector<double>* rw) {
     const PropellerCoefficients<double> k = ToCoefficients(x.data(), x.data() + 2, scales);
@@ -337,21 +390,44 @@ Result<MotorPropellerFit> FitMotorPropeller(const std::vector<MotorPropellerPoin
     w = make(sigma_t, sigma_w);
     int again = 0;
     const Solution second = SolveFrom(w, {best.x}, options.method, &again);
-    if (again == 0) return InternalError("propeller identification did not converge on the reweighted pass");
-    best = second;
-    SAMARA_RETURN_IF_ERROR(residuals(best.x, &rt, &rw));
+    if (std::isfinite(second.objective) && residuals(second.x, &rt, &rw).ok()) {
+      best = second;
+      converged = converged > 0 && again > 0 ? converged : 0;
+    } else {
+      converged = 0;
+      best.termination = "the reweighted pass failed: " + second.termination;
+      SAMARA_RETURN_IF_ERROR(residuals(best.x, &rt, &rw));
+    }
     weighting = "thrust/sigma_T and omega/sigma_omega residuals, sigmas from a first pass";
   }
-  Result<Eigen::Matrix4d> cov = Covariance(w, best.x, best.objective);
-  if (!cov.ok()) return cov.status();
-  const Eigen::Vector4d d(scales.k1, 1.0, scales.k3, 1.0);
   MotorPropellerFit fit;
-  fit.covariance = d.asDiagonal() * (*cov) * d.asDiagonal();
+  bool static_only = true;
+  std::vector<double> u_m, v_s, omega_seen;
+  for (const MotorPropellerPoint& p : points) {
+    static_only &= p.v_s_m_per_s == 0.0;
+    u_m.push_back(p.u_m_V);
+    v_s.push_back(p.v_s_m_per_s);
+  }
+  fit.covariance = Identify(w, best.x, best.objective, scales, options.spec, static_only,
+                            converged > 0, best.termination, &fit.identification);
   const PropellerCoefficients<double> k = ToCoefficients(best.x.data(), best.x.data() + 2, scales);
-  fit.c1 = {k.c1, std::sqrt(fit.covariance(0, 0))};
-  fit.c2 = {k.c2, std::sqrt(fit.covariance(1, 1))};
-  fit.c3 = {k.c3, std::sqrt(fit.covariance(2, 2))};
-  fit.kappa_p = {k.kappa_p, std::sqrt(fit.covariance(3, 3))};
+  const std::vector<double> se = StandardErrors(fit.covariance, &fit.identification);
+  fit.c1 = {k.c1, se[0]};
+  fit.c2 = {k.c2, se[1]};
+  fit.c3 = {k.c3, se[2]};
+  fit.kappa_p = {k.kappa_p, se[3]};
+  SetReason(&fit.identification);
+  // ω over the data: measured when given, else the model's steady state.
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (use_omega) {
+      omega_seen.push_back(*points[i].omega_rad_per_s);
+    } else {
+      auto st = models::SolveMotorPropeller(motor, k, options.spec, points[i].u_m_V, points[i].v_s_m_per_s);
+      if (st.ok()) omega_seen.push_back(st->omega_rad_per_s);
+    }
+  }
+  fit.data_range = {RangeOf("u_m", "V", u_m), RangeOf("v_s", "m/s", v_s),
+                    RangeOf("omega", "rad/s", omega_seen), RangeOf("thrust", "N", thrust)};
   fit.thrust = SummarizeResiduals(rt, 4);
   if (use_omega) fit.omega = SummarizeResiduals(rw, 4);
   fit.thrust_sigma_N = use_omega ? sigma_t : 0.0;
@@ -431,8 +507,9 @@ Result<PropellerFit> FitPropeller(const std::vector<PropellerPoint>& points,
   const std::vector<std::array<double, 4>> starts = GridStarts(w, {0, 0, 0.05, 1.0}, &grid_text);
   int converged = 0;
   Solution best = SolveFrom(w, starts, options.method, &converged);
-  if (converged == 0) {
-    return InternalError(fmt::format("propeller identification did not converge from any of {} starts", starts.size()));
+  if (!std::isfinite(best.objective)) {
+    return InternalError(fmt::format(
+        "propeller identification found no usable estimate from any of {} starts", starts.size()));
   }
   auto residuals = [&](const std::array<double, 4>& x, std::vector<double>* rt, std::vector<double>* rq) {
     const PropellerCoefficients<double> k = ToCoefficients(x.data(), x.data() + 2, scales);
@@ -452,24 +529,41 @@ Result<PropellerFit> FitPropeller(const std::vector<PropellerPoint>& points,
     w = make(sigma_t, sigma_q);
     int again = 0;
     const Solution second = SolveFrom(w, {best.x}, options.method, &again);
-    if (again == 0) return InternalError("propeller identification did not converge on the reweighted pass");
-    best = second;
+    if (std::isfinite(second.objective)) {
+      best = second;
+      converged = converged > 0 && again > 0 ? converged : 0;
+    } else {
+      converged = 0;
+      best.termination = "the reweighted pass failed: " + second.termination;
+    }
     residuals(best.x, &rt, &rq);
     weighting = "thrust/sigma_T and torque/sigma_tau residuals, sigmas from a first pass";
   }
-  Result<Eigen::Matrix4d> cov = Covariance(w, best.x, best.objective);
-  if (!cov.ok()) return cov.status();
-  const Eigen::Vector4d d(scales.k1, 1.0, scales.k3, 1.0);
-  const Eigen::Matrix4d c = d.asDiagonal() * (*cov) * d.asDiagonal();
-  const PropellerCoefficients<double> k = ToCoefficients(best.x.data(), best.x.data() + 2, scales);
   PropellerFit fit;
-  fit.c1 = {k.c1, std::sqrt(c(0, 0))};
-  fit.c2 = {k.c2, std::sqrt(c(1, 1))};
+  bool static_only = true;
+  std::vector<double> omega, v_s;
+  for (const PropellerPoint& p : points) {
+    static_only &= p.v_s_m_per_s == 0.0;
+    omega.push_back(p.omega_rad_per_s);
+    v_s.push_back(p.v_s_m_per_s);
+  }
+  const Eigen::Matrix4d c = Identify(w, best.x, best.objective, scales, options.spec, static_only,
+                                     converged > 0, best.termination, &fit.identification);
+  fit.covariance = c;
+  const PropellerCoefficients<double> k = ToCoefficients(best.x.data(), best.x.data() + 2, scales);
+  const std::vector<double> se =
+      StandardErrors(c.topLeftCorner(use_torque ? 4 : 2, use_torque ? 4 : 2), &fit.identification);
+  fit.c1 = {k.c1, se[0]};
+  fit.c2 = {k.c2, se[1]};
   if (use_torque) {
-    fit.c3 = Estimate{k.c3, std::sqrt(c(2, 2))};
-    fit.kappa_p = Estimate{k.kappa_p, std::sqrt(c(3, 3))};
+    fit.c3 = Estimate{k.c3, se[2]};
+    fit.kappa_p = Estimate{k.kappa_p, se[3]};
     fit.torque = SummarizeResiduals(rq, 4);
   }
+  SetReason(&fit.identification);
+  fit.data_range = {RangeOf("omega", "rad/s", omega), RangeOf("v_s", "m/s", v_s),
+                    RangeOf("thrust", "N", thrust)};
+  if (use_torque) fit.data_range.push_back(RangeOf("torque", "N·m", torque));
   fit.thrust = SummarizeResiduals(rt, use_torque ? 4 : 2);
   fit.objective = best.objective;
   fit.spec = options.spec;

@@ -47,6 +47,12 @@ struct MotorPropellerFit {
   models::MotorConstants motor;
   int n = 0;
   std::string method;
+  /// Rank and conditioning of the weighted Jacobian, bounds; for static
+  /// data only (every v_s = 0) the combinations the data pin (k, k_tau).
+  Identification identification;
+  /// u_m (V), v_s (m/s), omega (rad/s; measured, else the model's at the
+  /// estimate), thrust (N).
+  std::vector<QuantityRange> data_range;
 
   models::PropellerCoefficients<double> coefficients() const {
     return {c1.value, c2.value, c3.value, kappa_p.value};
@@ -83,6 +89,13 @@ struct PropellerFit {
   models::PropellerSpec spec;
   int n = 0;
   std::string method;
+  /// Order c1, c2 (, c3, κ_p with torque); zero where not fitted.
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
+  /// As MotorPropellerFit's. Static data (every v_s = 0) cannot separate
+  /// c1 from c2: thrust = ω² c1 (c2 − X(c1, c2)) for every (c1, c2) on one
+  /// curve, so the fit is not identified and reports k = c1 (c2 − X0).
+  Identification identification;
+  std::vector<QuantityRange> data_range;  ///< omega, v_s, thrust (, torque)
 };
 
 /// Thrust only fixes c1, c2 (X depends on both). With torque on every point

@@ -44,6 +44,18 @@ Result<ThrustTorqueFit> FitThrustTorqueCoefficients(const std::vector<ThrustTorq
   fit.torque = SummarizeResiduals(std::move(rq), 1);
   fit.C_T.se = fit.thrust.sd / std::sqrt(s4);
   fit.C_Q.se = fit.torque.sd / std::sqrt(s4);
+  std::vector<double> omega(n);
+  Eigen::MatrixXd design = Eigen::MatrixXd::Zero(2 * n, 2);
+  for (int k = 0; k < n; ++k) {
+    omega[k] = points[k].omega_rad_per_s;
+    design(2 * k, 0) = design(2 * k + 1, 1) = omega[k] * omega[k];
+  }
+  fit.identification.parameters = {"C_T", "C_Q"};
+  AnalyzeJacobian(design, &fit.identification);
+  fit.identification.covariance =
+      "Gauss-Newton (linear least squares) per series: s^2 / sum(Omega^4), s^2 = SSR/(n - 1)";
+  SetReason(&fit.identification);
+  fit.data_range = {RangeOf("omega", "rad/s", omega)};
   fit.method = "linear least squares through the origin in Omega^2";
   return fit;
 }

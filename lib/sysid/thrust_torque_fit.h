@@ -23,6 +23,8 @@ struct ThrustTorqueFit {
   ResidualSummary torque;
   int n = 0;
   std::string method;
+  Identification identification;  ///< of C_T and C_Q (one design column, Ω²)
+  std::vector<QuantityRange> data_range;  ///< omega (rad/s)
 };
 
 /// Errors: INVALID_ARGUMENT for a non-finite value or n < 2 (n ≤ p),

@@ -33,5 +33,14 @@ TEST(LiftDragTest, PaperLikeCoefficientsReproduceFigureS3) {
   EXPECT_LT(s.alpha_max_power_factor_rad, 20 * kDeg);
 }
 
+// C_D0 = C_D1 = 0: C_L/C_D has no maximum; the summary says +∞ rather
+// than a huge number that reads like a result.
+TEST(LiftDragTest, RatiosWithoutDragAreUnbounded) {
+  const LiftDragSummary s = SummarizeLiftDrag({0.10, 1.70, 0.0, 0.0});
+  EXPECT_TRUE(std::isinf(s.max_glide_ratio) && s.max_glide_ratio > 0.0);
+  EXPECT_TRUE(std::isinf(s.max_power_factor) && s.max_power_factor > 0.0);
+  EXPECT_NEAR(s.peak_C_L, 1.80, 1e-9);
+}
+
 }  // namespace
 }  // namespace samara::models

@@ -68,12 +68,38 @@ TEST(MotorFitTest, ErrorsAreSpecific) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(FitMotorConstants({{1, 0.1, -1000}, {2, 0.3, 2000}, {3, 0.5, 3000}}).status().code(),
             StatusCode::kOutOfRange);
+}
+
+// Fits the data cannot support are returned, not identified, with the
+// reason and no standard error for what the data do not determine.
+TEST(MotorFitTest, UnidentifiableFitsSayWhy) {
   // Current proportional to voltage: k_m and R_m cannot be separated.
-  EXPECT_EQ(FitMotorConstants({{1, 0.1, 1000}, {2, 0.2, 2000}, {3, 0.3, 3000}}).status().code(),
-            StatusCode::kInvalidArgument);
+  Result<MotorFit> collinear = FitMotorConstants({{1, 0.1, 1000}, {2, 0.2, 2000}, {3, 0.3, 3000}});
+  ASSERT_TRUE(collinear.ok()) << collinear.status().ToString();
+  const Identification& c = collinear->identification;
+  EXPECT_FALSE(c.identified());
+  EXPECT_EQ(c.rank, 1);
+  EXPECT_EQ(c.not_identifiable, (std::vector<std::string>{"k_m", "R_m"}));
+  EXPECT_NE(c.reason.find("voltage and current are collinear"), std::string::npos) << c.reason;
+  EXPECT_NE(c.reason.find("singular covariance"), std::string::npos) << c.reason;
+  EXPECT_TRUE(std::isnan(collinear->k_m.se));
+  EXPECT_TRUE(std::isnan(collinear->R_m.se));
   // Speed rising with current at fixed voltage: R_m < 0 is not a motor.
-  EXPECT_EQ(FitMotorConstants({{1, 0.1, 1000}, {1, 0.5, 1500}, {2, 0.2, 2000}, {2, 0.6, 2600}}).status().code(),
-            StatusCode::kOutOfRange);
+  Result<MotorFit> negative =
+      FitMotorConstants({{1, 0.1, 1000}, {1, 0.5, 1500}, {2, 0.2, 2000}, {2, 0.6, 2600}});
+  ASSERT_TRUE(negative.ok());
+  EXPECT_FALSE(negative->identification.identified());
+  EXPECT_NE(negative->identification.reason.find("not physical"), std::string::npos);
+  // A good fit is identified, full rank, with its data range.
+  Result<MotorFit> good = FitMotorConstants(testing::ToSysid(testing::SyntheticMotorRows(3)));
+  ASSERT_TRUE(good.ok());
+  EXPECT_TRUE(good->identification.identified()) << good->identification.reason;
+  EXPECT_EQ(good->identification.rank, 2);
+  EXPECT_LT(good->identification.condition_number, 100.0);
+  ASSERT_EQ(good->data_range.size(), 3u);
+  EXPECT_EQ(good->data_range[0].quantity, "u_m");
+  EXPECT_DOUBLE_EQ(good->data_range[0].min, 0.1);
+  EXPECT_DOUBLE_EQ(good->data_range[0].max, 3.0);
 }
 
 }  // namespace
