@@ -287,7 +287,12 @@ internal::StationSolution RevolvingWingModel::SolveStation(
         st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
                                         sin_2beta, cos_2beta);
       } else {
+        // One Newton step from the interpolated start (kept in the bracket).
         st = internal::EvaluateInflow(start, coeffs, c, r, kappa, sin_2beta, cos_2beta);
+        const double next = st->dg_dphi != 0.0 ? start - st->g / st->dg_dphi : start;
+        if (next > scan.phi[i - 1] && next < scan.phi[i]) {
+          st = internal::EvaluateInflow(next, coeffs, c, r, kappa, sin_2beta, cos_2beta);
+        }
       }
       if (!st || !std::isfinite(st->g) || !(std::abs(st->dg_dphi) > 0.0) ||
           !std::isfinite(st->dg_dphi)) {

@@ -160,10 +160,11 @@ class RevolvingWingModel {
                                         double pitch_rad, double omega_rad_per_s,
                                         double rho_kg_per_m3 = kAirDensity20C) const;
 
-  /// C_T, C_Q with every inflow angle from the scan's interpolation alone
-  /// (one evaluation of g per station instead of a converged root: φ to
-  /// ~1e-5 rad, C_T and C_Q to ~1e-4 relative). For ranking candidate
-  /// coefficients (a fit's start grid), never for a result.
+  /// C_T, C_Q with every inflow angle from the scan's interpolation and one
+  /// Newton step (two evaluations of g per station instead of a converged
+  /// root: typically 1e-6 relative, at worst ~1 % where the root lies in
+  /// the first scan interval). For ranking candidate coefficients (a fit's
+  /// start grid), never for a result.
   WingCoefficients<double> ApproximateCoefficients(const LiftDragCoefficients<double>& coeffs,
                                                    double pitch_rad,
                                                    double rho_kg_per_m3 = kAirDensity20C) const;

@@ -399,12 +399,18 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
   for (int i = 0; i < 2 * n; ++i) variance(i) = level[i % 2] * shape(i);
   fit.covariance = SandwichCovariance(jac, variance);
   id.covariance =
-      shaped ? "sandwich (robust) covariance of the Eq. 21 estimate: residual variance per series "
+      options.covariance == LiftDragCovariance::kPooled
+          ? "Gauss-Newton s^2 (J^T J)^-1 with one residual variance s^2 = Eq. 21 / (2n - 4) for "
+            "both series (pooled)"
+      : shaped ? "sandwich (robust) covariance of the Eq. 21 estimate: residual variance per series "
                "(C_T, C_Q) from the residuals, shaped across configurations by their C_T_se, "
                "C_Q_se from sysid ctcq"
              : "sandwich (robust) covariance of the Eq. 21 estimate: residual variance per series "
                "(C_T, C_Q) from the residuals, equal across configurations (no C_T_se, C_Q_se "
                "given)";
+  if (options.covariance == LiftDragCovariance::kPooled) {
+    fit.covariance = fit.objective / (2 * n - 4) * NormalMatrixPseudoInverse(jac);
+  }
   const std::vector<double> se = StandardErrors(fit.covariance, &id);
   fit.C_L0 = {best.theta[0], se[0]};
   fit.C_L1 = {best.theta[1], se[1]};

@@ -32,6 +32,18 @@ struct WingConfiguration {
   std::optional<double> C_T_se, C_Q_se;
 };
 
+/// Which covariance the standard errors come from.
+enum class LiftDragCovariance {
+  /// The sandwich covariance of the Eq. 21 estimate with the residual
+  /// variance per series (C_T, C_Q), shaped by the configurations' C_T_se,
+  /// C_Q_se when given: calibrated (README, "Standard errors").
+  kSandwich,
+  /// s² (JᵀJ)⁻¹ with one residual variance s² = Eq. 21 / (2n − 4) for both
+  /// series (the textbook Gauss–Newton one, and this project's before):
+  /// miscalibrated when the two series' normalized noise differ.
+  kPooled,
+};
+
 enum class LiftDragMethod {
   kCeres,       ///< Levenberg–Marquardt, IFT derivatives, from a coarse grid
   kNelderMead,  ///< NLopt Nelder–Mead (the paper's method), same starts
@@ -47,6 +59,7 @@ struct LiftDragFitOptions {
   /// Threads for the geometries' quadratures, the start grid and the starts
   /// (the result does not depend on it).
   int threads = 2;
+  LiftDragCovariance covariance = LiftDragCovariance::kSandwich;
 };
 
 /// Generic bounds of flat-wing LEV coefficients (order C_L0, C_L1, C_D0,

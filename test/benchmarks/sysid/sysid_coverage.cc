@@ -35,6 +35,12 @@ std::vector<Family> Families() {
          o.use_ctcq_se = false;
          return WingTrial(s, o);
        }},
+      {"wing, pooled s^2 (before)", [](std::uint64_t s) {
+         WingTrialOptions o;
+         o.use_ctcq_se = false;
+         o.fit.covariance = samara::sysid::LiftDragCovariance::kPooled;
+         return WingTrial(s, o);
+       }},
       {"motor", [](std::uint64_t s) { return MotorTrial(s); }},
       {"tare", [](std::uint64_t s) { return TareTrial(s); }},
       {"prop --motor, thrust", [](std::uint64_t s) { return PropMotorTrial(s, false); }},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
@@ -62,6 +63,46 @@ TEST(RevolvingWingTest, InflowAngleIsTheSmallestRoot) {
       }
     }
   }
+}
+
+// The model's own solve (scan tables + safeguarded Newton) finds the same
+// smallest root as the reference scan + Brent of internal::SolveInflowAngle,
+// station by station, on random planforms, coefficients and pitches (seed
+// 31); the interpolated-inflow evaluation used to rank a fit's starts is
+// typically within 1e-5 of the exact coefficients and never off by 2 %.
+TEST(RevolvingWingTest, FastInflowSolveMatchesTheReference) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int stations = 0, loaded = 0;
+  std::vector<double> errors;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double root = 0.01 + 0.04 * u(rng), tip = 0.1 + 0.2 * u(rng);
+    const WingGeometry g = *WingGeometry::FromStations(
+        "w", {root, root + 0.5 * (tip - root), tip},
+        {0.01 + 0.1 * u(rng), 0.01 + 0.1 * u(rng), 0.005 + 0.1 * u(rng)});
+    const RevolvingWingModel model = *RevolvingWingModel::Create(g);
+    const LiftDragCoefficients<double> k{-0.3 + 0.8 * u(rng), 0.3 + 3.0 * u(rng),
+                                         0.005 + 0.3 * u(rng), 0.1 + 3.0 * u(rng)};
+    const double beta = (-5.0 + 60.0 * u(rng)) * kDeg;
+    const WingPrediction p = model.Predict(k, beta);
+    for (const WingStation& s : p.stations) {
+      const internal::InflowRoot ref = internal::SolveInflowAngle(k, s.chord_m, s.r_m, tip, beta);
+      ++stations;
+      ASSERT_EQ(s.loaded, ref.loaded) << "trial " << trial << " r " << s.r_m;
+      if (!ref.loaded) continue;
+      ++loaded;
+      EXPECT_NEAR(s.phi_rad, ref.phi_rad, 1e-12) << "trial " << trial << " r " << s.r_m;
+    }
+    const WingCoefficients<double> exact = model.Coefficients(k, beta);
+    const WingCoefficients<double> approx = model.ApproximateCoefficients(k, beta);
+    EXPECT_NEAR(approx.C_T, exact.C_T, 2e-2 * std::abs(exact.C_T) + 1e-12) << trial;
+    EXPECT_NEAR(approx.C_Q, exact.C_Q, 2e-2 * std::abs(exact.C_Q) + 1e-13) << trial;
+    if (exact.C_T > 0.0) errors.push_back(std::abs(approx.C_T / exact.C_T - 1.0));
+    EXPECT_NEAR(exact.C_T, p.C_T, 1e-15 * std::abs(p.C_T) + 1e-20);
+  }
+  EXPECT_GT(loaded, stations / 2);
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 1e-5);
 }
 
 TEST(RevolvingWingTest, TipLossVanishesAtTheTip) {

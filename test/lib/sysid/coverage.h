@@ -182,8 +182,8 @@ inline Trial MotorTrial(std::uint64_t seed) {
   }
   Trial trial;
   Result<MotorFit> fit = FitMotorConstants(points);
-  if (!fit.ok()) {
-    trial.failure = fit.status().ToString();
+  if (!fit.ok() || !fit->identification.identified()) {
+    trial.failure = fit.ok() ? fit->identification.reason : fit.status().ToString();
     return trial;
   }
   trial.ok = true;
@@ -205,8 +205,8 @@ inline Trial TareTrial(std::uint64_t seed) {
   }
   Trial trial;
   Result<PlatformDragFit> fit = FitPlatformDrag(points);
-  if (!fit.ok()) {
-    trial.failure = fit.status().ToString();
+  if (!fit.ok() || !fit->identification.identified()) {
+    trial.failure = fit.ok() ? fit->identification.reason : fit.status().ToString();
     return trial;
   }
   trial.ok = true;
@@ -270,8 +270,8 @@ inline Trial PropMotorTrial(std::uint64_t seed, bool with_omega) {
   options.spec = spec;
   Trial trial;
   Result<MotorPropellerFit> fit = FitMotorPropeller(points, motor, options);
-  if (!fit.ok()) {
-    trial.failure = fit.status().ToString();
+  if (!fit.ok() || !fit->identification.identified()) {
+    trial.failure = fit.ok() ? fit->identification.reason : fit.status().ToString();
     return trial;
   }
   trial.ok = true;
@@ -300,8 +300,8 @@ inline Trial PropDatabaseTrial(std::uint64_t seed, bool with_torque = true) {
     for (PropellerPoint& p : points) p.torque_N_m.reset();
   }
   Result<PropellerFit> fit = FitPropeller(points, options);
-  if (!fit.ok()) {
-    trial.failure = fit.status().ToString();
+  if (!fit.ok() || !fit->identification.identified()) {
+    trial.failure = fit.ok() ? fit->identification.reason : fit.status().ToString();
     return trial;
   }
   trial.ok = true;

@@ -124,6 +124,78 @@ TEST(LiftDragFitTest, NelderMeadCrossCheckAgrees) {
   EXPECT_NEAR(*obj, ceres->objective, 1e-12);
 }
 
+// The shipped-like coefficients on wings with a tenth of the chords: the
+// optimum sits on the upper bounds of C_L0, C_L1 and C_D1. Reported as not
+// identified, those three without SEs.
+TEST(LiftDragFitTest, EstimateOnItsBoundsIsNotIdentified) {
+  std::vector<models::WingGeometry> thin;
+  for (const models::WingGeometry& g : testing::PaperLikeWings()) {
+    std::vector<double> chord = g.chord_m();
+    for (double& c : chord) c *= 0.1;
+    thin.push_back(*models::WingGeometry::FromStations(g.name(), g.r_m(), chord));
+  }
+  Result<LiftDragFit> fit =
+      FitLiftDragCoefficients(testing::ToSysid(testing::SyntheticWingCoefficients(21)), thin);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  const Identification& id = fit->identification;
+  EXPECT_FALSE(id.identified());
+  EXPECT_TRUE(id.converged);
+  EXPECT_EQ(id.at_bounds, (std::vector<std::string>{"C_L0", "C_L1", "C_D1"}));
+  EXPECT_DOUBLE_EQ(fit->C_L1.value, kLiftDragUpper[1]);
+  EXPECT_TRUE(std::isnan(fit->C_L0.se) && std::isnan(fit->C_L1.se) && std::isnan(fit->C_D1.se));
+  EXPECT_GT(fit->C_D0.se, 0.0);
+  EXPECT_NE(id.reason.find("C_L1 = 5 (upper bound 5)"), std::string::npos) << id.reason;
+}
+
+// A good fit: identified, full rank, the covariance named, the data range
+// (pitches and the angles of attack the stations saw) recorded; with
+// ctcq standard errors the covariance says it used them.
+TEST(LiftDragFitTest, ReportsIdentificationCovarianceAndDataRange) {
+  auto configs = testing::ToSysid(testing::SyntheticWingCoefficients(21));
+  Result<LiftDragFit> fit = FitLiftDragCoefficients(configs, testing::PaperLikeWings());
+  ASSERT_TRUE(fit.ok());
+  const Identification& id = fit->identification;
+  EXPECT_TRUE(id.identified()) << id.reason;
+  EXPECT_EQ(id.rank, 4);
+  EXPECT_LT(id.condition_number, 1e3);
+  EXPECT_EQ(id.correlation.rows(), 4);
+  EXPECT_NE(id.covariance.find("no C_T_se, C_Q_se given"), std::string::npos);
+  ASSERT_EQ(fit->data_range.size(), 2u);
+  EXPECT_EQ(fit->data_range[0].quantity, "beta_deg");
+  EXPECT_DOUBLE_EQ(fit->data_range[0].min, 0.0);
+  EXPECT_DOUBLE_EQ(fit->data_range[0].max, 50.0);
+  EXPECT_EQ(fit->data_range[1].quantity, "alpha_deg");
+  EXPECT_GT(fit->data_range[1].max, 20.0);
+  EXPECT_LT(fit->data_range[1].max, 50.0);
+  // SEs from ctcq change the covariance, never the estimate.
+  for (auto& c : configs) {
+    c.C_T_se = 0.02 * fit->mean_C_T;
+    c.C_Q_se = 0.02 * fit->mean_C_Q * (c.pitch_rad > 0.5 ? 2.0 : 0.5);
+  }
+  Result<LiftDragFit> shaped = FitLiftDragCoefficients(configs, testing::PaperLikeWings());
+  ASSERT_TRUE(shaped.ok());
+  EXPECT_EQ(shaped->C_D1.value, fit->C_D1.value);
+  EXPECT_NE(shaped->C_D1.se, fit->C_D1.se);
+  EXPECT_NE(shaped->identification.covariance.find("shaped across configurations by their C_T_se"),
+            std::string::npos);
+}
+
+// The quadratures, grid and starts run on several threads; the answer is
+// the same on one.
+TEST(LiftDragFitTest, ResultDoesNotDependOnTheThreadCount) {
+  const auto configs = testing::ToSysid(testing::SyntheticWingCoefficients(23));
+  LiftDragFitOptions one, four;
+  one.threads = 1;
+  four.threads = 4;
+  Result<LiftDragFit> a = FitLiftDragCoefficients(configs, testing::PaperLikeWings(), one);
+  Result<LiftDragFit> b = FitLiftDragCoefficients(configs, testing::PaperLikeWings(), four);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->C_L0.value, b->C_L0.value);
+  EXPECT_EQ(a->C_D1.value, b->C_D1.value);
+  EXPECT_EQ(a->C_D1.se, b->C_D1.se);
+  EXPECT_EQ(a->objective, b->objective);
+}
+
 TEST(LiftDragFitTest, ErrorsAreSpecific) {
   const auto wings = testing::PaperLikeWings();
   auto configs = testing::ToSysid(testing::SyntheticWingCoefficients(1));
@@ -146,6 +218,10 @@ TEST(LiftDragFitTest, ErrorsAreSpecific) {
   auto steep = configs;
   steep[0].pitch_rad = 2.0;
   EXPECT_EQ(FitLiftDragCoefficients(steep, wings).status().code(), StatusCode::kOutOfRange);
+  auto negative_se = configs;
+  negative_se[2].C_T_se = -1e-7;
+  negative_se[2].C_Q_se = 1e-8;
+  EXPECT_EQ(FitLiftDragCoefficients(negative_se, wings).status().code(), StatusCode::kOutOfRange);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -214,6 +215,83 @@ TEST(PropellerFitTest, ConvertsUiucRows) {
   EXPECT_EQ(PropellerPointsFromUiuc({{100.0, -0.1, 0.1, 0.05}}, spec).status().code(), StatusCode::kOutOfRange);
   EXPECT_EQ(PropellerPointsFromUiuc({{100.0, NAN, 0.1, 0.05}}, spec).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(PropellerPointsFromUiuc({{100.0, 0.1, 0.1, 0.05}}, {0.0, 1.2}).status().code(), StatusCode::kOutOfRange);
+}
+
+// Static data only (v_s = 0, a thrust stand): thrust = ω² c1 (c2 − X(c1,
+// c2)) is one function of (c1, c2), so the Jacobian has rank 1. The fit
+// says so, gives c1 and c2 no SE, and reports k = c1 (c2 − X0) with the SE
+// of the least-squares slope of thrust on ω². With torque, rank 2 and
+// k_tau too. Seed 87, 87 points, a Crazyflie-sized rotor.
+TEST(PropellerFitTest, StaticDataPinOneCombinationNotC1AndC2) {
+  const models::PropellerSpec spec{0.0235, 1.204};
+  const models::PropellerCoefficients<double> truth{1.407e-7, 0.2121, 1e-10, 1.2};
+  std::mt19937_64 rng(87);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<PropellerPoint> pts;
+  double s4 = 0.0, st = 0.0;
+  for (int i = 0; i < 87; ++i) {
+    const double w = 500.0 + 2000.0 * i / 86.0;
+    pts.push_back({w, 0.0, models::PropellerThrustN(truth, w, 0.0, spec) + 2e-3 * n01(rng),
+                   models::PropellerTorqueNm(truth, w, 0.0, spec) + 1e-5 * n01(rng)});
+    s4 += w * w * w * w;
+    st += pts.back().thrust_N * w * w;
+  }
+  const double k = st / s4;
+  double ss = 0.0;
+  for (const auto& p : pts) ss += std::pow(p.thrust_N - k * p.omega_rad_per_s * p.omega_rad_per_s, 2);
+  const double k_se = std::sqrt(ss / 86.0 / s4);
+
+  PropellerFitOptions o;
+  o.spec = spec;
+  std::vector<PropellerPoint> thrust_only = pts;
+  for (auto& p : thrust_only) p.torque_N_m.reset();
+  Result<PropellerFit> fit = FitPropeller(thrust_only, o);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  const Identification& id = fit->identification;
+  EXPECT_FALSE(id.identified());
+  EXPECT_EQ(id.rank, 1);
+  EXPECT_EQ(id.not_identifiable, (std::vector<std::string>{"c1", "c2"}));
+  EXPECT_TRUE(std::isnan(fit->c1.se) && std::isnan(fit->c2.se));
+  ASSERT_EQ(id.pinned.size(), 1u);
+  EXPECT_EQ(id.pinned[0].name, "k");
+  EXPECT_NEAR(id.pinned[0].estimate.value, k, 1e-9 * k);
+  EXPECT_NEAR(id.pinned[0].estimate.se, k_se, 1e-3 * k_se);
+  EXPECT_LT(std::abs(id.pinned[0].estimate.value - 2.04633e-8), 3 * k_se);
+
+  Result<PropellerFit> both = FitPropeller(pts, o);
+  ASSERT_TRUE(both.ok());
+  EXPECT_EQ(both->identification.rank, 2);
+  ASSERT_EQ(both->identification.pinned.size(), 2u);
+  EXPECT_EQ(both->identification.pinned[1].name, "k_tau");
+  EXPECT_GT(both->identification.pinned[1].estimate.se, 0.0);
+  // With the free stream varied, the same propeller is identified.
+  Result<PropellerFit> moving = FitPropeller(testing::ToSysid(testing::SyntheticPropOmegaRows(9), false), PaperOptions());
+  ASSERT_TRUE(moving.ok());
+  EXPECT_TRUE(moving->identification.identified()) << moving->identification.reason;
+  EXPECT_EQ(moving->identification.rank, 2);
+  EXPECT_TRUE(moving->identification.pinned.empty());
+}
+
+// Motor-driven static data: the steady state sees k and k_tau only.
+TEST(MotorPropellerFitTest, StaticDataAreNotIdentified) {
+  auto pts = testing::ToSysid(testing::SyntheticPropRows(7), false);
+  std::vector<MotorPropellerPoint> static_only;
+  for (const auto& p : pts) {
+    if (p.v_s_m_per_s == 0.0) static_only.push_back(p);
+  }
+  ASSERT_GE(static_only.size(), 20u);
+  Result<MotorPropellerFit> fit = FitMotorPropeller(static_only, testing::PaperMotor(), PaperOptions());
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_FALSE(fit->identification.identified());
+  EXPECT_LT(fit->identification.rank, 4);
+  EXPECT_EQ(fit->identification.pinned.size(), 2u);
+  // The full design is identified, with its data range.
+  Result<MotorPropellerFit> full = FitMotorPropeller(pts, testing::PaperMotor(), PaperOptions());
+  ASSERT_TRUE(full.ok());
+  EXPECT_TRUE(full->identification.identified()) << full->identification.reason;
+  ASSERT_EQ(full->data_range.size(), 4u);
+  EXPECT_EQ(full->data_range[1].quantity, "v_s");
+  EXPECT_DOUBLE_EQ(full->data_range[1].max, 11.0);
 }
 
 TEST(PropellerFitTest, ErrorsAreSpecific) {
