@@ -6,4 +6,11 @@ samara_add_fuzzer(csv_model_json
   SOURCES fuzz_model_json.cc
     ${SAMARA_SOURCE_ROOT}/apps/samara/json_output.cc
     ${SAMARA_SOURCE_ROOT}/apps/samara/sysid_inputs.cc
-  LIBS samara::models samara::common nlohmann_json::nlohmann_json)
+  LIBS samara::sysid samara::models samara::common nlohmann_json::nlohmann_json)
+# The identification inputs with the CLI's checks and ranges, through the
+# fits (corpus test/fuzz/corpus/csv_sysid/).
+samara_add_fuzzer(csv_sysid
+  SOURCES fuzz_sysid_csv.cc
+    ${SAMARA_SOURCE_ROOT}/apps/samara/json_output.cc
+    ${SAMARA_SOURCE_ROOT}/apps/samara/sysid_inputs.cc
+  LIBS samara::sysid samara::models samara::common nlohmann_json::nlohmann_json)
