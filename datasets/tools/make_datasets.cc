@@ -76,12 +76,22 @@ void WriteWing(const std::string& dir, json* truth) {
   }
   Check(points.WriteFile(dir + "/points.csv"));
 
-  // Empirical coefficients of the 29 configurations (input of `sysid wing`).
-  samara::CsvWriter coeffs({"config", "wing", "beta_deg", "C_T", "C_Q"}, Header(fmt::format(
-      "C_T, C_Q of 29 configurations: model x (1 + 2 % noise) (seed {}).", kWingCoeffsSeed)));
+  // Empirical coefficients of the 29 configurations (input of `sysid wing`),
+  // with the standard deviation of their noise as C_T_se, C_Q_se (the
+  // columns `sysid ctcq --out` writes).
+  double mean_t = 0.0, mean_q = 0.0;
+  const auto model_coeffs = st::PaperLikeModelCoefficients();
+  for (const auto& r : model_coeffs) {
+    mean_t += r.C_T / model_coeffs.size();
+    mean_q += r.C_Q / model_coeffs.size();
+  }
+  samara::CsvWriter coeffs({"config", "wing", "beta_deg", "C_T", "C_T_se", "C_Q", "C_Q_se"},
+                           Header(fmt::format("C_T, C_Q of 29 configurations: model + N(0, 2 % of the "
+                                              "mean coefficient) (seed {}); C_T_se, C_Q_se that SD.",
+                                              kWingCoeffsSeed)));
   for (const st::WingCoefficientRow& row : st::SyntheticWingCoefficients(kWingCoeffsSeed)) {
     coeffs.Add(row.config).Add(row.wing).Add(row.beta_deg, kDigits).Add(row.C_T, kDigits);
-    coeffs.Add(row.C_Q, kDigits);
+    coeffs.Add(0.02 * mean_t, kDigits).Add(row.C_Q, kDigits).Add(0.02 * mean_q, kDigits);
     coeffs.EndRow();
   }
   Check(coeffs.WriteFile(dir + "/coeffs.csv"));
@@ -115,7 +125,7 @@ test/support/synthetic_bench.h and the forward model of lib/models
 | --- | --- | --- |
 | geometry.csv | `wing,r,chord`: stations of the six wings w1–w6 (AR 1.6–5.7) | `PaperLikeGeometryRows()` |
 | points.csv | `config,wing,beta_deg,omega,thrust,torque`: 29 configs × 5 speeds (2π…14π rad/s) × 3 repeats | `SyntheticWingPoints(seed {})`: model T, Q + N(0, 0.5 mN), N(0, 0.02 mN·m) |
-| coeffs.csv | `config,wing,beta_deg,C_T,C_Q` of the 29 configs | `SyntheticWingCoefficients(seed {})`: model × (1 + N(0, 2 %)) |
+| coeffs.csv | `config,wing,beta_deg,C_T,C_T_se,C_Q,C_Q_se` of the 29 configs | `SyntheticWingCoefficients(seed {})`: model + N(0, 2 % of the mean C_T, C_Q); C_T_se, C_Q_se that SD |
 
 Truth (PAPERLIKE.md): C_L0 = {}, C_L1 = {}, C_D0 = {}, C_D1 = {}.
 
