@@ -365,9 +365,6 @@ std::string IdentificationSummary(const sysid::Identification& id) {
   return text;
 }
 
-namespace {
-
-// The path of the first non-finite number in `value`, if any.
 std::optional<std::string> FirstNonFinite(const nlohmann::json& value, const std::string& path) {
   if (value.is_number_float() && !std::isfinite(value.get<double>())) return path;
   if (value.is_object()) {
@@ -381,8 +378,6 @@ std::optional<std::string> FirstNonFinite(const nlohmann::json& value, const std
   }
   return std::nullopt;
 }
-
-}  // namespace
 
 void FinishFit(nlohmann::json out, const sysid::Identification& id, const std::string& json_path,
                const std::string& source) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,10 @@ void DataRangeToJson(const std::vector<sysid::QuantityRange>& ranges, nlohmann::
 /// The summary's lines on the covariance, identifiability, pinned
 /// combinations and, when the fit did not identify, why.
 std::string IdentificationSummary(const sysid::Identification& id);
+
+/// The path ("configs[3].C_T_se") of the first non-finite number in
+/// `value`, if any.
+std::optional<std::string> FirstNonFinite(const nlohmann::json& value, const std::string& path = "");
 
 /// The end of every sysid command: checks that every number of `out` is
 /// finite (else the fit is marked not identified, naming the key), writes

@@ -209,11 +209,11 @@ void RunCtcq(const CtcqOptions& options) {
   } else {
     fmt::print("{}", outlier_text);
   }
-  fmt::print("  covariance: {}
-", all.covariance);
-  if (!all.identified()) fmt::print("  NOT IDENTIFIED: {}
-", all.reason);
-  if (!options.out.empty() && all.identified()) {
+  fmt::print("  covariance: {}\n", all.covariance);
+  if (!all.identified()) fmt::print("  NOT IDENTIFIED: {}\n", all.reason);
+  // The CSV carries the same numbers as the JSON: written only when every
+  // one of them is finite and the fits identified.
+  if (!options.out.empty() && all.identified() && !FirstNonFinite(out)) {
     WriteOutputOrThrow(options.out, csv.text());
     fmt::print("wrote {}\n", options.out);
   }
@@ -440,7 +440,8 @@ void SetupWing(CLI::App& sysid) {
       "wing", "lift/drag coefficients C_L0, C_L1, C_D0, C_D1 from the C_T, C_Q of many "
               "configurations (Eq. 21)");
   cmd->add_option("--coeffs", options->coeffs,
-                  "CSV with config,wing,beta_deg,C_T,C_Q (what `sysid ctcq --out` writes)")
+                  "CSV with config,wing,beta_deg,C_T,C_Q and optionally C_T_se,C_Q_se (what "
+                  "`sysid ctcq --out` writes; the SEs shape the reported covariance)")
       ->required();
   cmd->add_option("--geometry", options->geometry,
                   "CSV with wing,r,chord (m): stations of each wing, root to tip")
