@@ -141,15 +141,21 @@ InflowState Advance(InflowState st, double dphi) {
 // inside the shrinking bracket (bisection when a step would leave it). Once
 // a Newton step is below 1e-8 rad the state is advanced by it to first
 // order, which puts φ within ~1e-15 rad of the root (the reference's Brent
-// stops at 1e-13 rad).
+// stops at 1e-13 rad). With max_evaluations < 100, an estimate: the state
+// at the last of that many evaluations.
 std::optional<InflowState> RefineInflowRoot(double phi, double lo, double hi,
                                             const LiftDragCoefficients<double>& k, double chord,
                                             double r, double kappa, double sin_2beta,
-                                            double cos_2beta) {
+                                            double cos_2beta, int max_evaluations = 100) {
   constexpr double kLinearStep = 1e-8;
   constexpr double kTolerance = 1e-14;
-  for (int iter = 0; iter < 100; ++iter) {
+  for (int iter = 0; iter < max_evaluations; ++iter) {
     const InflowState st = EvaluateInflow(phi, k, chord, r, kappa, sin_2beta, cos_2beta);
+    if (iter + 1 == max_evaluations && max_evaluations < 100) {
+      // An estimate, not a converged root: the last evaluation as it is.
+      if (!std::isfinite(st.g) || !std::isfinite(st.dg_dphi)) return std::nullopt;
+      return st;
+    }
     if (!std::isfinite(st.g) || !std::isfinite(st.dg_dphi)) return std::nullopt;
     if (st.g == 0.0) return st;
     if (st.g > 0.0) {
@@ -264,7 +270,8 @@ Result<RevolvingWingModel> RevolvingWingModel::Create(const WingGeometry& geomet
 
 internal::StationSolution RevolvingWingModel::SolveStation(
     std::size_t k, const double* scan_lift, const LiftDragCoefficients<double>& coeffs,
-    double sin_2beta, double cos_2beta, bool exact) const {
+    double sin_2beta, double cos_2beta, bool exact,
+    const internal::StationSolution* hint) const {
   internal::StationSolution out;
   const double r = r_[k], c = chord_[k], kappa = kappa_[k];
   if (!(c > 0.0) || !(r < geometry_.r_tip_m())) return out;
@@ -280,19 +287,21 @@ internal::StationSolution RevolvingWingModel::SolveStation(
     if (!std::isfinite(g_hi)) return out;
     if (g_hi <= 0.0) {
       const int third = i < internal::kInflowScanSteps ? i + 1 : i - 2;
-      const double start = internal::InterpolatedRoot(scan.phi[i - 1], scan.phi[i], g_lo, g_hi,
-                                                      scan.phi[third], g_at(third));
+      // A previous root in this bracket is the better start near a
+      // converging fit; else inverse quadratic interpolation.
+      const bool hinted = hint != nullptr && hint->loaded && hint->state.phi > scan.phi[i - 1] &&
+                          hint->state.phi < scan.phi[i];
+      const double start = hinted ? hint->state.phi
+                                  : internal::InterpolatedRoot(scan.phi[i - 1], scan.phi[i], g_lo,
+                                                               g_hi, scan.phi[third], g_at(third));
       std::optional<internal::InflowState> st;
       if (exact) {
         st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
                                         sin_2beta, cos_2beta);
       } else {
-        // One Newton step from the interpolated start (kept in the bracket).
-        st = internal::EvaluateInflow(start, coeffs, c, r, kappa, sin_2beta, cos_2beta);
-        const double next = st->dg_dphi != 0.0 ? start - st->g / st->dg_dphi : start;
-        if (next > scan.phi[i - 1] && next < scan.phi[i]) {
-          st = internal::EvaluateInflow(next, coeffs, c, r, kappa, sin_2beta, cos_2beta);
-        }
+        // Two safeguarded Newton evaluations from the interpolated start.
+        st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
+                                        sin_2beta, cos_2beta, /*max_evaluations=*/2);
       }
       if (!st || !std::isfinite(st->g) || !(std::abs(st->dg_dphi) > 0.0) ||
           !std::isfinite(st->dg_dphi)) {
@@ -309,8 +318,8 @@ internal::StationSolution RevolvingWingModel::SolveStation(
 
 void RevolvingWingModel::SolveStations(const LiftDragCoefficients<double>& coeffs,
                                        double pitch_rad,
-                                       std::vector<internal::StationSolution>* out,
-                                       bool exact) const {
+                                       std::vector<internal::StationSolution>* out, bool exact,
+                                       const std::vector<internal::StationSolution>* hint) const {
   // u_i = C_L(β − φ_i) cos φ_i − C_D(β − φ_i) sin φ_i: shared by every station.
   const internal::ScanAngles& scan = internal::Scan();
   const double sin_2beta = std::sin(2.0 * pitch_rad), cos_2beta = std::cos(2.0 * pitch_rad);
@@ -322,9 +331,12 @@ void RevolvingWingModel::SolveStations(const LiftDragCoefficients<double>& coeff
     const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - cos_2a);
     lift[i] = cl * scan.cos_phi[i] - cd * scan.sin_phi[i];
   }
+  const bool use_hint = hint != nullptr && hint->size() == r_.size();
   out->resize(r_.size());
   for (std::size_t k = 0; k < r_.size(); ++k) {
-    (*out)[k] = SolveStation(k, lift, coeffs, sin_2beta, cos_2beta, exact);
+    const internal::StationSolution* h = use_hint ? &(*hint)[k] : nullptr;
+    const internal::StationSolution solved = SolveStation(k, lift, coeffs, sin_2beta, cos_2beta, exact, h);
+    (*out)[k] = solved;
   }
 }
 

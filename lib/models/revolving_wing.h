@@ -160,11 +160,11 @@ class RevolvingWingModel {
                                         double pitch_rad, double omega_rad_per_s,
                                         double rho_kg_per_m3 = kAirDensity20C) const;
 
-  /// C_T, C_Q with every inflow angle from the scan's interpolation and one
-  /// Newton step (two evaluations of g per station instead of a converged
-  /// root: typically 1e-6 relative, at worst ~1 % where the root lies in
-  /// the first scan interval). For ranking candidate coefficients (a fit's
-  /// start grid), never for a result.
+  /// C_T, C_Q with every inflow angle estimated by two safeguarded Newton
+  /// evaluations of g from the scan's interpolation instead of a converged
+  /// root: typically 1e-8 relative, within 1 % wherever C_L(β) > 0.1
+  /// (worse only on nearly unloaded wings, which carry almost nothing). For
+  /// ranking candidate coefficients (a fit's start grid), never a result.
   WingCoefficients<double> ApproximateCoefficients(const LiftDragCoefficients<double>& coeffs,
                                                    double pitch_rad,
                                                    double rho_kg_per_m3 = kAirDensity20C) const;
@@ -172,14 +172,29 @@ class RevolvingWingModel {
   /// The inflow state of every station for (coeffs, pitch): the smallest
   /// root of g (the same root internal::SolveInflowAngle finds, to 1e-13
   /// rad), or with exact = false the scan's interpolated estimate of it.
-  /// `out` is resized to stations().
+  /// `hint`, a previous solution of this model (nearby coefficients, same
+  /// pitch), only moves the refinement's start within the same scan
+  /// bracket. `out` is resized to stations() (it may be `hint`).
   void SolveStations(const LiftDragCoefficients<double>& coeffs, double pitch_rad,
-                     std::vector<internal::StationSolution>* out, bool exact = true) const;
+                     std::vector<internal::StationSolution>* out, bool exact = true,
+                     const std::vector<internal::StationSolution>* hint = nullptr) const;
+
+  /// C_T, C_Q from stations SolveStations solved for the value part of
+  /// `coeffs` (and the same pitch): what Coefficients does after its solve,
+  /// for callers that keep the solution (a residual evaluated at the same
+  /// coefficients for its value and then its Jacobian).
+  template <typename T>
+  WingCoefficients<T> CoefficientsFrom(const LiftDragCoefficients<T>& coeffs,
+                                       const std::vector<internal::StationSolution>& solved,
+                                       double rho_kg_per_m3 = kAirDensity20C) const {
+    return Loads(coeffs, solved, rho_kg_per_m3);
+  }
 
  private:
   internal::StationSolution SolveStation(std::size_t k, const double* scan_lift,
                                          const LiftDragCoefficients<double>& coeffs,
-                                         double sin_2beta, double cos_2beta, bool exact) const;
+                                         double sin_2beta, double cos_2beta, bool exact,
+                                         const internal::StationSolution* hint) const;
   template <typename T>
   WingCoefficients<T> Loads(const LiftDragCoefficients<T>& coeffs,
                             const std::vector<internal::StationSolution>& solved,

@@ -46,11 +46,26 @@ struct Problem {
 struct LiftDragResidual {
   const RevolvingWingModel* model;
   double pitch_rad, C_T, C_Q, inv_mean_T, inv_mean_Q, rho;
+  // The last inflow solve. Levenberg–Marquardt evaluates a point's value,
+  // then (once accepted) its Jacobian at the same θ, and its points come
+  // closer and closer: the same θ reuses the solve, a new one starts each
+  // station's refinement from its last root (the root itself is the same).
+  mutable std::array<double, 4> last{};
+  mutable std::vector<models::internal::StationSolution> solved;
 
   template <typename T>
   bool operator()(const T* theta, T* residual) const {
+    const std::array<double, 4> value = {models::internal::Value(theta[0]),
+                                         models::internal::Value(theta[1]),
+                                         models::internal::Value(theta[2]),
+                                         models::internal::Value(theta[3])};
+    if (solved.empty() || value != last) {
+      model->SolveStations({value[0], value[1], value[2], value[3]}, pitch_rad, &solved, true,
+                           solved.empty() ? nullptr : &solved);
+      last = value;
+    }
     const LiftDragCoefficients<T> k{theta[0], theta[1], theta[2], theta[3]};
-    const models::WingCoefficients<T> c = model->Coefficients(k, pitch_rad, rho);
+    const models::WingCoefficients<T> c = model->CoefficientsFrom(k, solved, rho);
     residual[0] = (c.C_T - C_T) * inv_mean_T;
     residual[1] = (c.C_Q - C_Q) * inv_mean_Q;
     return true;

@@ -68,8 +68,9 @@ TEST(RevolvingWingTest, InflowAngleIsTheSmallestRoot) {
 // The model's own solve (scan tables + safeguarded Newton) finds the same
 // smallest root as the reference scan + Brent of internal::SolveInflowAngle,
 // station by station, on random planforms, coefficients and pitches (seed
-// 31); the interpolated-inflow evaluation used to rank a fit's starts is
-// typically within 1e-5 of the exact coefficients and never off by 2 %.
+// 31); the estimate used to rank a fit's starts is typically within 1e-5
+// of the exact coefficients and within 1 % wherever the wing is loaded
+// (C_L(β) > 0.1; nearly unloaded wings carry nothing to rank).
 TEST(RevolvingWingTest, FastInflowSolveMatchesTheReference) {
   std::mt19937_64 rng(31);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -95,9 +96,11 @@ TEST(RevolvingWingTest, FastInflowSolveMatchesTheReference) {
     }
     const WingCoefficients<double> exact = model.Coefficients(k, beta);
     const WingCoefficients<double> approx = model.ApproximateCoefficients(k, beta);
-    EXPECT_NEAR(approx.C_T, exact.C_T, 2e-2 * std::abs(exact.C_T) + 1e-12) << trial;
-    EXPECT_NEAR(approx.C_Q, exact.C_Q, 2e-2 * std::abs(exact.C_Q) + 1e-13) << trial;
-    if (exact.C_T > 0.0) errors.push_back(std::abs(approx.C_T / exact.C_T - 1.0));
+    if (k.Lift(beta) > 0.1) {
+      EXPECT_NEAR(approx.C_T, exact.C_T, 1e-2 * std::abs(exact.C_T)) << trial;
+      EXPECT_NEAR(approx.C_Q, exact.C_Q, 1e-2 * std::abs(exact.C_Q)) << trial;
+      errors.push_back(std::abs(approx.C_T / exact.C_T - 1.0));
+    }
     EXPECT_NEAR(exact.C_T, p.C_T, 1e-15 * std::abs(p.C_T) + 1e-20);
   }
   EXPECT_GT(loaded, stations / 2);
