@@ -426,11 +426,18 @@ void ExtrapolationCheck::Finish(bool allow, nlohmann::json* out) const {
     throw CommandError{refusals_.front() + "; pass --extrapolate to compute it anyway",
                        kExitBadInput};
   }
+  if (ranges_.empty() && !source_.empty()) {
+    std::fprintf(stderr,
+                 "samara: warning: %s records no data_range (written by an older samara?): "
+                 "extrapolation is not checked\n",
+                 source_.c_str());
+  }
   for (const std::string& w : warnings_) std::fprintf(stderr, "samara: warning: %s\n", w.c_str());
   for (const std::string& r : refusals_) {
     std::fprintf(stderr, "samara: warning: %s (--extrapolate)\n", r.c_str());
   }
   (*out)["extrapolation"] = {{"margin", kExtrapolationMargin},
+                             {"data_range_known", !ranges_.empty()},
                              {"extrapolating", !warnings_.empty() || !refusals_.empty()},
                              {"checked", checked_}};
 }

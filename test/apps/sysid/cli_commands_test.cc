@@ -293,7 +293,9 @@ TEST_F(CliCommandsTest, ModelPropReproducesThePaperLikeStaticPoints) {
   for (const Row& row : {Row{"1.94", 1533.2, 62.9, 1.070}, Row{"2.75", 1932.1, 100.0, 1.700}}) {
     const CliRun run = Run({"model", "prop", "--prop", prop, "--u-m", row.u_m, "--v-s", "0",
                             "--json", dir_.File("s.json"), "--force"});
-    ExpectOk(run);
+    // A hand-written prop.json has no data_range: computed, with a warning.
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_NE(run.err.find("records no data_range"), std::string::npos) << run.err;
     const json s = ReadJson(dir_.File("s.json"));
     EXPECT_NEAR(s["omega"].get<double>(), row.omega, 0.5) << row.u_m;
     EXPECT_NEAR(s["thrust"].get<double>() * 1e3, row.thrust_mN, 0.1) << row.u_m;

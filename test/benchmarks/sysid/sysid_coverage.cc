@@ -53,6 +53,7 @@ std::vector<Family> Families() {
 std::vector<Trial> RunFamily(const Family& family, int truths, int threads) {
   std::vector<Trial> trials(truths);
   std::atomic<int> next{0}, done{0};
+  std::atomic<double> last_print{-1.0};
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (int k; (k = next++) < truths;) {
@@ -60,8 +61,12 @@ std::vector<Trial> RunFamily(const Family& family, int truths, int threads) {
       const int d = ++done;
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\r%s: %d/%d truths, ETA %.0f s   ", family.name.c_str(), d, truths,
-                   elapsed / d * (truths - d));
+      // A progress line with an ETA, refreshed at most five times a second.
+      if (elapsed - last_print.load() >= 0.2 || d == truths) {
+        last_print = elapsed;
+        std::fprintf(stderr, "\r%s: %d/%d truths, ETA %.0f s   ", family.name.c_str(), d,
+                     truths, elapsed / d * (truths - d));
+      }
     }
   };
   std::vector<std::thread> pool;
