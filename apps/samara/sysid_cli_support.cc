@@ -89,7 +89,7 @@ void HarmonizeNumberColumns(std::vector<std::vector<std::string>>* rows, std::si
     for (std::size_t r = 0; r < rows->size() && numeric; ++r) {
       if (col >= (*rows)[r].size()) continue;
       const std::string& text = (*rows)[r][col];
-      if (text.empty() || text == "-") continue;
+      if (text.empty() || text == "-" || text == "—") continue;  // "—": no value (an SE not determined)
       const std::optional<NumberCell> cell = ParseNumberCell(text);
       if (!cell) {
         numeric = false;
@@ -317,7 +317,11 @@ void IdentificationToJson(const sysid::Identification& id, const Eigen::MatrixXd
                                                         : json(nullptr)},
                                {"singular_values", id.singular_values},
                                {"correlation", std::move(correlation)}};
-  (*out)["covariance"] = {{"method", id.covariance}, {"order", id.parameters}, {"matrix", std::move(matrix)}};
+  // `covariance` stays the matrix it always was (lib/design reads it);
+  // which covariance it is goes beside it.
+  (*out)["covariance"] = std::move(matrix);
+  (*out)["covariance_order"] = id.parameters;
+  (*out)["covariance_method"] = id.covariance;
 }
 
 void DataRangeToJson(const std::vector<sysid::QuantityRange>& ranges, nlohmann::json* out) {

@@ -89,9 +89,9 @@ void EstimateJson(nlohmann::json* out, const std::string& name, const sysid::Est
 /// fit did not identify, for whatever reason), `solver_converged`, `reason`
 /// (null when identified), `at_bounds`, `not_identifiable`, `pinned`
 /// [{name, definition, meaning, unit, value, se}], `identifiability`
-/// {parameters, rank, condition_number, singular_values, correlation} and
-/// `covariance` {method, order, matrix} (null entries where not
-/// identifiable).
+/// {parameters, rank, condition_number, singular_values, correlation},
+/// `covariance` (the matrix, null entries where not identifiable),
+/// `covariance_order` and `covariance_method` (which covariance it is).
 void IdentificationToJson(const sysid::Identification& id, const Eigen::MatrixXd& covariance,
                           nlohmann::json* out);
 

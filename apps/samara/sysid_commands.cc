@@ -194,7 +194,7 @@ void RunCtcq(const CtcqOptions& options) {
   all.reason = fmt::format("{}", fmt::join(failures, "; "));
   out["converged"] = all.identified();
   out["reason"] = all.identified() ? json(nullptr) : json(all.reason);
-  out["covariance"] = {{"method", all.covariance}};
+  out["covariance_method"] = all.covariance;
   DataRangeToJson({sysid::RangeOf("omega", "rad/s", omega)}, &out);
 
   fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points, Counted(table.num_rows(), "point"),
@@ -330,7 +330,6 @@ void RunWing(const WingOptions& options) {
   out["mean_C_T"] = fit.mean_C_T;
   out["mean_C_Q"] = fit.mean_C_Q;
   IdentificationToJson(fit.identification, fit.covariance, &out);
-  out["covariance_order"] = {"C_L0", "C_L1", "C_D0", "C_D1"};
   DataRangeToJson(fit.data_range, &out);
   json predictions = json::array();
   json residual_C_T = json::array(), residual_C_Q = json::array();

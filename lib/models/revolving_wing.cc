@@ -244,7 +244,7 @@ int CachedConvergedNodesPerPanel(const WingGeometry& g) {
 }  // namespace
 
 Result<RevolvingWingModel> RevolvingWingModel::Create(const WingGeometry& geometry,
-                                                      int nodes_per_panel) {
+                                                      int nodes_per_panel, ScanTables tables) {
   SAMARA_RETURN_IF_ERROR(geometry.Validate());
   RevolvingWingModel m;
   m.geometry_ = geometry;
@@ -254,10 +254,11 @@ Result<RevolvingWingModel> RevolvingWingModel::Create(const WingGeometry& geomet
   const double r_tip = geometry.r_tip_m();
   const internal::ScanAngles& scan = internal::Scan();
   constexpr int kAngles = internal::kInflowScanSteps + 1;
+  for (double r : m.r_) m.kappa_.push_back(r > 0.0 ? (r_tip - r) / r : 0.0);
+  if (tables == ScanTables::kNo) return m;
   m.scan_momentum_.resize(m.r_.size() * kAngles);
   for (std::size_t k = 0; k < m.r_.size(); ++k) {
     const double r = m.r_[k];
-    m.kappa_.push_back(r > 0.0 ? (r_tip - r) / r : 0.0);
     for (int i = 0; i < kAngles; ++i) {
       double f = 1.0, df = 0.0;
       if (r > 0.0) internal::TipLossAndSlope(m.kappa_[k], scan.sin_phi[i], scan.cos_phi[i], &f, &df);
@@ -268,41 +269,54 @@ Result<RevolvingWingModel> RevolvingWingModel::Create(const WingGeometry& geomet
   return m;
 }
 
-internal::StationSolution RevolvingWingModel::SolveStation(
-    std::size_t k, const double* scan_lift, const LiftDragCoefficients<double>& coeffs,
-    double sin_2beta, double cos_2beta, bool exact,
-    const internal::StationSolution* hint) const {
-  internal::StationSolution out;
-  const double r = r_[k], c = chord_[k], kappa = kappa_[k];
-  if (!(c > 0.0) || !(r < geometry_.r_tip_m())) return out;
-  const internal::ScanAngles& scan = internal::Scan();
-  constexpr int kAngles = internal::kInflowScanSteps + 1;
-  // g at scan angle i: c u_i − 4π r F sin² φ_i.
-  const double* momentum = &scan_momentum_[k * kAngles];
-  auto g_at = [&](int i) { return c * scan_lift[i] - momentum[i]; };
+namespace internal {
+
+void ScanLift(const LiftDragCoefficients<double>& coeffs, double sin_2beta, double cos_2beta,
+              double* lift) {
+  const ScanAngles& scan = Scan();
+  for (int i = 0; i <= kInflowScanSteps; ++i) {
+    const double sin_2a = sin_2beta * scan.cos_2phi[i] - cos_2beta * scan.sin_2phi[i];
+    const double cos_2a = cos_2beta * scan.cos_2phi[i] + sin_2beta * scan.sin_2phi[i];
+    const double cl = coeffs.C_L0 + coeffs.C_L1 * sin_2a;
+    const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - cos_2a);
+    lift[i] = cl * scan.cos_phi[i] - cd * scan.sin_phi[i];
+  }
+}
+
+StationSolution SolveStationScan(const double* scan_lift, const double* momentum,
+                                 const LiftDragCoefficients<double>& coeffs, double c, double r,
+                                 double kappa, double r_tip, double sin_2beta, double cos_2beta,
+                                 bool exact, const StationSolution* hint) {
+  StationSolution out;
+  if (!(c > 0.0) || !(r < r_tip)) return out;
+  const ScanAngles& scan = Scan();
+  constexpr int kAngles = kInflowScanSteps + 1;
+  // g at scan angle i: c u_i − 4π r F sin² φ_i, the momentum term from the
+  // table when there is one.
+  auto g_at = [&](int i) {
+    if (momentum != nullptr) return c * scan_lift[i] - momentum[i];
+    double f = 1.0, df = 0.0;
+    if (r > 0.0) TipLossAndSlope(kappa, scan.sin_phi[i], scan.cos_phi[i], &f, &df);
+    return c * scan_lift[i] - 4.0 * std::numbers::pi * r * f * scan.sin_phi[i] * scan.sin_phi[i];
+  };
   double g_lo = g_at(0);
   if (!(g_lo > 0.0)) return out;  // the element does not lift: no load
   for (int i = 1; i < kAngles; ++i) {
     const double g_hi = g_at(i);
     if (!std::isfinite(g_hi)) return out;
     if (g_hi <= 0.0) {
-      const int third = i < internal::kInflowScanSteps ? i + 1 : i - 2;
+      const int third = i < kInflowScanSteps ? i + 1 : i - 2;
       // A previous root in this bracket is the better start near a
       // converging fit; else inverse quadratic interpolation.
       const bool hinted = hint != nullptr && hint->loaded && hint->state.phi > scan.phi[i - 1] &&
                           hint->state.phi < scan.phi[i];
       const double start = hinted ? hint->state.phi
-                                  : internal::InterpolatedRoot(scan.phi[i - 1], scan.phi[i], g_lo,
-                                                               g_hi, scan.phi[third], g_at(third));
-      std::optional<internal::InflowState> st;
-      if (exact) {
-        st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
-                                        sin_2beta, cos_2beta);
-      } else {
-        // Two safeguarded Newton evaluations from the interpolated start.
-        st = internal::RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa,
-                                        sin_2beta, cos_2beta, /*max_evaluations=*/2);
-      }
+                                  : InterpolatedRoot(scan.phi[i - 1], scan.phi[i], g_lo, g_hi,
+                                                     scan.phi[third], g_at(third));
+      // Exact: to the root; else two safeguarded Newton evaluations.
+      const std::optional<InflowState> st =
+          RefineInflowRoot(start, scan.phi[i - 1], scan.phi[i], coeffs, c, r, kappa, sin_2beta,
+                           cos_2beta, exact ? 100 : 2);
       if (!st || !std::isfinite(st->g) || !(std::abs(st->dg_dphi) > 0.0) ||
           !std::isfinite(st->dg_dphi)) {
         return out;
@@ -316,26 +330,54 @@ internal::StationSolution RevolvingWingModel::SolveStation(
   return out;
 }
 
+StationSolution SolveStationAlone(const LiftDragCoefficients<double>& coeffs, double chord,
+                                  double r, double r_tip, double pitch_rad) {
+  const double sin_2beta = std::sin(2.0 * pitch_rad), cos_2beta = std::cos(2.0 * pitch_rad);
+  double lift[kInflowScanSteps + 1];
+  ScanLift(coeffs, sin_2beta, cos_2beta, lift);
+  const double kappa = r > 0.0 ? (r_tip - r) / r : 0.0;
+  return SolveStationScan(lift, nullptr, coeffs, chord, r, kappa, r_tip, sin_2beta, cos_2beta,
+                          true, nullptr);
+}
+
+void StationLoads(const StationSolution& solved, const LiftDragCoefficients<double>& coeffs,
+                  double pitch_rad, double rho_kg_per_m3, WingStation* st) {
+  st->loaded = solved.loaded;
+  if (!solved.loaded) return;
+  const InflowState& in = solved.state;
+  const double s = in.sin_phi, co = in.cos_phi, r = st->r_m, c = st->chord_m;
+  const double cl = coeffs.C_L0 + coeffs.C_L1 * in.sin_2alpha;
+  const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - in.cos_2alpha);
+  const double four_pi_r_f = 4.0 * std::numbers::pi * r * in.tip_loss;
+  const double v = four_pi_r_f * r * s / (c * (cl * s + cd * co) + four_pi_r_f * s * co);
+  const double q = rho_kg_per_m3 * c * st->weight_m * v * v;
+  st->phi_rad = in.phi;
+  st->alpha_rad = pitch_rad - in.phi;
+  st->tip_loss = in.tip_loss;
+  st->v_over_omega_m = v;
+  st->dC_T = q * (cl * co - cd * s);
+  st->dC_Q = q * r * (cl * s + cd * co);
+}
+
+}  // namespace internal
+
 void RevolvingWingModel::SolveStations(const LiftDragCoefficients<double>& coeffs,
                                        double pitch_rad,
                                        std::vector<internal::StationSolution>* out, bool exact,
                                        const std::vector<internal::StationSolution>* hint) const {
   // u_i = C_L(β − φ_i) cos φ_i − C_D(β − φ_i) sin φ_i: shared by every station.
-  const internal::ScanAngles& scan = internal::Scan();
   const double sin_2beta = std::sin(2.0 * pitch_rad), cos_2beta = std::cos(2.0 * pitch_rad);
   double lift[internal::kInflowScanSteps + 1];
-  for (int i = 0; i <= internal::kInflowScanSteps; ++i) {
-    const double sin_2a = sin_2beta * scan.cos_2phi[i] - cos_2beta * scan.sin_2phi[i];
-    const double cos_2a = cos_2beta * scan.cos_2phi[i] + sin_2beta * scan.sin_2phi[i];
-    const double cl = coeffs.C_L0 + coeffs.C_L1 * sin_2a;
-    const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - cos_2a);
-    lift[i] = cl * scan.cos_phi[i] - cd * scan.sin_phi[i];
-  }
+  internal::ScanLift(coeffs, sin_2beta, cos_2beta, lift);
   const bool use_hint = hint != nullptr && hint->size() == r_.size();
   out->resize(r_.size());
   for (std::size_t k = 0; k < r_.size(); ++k) {
     const internal::StationSolution* h = use_hint ? &(*hint)[k] : nullptr;
-    const internal::StationSolution solved = SolveStation(k, lift, coeffs, sin_2beta, cos_2beta, exact, h);
+    constexpr int kAngles = internal::kInflowScanSteps + 1;
+    const double* momentum = scan_momentum_.empty() ? nullptr : &scan_momentum_[k * kAngles];
+    const internal::StationSolution solved =
+        internal::SolveStationScan(lift, momentum, coeffs, chord_[k], r_[k], kappa_[k],
+                                   geometry_.r_tip_m(), sin_2beta, cos_2beta, exact, h);
     (*out)[k] = solved;
   }
 }
@@ -357,25 +399,9 @@ WingPrediction RevolvingWingModel::Predict(const LiftDragCoefficients<double>& c
     st.r_m = r_[k];
     st.chord_m = chord_[k];
     st.weight_m = weight_[k];
-    st.loaded = solved[k].loaded;
-    if (st.loaded) {
-      const internal::InflowState& in = solved[k].state;
-      const double s = in.sin_phi, co = in.cos_phi;
-      const double cl = coeffs.C_L0 + coeffs.C_L1 * in.sin_2alpha;
-      const double cd = coeffs.C_D0 + coeffs.C_D1 * (1.0 - in.cos_2alpha);
-      const double four_pi_r_f = 4.0 * std::numbers::pi * r_[k] * in.tip_loss;
-      const double v =
-          four_pi_r_f * r_[k] * s / (chord_[k] * (cl * s + cd * co) + four_pi_r_f * s * co);
-      const double q = rho_kg_per_m3 * chord_[k] * weight_[k] * v * v;
-      st.phi_rad = in.phi;
-      st.alpha_rad = pitch_rad - in.phi;
-      st.tip_loss = in.tip_loss;
-      st.v_over_omega_m = v;
-      st.dC_T = q * (cl * co - cd * s);
-      st.dC_Q = q * r_[k] * (cl * s + cd * co);
-      out.C_T += st.dC_T;
-      out.C_Q += st.dC_Q;
-    }
+    internal::StationLoads(solved[k], coeffs, pitch_rad, rho_kg_per_m3, &st);
+    out.C_T += st.dC_T;
+    out.C_Q += st.dC_Q;
     out.stations.push_back(st);
   }
   return out;
@@ -406,7 +432,9 @@ int ConvergedNodesPerPanel(const WingGeometry& geometry, double rel_tol) {
     std::optional<WingCoefficients<double>>& slot = memo[k][check];
     if (!slot) {
       auto it = models.find(k);
-      if (it == models.end()) it = models.emplace(k, *RevolvingWingModel::Create(geometry, k)).first;
+      if (it == models.end()) {
+        it = models.emplace(k, *RevolvingWingModel::Create(geometry, k, RevolvingWingModel::ScanTables::kYes)).first;
+      }
       const auto& probe = kProbes[check / std::size(kPitchesDeg)];
       const double pitch = kPitchesDeg[check % std::size(kPitchesDeg)] * std::numbers::pi / 180.0;
       slot = it->second.Coefficients(probe, pitch);

@@ -125,6 +125,15 @@ double Value(const T& x) {
   }
 }
 
+// One station at any radius solved exactly as a model solves its own
+// (the same scan and refinement): lib/models/wing_station.
+StationSolution SolveStationAlone(const LiftDragCoefficients<double>& coeffs, double chord,
+                                  double r, double r_tip, double pitch_rad);
+// The state and loads of a solved station into `st` (r_m, chord_m and
+// weight_m set by the caller), as RevolvingWingModel::Predict fills them.
+void StationLoads(const StationSolution& solved, const LiftDragCoefficients<double>& coeffs,
+                  double pitch_rad, double rho_kg_per_m3, WingStation* st);
+
 }  // namespace internal
 
 /// A wing geometry with its quadrature precomputed (composite Gauss–Legendre
@@ -133,10 +142,18 @@ class RevolvingWingModel {
  public:
   RevolvingWingModel() = default;
 
+  /// Whether to tabulate the momentum term at the inflow scan's angles
+  /// (~50 evaluations of the tip loss per station, once): it makes each
+  /// later solve several times cheaper, so it pays from ~10 evaluations of
+  /// the model (a fit); a model evaluated once or twice (a design point)
+  /// is cheaper without. The results are the same either way.
+  enum class ScanTables { kNo, kYes };
+
   /// nodes_per_panel ≤ 0 picks ConvergedNodesPerPanel(geometry), computed
   /// once per planform per process.
   static Result<RevolvingWingModel> Create(const WingGeometry& geometry,
-                                           int nodes_per_panel = 0);
+                                           int nodes_per_panel = 0,
+                                           ScanTables tables = ScanTables::kNo);
 
   const WingGeometry& geometry() const { return geometry_; }
   int nodes_per_panel() const { return nodes_per_panel_; }
@@ -191,10 +208,6 @@ class RevolvingWingModel {
   }
 
  private:
-  internal::StationSolution SolveStation(std::size_t k, const double* scan_lift,
-                                         const LiftDragCoefficients<double>& coeffs,
-                                         double sin_2beta, double cos_2beta, bool exact,
-                                         const internal::StationSolution* hint) const;
   template <typename T>
   WingCoefficients<T> Loads(const LiftDragCoefficients<T>& coeffs,
                             const std::vector<internal::StationSolution>& solved,
@@ -209,7 +222,8 @@ class RevolvingWingModel {
   std::vector<double> kappa_;
   // Per station, 4π r F(r, φ_i) sin² φ_i at the kInflowScanSteps + 1 scan
   // angles (station-major): g(φ_i) = c u_i(θ, β) − table, with u_i linear
-  // in θ, so the scan costs one multiply-add per angle.
+  // in θ, so the scan costs one multiply-add per angle. Empty without
+  // ScanTables::kYes: the scan evaluates the term where it needs it.
   std::vector<double> scan_momentum_;
 };
 

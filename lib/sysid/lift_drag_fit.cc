@@ -73,7 +73,7 @@ struct LiftDragResidual {
 };
 
 LiftDragResidual ResidualOf(const Problem& p, std::size_t i) {
-  return {p.model[i], p.pitch[i], p.C_T[i], p.C_Q[i], p.inv_mean_T, p.inv_mean_Q, p.rho};
+  return {p.model[i], p.pitch[i], p.C_T[i], p.C_Q[i], p.inv_mean_T, p.inv_mean_Q, p.rho, {}, {}};
 }
 
 // Eq. 21; `approximate` ranks grid points with the scan-interpolated
@@ -215,7 +215,7 @@ Result<double> LiftDragObjective(const std::vector<WingConfiguration>& configs,
   // Shares the validation and normalization of the fit.
   std::map<std::string, RevolvingWingModel> by_wing;
   for (const auto& g : geometries) {
-    Result<RevolvingWingModel> m = RevolvingWingModel::Create(g);
+    Result<RevolvingWingModel> m = RevolvingWingModel::Create(g, 0, RevolvingWingModel::ScanTables::kYes);
     if (!m.ok()) return m.status();
     by_wing.emplace(g.name(), std::move(m).value());
   }
@@ -263,10 +263,11 @@ Result<LiftDragFit> FitLiftDragCoefficients(const std::vector<WingConfiguration>
   std::vector<std::optional<Result<RevolvingWingModel>>> built_full(geometries.size()),
       built_coarse(geometries.size());
   internal::ParallelFor(static_cast<int>(geometries.size()), options.threads, [&](int w) {
-    built_full[w] = RevolvingWingModel::Create(geometries[w], options.nodes_per_panel);
+    constexpr auto kTables = RevolvingWingModel::ScanTables::kYes;
+    built_full[w] = RevolvingWingModel::Create(geometries[w], options.nodes_per_panel, kTables);
     if (built_full[w]->ok()) {
       built_coarse[w] = RevolvingWingModel::Create(
-          geometries[w], std::min(kGridNodesPerPanel, (*built_full[w])->nodes_per_panel()));
+          geometries[w], std::min(kGridNodesPerPanel, (*built_full[w])->nodes_per_panel()), kTables);
     }
   });
   std::map<std::string, RevolvingWingModel> full, coarse;

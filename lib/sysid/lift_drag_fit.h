@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,6 +22,13 @@ namespace samara::sysid {
 
 /// One configuration's empirical coefficients (the `sysid wing` C.csv row).
 struct WingConfiguration {
+  WingConfiguration() = default;
+  WingConfiguration(std::string config_name, std::string wing_name, double pitch, double c_t,
+                    double c_q, std::optional<double> c_t_se = std::nullopt,
+                    std::optional<double> c_q_se = std::nullopt)
+      : config(std::move(config_name)), wing(std::move(wing_name)), pitch_rad(pitch), C_T(c_t),
+        C_Q(c_q), C_T_se(c_t_se), C_Q_se(c_q_se) {}
+
   std::string config;
   std::string wing;  ///< names a WingGeometry
   double pitch_rad = 0.0;

@@ -89,7 +89,8 @@ TEST_F(CliIdentificationTest, WingOnItsBoundsExitsNotIdentified) {
   EXPECT_TRUE(out["C_L0_se"].is_null());
   EXPECT_TRUE(out["C_D1_se"].is_null());
   EXPECT_TRUE(out["C_D0_se"].is_number());
-  EXPECT_TRUE(out["covariance"]["matrix"][0][0].is_null());
+  EXPECT_TRUE(out["covariance"][0][0].is_null());
+  EXPECT_TRUE(out["covariance"][2][2].is_number());
 }
 
 // Drag a tenth of the shipped one: C_D0 and C_D1 end on zero, where C_L/C_D
@@ -196,8 +197,10 @@ TEST_F(CliIdentificationTest, CtcqStandardErrorsShapeTheWingCovariance) {
   const json w = ReadJson(dir_.File("w.json"));
   EXPECT_EQ(w["converged"], true);
   EXPECT_TRUE(w["reason"].is_null());
-  EXPECT_NE(w["covariance"]["method"].get<std::string>().find("shaped across configurations by their C_T_se"),
+  EXPECT_NE(w["covariance_method"].get<std::string>().find("shaped across configurations by their C_T_se"),
             std::string::npos);
+  EXPECT_EQ(w["covariance"].size(), 4u);
+  EXPECT_EQ(w["covariance_order"], json({"C_L0", "C_L1", "C_D0", "C_D1"}));
   EXPECT_NE(wing.out.find("covariance: sandwich"), std::string::npos);
   EXPECT_EQ(w["identifiability"]["rank"], 4);
   EXPECT_DOUBLE_EQ(w["data_range"]["beta_deg"]["min"].get<double>(), 0.0);

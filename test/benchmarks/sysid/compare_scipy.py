@@ -17,6 +17,7 @@ standard library here; numpy and scipy only in the venv. Not run in CI.
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -26,10 +27,19 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def timed(cmd):
-    start = time.perf_counter()
+def cpu_children():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed(cmd, cpu=None):
+    """Wall seconds of `cmd` (and its CPU seconds appended to `cpu`)."""
+    start, cpu_start = time.perf_counter(), cpu_children()
     proc = subprocess.run(cmd, capture_output=True, text=True)
-    return time.perf_counter() - start, proc
+    wall = time.perf_counter() - start
+    if cpu is not None:
+        cpu.append(cpu_children() - cpu_start)
+    return wall, proc
 
 
 def main():
@@ -50,27 +60,29 @@ def main():
         print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
         ratios, samara_ms, scipy_s, worse = [], [], [], 0
         before_ms, before_ratios = [], []
+        cpu_ms, before_cpu_ms, scipy_cpu_s = [], [], []
         for k in range(args.count):
             d = os.path.join(tmp, "p%03d" % k)
             coeffs, geometry = os.path.join(d, "coeffs.csv"), os.path.join(d, "geometry.csv")
             out = os.path.join(d, "samara.json")
-            times, old_times = [], []
+            times, old_times, cpu, old_cpu, scipy_cpu = [], [], [], [], []
             for _ in range(args.runs):
                 if os.path.exists(out):
                     os.remove(out)
                 t, proc = timed([samara, "sysid", "wing", "--coeffs", coeffs, "--geometry", geometry,
-                                 "--json", out])
+                                 "--json", out], cpu)
                 if proc.returncode != 0:
                     sys.exit("samara failed on %s: %s" % (d, proc.stderr))
                 times.append(t)
                 if args.before:
                     t, proc = timed([args.before, "sysid", "wing", "--coeffs", coeffs, "--geometry",
-                                     geometry])
+                                     geometry], old_cpu)
                     if proc.returncode != 0:
                         sys.exit("the before binary failed on %s: %s" % (d, proc.stderr))
                     old_times.append(t)
             fit = json.load(open(out))
-            t_scipy, proc = timed([args.python, script, "--coeffs", coeffs, "--geometry", geometry])
+            t_scipy, proc = timed([args.python, script, "--coeffs", coeffs, "--geometry", geometry],
+                                  scipy_cpu)
             if proc.returncode != 0:
                 sys.exit("scipy script failed on %s: %s" % (d, proc.stderr))
             ref = json.loads(proc.stdout)
@@ -88,6 +100,9 @@ def main():
             if old_times:
                 before_ms.append(1e3 * old)
                 before_ratios.append(t_scipy / old)
+                before_cpu_ms.append(1e3 * statistics.median(old_cpu))
+            cpu_ms.append(1e3 * statistics.median(cpu))
+            scipy_cpu_s.append(scipy_cpu[0])
             print("| p%03d | %.1f | %.1f | %.2f | %.0f | %.0f | %.10g | %.10g |"
                   % (k, 1e3 * old, 1e3 * median, t_scipy, t_scipy / old, t_scipy / median, ours,
                      ref["objective"]))
@@ -102,6 +117,12 @@ def main():
             print("before: median %.1f ms (range %.1f-%.1f), ratio median %.0fx (range %.0f-%.0fx)"
                   % (statistics.median(before_ms), min(before_ms), max(before_ms),
                      statistics.median(before_ratios), min(before_ratios), max(before_ratios)))
+            print("CPU time (user + system, all threads): before median %.1f ms"
+                  % statistics.median(before_cpu_ms))
+        print("CPU time (user + system, all threads): samara median %.1f ms (range %.1f-%.1f), "
+              "scipy median %.2f s (range %.2f-%.2f)"
+              % (statistics.median(cpu_ms), min(cpu_ms), max(cpu_ms), statistics.median(scipy_cpu_s),
+                 min(scipy_cpu_s), max(scipy_cpu_s)))
         with open("/proc/loadavg") as f:
             print("load average during the run: %s" % " ".join(f.read().split()[:3]))
 

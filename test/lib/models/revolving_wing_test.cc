@@ -82,10 +82,19 @@ TEST(RevolvingWingTest, FastInflowSolveMatchesTheReference) {
         "w", {root, root + 0.5 * (tip - root), tip},
         {0.01 + 0.1 * u(rng), 0.01 + 0.1 * u(rng), 0.005 + 0.1 * u(rng)});
     const RevolvingWingModel model = *RevolvingWingModel::Create(g);
+    const RevolvingWingModel tabled =
+        *RevolvingWingModel::Create(g, model.nodes_per_panel(), RevolvingWingModel::ScanTables::kYes);
     const LiftDragCoefficients<double> k{-0.3 + 0.8 * u(rng), 0.3 + 3.0 * u(rng),
                                          0.005 + 0.3 * u(rng), 0.1 + 3.0 * u(rng)};
     const double beta = (-5.0 + 60.0 * u(rng)) * kDeg;
     const WingPrediction p = model.Predict(k, beta);
+    // With or without the scan tables, the same stations.
+    const WingPrediction pt = tabled.Predict(k, beta);
+    ASSERT_EQ(pt.stations.size(), p.stations.size());
+    for (std::size_t i = 0; i < p.stations.size(); ++i) {
+      EXPECT_EQ(pt.stations[i].loaded, p.stations[i].loaded);
+      EXPECT_NEAR(pt.stations[i].phi_rad, p.stations[i].phi_rad, 1e-13);
+    }
     for (const WingStation& s : p.stations) {
       const internal::InflowRoot ref = internal::SolveInflowAngle(k, s.chord_m, s.r_m, tip, beta);
       ++stations;
@@ -95,7 +104,7 @@ TEST(RevolvingWingTest, FastInflowSolveMatchesTheReference) {
       EXPECT_NEAR(s.phi_rad, ref.phi_rad, 1e-12) << "trial " << trial << " r " << s.r_m;
     }
     const WingCoefficients<double> exact = model.Coefficients(k, beta);
-    const WingCoefficients<double> approx = model.ApproximateCoefficients(k, beta);
+    const WingCoefficients<double> approx = tabled.ApproximateCoefficients(k, beta);
     if (k.Lift(beta) > 0.1) {
       EXPECT_NEAR(approx.C_T, exact.C_T, 1e-2 * std::abs(exact.C_T)) << trial;
       EXPECT_NEAR(approx.C_Q, exact.C_Q, 1e-2 * std::abs(exact.C_Q)) << trial;
