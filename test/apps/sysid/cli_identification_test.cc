@@ -126,6 +126,8 @@ TEST_F(CliIdentificationTest, CollinearMotorDataNameWhatIsNotIdentifiable) {
   ExpectOneLine(run, {"M.csv: not identified", "singular covariance (rank 1 of 2)",
                       "voltage and current are collinear"});
   const json out = ReadJson(dir_.File("m.json"));
+  EXPECT_EQ(out["converged"], false);
+  EXPECT_NE(out["reason"].get<std::string>().find("collinear"), std::string::npos);
   EXPECT_EQ(out["not_identifiable"], json({"k_m", "R_m"}));
   EXPECT_TRUE(out["k_m_se"].is_null());
   EXPECT_TRUE(out["R_m_se"].is_null());
@@ -176,6 +178,53 @@ TEST_F(CliIdentificationTest, StaticPropellerDataPinOnlyTheirThrustCoefficient) 
   EXPECT_EQ(out["pinned"][0]["name"], "k");
   EXPECT_NEAR(out["pinned"][0]["value"].get<double>(), k, 1e-9 * k);
   EXPECT_NEAR(out["pinned"][0]["se"].get<double>(), k_se, 1e-3 * k_se);
+}
+
+// The shipped motor-driven propeller points at v_s = 0 only (29 of them)
+// through `sysid prop --motor`: static data see thrust = k ω² and shaft
+// torque = k_tau ω², two combinations of the four parameters. Exit 3, the
+// JSON written with converged: false, the two pinned combinations with
+// their SEs, no SE for c1 … kappa_p; and `model prop` refuses the result.
+TEST_F(CliIdentificationTest, StaticMotorDrivenPropellerDataPinThrustAndTorqueCoefficients) {
+  CsvTable table = *CsvTable::ReadFile(kData + "/propeller/points.csv");
+  const auto u_m = *table.RequireColumn("u_m"), v_s = *table.RequireColumn("v_s"),
+             thrust = *table.RequireColumn("thrust");
+  std::string csv = "u_m,v_s,thrust\n";
+  int rows = 0;
+  for (std::size_t i = 0; i < u_m.size(); ++i) {
+    if (v_s[i] != 0.0) continue;
+    csv += fmt::format("{},0,{}\n", FormatCsvDouble(u_m[i]), FormatCsvDouble(thrust[i]));
+    ++rows;
+  }
+  ASSERT_GE(rows, 10);
+  const std::string prop = dir_.File("p.json");
+  const CliRun run = Run({"sysid", "prop", "--input", dir_.Write("S.csv", csv), "--motor",
+                          kData + "/propeller/motor.json", "--radius", "0.0235", "--json", prop});
+  EXPECT_EQ(run.exit_code, kExitNotIdentified) << run.out << run.err;
+  ExpectOneLine(run, {"S.csv: not identified", "the data do not determine c1, c2, c3, kappa_p",
+                      "they pin k = c1 (c2 - X0)", "they pin k_tau = c3 + r_p k kappa_p X0"});
+  EXPECT_NE(run.out.find("NOT IDENTIFIED"), std::string::npos) << run.out;
+  const json out = ReadJson(prop);
+  EXPECT_EQ(out["converged"], false);
+  EXPECT_NE(out["reason"].get<std::string>().find("singular covariance (rank 2 of 4)"),
+            std::string::npos)
+      << out["reason"];
+  EXPECT_EQ(out["not_identifiable"], json({"c1", "c2", "c3", "kappa_p"}));
+  for (const char* name : {"c1", "c2", "c3", "kappa_p"}) {
+    EXPECT_TRUE(out[std::string(name) + "_se"].is_null()) << name;
+  }
+  EXPECT_EQ(out["identifiability"]["rank"], 2);
+  ASSERT_EQ(out["pinned"].size(), 2u);
+  EXPECT_EQ(out["pinned"][0]["name"], "k");
+  EXPECT_EQ(out["pinned"][1]["name"], "k_tau");
+  for (const json& c : out["pinned"]) {
+    EXPECT_GT(c["value"].get<double>(), 0.0) << c;
+    EXPECT_GT(c["se"].get<double>(), 0.0) << c;
+    EXPECT_LT(c["se"].get<double>(), c["value"].get<double>()) << c;
+  }
+  const CliRun model = Run({"model", "prop", "--prop", prop, "--u-m", "2", "--v-s", "0"});
+  EXPECT_EQ(model.exit_code, 1) << model.err;
+  ExpectOneLine(model, {"did not identify (converged: false)"});
 }
 
 // `sysid ctcq --out` carries C_T_se, C_Q_se; `sysid wing` reads them and
@@ -283,10 +332,16 @@ TEST_F(CliIdentificationTest, ModelWingUsesTheFitAndItsRange) {
   EXPECT_DOUBLE_EQ(ReadJson(dir_.File("f.json"))["C_T"].get<double>(), in["C_T"].get<double>());
 
   const CliRun outside = Run({"model", "wing", "--geometry", geometry, "--wing", "w3",
-                              "--beta-deg", "58", "--lift-drag", wing_json});
+                              "--beta-deg", "58", "--lift-drag", wing_json, "--json",
+                              dir_.File("out.json")});
   EXPECT_EQ(outside.exit_code, 0) << outside.err;
   EXPECT_NE(outside.err.find("warning: beta_deg = 58 deg is outside the data"), std::string::npos)
       << outside.err;
+  const json o = ReadJson(dir_.File("out.json"));
+  EXPECT_EQ(o["extrapolation"]["extrapolating"], true);
+  EXPECT_EQ(o["extrapolation"]["checked"][0]["quantity"], "beta_deg");
+  EXPECT_EQ(o["extrapolation"]["checked"][0]["status"], "outside");
+  EXPECT_EQ(in["extrapolation"]["extrapolating"], false);
   const CliRun far = Run({"model", "wing", "--geometry", geometry, "--wing", "w3", "--beta-deg",
                           "75", "--lift-drag", wing_json});
   EXPECT_EQ(far.exit_code, 1);
