@@ -228,7 +228,21 @@ Result<double> JsonNumber(const nlohmann::json& o, const std::string& key,
   return v;
 }
 
+// A sysid result that says `converged: false` did not identify (issue 8):
+// its numbers are not parameters to design with. Older results without the
+// key are taken as they are.
+Status RefuseUnidentified(const nlohmann::json& o, const std::string& source) {
+  const auto it = o.find("converged");
+  if (it == o.end() || !it->is_boolean() || it->get<bool>()) return Status::Ok();
+  const auto reason = o.find("reason");
+  return InvalidArgumentError(fmt::format(
+      "{}: the fit did not identify (converged: false{}); the design needs identified parameters",
+      source,
+      reason != o.end() && reason->is_string() ? ": " + reason->get<std::string>() : ""));
+}
+
 Status WingFromJson(const nlohmann::json& o, const std::string& source, IdentifiedParameters* p) {
+  SAMARA_RETURN_IF_ERROR(RefuseUnidentified(o, source));
   const char* names[] = {"C_L0", "C_L1", "C_D0", "C_D1"};
   ParameterCovariance& cov = p->covariance;
   cov.block<4, 4>(0, 0).setZero();
@@ -285,6 +299,7 @@ Status WingFromJson(const nlohmann::json& o, const std::string& source, Identifi
 
 Status MotorFromJsonObject(const nlohmann::json& o, const std::string& source,
                            IdentifiedParameters* p) {
+  SAMARA_RETURN_IF_ERROR(RefuseUnidentified(o, source));
   for (int i : {4, 5}) {
     const std::string name(kParameterNames[i]);
     Result<double> v = JsonNumber(o, name, source, true);
@@ -303,6 +318,7 @@ Status MotorFromJsonObject(const nlohmann::json& o, const std::string& source,
 
 Status PropFromJsonObject(const nlohmann::json& o, const std::string& source,
                           IdentifiedParameters* p, bool take_motor) {
+  SAMARA_RETURN_IF_ERROR(RefuseUnidentified(o, source));
   for (int i = 6; i < 10; ++i) {
     const std::string name(kParameterNames[i]);
     if (!o.contains(name) && (i == 8 || i == 9)) {

@@ -134,6 +134,27 @@ TEST(SettingsTest, BadParameterFilesAreClearErrors) {
   st = ApplyIdentifiedJson(&s, "motor", dir.File("neg.json"));
   EXPECT_NE(st.message().find("'k_m' must be positive"), std::string::npos) << st.message();
   EXPECT_EQ(ApplyIdentifiedJson(&s, "motor", dir.File("none.json")).code(), StatusCode::kNotFound);
+  // A fit that did not identify is not a parameter set (every kind).
+  dir.Write("unidentified.json",
+            R"({"k_m": 1e-3, "k_m_se": null, "R_m": 0.9, "R_m_se": null, "converged": false,
+                "reason": "voltage and current are collinear"})");
+  st = ApplyIdentifiedJson(&s, "motor", dir.File("unidentified.json"));
+  EXPECT_NE(st.message().find("did not identify (converged: false: voltage and current are collinear)"),
+            std::string::npos)
+      << st.message();
+  dir.Write("unidentified_wing.json",
+            R"({"C_L0": 1.5, "C_L1": 5, "C_D0": 0.1, "C_D1": 6, "converged": false})");
+  st = ApplyIdentifiedJson(&s, "wing", dir.File("unidentified_wing.json"));
+  EXPECT_NE(st.message().find("did not identify (converged: false)"), std::string::npos)
+      << st.message();
+  dir.Write("unidentified_replay.json",
+            R"({"prop": {"c1": 6e-8, "c2": 0.5, "c3": 2e-10, "kappa_p": 1.2, "radius": 0.02,
+                         "converged": false}})");
+  st = ApplyIdentifiedJson(&s, "replay", dir.File("unidentified_replay.json"));
+  EXPECT_NE(st.message().find("(prop): the fit did not identify"), std::string::npos)
+      << st.message();
+  dir.Write("identified.json", R"({"k_m": 1e-3, "R_m": 0.9, "converged": true})");
+  EXPECT_TRUE(ApplyIdentifiedJson(&s, "motor", dir.File("identified.json")).ok());
   dir.Write("empty_replay.json", R"({"logs": []})");
   EXPECT_NE(
       ApplyIdentifiedJson(&s, "replay", dir.File("empty_replay.json")).message().find("holds no"),
