@@ -237,8 +237,7 @@ Status RefuseUnidentified(const nlohmann::json& o, const std::string& source) {
   const auto reason = o.find("reason");
   return InvalidArgumentError(fmt::format(
       "{}: the fit did not identify (converged: false{}); the design needs identified parameters",
-      source,
-      reason != o.end() && reason->is_string() ? ": " + reason->get<std::string>() : ""));
+      source, reason != o.end() && reason->is_string() ? ": " + reason->get<std::string>() : ""));
 }
 
 Status WingFromJson(const nlohmann::json& o, const std::string& source, IdentifiedParameters* p) {

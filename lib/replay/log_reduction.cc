@@ -171,6 +171,11 @@ Result<LogReduction> ReduceRecordedLog(const RecordedLog& log, const ReduceOptio
         return InvalidArgumentError(fmt::format("{}: k_d from the log's tare windows: {}", log.path,
                                                 fit.status().message()));
       }
+      if (!fit->identification.identified()) {
+        return InvalidArgumentError(
+            fmt::format("{}: k_d from the log's tare windows: not identified: {}", log.path,
+                        fit->identification.reason));
+      }
       out.k_d = PlatformDrag{fit->k_d.value, fit->k_d.se, fit->n,
                              fmt::format("{} tare windows of this log", fit->n)};
     }

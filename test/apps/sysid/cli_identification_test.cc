@@ -331,9 +331,8 @@ TEST_F(CliIdentificationTest, ModelWingUsesTheFitAndItsRange) {
   EXPECT_EQ(flags.exit_code, 0) << flags.err;
   EXPECT_DOUBLE_EQ(ReadJson(dir_.File("f.json"))["C_T"].get<double>(), in["C_T"].get<double>());
 
-  const CliRun outside = Run({"model", "wing", "--geometry", geometry, "--wing", "w3",
-                              "--beta-deg", "58", "--lift-drag", wing_json, "--json",
-                              dir_.File("out.json")});
+  const CliRun outside = Run({"model", "wing", "--geometry", geometry, "--wing", "w3", "--beta-deg",
+                              "58", "--lift-drag", wing_json, "--json", dir_.File("out.json")});
   EXPECT_EQ(outside.exit_code, 0) << outside.err;
   EXPECT_NE(outside.err.find("warning: beta_deg = 58 deg is outside the data"), std::string::npos)
       << outside.err;

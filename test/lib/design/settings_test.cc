@@ -139,8 +139,9 @@ TEST(SettingsTest, BadParameterFilesAreClearErrors) {
             R"({"k_m": 1e-3, "k_m_se": null, "R_m": 0.9, "R_m_se": null, "converged": false,
                 "reason": "voltage and current are collinear"})");
   st = ApplyIdentifiedJson(&s, "motor", dir.File("unidentified.json"));
-  EXPECT_NE(st.message().find("did not identify (converged: false: voltage and current are collinear)"),
-            std::string::npos)
+  EXPECT_NE(
+      st.message().find("did not identify (converged: false: voltage and current are collinear)"),
+      std::string::npos)
       << st.message();
   dir.Write("unidentified_wing.json",
             R"({"C_L0": 1.5, "C_L1": 5, "C_D0": 0.1, "C_D1": 6, "converged": false})");
