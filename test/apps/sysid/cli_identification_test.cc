@@ -199,7 +199,7 @@ TEST_F(CliIdentificationTest, StaticMotorDrivenPropellerDataPinThrustAndTorqueCo
   ASSERT_GE(rows, 10);
   const std::string prop = dir_.File("p.json");
   const CliRun run = Run({"sysid", "prop", "--input", dir_.Write("S.csv", csv), "--motor",
-                          kData + "/propeller/motor.json", "--radius", "0.0235", "--json", prop});
+                          kData + "/propeller/motor.json", "--radius", "0.02", "--json", prop});
   EXPECT_EQ(run.exit_code, kExitNotIdentified) << run.out << run.err;
   ExpectOneLine(run, {"S.csv: not identified", "the data do not determine c1, c2, c3, kappa_p",
                       "they pin k = c1 (c2 - X0)", "they pin k_tau = c3 + r_p k kappa_p X0"});
