@@ -10,7 +10,7 @@ packages=(
   libfmt-dev libgtest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libspdlog-dev libbenchmark-dev libpugixml-dev python3
   libcpp-httplib-dev libjs-chart.js libpng-dev chromium
-  gnuplot-nox
+  gnuplot-nox liblzma-dev xz-utils
 )
 missing=()
 for p in "${packages[@]}"; do

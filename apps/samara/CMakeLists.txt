@@ -9,7 +9,7 @@ target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSI
 target_precompile_headers(samara PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <toml++/toml.h> <fmt/format.h>)
 
 # Identification and forward models.
-target_sources(samara PRIVATE sysid_commands.cc model_commands.cc sysid_cli_support.cc sysid_inputs.cc json_output.cc)
+target_sources(samara PRIVATE sysid_commands.cc fit_json.cc model_commands.cc sysid_cli_support.cc sysid_inputs.cc json_output.cc)
 target_link_libraries(samara PRIVATE samara::sysid samara::models)
 # Instruments.
 target_sources(samara PRIVATE cal_command.cc)
@@ -27,7 +27,7 @@ target_link_libraries(samara PRIVATE samara::campaign)
 target_sources(samara PRIVATE log_commands.cc)
 target_link_libraries(samara PRIVATE samara::logger samara::log_export)
 # Reduction of recorded runs.
-target_sources(samara PRIVATE reduce_command.cc)
+target_sources(samara PRIVATE reduce_command.cc replay_command.cc replay_json.cc)
 target_link_libraries(samara PRIVATE samara::replay)
 # Live dashboard.
 target_sources(samara PRIVATE dashboard_command.cc)

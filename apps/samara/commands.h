@@ -26,5 +26,6 @@ void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
 void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
 void AddDesignCommand(CLI::App& app);  // design_command.cc: design
 void AddRunCommand(CLI::App& app);     // run_command.cc: run
+void AddReplayCommand(CLI::App& app);  // replay_command.cc: replay
 
 }  // namespace samara::cli

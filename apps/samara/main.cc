@@ -147,6 +147,7 @@ int main(int argc, char** argv) {
   samara::cli::AddDashboardCommand(app);
   samara::cli::AddDesignCommand(app);
   samara::cli::AddRunCommand(app);
+  samara::cli::AddReplayCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

@@ -19,6 +19,8 @@
 #include "drivers/runtime/campaign_console.h"
 #include "drivers/runtime/campaign_runner.h"
 #include "lib/campaign/plan.h"
+#include "lib/replay/pipeline.h"
+#include "lib/replay/replay_files.h"
 
 namespace samara::cli {
 namespace {
@@ -26,9 +28,36 @@ namespace {
 struct RunOptions {
   std::string plan_path, rig_path, out_dir, json_path, url;
   std::optional<double> time_scale;
-  bool yes = false, resume = false, allow_shared_url = false;
+  bool yes = false, resume = false, allow_shared_url = false, no_report = false;
   const CommandFiles* files = nullptr;  // --force, and the --json output
 };
+
+// report.html (and the replay's CSVs and figures) in DIR, by the replay
+// pipeline on DIR itself: the same code and files as `samara replay DIR
+// --out DIR`. The campaign is recorded whatever the report says, so a
+// report that cannot be made is a warning here, not the campaign's exit.
+void WriteCampaignReport(const RunOptions& o) {
+  auto inputs = replay::ListReplayInputs({o.out_dir});
+  Result<replay::ReplayResult> r =
+      inputs.ok() ? replay::Replay(*inputs) : Result<replay::ReplayResult>(inputs.status());
+  if (!r.ok()) {
+    std::fprintf(stderr, "samara run: no report: %s\n", r.status().message().c_str());
+    return;
+  }
+  replay::ReplayFilesOptions fo;
+  fo.existing = o.files->force() || o.resume ? ExistingOutput::kReplace : ExistingOutput::kRefuse;
+  fo.title = "samara run: " + o.plan_path;
+  fo.sources = {o.plan_path, o.rig_path, o.out_dir};
+  auto files = replay::WriteReplayFiles(*r, o.out_dir, fo);
+  if (!files.ok()) {
+    std::fprintf(stderr, "samara run: no report: %s\n", files.status().message().c_str());
+    return;
+  }
+  for (const std::string& w : files->warnings) std::fprintf(stderr, "samara run: %s\n", w.c_str());
+  for (const replay::NotIdentified& n : r->not_identified)
+    std::fprintf(stderr, "samara run: not identified: %s: %s\n", n.fit.c_str(), n.reason.c_str());
+  std::printf("report: %s/%s\n", o.out_dir.c_str(), replay::kReportFile);
+}
 
 void RunCampaign(const RunOptions& o) {
   StopSignals::Install();  // from here on every way of ending is a stop request
@@ -96,7 +125,10 @@ void RunCampaign(const RunOptions& o) {
     WriteOutputOrThrow(o.json_path, c.CampaignJson() + "\n");
   }
 
-  if (sum.status == "complete") return;
+  if (sum.status == "complete") {
+    if (!o.no_report) WriteCampaignReport(o);
+    return;
+  }
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.stopped_at_prompt) throw CommandError{sum.message, kExitInterrupted};
   const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
@@ -130,6 +162,9 @@ void AddRunCommand(CLI::App& app) {
                 "With --url: start even when another rig publishes there");
   cmd->add_option("--json", opts->json_path,
                   "Write the campaign summary (campaign.json's content) here too");
+  cmd->add_flag("--no-report", opts->no_report,
+                "Do not replay the complete campaign into DIR/report.html (and its CSVs and "
+                "figures) at the end");
   // --force (added here) also starts afresh over a DIR that holds a
   // campaign, replacing its logs atomically, run by run.
   CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});

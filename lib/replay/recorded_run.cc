@@ -1,5 +1,7 @@
 #include "lib/replay/recorded_run.h"
 
+#include <lzma.h>
+
 #include <fmt/format.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -14,6 +16,7 @@
 #include <map>
 
 #include "lcmtypes/channels.h"
+#include "lib/common/file_io.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
@@ -889,7 +892,60 @@ Result<RecordedLog> ReadRecordedLog(logio::EventLogReader* reader) {
   return collector.Finish(reader->name(), reader->stats());
 }
 
+namespace {
+
+// The whole of an xz-compressed file, decompressed (the recorded campaigns
+// of datasets/campaigns/ ship as NAME.lcm.xz).
+Result<std::string> ReadXz(const std::string& path) {
+  Result<std::string> packed = ReadFileToString(path);
+  if (!packed.ok()) return packed.status();
+  lzma_stream z = LZMA_STREAM_INIT;
+  if (lzma_stream_decoder(&z, UINT64_MAX, LZMA_CONCATENATED) != LZMA_OK)
+    return InternalError(path + ": cannot start the xz decoder");
+  std::string out;
+  z.next_in = reinterpret_cast<const uint8_t*>(packed->data());
+  z.avail_in = packed->size();
+  lzma_ret ret = LZMA_OK;
+  while (ret == LZMA_OK) {
+    const size_t had = out.size();
+    out.resize(had + std::max<size_t>(size_t{1} << 20, packed->size() * 2));
+    z.next_out = reinterpret_cast<uint8_t*>(out.data() + had);
+    z.avail_out = out.size() - had;
+    ret = lzma_code(&z, z.avail_in == 0 ? LZMA_FINISH : LZMA_RUN);
+    out.resize(out.size() - z.avail_out);
+  }
+  lzma_end(&z);
+  if (ret != LZMA_STREAM_END) {
+    return InvalidArgumentError(fmt::format(
+        "{}: not a complete xz stream ({}); decompress what is there with `xz -dc` and replay "
+        "that",
+        path, ret == LZMA_FORMAT_ERROR ? "not xz data" : "cut short or corrupt"));
+  }
+  return out;
+}
+
+}  // namespace
+
 Result<RecordedLog> ReadRecordedLog(const std::string& path) {
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".xz") == 0) {
+    Result<std::string> data = ReadXz(path);
+    if (!data.ok()) return data.status();
+    if (!data->empty() && (data->size() < 4 || static_cast<uint8_t>((*data)[0]) != 0xED ||
+                           static_cast<uint8_t>((*data)[1]) != 0xA1 ||
+                           static_cast<uint8_t>((*data)[2]) != 0xDA ||
+                           static_cast<uint8_t>((*data)[3]) != 0x01)) {
+      return InvalidArgumentError(
+          path + ": not an LCM event log (it does not start with an event's sync word)");
+    }
+    std::FILE* f = data->empty() ? std::tmpfile() : ::fmemopen(data->data(), data->size(), "rb");
+    if (f == nullptr) return InternalError(path + ": cannot read the decompressed log");
+    auto reader = logio::EventLogReader::FromStream(f, path);
+    Result<RecordedLog> log = ReadRecordedLog(reader.get());
+    reader.reset();
+    std::fclose(f);
+    if (log.ok()) log->bytes = data->size();
+    return log;
+  }
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     return InvalidArgumentError(path + ": is a directory, not an LCM event log");

@@ -115,6 +115,7 @@ Result<RigSettings> ParseRigSettings(std::string_view text, const std::string& s
                                : rig["sim"]["propeller"].as_table();
     if (p == nullptr) continue;
     RIG_ASSIGN(out.propeller_arm_m, Number(*p, "r_m", source, table));
+    if (!out.propeller_radius_m) RIG_ASSIGN(out.propeller_radius_m, Number(*p, "r_p", source, table));
     if (out.propeller_arm_m) break;
   }
   if (!out.propeller_arm_m && sim != nullptr &&

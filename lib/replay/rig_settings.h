@@ -27,6 +27,7 @@ struct RigSettings {
   // backend decides (a Net F/T streams at its own rate).
   reduction::StreamRates rates;
   std::optional<double> propeller_arm_m;  // [sim.propeller] r_m or [propeller] r_m
+  std::optional<double> propeller_radius_m;  // r_p of the same table
   int supply_channel = 1;                 // [experiment] supply_channel
   std::string experiment_kind;            // [experiment] kind, else the [sim] payload
 };

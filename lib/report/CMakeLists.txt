@@ -18,6 +18,7 @@ set(SAMARA_GNUPLOT_VERSION "${SAMARA_GNUPLOT_VERSION}" CACHE INTERNAL "its --ver
 
 add_library(samara_report
   figure.cc
+  fit_figures.cc
   html_page.cc
 )
 add_library(samara::report ALIAS samara_report)

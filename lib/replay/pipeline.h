@@ -1,0 +1,203 @@
+// The replay pipeline (issue 6, item 6; CLI.md "Campaigns and replay"):
+// campaign folders (their campaign.json) or single event logs → every run
+// reduced by the same code `samara reduce` and the campaign runner use
+// (ReadRecordedLog, ReduceRecordedLog) → per-kind points → every
+// identification the data allow (lib/sysid):
+//
+//   wing   C_T, C_Q per configuration (§2); with the wing geometry the
+//          logs' plan carries, {C_L0, C_L1, C_D0, C_D1} (§3, Eq. 21)
+//   tare   the platform drag k_d (§6); per campaign it is also the k_d
+//          that the same campaign's propeller runs are reduced with
+//   motor  k_m, R_m (§4)
+//   prop   {c1, c2, c3, κ_p} (§5): with the motor fit of the same replay
+//          (motor-driven, ω residuals too when the tachometer was logged),
+//          else from the measured ω alone (c1, c2)
+//   hil    counted, not identified here (`samara hil` reports its trials)
+//
+// and, for a simulated rig (its rig file in the log has a [sim] table),
+// the truth beside every estimate (sim_truth.h; C_T and C_Q through
+// lib/models). Knows logs through lib/replay's reader and the solvers
+// through lib/sysid; no LCM, no drivers. `samara replay` and `samara run`
+// (at the end of a complete campaign) both call Replay().
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lib/common/status.h"
+#include "lib/models/wing_geometry.h"
+#include "lib/reduction/kinds.h"
+#include "lib/replay/sim_truth.h"
+#include "lib/sysid/lift_drag_fit.h"
+#include "lib/sysid/motor_fit.h"
+#include "lib/sysid/platform_drag_fit.h"
+#include "lib/sysid/propeller_fit.h"
+#include "lib/sysid/thrust_torque_fit.h"
+
+namespace samara::replay {
+
+struct ReplayProgress {
+  size_t logs_done = 0, logs_total = 0;
+  uint64_t bytes_done = 0, bytes_total = 0;
+  std::string stage;  // "reading logs", "fitting lift/drag", …
+};
+
+struct ReplayOptions {
+  int jobs = 0;  // logs read at once; ≤ 0: the number of cores
+  // Called from the calling thread between stages and as logs finish.
+  std::function<void(const ReplayProgress&)> progress;
+};
+
+// One log of the replay (the JSON `logs` entry and the report's table).
+struct LogSummary {
+  std::string log;   // the path as given (a campaign's: DIR/NAME)
+  std::string kind;  // of its runs ("wing", "tare+prop", …), "" when unread
+  std::string config;
+  int64_t session_id = 0;
+  uint64_t messages = 0;  // events read
+  uint64_t bytes = 0;
+  // Messages lost: the recorder's drops (campaign.json) plus the sequence
+  // gaps of the load cell and power sensor inside the measurement windows.
+  uint64_t lost = 0;
+  size_t points = 0;  // operating points it gave
+  int windows = 0, complete = 0, incomplete = 0, unusable = 0;
+  std::vector<std::string> warnings;  // what was skipped and why
+  std::string error;                  // why it gave nothing ("" when used)
+  // Used, but damaged: cut mid-event (a crash mid-write) or corrupt
+  // stretches skipped; what was read is reduced ("" when intact).
+  std::string damage;
+};
+
+// Points of each kind, in the order of the logs, then runs, then windows;
+// `line` is the row's line in the matching CSV that WriteReplayFiles writes
+// (header on line 2 after one comment line).
+struct WingRow {
+  size_t log = 0;
+  std::string config, wing;
+  double beta_deg = 0.0;
+  int step = 0;
+  bool complete = true;
+  reduction::WingPoint point;
+};
+struct TareRow {
+  size_t log = 0;
+  std::string config;
+  int64_t session_id = 0;
+  int step = 0;
+  bool complete = true;
+  reduction::TarePoint point;
+};
+struct MotorRow {
+  size_t log = 0;
+  std::string config, load;
+  int step = 0;
+  bool complete = true;
+  reduction::MotorPoint point;
+};
+struct PropRow {
+  size_t log = 0;
+  std::string config;
+  int step = 0;
+  bool complete = true;
+  reduction::PropPoint point;
+};
+
+// An estimate beside the truth of a simulated rig.
+struct Compared {
+  std::string name;  // "C_L0", "k_m", "C_T w3_b20", …
+  std::string unit;
+  double value = 0.0, se = 0.0;
+  std::optional<double> truth;
+  // (value − truth) / se; nullopt without truth or a finite positive SE.
+  std::optional<double> error_in_se() const;
+};
+
+struct CtcqResult {
+  std::string config, wing;
+  double beta_deg = 0.0;
+  sysid::ThrustTorqueFit fit;
+  std::vector<size_t> rows;  // into ReplayResult::wing_points
+  std::optional<double> C_T_truth, C_Q_truth;
+};
+
+struct WingResult {
+  sysid::LiftDragFit fit;
+  std::vector<models::WingGeometry> geometries;  // of the configurations fitted
+  std::vector<sysid::WingConfiguration> configs;  // the fit's input (ctcq, with SEs)
+};
+
+struct PropResult {
+  bool motor_driven = false;  // true: `motor` used
+  std::optional<sysid::MotorPropellerFit> with_motor;
+  std::optional<sysid::PropellerFit> alone;
+  models::PropellerSpec spec;
+  std::string spec_source;
+  std::string motor_source;  // "the motor fit of this replay", "" when alone
+  double k_d = 0.0, k_d_se = 0.0;
+  std::string k_d_source;
+  const sysid::Identification& identification() const {
+    return with_motor ? with_motor->identification : alone->identification;
+  }
+};
+
+// A fit that ran and did not identify (the CLI exits 3 naming it).
+struct NotIdentified {
+  std::string fit;  // "ctcq w3_b20", "wing", "motor", "tare", "prop"
+  std::string reason;
+};
+
+struct ReplayResult {
+  std::vector<LogSummary> logs;
+  std::vector<std::string> notes;  // what could not be identified and why, and input problems
+  bool input_problems = false;     // some log or campaign entry could not be used
+  std::vector<WingRow> wing_points;
+  std::vector<TareRow> tare_points;
+  std::vector<MotorRow> motor_points;
+  std::vector<PropRow> prop_points;
+  int hil_trials = 0;  // HIL windows seen (reported by `samara hil`)
+
+  std::vector<CtcqResult> ctcq;
+  std::optional<WingResult> wing;
+  std::optional<sysid::PlatformDragFit> tare;
+  std::optional<sysid::MotorFit> motor;
+  std::optional<PropResult> prop;
+  std::vector<NotIdentified> not_identified;
+
+  // The simulated rigs' truth (the first one seen of each kind's rig), and
+  // whether the logs came from a simulated rig at all.
+  std::optional<SimTruth> wing_truth, tare_truth, motor_truth, prop_truth;
+  double rho_kg_per_m3 = 0.0;
+  std::string rho_source;
+
+  // Every estimate with its truth, in report order.
+  std::vector<Compared> Comparisons() const;
+  size_t PointCount() const {
+    return wing_points.size() + tare_points.size() + motor_points.size() + prop_points.size();
+  }
+};
+
+// The logs a command-line argument names: a campaign folder's logs (from
+// its campaign.json, in run order) or the file itself. kNotFound for a
+// path that does not exist; kInvalidArgument for a folder without
+// campaign.json or a campaign.json that does not parse.
+struct ReplayInput {
+  std::string path;
+  uint64_t recorder_lost = 0;  // campaign.json "lost"
+  std::string campaign_status; // "complete", … ("" for a single log)
+  std::string listed_by;       // "DIR/campaign.json" ("" for a single log)
+};
+Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>& args);
+
+// Reads, reduces and identifies. Errors only for what leaves nothing to
+// replay (no input; every log unusable: kInvalidArgument with each log's
+// reason, or kNotFound when the logs hold no measurement); a log that
+// cannot be used is a LogSummary::error and input_problems; a fit that
+// cannot run for want of data is a note; one that ran and did not
+// identify is in not_identified.
+Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs,
+                            const ReplayOptions& options = {});
+
+}  // namespace samara::replay
