@@ -60,6 +60,7 @@ Figure MeasuredVsPredictedFigure(std::string title, const std::string& quantity_
   f.x = Axis("predicted " + quantity_with_unit);
   f.y = Axis("measured " + quantity_with_unit);
   f.legend = "top left";
+  f.width_px = 800;
   f.series.emplace_back("points", predicted, measured, SeriesStyle::kPoints, kColors[0]);
   std::vector<double> both = predicted;
   both.insert(both.end(), measured.begin(), measured.end());
@@ -143,7 +144,8 @@ Figure AutocorrelationFigure(std::string title, const Whiteness& w) {
   f.title = std::move(title);
   f.x = Axis("lag (points)");
   f.y = Axis("autocorrelation (-)");
-  f.legend = "top right";
+  f.legend = "outside right top";
+  f.width_px = 900;
   // Impulses: a vertical segment per lag, separated by gaps.
   std::vector<double> x, y;
   for (size_t i = 0; i < w.lags.size(); ++i) {
