@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # The main job on the simulated bench, from a fresh Debian machine (as root):
 # installs the dependencies, builds, then
-#   1. records a wing test on the simulated bench: `samara log` listens while
-#      `samara drive datasets/rigs/sim_wing.toml` runs its schedule (rest and
-#      bias, five speeds 2π–14π rad/s with settle and 20 s measurement
-#      windows, spin-down, rest) faster than real time;
-#   2. exports the log to one CSV per channel;
-#   3. reduces the measurement windows to operating points and identifies
-#      C_T and C_Q, side by side with the model's prediction for the
-#      simulator's truth;
-#   4. runs every identification on the example datasets (datasets/sysid).
-# Everything it writes goes to OUT_DIR (default ./samara-demo).
+#   1. runs the paper's three campaigns through `samara run --time-scale 0
+#      --yes`, each recorded in-process (one LCM event log per run, nothing
+#      lost) and reported (DIR/report.html) at its end:
+#        - the full 29-configuration wing campaign (six wings, 0-50 deg,
+#          4-6 speeds, 3 repeats, 20 s windows; datasets/plans/wing_campaign.toml),
+#        - the tare + propeller campaign (datasets/plans/prop_campaign.toml),
+#        - the motor sweep (datasets/plans/motor_sweep.toml);
+#   2. replays the three together with `samara replay` and prints every
+#      identified parameter with its standard error beside the simulator's
+#      truth, and the messages lost (it fails unless that is 0).
+# Everything it writes goes to OUT_DIR (default ./samara-demo; ~2 GB of logs).
 #   scripts/demo.sh [OUT_DIR]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,60 +19,32 @@ out=$(mkdir -p "${1:-samara-demo}" && cd "${1:-samara-demo}" && pwd)
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 samara=$root/build/apps/samara/samara
-rig=$root/datasets/rigs/sim_wing.toml
-# Host-only multicast (ttl=0) on a port of its own, so the demo never
-# reaches the network nor mixes with a real rig on the default port.
-url="udpm://239.255.76.67:7675?ttl=0"
+SECONDS=0
 
-echo "== 1. simulated wing test: samara log + samara drive $rig"
-rm -f "$out/wing_run.lcm"
-"$samara" log --out "$out/wing_run.lcm" --url "$url" --rig "$rig" --status-s 60 \
-  >"$out/log_summary.txt" 2>"$out/log_stderr.txt" &
-logger=$!
-trap 'kill -INT $logger 2>/dev/null || true' EXIT
-sleep 0.5
-"$samara" drive "$rig" --url "$url" --time-scale 0
-sleep 0.5
-kill -INT "$logger"
-wait "$logger"
-trap - EXIT
-cat "$out/log_summary.txt"
+run_campaign() {  # NAME PLAN RIG
+  echo "== samara run $2 --rig $3"
+  # --force: a second demo into the same folder starts each campaign afresh.
+  "$samara" run "$root/datasets/plans/$2" --rig "$root/datasets/rigs/$3" --out "$out/$1" \
+    --time-scale 0 --yes --force 2>"$out/$1.stderr.txt" | tail -2
+}
+run_campaign wing wing_campaign.toml sim_wing.toml
+run_campaign prop prop_campaign.toml sim_prop.toml
+run_campaign motor motor_sweep.toml sim_motor.toml
 
 echo
-echo "== 2. samara export"
-rm -rf "$out/wing_run_csv"
-"$samara" export "$out/wing_run.lcm" --out "$out/wing_run_csv"
-
-echo
-echo "== 3. samara reduce + samara sysid ctcq"
-"$samara" reduce "$out/wing_run.lcm" --out "$out/wing_points.csv" --json "$out/wing_points.json"
-"$samara" sysid ctcq --points "$out/wing_points.csv" --out "$out/wing_coeffs.csv" \
-  --json "$out/wing_ctcq.json"
-# The truth the simulator ran on: the rig file's wing, pitch and
-# coefficients through the same forward model.
-python3 - "$rig" "$out/sim_wing_geometry.csv" <<'PY'
-import sys, tomllib
-rig = tomllib.load(open(sys.argv[1], "rb"))
-w = rig["sim"]["wing"]
-with open(sys.argv[2], "w") as f:
-    f.write("wing,r,chord\n")
-    for r, c in zip(w["r_m"], w["chord_m"]):
-        f.write(f"{w['name']},{r},{c}\n")
+echo "== samara replay wing prop motor"
+"$samara" replay "$out/wing" "$out/prop" "$out/motor" --out "$out/replay" \
+  --json "$out/replay.json" --force | grep -v '^  .*\.lcm: '
+python3 - "$out/replay.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+lost = sum(l["lost"] for l in j["logs"])
+msgs = sum(l["messages"] for l in j["logs"])
+print(f"\n{len(j['logs'])} logs, {msgs} messages, lost = {lost}")
+if lost != 0:
+    sys.exit("demo: messages were lost")
 PY
-sim_args=$(python3 - "$rig" <<'PY'
-import sys, tomllib
-s = tomllib.load(open(sys.argv[1], "rb"))["sim"]
-print(f"--wing {s['wing']['name']} --beta-deg {s['wing']['beta_deg']} --cl0 {s['C_L0']} "
-      f"--cl1 {s['C_L1']} --cd0 {s['C_D0']} --cd1 {s['C_D1']} --rho {s['rho']}")
-PY
-)
 echo
-echo "truth of the simulated bench (samara model wing on the rig file's wing):"
-# shellcheck disable=SC2086
-"$samara" model wing --geometry "$out/sim_wing_geometry.csv" $sim_args | head -4
-
-echo
-echo "== 4. every identification on the example datasets"
-"$root/scripts/demo-identification.sh" "$root/build" "$out/identification"
-echo
-echo "demo finished; results in $out"
+echo "reports: $out/wing/report.html $out/prop/report.html $out/motor/report.html"
+echo "         $out/replay/report.html (all three), JSON $out/replay.json"
+echo "demo finished in ${SECONDS} s (after the build); results in $out"

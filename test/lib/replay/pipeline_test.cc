@@ -1,0 +1,88 @@
+// lib/replay's pipeline on the shipped recorded campaigns: campaign folders
+// list their (compressed) logs, a propeller campaign is reduced with the k_d
+// of its own tare, every estimate carries its truth, and the replay files
+// refuse to replace what exists.
+#include "lib/replay/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/replay/replay_files.h"
+
+namespace samara::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Datasets(const std::string& rel) { return std::string(SAMARA_DATASETS_DIR) + "/" + rel; }
+
+TEST(ListReplayInputs, CampaignFolderListsItsCompressedLogsInRunOrder) {
+  auto in = ListReplayInputs({Datasets("campaigns/tare_prop")});
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  ASSERT_EQ(in->size(), 4u);
+  EXPECT_EQ(fs::path((*in)[0].path).filename(), "001_tare.lcm.xz");
+  EXPECT_EQ(fs::path((*in)[3].path).filename(), "004_u275.lcm.xz");
+  EXPECT_EQ((*in)[0].campaign_status, "complete");
+  EXPECT_NE((*in)[0].listed_by.find("campaign.json"), std::string::npos);
+  EXPECT_EQ(ListReplayInputs({Datasets("campaigns/nope")}).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(ListReplayInputs({Datasets("rigs")}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Replay, PropellerRunsUseTheirCampaignsTareAndTruthIsBesideEachEstimate) {
+  auto in = ListReplayInputs({Datasets("campaigns/tare_prop")});
+  ASSERT_TRUE(in.ok());
+  ReplayOptions options;
+  int calls = 0;
+  options.progress = [&calls](const ReplayProgress&) { ++calls; };
+  options.jobs = 2;
+  auto r = Replay(*in, options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_GT(calls, 0);
+  EXPECT_FALSE(r->input_problems);
+  EXPECT_EQ(r->tare_points.size(), 4u);
+  EXPECT_EQ(r->prop_points.size(), 12u);
+  ASSERT_TRUE(r->tare && r->prop);
+  EXPECT_NE(r->prop->k_d_source.find("tare of the same campaign"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r->prop->k_d, r->tare->k_d.value);
+  EXPECT_FALSE(r->prop->motor_driven);  // no motor sweep in this replay
+  EXPECT_DOUBLE_EQ(r->prop->spec.radius_m, 0.02);
+  for (const Compared& c : r->Comparisons()) {
+    ASSERT_TRUE(c.truth) << c.name;
+    ASSERT_TRUE(c.error_in_se()) << c.name;
+    EXPECT_LT(std::abs(*c.error_in_se()), 4.0) << c.name;
+  }
+  // Static points have v_s = 0; free-stream ones v_s = Ω r_m.
+  for (const PropRow& p : r->prop_points) {
+    if (p.config == "static") {
+      EXPECT_EQ(p.point.v_s_m_per_s, 0.0);
+    } else {
+      EXPECT_NEAR(p.point.v_s_m_per_s, p.point.turntable_rad_per_s.mean * 0.247, 1e-9);
+    }
+  }
+}
+
+TEST(WriteReplayFiles, RefusesToReplaceAnythingWithoutForce) {
+  auto in = ListReplayInputs({Datasets("campaigns/motor_sweep")});
+  ASSERT_TRUE(in.ok());
+  auto r = Replay(*in);
+  ASSERT_TRUE(r.ok());
+  char tmpl[] = "/tmp/samara_pipeline_XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  ReplayFilesOptions o;
+  o.figures = false;
+  std::ofstream(dir + "/estimates.csv") << "mine";
+  auto w = WriteReplayFiles(*r, dir, o);
+  EXPECT_EQ(w.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(fs::exists(dir + "/points_motor.csv"));  // nothing written before the check
+  o.existing = ExistingOutput::kReplace;
+  w = WriteReplayFiles(*r, dir, o);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_TRUE(fs::exists(dir + "/points_motor.csv"));
+  EXPECT_TRUE(fs::exists(dir + "/report.html"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace samara::replay
