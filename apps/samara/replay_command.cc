@@ -26,6 +26,7 @@ struct ReplayCliOptions {
   std::vector<std::string> inputs;
   std::string out_dir, json_path;
   int jobs = 0;
+  bool no_figures = false;
   const CommandFiles* files = nullptr;
 };
 
@@ -75,6 +76,7 @@ void RunReplay(const ReplayCliOptions& o) {
   const nlohmann::json json = ReplayJson(&r, o.out_dir);
   replay::ReplayFilesOptions fo;
   fo.existing = o.files->existing();
+  fo.figures = !o.no_figures;
   fo.title = "samara replay: " + fmt::format("{}", fmt::join(o.inputs, " "));
   fo.sources = o.inputs;
   auto files = replay::WriteReplayFiles(r, o.out_dir, fo);
@@ -121,6 +123,8 @@ void AddReplayCommand(CLI::App& app) {
   cmd->add_option("--json", opts->json_path, "write the results as JSON (CLI.md keys)");
   cmd->add_option("--jobs", opts->jobs, "logs read at once (default: the number of cores)")
       ->check(CLI::Range(1, 256));
+  cmd->add_flag("--no-figures", opts->no_figures,
+                "tables only in report.html (no gnuplot figures)");
   CommandFiles& files = DeclareFiles(cmd, {"inputs"}, {"--json"}, {"--out"});
   opts->files = &files;
   files.Run([opts] { RunReplay(*opts); });

@@ -285,6 +285,47 @@ TEST_F(ReplayCli, RunWritesTheReplayReportAtTheEnd) {
   EXPECT_EQ(ReadFile(Path("run/estimates.csv")), ReadFile(Path("rep/estimates.csv")));
 }
 
+// A fit that does not identify: exit 3 naming the fit and why, after
+// everything else is written (the JSON says converged: false). One voltage
+// on one load cannot separate k_m from R_m.
+TEST_F(ReplayCli, AFitThatDoesNotIdentifyExits3AfterWritingEverything) {
+  std::ofstream(Path("plan.toml")) << R"([campaign]
+name = "one_voltage"
+[[configs]]
+kind = "motor"
+loads = ["p100"]
+repeats = 3
+rest_s = 1.0
+end_rest_s = 1.0
+settle_s = 2.0
+measure_s = 4.0
+voltages_V = [1.5]
+[sim.loads.p100]
+c1 = 6.23e-8
+c2 = 0.535
+c3 = 2.32e-10
+kappa_p = 1.2
+r_p = 0.02
+)";
+  std::string text;
+  ASSERT_EQ(Samara({"run", Path("plan.toml"), "--rig", Datasets("campaigns/motor_sweep/rig.toml"),
+                    "--out", Path("run"), "--time-scale", "0", "--yes", "--no-report"},
+                   &text),
+            0)
+      << text;
+  EXPECT_EQ(Samara({"replay", Path("run"), "--out", Path("rep"), "--json", Path("rep.json")}, &text),
+            3);
+  EXPECT_NE(text.find("not identified (results written): motor: "), std::string::npos) << text;
+  const json j = json::parse(ReadFile(Path("rep.json")));
+  EXPECT_FALSE(j["motor"]["converged"].get<bool>());
+  EXPECT_FALSE(j["motor"]["reason"].get<std::string>().empty());
+  ASSERT_EQ(j["not_identified"].size(), 1u);
+  EXPECT_EQ(j["not_identified"][0]["fit"], "motor");
+  EXPECT_TRUE(fs::exists(Path("rep/report.html")));
+  EXPECT_NE(ReadFile(Path("rep/report.html")).find("NOT IDENTIFIED: motor"), std::string::npos);
+  EXPECT_TRUE(fs::exists(Path("rep/points_motor.csv")));
+}
+
 // Outputs are never replaced without --force; with it they are.
 TEST_F(ReplayCli, AnExistingOutputIsRefusedWithoutForce) {
   Replay({Datasets("campaigns/motor_sweep")}, "out");
