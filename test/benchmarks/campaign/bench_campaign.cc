@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     const std::string dir = (fs::path(out) / c.kind).string();
     const auto t0 = std::chrono::steady_clock::now();
     const int code = RunSamara({SAMARA_CLI_PATH, "run", c.plan, "--rig", c.rig, "--out", dir,
-                                "--time-scale", "0", "--yes"});
+                                "--time-scale", "0", "--yes", "--no-report"});
     const double process_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (code != 0) {
