@@ -29,40 +29,48 @@ fi
 logs=("$dir"/*.lcm)
 bytes=$(cat "${logs[@]}" | wc -c)
 cat "${logs[@]}" >/dev/null  # into the page cache
-best() {  # best wall time of 5 runs of "$@", s
+best() {  # "wall cpu": the least wall and CPU (user + sys) time of 5 runs of "$@", s
   python3 - "$@" <<'PY'
-import subprocess, sys, time
-t = []
+import resource, subprocess, sys, time
+wall, cpu = [], []
 for _ in range(5):
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     s = time.perf_counter()
     subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    t.append(time.perf_counter() - s)
-print(f"{min(t):.4f}")
+    wall.append(time.perf_counter() - s)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+print(f"{min(wall):.4f} {min(cpu):.4f}")
 PY
 }
 out=$(mktemp -d)
-t_cat=$(best sh -c 'cat "$@" >/dev/null' cat "${logs[@]}")
-t_replay=$(best "$samara" replay "$dir" --out "$out/r" --force --no-figures)
-t_replay1=$(best "$samara" replay "$dir" --out "$out/r" --force --no-figures --jobs 1)
+read -r w_cat c_cat < <(best sh -c 'cat "$@" >/dev/null' cat "${logs[@]}")
+read -r w_rep c_rep < <(best "$samara" replay "$dir" --out "$out/r" --force --no-figures)
+read -r w_rep1 c_rep1 < <(best "$samara" replay "$dir" --out "$out/r" --force --no-figures --jobs 1)
 mb=$(python3 -c "print(f'{$bytes/1e6:.1f}')")
-echo "campaign $dir: ${#logs[@]} logs, $mb MB"
-python3 - "$bytes" "$t_cat" "$t_replay" "$t_replay1" <<'PY'
+echo "campaign $dir: ${#logs[@]} logs, $mb MB, from the page cache; load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "  (wall and CPU time, the least of 5 runs; on a shared machine CPU time is the steadier)"
+python3 - "$bytes" "$w_cat" "$c_cat" "$w_rep" "$c_rep" "$w_rep1" "$c_rep1" <<'PY'
 import sys
-b, cat, rep, rep1 = int(sys.argv[1]), *map(float, sys.argv[2:])
-print(f"  cat > /dev/null          {cat*1e3:8.1f} ms  {b/cat/1e9:6.2f} GB/s")
-print(f"  samara replay (jobs = cores) {rep*1e3:8.1f} ms  {b/rep/1e9:6.2f} GB/s  {cat/rep*100:5.1f} % of cat")
-print(f"  samara replay --jobs 1   {rep1*1e3:8.1f} ms  {b/rep1/1e9:6.2f} GB/s  {cat/rep1*100:5.1f} % of cat")
+b = int(sys.argv[1])
+wc, cc, wr, cr, wr1, cr1 = map(float, sys.argv[2:])
+def line(name, w, c):
+    extra = "" if name.startswith("cat") else f"  {wc/w*100:5.1f} % of cat's speed (wall), {cc/c*100:5.1f} % (CPU)"
+    print(f"  {name:30s} {w*1e3:8.1f} ms wall {c*1e3:8.1f} ms CPU  {b/w/1e9:5.2f} GB/s{extra}")
+line("cat > /dev/null", wc, cc)
+line("samara replay (jobs = cores)", wr, cr)
+line("samara replay --jobs 1", wr1, cr1)
 PY
 py=${PYTHON:-python3}
 if "$py" -c "import lcm" 2>/dev/null; then
   lcm_gen=$(grep -m1 '^LCM_GEN_EXECUTABLE:' "$build/CMakeCache.txt" | cut -d= -f2)
   "$lcm_gen" --python --ppath "$out/gen" lcmtypes/force_torque_t.lcm >/dev/null
-  read -r events decoded secs < <("$py" test/benchmarks/replay/python_decode.py "$out/gen" "${logs[@]}")
-  python3 - "$secs" "$t_replay" "$events" "$decoded" <<'PY'
+  read -r w_py c_py < <(best "$py" test/benchmarks/replay/python_decode.py "$out/gen" "${logs[@]}")
+  python3 - "$w_py" "$c_py" "$w_rep" "$c_rep" <<'PY'
 import sys
-py, rep = float(sys.argv[1]), float(sys.argv[2])
-print(f"  Python lcm.EventLog loop {py*1e3:8.1f} ms  ({sys.argv[3]} events, {sys.argv[4]} SAMARA_FT decoded); "
-      f"samara replay is {py/rep:.0f}x faster")
+wp, cp, wr, cr = map(float, sys.argv[1:])
+print(f"  {'Python lcm.EventLog loop':30s} {wp*1e3:8.1f} ms wall {cp*1e3:8.1f} ms CPU  "
+      f"(decodes only SAMARA_FT); samara replay {wp/wr:.0f}x faster (wall), {cp/cr:.0f}x (CPU)")
 PY
 else
   echo "  Python comparison skipped: $py has no lcm module (set PYTHON to an interpreter with python3-lcm)"

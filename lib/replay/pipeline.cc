@@ -73,6 +73,7 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
       if (!fs::exists(in.path, ec) && fs::exists(in.path + ".xz", ec)) in.path += ".xz";
       if (r.contains("lost") && r["lost"].is_number_unsigned()) in.recorder_lost = r["lost"];
       in.campaign_status = status;
+      if (r.contains("kind") && r["kind"].is_string()) in.kind = r["kind"];
       in.listed_by = json_path;
       out.push_back(std::move(in));
       ++i;
@@ -547,10 +548,14 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
   if (options.progress) options.progress(progress);
 
   std::vector<LogOutcome> outcomes(inputs.size());
-  std::vector<size_t> all(inputs.size());
-  for (size_t i = 0; i < inputs.size(); ++i) all[i] = i;
+  // Logs a campaign.json lists as propeller runs wait for their tare (read
+  // once, after it); any other log is read first, and one that turns out to
+  // hold propeller runs without its k_d is read again after the tares.
+  std::vector<size_t> first, listed_prop;
+  for (size_t i = 0; i < inputs.size(); ++i) (inputs[i].kind == "prop" ? listed_prop : first).push_back(i);
   std::vector<std::optional<double>> no_k_d(inputs.size());
-  ProcessAll(inputs, all, no_k_d, true, jobs, options, &progress, &outcomes);
+  ProcessAll(inputs, first, no_k_d, true, jobs, options, &progress, &outcomes);
+  for (size_t i : listed_prop) outcomes[i].deferred = true;
 
   // Propeller runs: k_d from the tare of their own campaign (session).
   std::vector<size_t> deferred;
@@ -572,12 +577,27 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
                          fmt::format("the tare of the same campaign ({} points)", fit->n)};
       }
     }
+    // A log listed as a prop run but not read yet: its session is that of
+    // the campaign it was listed with (one campaign.json, one session).
+    std::map<std::string, int64_t> session_of_listing;
+    for (size_t i = 0; i < outcomes.size(); ++i) {
+      if (!inputs[i].listed_by.empty() && outcomes[i].summary.session_id != 0)
+        session_of_listing.try_emplace(inputs[i].listed_by, outcomes[i].summary.session_id);
+    }
+    size_t reread = 0;
     for (size_t i : deferred) {
-      auto it = drag.find(outcomes[i].summary.session_id);
+      int64_t session = outcomes[i].summary.session_id;
+      if (session == 0) {
+        auto s = session_of_listing.find(inputs[i].listed_by);
+        if (s != session_of_listing.end()) session = s->second;
+      } else {
+        ++reread;
+      }
+      auto it = drag.find(session);
       if (it != drag.end()) k_d[i] = it->second.k_d_N_m_s2;
       outcomes[i] = LogOutcome{};
     }
-    progress.logs_done -= deferred.size();
+    progress.logs_done -= reread;
     progress.stage = "reducing propeller runs";
     ProcessAll(inputs, deferred, k_d, false, jobs, options, &progress, &outcomes);
     for (size_t i : deferred) {

@@ -188,6 +188,7 @@ struct ReplayInput {
   uint64_t recorder_lost = 0;  // campaign.json "lost"
   std::string campaign_status; // "complete", … ("" for a single log)
   std::string listed_by;       // "DIR/campaign.json" ("" for a single log)
+  std::string kind;            // campaign.json "kind" ("" for a single log)
 };
 Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>& args);
 
