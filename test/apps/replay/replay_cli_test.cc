@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -382,6 +383,29 @@ TEST_F(ReplayCli, BadInputGetsOneLineAndANonZeroExit) {
   EXPECT_EQ(Samara({"replay", bare, "--out", Path("o4")}, &text), 1);
   EXPECT_NE(text.find("no rig file"), std::string::npos) << text;
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  // Two sessions interleaved in one log (two rigs on one URL): refused.
+  {
+    std::vector<samara::logio::LogEvent> events;
+    for (const std::string& xz : {Datasets("campaigns/wing_w3/001_w3_b10.lcm.xz"),
+                                  Datasets("campaigns/motor_sweep/001_motor_p080.lcm.xz")}) {
+      const std::string raw = Path("part.lcm");
+      ASSERT_EQ(std::system(fmt::format(XZ_PATH " -dc '{}' > '{}'", xz, raw).c_str()), 0);
+      auto reader = samara::logio::EventLogReader::Open(raw);
+      ASSERT_TRUE(reader.ok());
+      samara::logio::LogEvent e;
+      while (*(*reader)->Next(&e)) events.push_back(e);
+    }
+    std::stable_sort(events.begin(), events.end(),
+                     [](const auto& a, const auto& b) { return a.timestamp_us < b.timestamp_us; });
+    auto writer = samara::logio::EventLogWriter::Create(Path("two.lcm"), true);
+    ASSERT_TRUE(writer.ok());
+    for (const auto& e : events)
+      (void)(*writer)->Write(e.channel, e.timestamp_us, e.data.data(), e.data.size());
+    writer->reset();
+    EXPECT_EQ(Samara({"replay", Path("two.lcm"), "--out", Path("o7")}, &text), 1);
+    EXPECT_NE(text.find("session"), std::string::npos) << text;
+    EXPECT_FALSE(fs::exists(Path("o7/report.html")));
+  }
   // A log cut mid-event: what is there is reduced and written, and the
   // exit says the input was damaged.
   const std::string cut = RewriteLog(Datasets("campaigns/wing_w3/002_w3_b20.lcm.xz"),
