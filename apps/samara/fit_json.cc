@@ -13,7 +13,6 @@ std::string LiftDragMethodName(sysid::LiftDragMethod method) {
   return method == sysid::LiftDragMethod::kCeres ? "ceres" : "nelder-mead";
 }
 
-
 json CtcqConfigJson(const std::string& config, const std::string& wing, double beta_deg,
                     const sysid::ThrustTorqueFit& fit, const std::vector<int>& lines,
                     const std::string& source) {
@@ -89,13 +88,11 @@ json LiftDragFitJson(const sysid::LiftDragFit& fit, const std::vector<int>& line
   objectives[method_name] = fit.objective;
   if (fit.cross_check) {
     const sysid::LiftDragCrossCheck& x = *fit.cross_check;
-    out["cross_check"] = {{"method", x.description},
-                          {"method_name", LiftDragMethodName(x.method)},
-                          {"objective", x.objective},
-                          {"C_L0", x.coefficients.C_L0},
-                          {"C_L1", x.coefficients.C_L1},
-                          {"C_D0", x.coefficients.C_D0},
-                          {"C_D1", x.coefficients.C_D1}};
+    out["cross_check"] = {
+        {"method", x.description},     {"method_name", LiftDragMethodName(x.method)},
+        {"objective", x.objective},    {"C_L0", x.coefficients.C_L0},
+        {"C_L1", x.coefficients.C_L1}, {"C_D0", x.coefficients.C_D0},
+        {"C_D1", x.coefficients.C_D1}};
     objectives[LiftDragMethodName(x.method)] = x.objective;
   }
   out["objectives"] = std::move(objectives);

@@ -7,10 +7,9 @@
 // (`command`, its input file names) around these.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lib/sysid/lift_drag_fit.h"
 #include "lib/sysid/motor_fit.h"

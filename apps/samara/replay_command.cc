@@ -56,9 +56,7 @@ class ProgressLine {
   bool shown_ = false;
 };
 
-int ExitFor(StatusCode code) {
-  return code == StatusCode::kNotFound ? kExitNoData : kExitBadInput;
-}
+int ExitFor(StatusCode code) { return code == StatusCode::kNotFound ? kExitNoData : kExitBadInput; }
 
 void RunReplay(const ReplayCliOptions& o) {
   auto inputs = replay::ListReplayInputs(o.inputs);
@@ -81,7 +79,8 @@ void RunReplay(const ReplayCliOptions& o) {
   fo.sources = o.inputs;
   auto files = replay::WriteReplayFiles(r, o.out_dir, fo);
   if (!files.ok()) throw CommandError{files.status().message(), kExitBadInput};
-  for (const std::string& w : files->warnings) std::fprintf(stderr, "samara replay: %s\n", w.c_str());
+  for (const std::string& w : files->warnings)
+    std::fprintf(stderr, "samara replay: %s\n", w.c_str());
   std::fputs(replay::ReplaySummaryText(r).c_str(), stdout);
   std::printf("wrote %zu files into %s; report: %s/%s\n", files->written.size(), o.out_dir.c_str(),
               o.out_dir.c_str(), replay::kReportFile);

@@ -72,7 +72,8 @@ json ReplayJson(replay::ReplayResult* result, const std::string& out_dir) {
     out["wing"] = std::move(w);
   }
   if (r.tare) {
-    json t = TareFitJson(*r.tare, Lines(r.tare_points.size()), file(replay::PointsFileName("tare")));
+    json t =
+        TareFitJson(*r.tare, Lines(r.tare_points.size()), file(replay::PointsFileName("tare")));
     t["command"] = "sysid tare";
     t["input"] = file(replay::PointsFileName("tare"));
     Truth(r.tare_truth, {"k_d"}, &t);

@@ -5,9 +5,8 @@
 // lost, points, …}], `report`, and `not_identified` [{fit, reason}].
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "lib/replay/pipeline.h"
 

@@ -59,7 +59,8 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
       return InvalidArgumentError(fmt::format("{}: not valid JSON: {}", json_path, reason));
     }
     if (!j.is_object() || !j.contains("runs") || !j["runs"].is_array()) {
-      return InvalidArgumentError(json_path + ": no \"runs\" list (not a samara run campaign.json)");
+      return InvalidArgumentError(json_path +
+                                  ": no \"runs\" list (not a samara run campaign.json)");
     }
     const std::string status = j.value("status", std::string());
     size_t i = 0;
@@ -169,13 +170,14 @@ void ProcessLog(size_t index, const ReplayInput& in, const std::optional<double>
   s.messages = log->read.events;
   s.bytes = log->bytes;
   if (log->read.truncated_tail || log->read.corrupt_events > 0) {
-    s.damage = fmt::format("{}{}{}; the {} events before {} were reduced",
-                           log->read.truncated_tail ? "cut short mid-event (a crash mid-write?)" : "",
-                           log->read.truncated_tail && log->read.corrupt_events ? ", " : "",
-                           log->read.corrupt_events
-                               ? fmt::format("{} corrupt stretches skipped", log->read.corrupt_events)
-                               : "",
-                           log->read.events, log->read.truncated_tail ? "the cut" : "and between them");
+    s.damage =
+        fmt::format("{}{}{}; the {} events before {} were reduced",
+                    log->read.truncated_tail ? "cut short mid-event (a crash mid-write?)" : "",
+                    log->read.truncated_tail && log->read.corrupt_events ? ", " : "",
+                    log->read.corrupt_events
+                        ? fmt::format("{} corrupt stretches skipped", log->read.corrupt_events)
+                        : "",
+                    log->read.events, log->read.truncated_tail ? "the cut" : "and between them");
   }
   for (const RecordedRun& run : log->runs) {
     if (!run.kind.empty()) o->kinds.insert(run.kind);
@@ -284,8 +286,7 @@ void FitCtcq(ReplayResult* r) {
     }
     Result<sysid::ThrustTorqueFit> fit = sysid::FitThrustTorqueCoefficients(points);
     if (!fit.ok()) {
-      r->notes.push_back(
-          fmt::format("ctcq {}: not fitted: {}", c.config, fit.status().message()));
+      r->notes.push_back(fmt::format("ctcq {}: not fitted: {}", c.config, fit.status().message()));
       continue;
     }
     c.fit = std::move(*fit);
@@ -465,8 +466,8 @@ void FitProp(const std::vector<LogOutcome>& outcomes, ReplayResult* r) {
   } else if (omega_everywhere) {
     std::vector<sysid::PropellerPoint> pts;
     for (const PropRow& row : r->prop_points) {
-      pts.push_back({row.point.omega_rad_per_s.mean, row.point.v_s_m_per_s,
-                     row.point.thrust_N.mean, std::nullopt});
+      pts.push_back({row.point.omega_rad_per_s.mean, row.point.v_s_m_per_s, row.point.thrust_N.mean,
+                     std::nullopt});
     }
     sysid::PropellerFitOptions fo;
     fo.spec = p.spec;
@@ -507,7 +508,8 @@ std::vector<Compared> ReplayResult::Comparisons() const {
     out.push_back({"C_D0", "-", f.C_D0.value, f.C_D0.se, truth(wing_truth, "C_D0")});
     out.push_back({"C_D1", "-", f.C_D1.value, f.C_D1.se, truth(wing_truth, "C_D1")});
   }
-  if (tare) out.push_back({"k_d", "N·m·s²", tare->k_d.value, tare->k_d.se, truth(tare_truth, "k_d")});
+  if (tare)
+    out.push_back({"k_d", "N·m·s²", tare->k_d.value, tare->k_d.se, truth(tare_truth, "k_d")});
   if (motor) {
     out.push_back({"k_m", "V·s/rad", motor->k_m.value, motor->k_m.se, truth(motor_truth, "k_m")});
     out.push_back({"R_m", "Ω", motor->R_m.value, motor->R_m.se, truth(motor_truth, "R_m")});
@@ -552,7 +554,8 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
   // once, after it); any other log is read first, and one that turns out to
   // hold propeller runs without its k_d is read again after the tares.
   std::vector<size_t> first, listed_prop;
-  for (size_t i = 0; i < inputs.size(); ++i) (inputs[i].kind == "prop" ? listed_prop : first).push_back(i);
+  for (size_t i = 0; i < inputs.size(); ++i)
+    (inputs[i].kind == "prop" ? listed_prop : first).push_back(i);
   std::vector<std::optional<double>> no_k_d(inputs.size());
   ProcessAll(inputs, first, no_k_d, true, jobs, options, &progress, &outcomes);
   for (size_t i : listed_prop) outcomes[i].deferred = true;
@@ -614,7 +617,8 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
       r.input_problems = true;
       const std::string where =
           inputs[i].listed_by.empty() ? "" : fmt::format(" (listed in {})", inputs[i].listed_by);
-      r.notes.push_back(fmt::format("not used{}: {}", where, Named(o.summary.log, o.summary.error)));
+      r.notes.push_back(
+          fmt::format("not used{}: {}", where, Named(o.summary.log, o.summary.error)));
       // A log that gave points despite the error (no complete window) keeps none.
       o.wing.clear();
       o.tare.clear();

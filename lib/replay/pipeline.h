@@ -125,7 +125,7 @@ struct CtcqResult {
 
 struct WingResult {
   sysid::LiftDragFit fit;
-  std::vector<models::WingGeometry> geometries;  // of the configurations fitted
+  std::vector<models::WingGeometry> geometries;   // of the configurations fitted
   std::vector<sysid::WingConfiguration> configs;  // the fit's input (ctcq, with SEs)
 };
 
@@ -185,10 +185,10 @@ struct ReplayResult {
 // campaign.json or a campaign.json that does not parse.
 struct ReplayInput {
   std::string path;
-  uint64_t recorder_lost = 0;  // campaign.json "lost"
-  std::string campaign_status; // "complete", … ("" for a single log)
-  std::string listed_by;       // "DIR/campaign.json" ("" for a single log)
-  std::string kind;            // campaign.json "kind" ("" for a single log)
+  uint64_t recorder_lost = 0;   // campaign.json "lost"
+  std::string campaign_status;  // "complete", … ("" for a single log)
+  std::string listed_by;        // "DIR/campaign.json" ("" for a single log)
+  std::string kind;             // campaign.json "kind" ("" for a single log)
 };
 Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>& args);
 

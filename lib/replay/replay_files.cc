@@ -56,8 +56,8 @@ std::string PointsFileName(const std::string& kind) {
 }
 
 std::string WingPointsCsv(const ReplayResult& r) {
-  CsvWriter csv({"config", "wing", "beta_deg", "omega", "thrust", "torque", "omega_sd",
-                 "thrust_sd", "torque_sd", "n_ft", "log", "step", "complete", "outlier"});
+  CsvWriter csv({"config", "wing", "beta_deg", "omega", "thrust", "torque", "omega_sd", "thrust_sd",
+                 "torque_sd", "n_ft", "log", "step", "complete", "outlier"});
   for (const WingRow& w : r.wing_points) {
     csv.Add(w.config).Add(w.wing);
     Num(csv, w.beta_deg);
@@ -221,8 +221,8 @@ void WingFigures(const ReplayResult& r, Figures* figs) {
       const double from = std::max(0.0, lo - 5.0), to = std::min(60.0, hi + 5.0);
       for (int k = 0; k <= 24; ++k) {
         const double beta = from + (to - from) * k / 24.0;
-        auto p = models::PredictWingCoefficients(*g, r.wing->fit.coefficients(),
-                                                 beta / kDegPerRad, r.wing->fit.rho_kg_per_m3);
+        auto p = models::PredictWingCoefficients(*g, r.wing->fit.coefficients(), beta / kDegPerRad,
+                                                 r.wing->fit.rho_kg_per_m3);
         if (!p.ok()) continue;
         line.x.push_back(beta);
         line.y.push_back(thrust ? p->C_T : p->C_Q);
@@ -230,11 +230,11 @@ void WingFigures(const ReplayResult& r, Figures* figs) {
       lines.push_back(std::move(line));
     }
     figs->Add(thrust ? "wing_C_T_vs_pitch" : "wing_C_Q_vs_pitch",
-              report::DataAndModelFigure(
-                  thrust ? "Thrust coefficient against pitch (fig. 2C)"
-                         : "Torque coefficient against pitch (fig. 2C)",
-                  report::Axis("pitch beta (deg)"),
-                  report::Axis(thrust ? "C_T (N s^2)" : "C_Q (N m s^2)"), data, lines),
+              report::DataAndModelFigure(thrust ? "Thrust coefficient against pitch (fig. 2C)"
+                                                : "Torque coefficient against pitch (fig. 2C)",
+                                         report::Axis("pitch beta (deg)"),
+                                         report::Axis(thrust ? "C_T (N s^2)" : "C_Q (N m s^2)"),
+                                         data, lines),
               thrust ? "C_T per configuration (± SE) and the blade-element model with the "
                        "identified lift/drag coefficients, per wing"
                      : "C_Q per configuration (± SE) and the model, per wing");
@@ -287,14 +287,14 @@ void PropFigures(const ReplayResult& r, Figures* figs) {
       }
     }
     stat_line.push_back(std::move(line));
-    figs->Add("prop_thrust_vs_voltage",
-              report::DataAndModelFigure(
-                  p.motor_driven ? "Static thrust against supply voltage (fig. 2E)"
-                                 : "Static thrust against rotor speed",
-                  report::Axis(p.motor_driven ? "u_m (V)" : "omega (rad/s)"),
-                  report::Axis("thrust per propeller (N)"), {stat}, stat_line),
-              "one propeller's thrust at v_s = 0 (± SE of the window mean) and the identified "
-              "model");
+    figs->Add(
+        "prop_thrust_vs_voltage",
+        report::DataAndModelFigure(p.motor_driven ? "Static thrust against supply voltage (fig. 2E)"
+                                                  : "Static thrust against rotor speed",
+                                   report::Axis(p.motor_driven ? "u_m (V)" : "omega (rad/s)"),
+                                   report::Axis("thrust per propeller (N)"), {stat}, stat_line),
+        "one propeller's thrust at v_s = 0 (± SE of the window mean) and the identified "
+        "model");
   }
   if (!streams.empty()) {
     std::vector<report::MeasuredSeries> data;
@@ -383,7 +383,8 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
   std::vector<ResidualSet> out;
   if (!r.ctcq.empty()) {
     ResidualSet t{"ctcq_thrust", "C_T fits: thrust residuals", "thrust (N)", "(N)", {}, {}, 0.0};
-    ResidualSet q{"ctcq_torque", "C_Q fits: torque residuals", "torque (N m)", "(N m)", {}, {}, 0.0};
+    ResidualSet q{
+        "ctcq_torque", "C_Q fits: torque residuals", "torque (N m)", "(N m)", {}, {}, 0.0};
     double sst = 0.0, ssq = 0.0;
     for (const CtcqResult& c : r.ctcq) {
       for (size_t k = 0; k < c.rows.size(); ++k) {
@@ -404,7 +405,8 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
   }
   if (r.wing) {
     ResidualSet t{"wing_C_T", "Lift/drag fit: C_T residuals", "C_T (N s^2)", "(N s^2)", {}, {}, 0};
-    ResidualSet q{"wing_C_Q", "Lift/drag fit: C_Q residuals", "C_Q (N m s^2)", "(N m s^2)", {}, {}, 0};
+    ResidualSet q{"wing_C_Q", "Lift/drag fit: C_Q residuals", "C_Q (N m s^2)", "(N m s^2)", {}, {},
+                  0};
     for (const auto& c : r.wing->fit.configs) {
       t.fitted.push_back(c.C_T_pred);
       t.residuals.push_back(c.C_T_residual);
@@ -424,7 +426,8 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
     out.push_back(std::move(q));
   }
   if (r.tare) {
-    ResidualSet s{"tare", "Tare fit: torque residuals", "torque (N m)", "(N m)", {}, {}, r.tare->torque.sd};
+    ResidualSet s{"tare",           "Tare fit: torque residuals", "torque (N m)", "(N m)", {}, {},
+                  r.tare->torque.sd};
     for (size_t i = 0; i < r.tare_points.size() && i < r.tare->torque.residuals.size(); ++i) {
       const double w = r.tare_points[i].point.omega_rad_per_s.mean;
       s.fitted.push_back(-r.tare->k_d.value * w * w);
@@ -433,7 +436,9 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
     out.push_back(std::move(s));
   }
   if (r.motor) {
-    ResidualSet s{"motor", "Motor fit: omega residuals", "omega (rad/s)", "(rad/s)", {}, {}, r.motor->omega.sd};
+    ResidualSet s{
+        "motor",          "Motor fit: omega residuals", "omega (rad/s)", "(rad/s)", {}, {},
+        r.motor->omega.sd};
     for (size_t i = 0; i < r.motor_points.size() && i < r.motor->omega.residuals.size(); ++i) {
       const double res = r.motor->omega.residuals[i];
       s.fitted.push_back(r.motor_points[i].point.omega_rad_per_s.mean - res);
@@ -444,7 +449,8 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
   if (r.prop) {
     const sysid::ResidualSummary& th =
         r.prop->with_motor ? r.prop->with_motor->thrust : r.prop->alone->thrust;
-    ResidualSet s{"prop_thrust", "Propeller fit: thrust residuals", "thrust (N)", "(N)", {}, {}, th.sd};
+    ResidualSet s{"prop_thrust", "Propeller fit: thrust residuals", "thrust (N)", "(N)", {}, {},
+                  th.sd};
     for (size_t i = 0; i < r.prop_points.size() && i < th.residuals.size(); ++i) {
       s.fitted.push_back(r.prop_points[i].point.thrust_N.mean - th.residuals[i]);
       s.residuals.push_back(th.residuals[i]);
@@ -452,7 +458,9 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
     out.push_back(std::move(s));
     if (r.prop->with_motor && r.prop->with_motor->omega) {
       const sysid::ResidualSummary& om = *r.prop->with_motor->omega;
-      ResidualSet o{"prop_omega", "Propeller fit: omega residuals", "omega (rad/s)", "(rad/s)", {}, {}, om.sd};
+      ResidualSet o{
+          "prop_omega", "Propeller fit: omega residuals", "omega (rad/s)", "(rad/s)", {}, {},
+          om.sd};
       for (size_t i = 0; i < r.prop_points.size() && i < om.residuals.size(); ++i) {
         o.fitted.push_back(r.prop_points[i].point.omega_rad_per_s.mean - om.residuals[i]);
         o.residuals.push_back(om.residuals[i]);
@@ -480,7 +488,8 @@ Planned Plan(const ReplayResult& r, const ReplayFilesOptions& o) {
   if (!r.prop_points.empty()) p.csvs.emplace_back(PointsFileName("prop"), PropPointsCsv(r));
   p.csvs.emplace_back("estimates.csv", EstimatesCsv(r));
   p.residuals = Residuals(r);
-  for (const ResidualSet& s : p.residuals) p.whiteness.push_back(report::TestWhiteness(s.residuals));
+  for (const ResidualSet& s : p.residuals)
+    p.whiteness.push_back(report::TestWhiteness(s.residuals));
   if (o.figures) {
     WingFigures(r, &p.figures);
     TareFigures(r, &p.figures);
@@ -494,8 +503,9 @@ Planned Plan(const ReplayResult& r, const ReplayFilesOptions& o) {
                     s.title + " against the fitted values, with ±3σ (σ the residual SD)");
       p.figures.Add("acf_" + s.stem,
                     report::AutocorrelationFigure(s.title + ": autocorrelation", p.whiteness[i]),
-                    s.title + ", autocorrelation in measurement order with the 99 % bounds of "
-                              "white noise: " +
+                    s.title +
+                        ", autocorrelation in measurement order with the 99 % bounds of "
+                        "white noise: " +
                         p.whiteness[i].verdict);
     }
   }
@@ -590,8 +600,8 @@ std::string ReplaySummaryText(const ReplayResult& r) {
   if (!all.empty()) {
     size_t width = 9;
     for (const Compared& c : all) width = std::max(width, c.name.size());
-    s += fmt::format("  {:<{}}  {:>12}  {:>10}  {:>12}  {:>8}  {}\n", "parameter", width, "estimate",
-                     "SE", "truth", "err/SE", "unit");
+    s += fmt::format("  {:<{}}  {:>12}  {:>10}  {:>12}  {:>8}  {}\n", "parameter", width,
+                     "estimate", "SE", "truth", "err/SE", "unit");
     for (const Compared& c : all) {
       const auto e = c.error_in_se();
       s += fmt::format("  {:<{}}  {:>12}  {:>10}  {:>12}  {:>8}  {}\n", c.name, width, Sci(c.value),

@@ -1,7 +1,6 @@
 #include "lib/replay/sim_truth.h"
 
 #include <fmt/format.h>
-
 #include <toml++/toml.h>
 
 namespace samara::replay {
@@ -12,7 +11,8 @@ std::optional<double> SimTruth::Get(const std::string& key) const {
   return it->second;
 }
 
-Result<std::optional<SimTruth>> ParseSimTruth(std::string_view rig_toml, const std::string& source) {
+Result<std::optional<SimTruth>> ParseSimTruth(std::string_view rig_toml,
+                                              const std::string& source) {
   toml::table rig;
   try {
     rig = toml::parse(rig_toml, source);

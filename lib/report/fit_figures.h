@@ -48,12 +48,12 @@ struct Whiteness {
   int n = 0;
   std::vector<int> lags;
   std::vector<double> acf;
-  double bound = 0.0;           ///< 2.576 / √n
-  int outside = 0;              ///< lags with |r_k| > bound
-  double ljung_box_q = 0.0;     ///< n(n+2) Σ r_k² / (n−k)
-  double chi2_99 = 0.0;         ///< χ²(lags) 99 % quantile (Wilson–Hilferty)
-  bool white = true;            ///< Q ≤ χ²₀.₉₉
-  std::string verdict;          ///< one sentence for the page
+  double bound = 0.0;        ///< 2.576 / √n
+  int outside = 0;           ///< lags with |r_k| > bound
+  double ljung_box_q = 0.0;  ///< n(n+2) Σ r_k² / (n−k)
+  double chi2_99 = 0.0;      ///< χ²(lags) 99 % quantile (Wilson–Hilferty)
+  bool white = true;         ///< Q ≤ χ²₀.₉₉
+  std::string verdict;       ///< one sentence for the page
 };
 /// lags ≤ 0: min(20, n/4) (at least 1). Fewer than 8 values: no test
 /// (white stays true, the verdict says so).

@@ -36,7 +36,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-std::string Datasets(const std::string& rel) { return std::string(SAMARA_DATASETS_DIR) + "/" + rel; }
+std::string Datasets(const std::string& rel) {
+  return std::string(SAMARA_DATASETS_DIR) + "/" + rel;
+}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -143,7 +145,8 @@ TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
   }
   ASSERT_TRUE(j.contains("wing"));
   for (const char* k : {"C_L0", "C_L1", "C_D0", "C_D1"}) ExpectNearTruth(j["wing"], k, 4.0);
-  for (const char* k : {"rmse_C_T", "rmse_C_Q", "objective", "rho"}) EXPECT_TRUE(j["wing"].contains(k));
+  for (const char* k : {"rmse_C_T", "rmse_C_Q", "objective", "rho"})
+    EXPECT_TRUE(j["wing"].contains(k));
   EXPECT_TRUE(j["wing"]["converged"].get<bool>());
   EXPECT_FALSE(j.contains("motor") || j.contains("prop") || j.contains("tare"));
   EXPECT_EQ(j["report"], "report.html");
@@ -153,7 +156,8 @@ TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
   for (const char* f : {"points_wing.csv", "coeffs.csv", "geometry.csv", "estimates.csv"})
     EXPECT_TRUE(fs::exists(Path(std::string("wing/") + f))) << f;
   std::string why;
-  EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("wing/wing_C_T_vs_pitch.png"), 900, 500, 0.01, &why))
+  EXPECT_TRUE(
+      samara::testing::PngLooksDrawn(Path("wing/wing_C_T_vs_pitch.png"), 900, 500, 0.01, &why))
       << why;
   EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("wing/acf_wing_C_T.png"), 900, 500, 0.005, &why))
       << why;
@@ -164,7 +168,8 @@ TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
 // reduced with the k_d of its own campaign's tare and fitted through the
 // motor fit of the same replay.
 TEST_F(ReplayCli, ShippedPropellerAndMotorCampaignsRecoverTheTruth) {
-  const json j = Replay({Datasets("campaigns/tare_prop"), Datasets("campaigns/motor_sweep")}, "prop");
+  const json j =
+      Replay({Datasets("campaigns/tare_prop"), Datasets("campaigns/motor_sweep")}, "prop");
   ExpectLogsLossless(j, 7);
   ExpectNearTruth(j["tare"], "k_d", 4.0);
   ExpectNearTruth(j["motor"], "k_m", 4.0);
@@ -180,8 +185,8 @@ TEST_F(ReplayCli, ShippedPropellerAndMotorCampaignsRecoverTheTruth) {
   EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("prop/prop_thrust_vs_free_stream.png"), 900, 500,
                                              0.01, &why))
       << why;
-  EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("prop/motor_omega_measured_vs_predicted.png"), 800,
-                                             500, 0.01, &why))
+  EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("prop/motor_omega_measured_vs_predicted.png"),
+                                             800, 500, 0.01, &why))
       << why;
   // Alone, the propeller campaign has no motor fit: c1, c2 from ω.
   const json alone = Replay({Datasets("campaigns/tare_prop")}, "alone");
@@ -210,10 +215,10 @@ TEST_F(ReplayCli, WrittenCsvsGiveTheSameNumbersThroughSysid) {
     EXPECT_NEAR(ctcq["configs"][i]["C_Q_se"].get<double>(), j["ctcq"][i]["C_Q_se"].get<double>(),
                 1e-9 * j["ctcq"][i]["C_Q_se"].get<double>());
   }
-  ASSERT_EQ(Samara({"sysid", "tare", "--input", Path("all/points_tare.csv"), "--json",
-                    Path("tare.json")},
-                   &text),
-            0)
+  ASSERT_EQ(
+      Samara({"sysid", "tare", "--input", Path("all/points_tare.csv"), "--json", Path("tare.json")},
+             &text),
+      0)
       << text;
   EXPECT_NEAR(json::parse(ReadFile(Path("tare.json")))["k_d"].get<double>(),
               j["tare"]["k_d"].get<double>(), 1e-12 * j["tare"]["k_d"].get<double>());
@@ -314,8 +319,8 @@ r_p = 0.02
                    &text),
             0)
       << text;
-  EXPECT_EQ(Samara({"replay", Path("run"), "--out", Path("rep"), "--json", Path("rep.json")}, &text),
-            3);
+  EXPECT_EQ(
+      Samara({"replay", Path("run"), "--out", Path("rep"), "--json", Path("rep.json")}, &text), 3);
   EXPECT_NE(text.find("not identified (results written): motor: "), std::string::npos) << text;
   const json j = json::parse(ReadFile(Path("rep.json")));
   EXPECT_FALSE(j["motor"]["converged"].get<bool>());
@@ -336,9 +341,9 @@ TEST_F(ReplayCli, AnExistingOutputIsRefusedWithoutForce) {
   EXPECT_EQ(Samara({"replay", Datasets("campaigns/motor_sweep"), "--out", Path("out")}, &text), 1);
   EXPECT_NE(text.find("exists; pass --force"), std::string::npos) << text;
   EXPECT_EQ(ReadFile(Path("out/report.html")), "operator's notes");
-  EXPECT_EQ(Samara({"replay", Datasets("campaigns/motor_sweep"), "--out", Path("out"), "--force"},
-                   &text),
-            0)
+  EXPECT_EQ(
+      Samara({"replay", Datasets("campaigns/motor_sweep"), "--out", Path("out"), "--force"}, &text),
+      0)
       << text;
   EXPECT_EQ(ReadFile(Path("out/report.html")), before);
 }
@@ -359,7 +364,8 @@ std::string RewriteLog(const std::string& from_xz, const std::string& to, bool d
     (void)(*writer)->Write(e.channel, e.timestamp_us, e.data.data(), e.data.size());
   }
   writer->reset();
-  if (keep_fraction < 1.0) fs::resize_file(to, static_cast<uintmax_t>(fs::file_size(to) * keep_fraction) + 7);
+  if (keep_fraction < 1.0)
+    fs::resize_file(to, static_cast<uintmax_t>(fs::file_size(to) * keep_fraction) + 7);
   return to;
 }
 
@@ -421,21 +427,22 @@ TEST_F(ReplayCli, BadInputGetsOneLineAndANonZeroExit) {
 // Debian's lcm-logger (found at configure time) records `samara run --url`;
 // its log replays with no flags: rig and plan come from the log.
 TEST_F(ReplayCli, LcmLoggerLogReplaysWithNoFlags) {
-  if (std::string(LCM_LOGGER_PATH).empty()) GTEST_SKIP() << "lcm-logger not found at configure time";
+  if (std::string(LCM_LOGGER_PATH).empty())
+    GTEST_SKIP() << "lcm-logger not found at configure time";
   const std::string url = "udpm://239.255.76.67:7731?ttl=0";
-  std::ofstream(Path("plan.toml")) << "[campaign]\nname = \"logger\"\ngeometry = \""
-                                   << Datasets("sysid/wing/geometry.csv")
-                                   << "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w3\"\n"
-                                      "beta_deg = [20]\nrest_s = 1.0\nsettle_s = 3.0\n"
-                                      "measure_s = 2.0\nrates_rad_per_s = [15.708, 31.416, 43.98]\n";
+  std::ofstream(Path("plan.toml"))
+      << "[campaign]\nname = \"logger\"\ngeometry = \"" << Datasets("sysid/wing/geometry.csv")
+      << "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w3\"\n"
+         "beta_deg = [20]\nrest_s = 1.0\nsettle_s = 3.0\n"
+         "measure_s = 2.0\nrates_rad_per_s = [15.708, 31.416, 43.98]\n";
   const pid_t logger =
       Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url, Path("logger.lcm")}, Path("logger.txt"));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   std::string text;
-  const int code = Samara({"run", Path("plan.toml"), "--rig", Datasets("rigs/sim_wing.toml"),
-                           "--out", Path("run"), "--time-scale", "2", "--yes", "--url", url,
-                           "--no-report"},
-                          &text);
+  const int code =
+      Samara({"run", Path("plan.toml"), "--rig", Datasets("rigs/sim_wing.toml"), "--out",
+              Path("run"), "--time-scale", "2", "--yes", "--url", url, "--no-report"},
+             &text);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(logger, SIGINT);
   Wait(logger);

@@ -16,7 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Datasets(const std::string& rel) { return std::string(SAMARA_DATASETS_DIR) + "/" + rel; }
+std::string Datasets(const std::string& rel) {
+  return std::string(SAMARA_DATASETS_DIR) + "/" + rel;
+}
 
 TEST(ListReplayInputs, CampaignFolderListsItsCompressedLogsInRunOrder) {
   auto in = ListReplayInputs({Datasets("campaigns/tare_prop")});

@@ -63,14 +63,15 @@ TEST(FitFigures, ResidualsHaveThreeSigmaBandsAndValidate) {
   }
   EXPECT_TRUE(band);
   EXPECT_TRUE(ValidateFigure(AutocorrelationFigure("a", TestWhiteness(Noise(50, 0, 3)))).ok());
-  EXPECT_TRUE(ValidateFigure(MeasuredVsPredictedFigure("m", "omega (rad/s)", {1, 2}, {1.1, 1.9})).ok());
+  EXPECT_TRUE(
+      ValidateFigure(MeasuredVsPredictedFigure("m", "omega (rad/s)", {1, 2}, {1.1, 1.9})).ok());
 }
 
 TEST(FitFigures, EachModelLineHasItsSeriesColour) {
-  const Figure f = DataAndModelFigure(
-      "t", Axis("x (m)"), Axis("y (N)"),
-      {{"a", {1, 2}, {1, 2}, {0.1, 0.1}}, {"b", {1, 2}, {2, 3}, {}}},
-      {{"a model", {0, 3}, {0, 3}}, {"b model", {0, 3}, {1, 4}}});
+  const Figure f =
+      DataAndModelFigure("t", Axis("x (m)"), Axis("y (N)"),
+                         {{"a", {1, 2}, {1, 2}, {0.1, 0.1}}, {"b", {1, 2}, {2, 3}, {}}},
+                         {{"a model", {0, 3}, {0, 3}}, {"b model", {0, 3}, {1, 4}}});
   ASSERT_EQ(f.series.size(), 4u);
   EXPECT_EQ(f.series[0].color, f.series[2].color);
   EXPECT_EQ(f.series[1].color, f.series[3].color);
