@@ -1,5 +1,6 @@
 #include "apps/samara/replay_json.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "apps/samara/fit_json.h"
@@ -100,6 +101,16 @@ json ReplayJson(replay::ReplayResult* result, const std::string& out_dir) {
     p["k_d_se"] = r.prop->k_d_se;
     p["k_d_source"] = r.prop->k_d_source;
     p["motor_source"] = r.prop->motor_source;
+    p["motor_uncertainty_included"] = r.prop->motor_uncertainty_included;
+    if (r.prop->se_given_motor.size() == 4) {
+      const char* names[4] = {"c1", "c2", "c3", "kappa_p"};
+      json given = json::object();
+      for (int i = 0; i < 4; ++i) {
+        const double se = r.prop->se_given_motor[i];
+        given[names[i]] = std::isfinite(se) ? json(se) : json(nullptr);
+      }
+      p["se_given_motor"] = std::move(given);
+    }
     Truth(r.prop_truth, {"c1", "c2", "c3", "kappa_p", "r_p", "r_m", "k_d"}, &p);
     CheckFinite(&p, "prop", &r);
     out["prop"] = std::move(p);

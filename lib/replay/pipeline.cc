@@ -418,6 +418,44 @@ void FitMotor(ReplayResult* r) {
   r->motor = std::move(*fit);
 }
 
+// The propeller fit takes k_m and R_m as exact; here they are estimates of
+// the same replay, so their covariance is carried into the propeller's by
+// the delta method: Σ_θ += S Σ_m Sᵀ, S = ∂θ/∂(k_m, R_m) by central
+// differences of the refit (one SE each way). Without it c3's SE is far too
+// small (it moves with k_m almost one to one).
+void AddMotorUncertainty(const std::vector<sysid::MotorPropellerPoint>& pts,
+                         const sysid::MotorFit& motor, const sysid::PropellerFitOptions& fo,
+                         sysid::MotorPropellerFit* fit, PropResult* p) {
+  auto theta = [](const sysid::MotorPropellerFit& f) {
+    return Eigen::Vector4d(f.c1.value, f.c2.value, f.c3.value, f.kappa_p.value);
+  };
+  p->se_given_motor = {fit->c1.se, fit->c2.se, fit->c3.se, fit->kappa_p.se};
+  Eigen::Matrix<double, 4, 2> sens;
+  const double base[2] = {motor.k_m.value, motor.R_m.value};
+  const double step[2] = {motor.k_m.se, motor.R_m.se};
+  for (int j = 0; j < 2; ++j) {
+    if (!(step[j] > 0.0) || !std::isfinite(step[j])) return;
+    Eigen::Vector4d at[2];
+    for (int side = 0; side < 2; ++side) {
+      double v[2] = {base[0], base[1]};
+      v[j] += side == 0 ? step[j] : -step[j];
+      auto f = sysid::FitMotorPropeller(pts, {v[0], v[1]}, fo);
+      if (!f.ok() || !f->identification.identified()) return;
+      at[side] = theta(*f);
+    }
+    sens.col(j) = (at[0] - at[1]) / (2.0 * step[j]);
+  }
+  const Eigen::Matrix4d added = sens * motor.covariance * sens.transpose();
+  if (!added.allFinite()) return;
+  fit->covariance += added;
+  sysid::Estimate* e[4] = {&fit->c1, &fit->c2, &fit->c3, &fit->kappa_p};
+  for (int i = 0; i < 4; ++i) {
+    if (std::isfinite(e[i]->se)) e[i]->se = std::sqrt(e[i]->se * e[i]->se + added(i, i));
+  }
+  fit->identification.covariance += " + the motor constants' covariance (delta method)";
+  p->motor_uncertainty_included = true;
+}
+
 void FitProp(const std::vector<LogOutcome>& outcomes, ReplayResult* r) {
   if (r->prop_points.empty()) return;
   PropResult p;
@@ -462,6 +500,7 @@ void FitProp(const std::vector<LogOutcome>& outcomes, ReplayResult* r) {
     }
     p.motor_driven = true;
     p.motor_source = "the motor fit of this replay";
+    AddMotorUncertainty(pts, *r->motor, fo, &*fit, &p);
     p.with_motor = std::move(*fit);
   } else if (omega_everywhere) {
     std::vector<sysid::PropellerPoint> pts;

@@ -136,6 +136,11 @@ struct PropResult {
   models::PropellerSpec spec;
   std::string spec_source;
   std::string motor_source;  // "the motor fit of this replay", "" when alone
+  // Motor-driven: the SEs (and covariance) include the motor constants'
+  // uncertainty (delta method); se_given_motor holds c1, c2, c3, κ_p's SEs
+  // with k_m, R_m taken as exact (what `sysid prop --motor` reports).
+  bool motor_uncertainty_included = false;
+  std::vector<double> se_given_motor;
   double k_d = 0.0, k_d_se = 0.0;
   std::string k_d_source;
   const sysid::Identification& identification() const {

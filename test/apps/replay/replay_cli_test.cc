@@ -176,6 +176,11 @@ TEST_F(ReplayCli, ShippedPropellerAndMotorCampaignsRecoverTheTruth) {
   ExpectNearTruth(j["motor"], "R_m", 4.0);
   for (const char* k : {"c1", "c2", "c3", "kappa_p"}) ExpectNearTruth(j["prop"], k, 4.0);
   EXPECT_EQ(j["prop"]["motor_source"], "the motor fit of this replay");
+  // The motor constants are estimates: their uncertainty widens c3's SE
+  // beyond the one conditional on them.
+  EXPECT_TRUE(j["prop"]["motor_uncertainty_included"].get<bool>());
+  EXPECT_GT(j["prop"]["c3_se"].get<double>(),
+            2.0 * j["prop"]["se_given_motor"]["c3"].get<double>());
   EXPECT_NE(j["prop"]["k_d_source"].get<std::string>().find("tare of the same campaign"),
             std::string::npos);
   EXPECT_DOUBLE_EQ(j["prop"]["k_d"].get<double>(), j["tare"]["k_d"].get<double>());
