@@ -58,6 +58,10 @@ json ReplayJson(replay::ReplayResult* result, const std::string& out_dir) {
     json e = CtcqConfigJson(c.config, c.wing, c.beta_deg, c.fit, LinesOf(c.rows),
                             file(replay::PointsFileName("wing")));
     if (c.C_T_truth) e["truth"] = {{"C_T", *c.C_T_truth}, {"C_Q", *c.C_Q_truth}};
+    // The SEs above include the shared bias knots' error; these are the
+    // fit's alone (what `sysid ctcq` gives for points_wing.csv).
+    e["C_T_se_fit"] = c.C_T_se_fit;
+    e["C_Q_se_fit"] = c.C_Q_se_fit;
     CheckFinite(&e, "ctcq " + c.config, &r);
     ctcq.push_back(std::move(e));
   }

@@ -116,6 +116,38 @@ uint64_t WindowLosses(const LogReduction& red) {
   return lost;
 }
 
+int64_t KnotBase(size_t log, size_t run) {
+  return static_cast<int64_t>(log) * 1'000'000 + static_cast<int64_t>(run) * 1'000;
+}
+
+// The bias line's weights at `utime` (BiasModel::At's interpolation).
+BiasShare ShareOf(const std::vector<reduction::BiasKnot>& knots, int64_t utime, int64_t base) {
+  BiasShare s;
+  if (knots.empty()) return s;
+  auto one = [&](size_t k) {
+    s.knot_a = base + static_cast<int64_t>(k);
+    s.w_a = 1.0;
+    s.n_a = knots[k].n;
+  };
+  if (utime <= knots.front().utime) {
+    one(0);
+  } else if (utime >= knots.back().utime) {
+    one(knots.size() - 1);
+  } else {
+    size_t k = 1;
+    while (k < knots.size() && knots[k].utime < utime) ++k;
+    const double f = static_cast<double>(utime - knots[k - 1].utime) /
+                     static_cast<double>(knots[k].utime - knots[k - 1].utime);
+    s.knot_a = base + static_cast<int64_t>(k - 1);
+    s.knot_b = base + static_cast<int64_t>(k);
+    s.w_a = 1.0 - f;
+    s.w_b = f;
+    s.n_a = knots[k - 1].n;
+    s.n_b = knots[k].n;
+  }
+  return s;
+}
+
 // The per-kind dispatch: a reduced run's points into the replay's rows.
 // (A new kind — e.g. HIL trials identified here — adds its case.)
 void CollectPoints(size_t log_index, const RecordedLog& log, const LogReduction& red,
@@ -131,9 +163,14 @@ void CollectPoints(size_t log_index, const RecordedLog& log, const LogReduction&
                          complete(p.window), p});
     }
     if (rr.kind == "wing") {
+      const auto& knots = rr.windows.bias.knots;
       for (const auto& p : rr.wing.points) {
         const auto& m = marker(p.window);
-        o->wing.push_back({log_index, m.config, m.wing, m.beta_deg, m.step, complete(p.window), p});
+        o->wing.push_back(
+            {log_index, m.config, m.wing, m.beta_deg, m.step, complete(p.window), p, {}});
+        const reduction::MeasureWindow& w = rr.windows.windows[p.window];
+        o->wing.back().bias =
+            ShareOf(knots, (w.start_utime + w.end_utime) / 2, KnotBase(log_index, rr.run));
       }
     } else if (rr.kind == "motor") {
       for (const auto& p : rr.motor.points) {
@@ -269,12 +306,53 @@ std::optional<SimTruth> TruthOf(const LogOutcome& o) {
   return *t;
 }
 
+// See CtcqResult: the shared bias knots' error added to the fit's SE.
+void AddBiasUncertainty(const std::vector<WingRow>& rows, CtcqResult* c) {
+  c->C_T_se_fit = c->fit.C_T.se;
+  c->C_Q_se_fit = c->fit.C_Q.se;
+  double s4 = 0.0, sd_t = 0.0, sd_q = 0.0;
+  for (size_t i : c->rows) {
+    const auto& p = rows[i].point;
+    const double w2 = p.omega_rad_per_s.mean * p.omega_rad_per_s.mean;
+    s4 += w2 * w2;
+    sd_t += p.thrust_N.sd * p.thrust_N.sd;
+    sd_q += p.torque_Nm.sd * p.torque_Nm.sd;
+  }
+  if (!(s4 > 0.0)) return;
+  sd_t = std::sqrt(sd_t / c->rows.size());
+  sd_q = std::sqrt(sd_q / c->rows.size());
+  std::map<int64_t, std::pair<double, int>> gain;  // knot → (Σ Ω² w / Σ Ω⁴, samples)
+  for (size_t i : c->rows) {
+    const auto& p = rows[i].point;
+    const BiasShare& b = rows[i].bias;
+    const double w2 = p.omega_rad_per_s.mean * p.omega_rad_per_s.mean;
+    if (b.knot_a >= 0) {
+      gain[b.knot_a].first += w2 * b.w_a / s4;
+      gain[b.knot_a].second = b.n_a;
+    }
+    if (b.knot_b >= 0) {
+      gain[b.knot_b].first += w2 * b.w_b / s4;
+      gain[b.knot_b].second = b.n_b;
+    }
+  }
+  double var_t = 0.0, var_q = 0.0;
+  for (const auto& [knot, g] : gain) {
+    if (g.second <= 0) continue;
+    var_t += g.first * g.first * sd_t * sd_t / g.second;
+    var_q += g.first * g.first * sd_q * sd_q / g.second;
+  }
+  if (std::isfinite(c->fit.C_T.se))
+    c->fit.C_T.se = std::sqrt(c->fit.C_T.se * c->fit.C_T.se + var_t);
+  if (std::isfinite(c->fit.C_Q.se))
+    c->fit.C_Q.se = std::sqrt(c->fit.C_Q.se * c->fit.C_Q.se + var_q);
+}
+
 void FitCtcq(ReplayResult* r) {
   std::map<std::string, size_t> index;
   for (size_t i = 0; i < r->wing_points.size(); ++i) {
     const WingRow& row = r->wing_points[i];
     auto [it, inserted] = index.try_emplace(row.config, r->ctcq.size());
-    if (inserted) r->ctcq.push_back({row.config, row.wing, row.beta_deg, {}, {}, {}, {}});
+    if (inserted) r->ctcq.push_back({row.config, row.wing, row.beta_deg, {}, 0.0, 0.0, {}, {}, {}});
     r->ctcq[it->second].rows.push_back(i);
   }
   std::vector<CtcqResult> fitted;
@@ -290,6 +368,7 @@ void FitCtcq(ReplayResult* r) {
       continue;
     }
     c.fit = std::move(*fit);
+    AddBiasUncertainty(r->wing_points, &c);
     AddNotIdentified(r, "ctcq " + c.config, c.fit.identification);
     fitted.push_back(std::move(c));
   }

@@ -74,6 +74,16 @@ struct LogSummary {
 // Points of each kind, in the order of the logs, then runs, then windows;
 // `line` is the row's line in the matching CSV that WriteReplayFiles writes
 // (header on line 2 after one comment line).
+// How a point's load-cell bias was removed: the bias line between two rest
+// knots (MODELS.md §6), weight w_a on knot a and w_b on b at the window's
+// time. A knot's error is common to every point of its run, so it does not
+// average out with the points (see CtcqResult).
+struct BiasShare {
+  int64_t knot_a = -1, knot_b = -1;  // replay-wide knot ids; −1: none
+  double w_a = 0.0, w_b = 0.0;
+  int n_a = 0, n_b = 0;  // load-cell samples of each knot's mean
+};
+
 struct WingRow {
   size_t log = 0;
   std::string config, wing;
@@ -81,6 +91,7 @@ struct WingRow {
   int step = 0;
   bool complete = true;
   reduction::WingPoint point;
+  BiasShare bias;
 };
 struct TareRow {
   size_t log = 0;
@@ -115,10 +126,16 @@ struct Compared {
   std::optional<double> error_in_se() const;
 };
 
+// fit.C_T.se and fit.C_Q.se combine the fit's own SE (the residual scatter,
+// what `sysid ctcq` reports for the points CSV, kept in C_T_se_fit) with
+// the error of the bias knots that every point of the run shares:
+// var = Σ_knots σ_knot² (Σ_k Ω_k² w_k,knot / Σ Ω⁴)², σ_knot the load cell's
+// per-sample SD (the windows' own) over √(the knot's samples).
 struct CtcqResult {
   std::string config, wing;
   double beta_deg = 0.0;
   sysid::ThrustTorqueFit fit;
+  double C_T_se_fit = 0.0, C_Q_se_fit = 0.0;
   std::vector<size_t> rows;  // into ReplayResult::wing_points
   std::optional<double> C_T_truth, C_Q_truth;
 };

@@ -127,9 +127,9 @@ void ExpectLogsLossless(const json& j, size_t n) {
 }
 
 // The shipped wing campaign: one wing at five pitches. Every configuration's
-// C_T within 1 % and C_Q within 3 % of the model's value for the truth (3
-// speeds leave 1 degree of freedom, so their SE is too rough for an SE
-// multiple; C_Q at 10° is the smallest signal); the lift/drag set within 4 SE.
+// C_T, C_Q and the lift/drag set within 4 SE of the truth; the C_T, C_Q SEs
+// carry the bias knots' error that all points of a run share, beyond the
+// fit's own (which alone is 3x too small, see the README).
 TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
   const json j = Replay({Datasets("campaigns/wing_w3")}, "wing");
   ExpectLogsLossless(j, 5);
@@ -138,10 +138,9 @@ TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
     for (const char* k : {"config", "wing", "beta_deg", "C_T", "C_T_se", "C_Q", "C_Q_se", "n"})
       EXPECT_TRUE(c.contains(k)) << k;
     EXPECT_EQ(c["n"], 3);
-    EXPECT_NEAR(c["C_T"].get<double>(), c["truth"]["C_T"].get<double>(),
-                0.01 * c["truth"]["C_T"].get<double>());
-    EXPECT_NEAR(c["C_Q"].get<double>(), c["truth"]["C_Q"].get<double>(),
-                0.03 * c["truth"]["C_Q"].get<double>());
+    ExpectNearTruth(c, "C_T", 4.0);
+    ExpectNearTruth(c, "C_Q", 4.0);
+    EXPECT_GT(c["C_T_se"].get<double>(), c["C_T_se_fit"].get<double>());
   }
   ASSERT_TRUE(j.contains("wing"));
   for (const char* k : {"C_L0", "C_L1", "C_D0", "C_D1"}) ExpectNearTruth(j["wing"], k, 4.0);
@@ -217,8 +216,9 @@ TEST_F(ReplayCli, WrittenCsvsGiveTheSameNumbersThroughSysid) {
     EXPECT_EQ(ctcq["configs"][i]["config"], j["ctcq"][i]["config"]);
     EXPECT_NEAR(ctcq["configs"][i]["C_T"].get<double>(), j["ctcq"][i]["C_T"].get<double>(),
                 1e-12 * std::abs(j["ctcq"][i]["C_T"].get<double>()));
-    EXPECT_NEAR(ctcq["configs"][i]["C_Q_se"].get<double>(), j["ctcq"][i]["C_Q_se"].get<double>(),
-                1e-9 * j["ctcq"][i]["C_Q_se"].get<double>());
+    EXPECT_NEAR(ctcq["configs"][i]["C_Q_se"].get<double>(),
+                j["ctcq"][i]["C_Q_se_fit"].get<double>(),
+                1e-9 * j["ctcq"][i]["C_Q_se_fit"].get<double>());
   }
   ASSERT_EQ(
       Samara({"sysid", "tare", "--input", Path("all/points_tare.csv"), "--json", Path("tare.json")},
