@@ -81,6 +81,7 @@ json ReplayJson(replay::ReplayResult* result, const std::string& out_dir) {
         TareFitJson(*r.tare, Lines(r.tare_points.size()), file(replay::PointsFileName("tare")));
     t["command"] = "sysid tare";
     t["input"] = file(replay::PointsFileName("tare"));
+    t["k_d_se_fit"] = r.tare_k_d_se_fit;
     Truth(r.tare_truth, {"k_d"}, &t);
     CheckFinite(&t, "tare", &r);
     out["tare"] = std::move(t);

@@ -159,8 +159,16 @@ void CollectPoints(size_t log_index, const RecordedLog& log, const LogReduction&
     };
     auto complete = [&](size_t window) { return rr.windows.windows[window].complete; };
     for (const auto& p : rr.tare.points) {
-      o->tare.push_back({log_index, marker(p.window).config, run.session_id, marker(p.window).step,
-                         complete(p.window), p});
+      o->tare.push_back({log_index,
+                         marker(p.window).config,
+                         run.session_id,
+                         marker(p.window).step,
+                         complete(p.window),
+                         p,
+                         {}});
+      const reduction::MeasureWindow& w = rr.windows.windows[p.window];
+      o->tare.back().bias = ShareOf(rr.windows.bias.knots, (w.start_utime + w.end_utime) / 2,
+                                    KnotBase(log_index, rr.run));
     }
     if (rr.kind == "wing") {
       const auto& knots = rr.windows.bias.knots;
@@ -307,44 +315,49 @@ std::optional<SimTruth> TruthOf(const LogOutcome& o) {
 }
 
 // See CtcqResult: the shared bias knots' error added to the fit's SE.
+// The variance a through-origin slope on Ω² (Σ y Ω² / Σ Ω⁴) takes from
+// the bias knots its points share: Σ_knots σ² / n_knot (Σ_k Ω_k² w_k / Σ Ω⁴)²,
+// σ the load cell's per-sample SD on that axis (the windows' RMS SD).
+double SharedBiasVariance(const std::vector<double>& omega, const std::vector<double>& sd,
+                          const std::vector<BiasShare>& shares) {
+  double s4 = 0.0, var = 0.0;
+  for (size_t k = 0; k < omega.size(); ++k) {
+    s4 += std::pow(omega[k], 4);
+    var += sd[k] * sd[k];
+  }
+  if (!(s4 > 0.0) || omega.empty()) return 0.0;
+  var /= omega.size();
+  std::map<int64_t, std::pair<double, int>> gain;  // knot → (Σ Ω² w / Σ Ω⁴, samples)
+  for (size_t k = 0; k < omega.size(); ++k) {
+    const double w2 = omega[k] * omega[k];
+    const BiasShare& b = shares[k];
+    if (b.knot_a >= 0) gain[b.knot_a] = {gain[b.knot_a].first + w2 * b.w_a / s4, b.n_a};
+    if (b.knot_b >= 0) gain[b.knot_b] = {gain[b.knot_b].first + w2 * b.w_b / s4, b.n_b};
+  }
+  double out = 0.0;
+  for (const auto& [knot, g] : gain)
+    if (g.second > 0) out += g.first * g.first * var / g.second;
+  return std::isfinite(out) ? out : 0.0;
+}
+
+void AddVariance(sysid::Estimate* e, double var) {
+  if (std::isfinite(e->se)) e->se = std::sqrt(e->se * e->se + var);
+}
+
+// See CtcqResult: the shared bias knots' error added to the fit's SE.
 void AddBiasUncertainty(const std::vector<WingRow>& rows, CtcqResult* c) {
   c->C_T_se_fit = c->fit.C_T.se;
   c->C_Q_se_fit = c->fit.C_Q.se;
-  double s4 = 0.0, sd_t = 0.0, sd_q = 0.0;
+  std::vector<double> omega, sd_t, sd_q;
+  std::vector<BiasShare> shares;
   for (size_t i : c->rows) {
-    const auto& p = rows[i].point;
-    const double w2 = p.omega_rad_per_s.mean * p.omega_rad_per_s.mean;
-    s4 += w2 * w2;
-    sd_t += p.thrust_N.sd * p.thrust_N.sd;
-    sd_q += p.torque_Nm.sd * p.torque_Nm.sd;
+    omega.push_back(rows[i].point.omega_rad_per_s.mean);
+    sd_t.push_back(rows[i].point.thrust_N.sd);
+    sd_q.push_back(rows[i].point.torque_Nm.sd);
+    shares.push_back(rows[i].bias);
   }
-  if (!(s4 > 0.0)) return;
-  sd_t = std::sqrt(sd_t / c->rows.size());
-  sd_q = std::sqrt(sd_q / c->rows.size());
-  std::map<int64_t, std::pair<double, int>> gain;  // knot → (Σ Ω² w / Σ Ω⁴, samples)
-  for (size_t i : c->rows) {
-    const auto& p = rows[i].point;
-    const BiasShare& b = rows[i].bias;
-    const double w2 = p.omega_rad_per_s.mean * p.omega_rad_per_s.mean;
-    if (b.knot_a >= 0) {
-      gain[b.knot_a].first += w2 * b.w_a / s4;
-      gain[b.knot_a].second = b.n_a;
-    }
-    if (b.knot_b >= 0) {
-      gain[b.knot_b].first += w2 * b.w_b / s4;
-      gain[b.knot_b].second = b.n_b;
-    }
-  }
-  double var_t = 0.0, var_q = 0.0;
-  for (const auto& [knot, g] : gain) {
-    if (g.second <= 0) continue;
-    var_t += g.first * g.first * sd_t * sd_t / g.second;
-    var_q += g.first * g.first * sd_q * sd_q / g.second;
-  }
-  if (std::isfinite(c->fit.C_T.se))
-    c->fit.C_T.se = std::sqrt(c->fit.C_T.se * c->fit.C_T.se + var_t);
-  if (std::isfinite(c->fit.C_Q.se))
-    c->fit.C_Q.se = std::sqrt(c->fit.C_Q.se * c->fit.C_Q.se + var_q);
+  AddVariance(&c->fit.C_T, SharedBiasVariance(omega, sd_t, shares));
+  AddVariance(&c->fit.C_Q, SharedBiasVariance(omega, sd_q, shares));
 }
 
 void FitCtcq(ReplayResult* r) {
@@ -479,6 +492,16 @@ void FitTare(ReplayResult* r) {
     r->notes.push_back("tare k_d: not fitted: " + fit.status().message());
     return;
   }
+  // k_d = −slope of τ_z on Ω²: the same shared-bias term as C_Q's.
+  std::vector<double> omega, sd;
+  std::vector<BiasShare> shares;
+  for (const TareRow& t : r->tare_points) {
+    omega.push_back(t.point.omega_rad_per_s.mean);
+    sd.push_back(t.point.torque_Nm.sd);
+    shares.push_back(t.bias);
+  }
+  r->tare_k_d_se_fit = fit->k_d.se;
+  AddVariance(&fit->k_d, SharedBiasVariance(omega, sd, shares));
   AddNotIdentified(r, "tare", fit->identification);
   r->tare = std::move(*fit);
 }

@@ -100,6 +100,7 @@ struct TareRow {
   int step = 0;
   bool complete = true;
   reduction::TarePoint point;
+  BiasShare bias;
 };
 struct MotorRow {
   size_t log = 0;
@@ -183,7 +184,8 @@ struct ReplayResult {
 
   std::vector<CtcqResult> ctcq;
   std::optional<WingResult> wing;
-  std::optional<sysid::PlatformDragFit> tare;
+  std::optional<sysid::PlatformDragFit> tare;  // k_d.se with the shared bias knots' error
+  double tare_k_d_se_fit = 0.0;                // the fit's own (`sysid tare` on the CSV)
   std::optional<sysid::MotorFit> motor;
   std::optional<PropResult> prop;
   std::vector<NotIdentified> not_identified;
