@@ -429,6 +429,23 @@ TEST_F(ReplayCli, BadInputGetsOneLineAndANonZeroExit) {
   EXPECT_NE(text.find("cut short mid-event"), std::string::npos) << text;
 }
 
+// A campaign folder that lost one of its logs: one line naming it, the
+// results of the rest written, exit 1.
+TEST_F(ReplayCli, ACampaignWithAMissingLogGivesTheRestAndExits1) {
+  fs::copy(Datasets("campaigns/wing_w3"), Path("wing"), fs::copy_options::recursive);
+  fs::remove(Path("wing/003_w3_b30.lcm.xz"));
+  const json j = Replay({Path("wing")}, "rest", 1);
+  ASSERT_EQ(j["ctcq"].size(), 4u);
+  EXPECT_TRUE(j.contains("wing"));  // four pitches still fit Eq. 21
+  ASSERT_EQ(j["logs"].size(), 5u);
+  EXPECT_FALSE(j["logs"][2]["error"].is_null());
+  EXPECT_TRUE(fs::exists(Path("rest/report.html")));
+  std::string text;
+  EXPECT_EQ(Samara({"replay", Path("wing"), "--out", Path("rest2")}, &text), 1);
+  EXPECT_NE(text.find("003_w3_b30.lcm"), std::string::npos) << text;
+  EXPECT_NE(text.find("results written for what was usable"), std::string::npos) << text;
+}
+
 // Debian's lcm-logger (found at configure time) records `samara run --url`;
 // its log replays with no flags: rig and plan come from the log.
 TEST_F(ReplayCli, LcmLoggerLogReplaysWithNoFlags) {
