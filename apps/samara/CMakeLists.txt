@@ -23,6 +23,9 @@ target_link_libraries(samara PRIVATE samara::driver_runtime)
 # Campaigns.
 target_sources(samara PRIVATE run_command.cc)
 target_link_libraries(samara PRIVATE samara::campaign)
+# HIL power sessions.
+target_sources(samara PRIVATE hil_command.cc)
+target_link_libraries(samara PRIVATE samara::hil samara::replay samara::report)
 # Logs.
 target_sources(samara PRIVATE log_commands.cc)
 target_link_libraries(samara PRIVATE samara::logger samara::log_export)

@@ -27,5 +27,6 @@ void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
 void AddDesignCommand(CLI::App& app);  // design_command.cc: design
 void AddRunCommand(CLI::App& app);     // run_command.cc: run
 void AddReplayCommand(CLI::App& app);  // replay_command.cc: replay
+void AddHilCommand(CLI::App& app);     // hil_command.cc: hil
 
 }  // namespace samara::cli

@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
   samara::cli::AddDesignCommand(app);
   samara::cli::AddRunCommand(app);
   samara::cli::AddReplayCommand(app);
+  samara::cli::AddHilCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

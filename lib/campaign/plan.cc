@@ -438,6 +438,57 @@ struct Parser {
     return Status::Ok();
   }
 
+  Status ParseHil() {
+    const toml::node* n = root.get("hil");
+    if (n == nullptr) return Status::Ok();
+    if (!n->is_table()) return InvalidArgumentError(At(n, source) + "hil: expected a table");
+    Reader r(n->as_table(), source, "hil");
+    SAMARA_RETURN_IF_ERROR(r.CheckKeys({"mass_kg", "gravity_m_per_s2", "force_tolerance_fraction",
+                                        "yaw_torque_tolerance_Nm", "hover_rate_rad_per_s",
+                                        "hover_voltage_V"}));
+    HilSpec h;
+    h.where = At(n, source);
+    std::optional<double> v;
+    PLAN_ASSIGN_OR_RETURN(v, r.Bounded("mass_kg", 0.0, 1e3, true, "kg"));
+    if (!v) return NotFoundError(r.WhereTable() + ": missing key 'mass_kg' (the robot's mass)");
+    h.mass_kg = *v;
+    PLAN_ASSIGN_OR_RETURN(v, r.Bounded("gravity_m_per_s2", 0.0, 100.0, true, "m/s^2"));
+    h.gravity_m_per_s2 = v.value_or(h.gravity_m_per_s2);
+    PLAN_ASSIGN_OR_RETURN(v, r.Bounded("force_tolerance_fraction", 0.0, 1.0, true, ""));
+    h.force_tolerance_fraction = v.value_or(h.force_tolerance_fraction);
+    PLAN_ASSIGN_OR_RETURN(v, r.Bounded("yaw_torque_tolerance_Nm", 0.0, 1e3, true, "N·m"));
+    h.yaw_torque_tolerance_Nm = v.value_or(h.yaw_torque_tolerance_Nm);
+    PLAN_ASSIGN_OR_RETURN(h.hover_rate_rad_per_s,
+                          r.Bounded("hover_rate_rad_per_s", 0.0, 1e4, false, "rad/s"));
+    PLAN_ASSIGN_OR_RETURN(h.hover_voltage_V, r.Bounded("hover_voltage_V", 0.0, 1e3, false, "V"));
+    plan.hil = h;
+    return Status::Ok();
+  }
+
+  // [hil] belongs to a plan with hil runs, and its hover setpoint to one of them.
+  Status CheckHil() const {
+    if (!plan.hil) return Status::Ok();
+    const HilSpec& h = *plan.hil;
+    bool any = false, hover = false;
+    for (const PlannedRun& run : plan.runs) {
+      if (run.kind != "hil") continue;
+      any = true;
+      for (const PlanStep& s : run.steps) {
+        const bool rate = !h.hover_rate_rad_per_s || s.rate_rad_per_s == *h.hover_rate_rad_per_s;
+        const bool volt = !h.hover_voltage_V || (s.voltage_V && *s.voltage_V == *h.hover_voltage_V);
+        hover = hover || (rate && volt);
+      }
+    }
+    if (!any) return InvalidArgumentError(h.where + "hil: the plan has no hil run");
+    if (!hover) {
+      return InvalidArgumentError(
+          h.where + "hil: no hil step has the hover setpoint hover_rate_rad_per_s = " +
+          (h.hover_rate_rad_per_s ? Num(*h.hover_rate_rad_per_s) : "any") +
+          ", hover_voltage_V = " + (h.hover_voltage_V ? Num(*h.hover_voltage_V) : "any"));
+    }
+    return Status::Ok();
+  }
+
   Status ParseResolvedInfo() {
     const toml::node* n = root.get("resolved");
     if (n == nullptr) return Status::Ok();
@@ -949,18 +1000,20 @@ Result<Plan> ParsePlan(std::string_view text, const std::string& source,
   for (const auto& [key, node] : p.root) {
     const std::string_view k = key.str();
     if (k != "campaign" && k != "defaults" && k != "settle" && k != "configs" && k != "geometry" &&
-        k != "sim" && k != "resolved") {
+        k != "sim" && k != "hil" && k != "resolved") {
       return InvalidArgumentError(
           At(&node, source) + std::string(k) +
           ": unknown key (a plan has [campaign], [defaults], [settle], [[configs]], "
-          "[geometry.NAME] and [sim.loads.NAME])");
+          "[geometry.NAME], [sim.loads.NAME] and [hil])");
     }
   }
   SAMARA_RETURN_IF_ERROR(p.ParseCampaign());
   SAMARA_RETURN_IF_ERROR(p.ParseResolvedInfo());
   SAMARA_RETURN_IF_ERROR(p.ParseSettle());
   SAMARA_RETURN_IF_ERROR(p.ParseSimLoads());
+  SAMARA_RETURN_IF_ERROR(p.ParseHil());
   SAMARA_RETURN_IF_ERROR(p.ParseConfigs());
+  SAMARA_RETURN_IF_ERROR(p.CheckHil());
   p.plan.resolved_toml = p.Resolve();
   return std::move(p.plan);
 }

@@ -101,6 +101,26 @@ struct PlannedRun {
   double PlannedDurationS() const;
 };
 
+// A HIL power session's flight condition (MODELS.md §7, `[hil]`): the
+// robot's weight the cell's vertical force must carry, the net yaw torque
+// near zero, and which setpoint is the hover (the trials). Read only by
+// `samara hil` and the replay of its logs; the rig's motions do not depend
+// on it.
+struct HilSpec {
+  double mass_kg = 0.0;
+  double gravity_m_per_s2 = 9.80665;
+  // |F_z − m g| ≤ force_tolerance_fraction · m g
+  double force_tolerance_fraction = 0.05;
+  // |τ_z| ≤ yaw_torque_tolerance_Nm
+  double yaw_torque_tolerance_Nm = 0.005;
+  // The hover setpoint: the trials are the windows at it, every other
+  // setpoint is a sweep point (fig. S8B). Unset: the first hil step's.
+  std::optional<double> hover_rate_rad_per_s;
+  std::optional<double> hover_voltage_V;
+  std::string where;  // "plan.toml:L:C: " of [hil]
+  double weight_N() const { return mass_kg * gravity_m_per_s2; }
+};
+
 struct Plan {
   std::string source;  // file name for messages
   std::string text;    // the file's text as read
@@ -112,6 +132,7 @@ struct Plan {
   std::string geometry_file;
   std::optional<double> r_m_m;  // propeller radius on the platform (free-stream speeds)
   std::map<std::string, SimLoad> sim_loads;
+  std::optional<HilSpec> hil;  // [hil]: only with hil runs
   std::vector<PlannedRun> runs;
   // Self-contained text (geometry inlined); ParsePlan reads it back to the
   // same runs.

@@ -8,11 +8,12 @@
 #   sim_truth         a simulated rig's truth keys (CLI.md)
 #   pipeline          logs or campaign folders → points → every identification
 #   replay_files      the points and coefficient CSVs and report.html of a replay
+#   hil_replay        the logs' hil runs → lib/hil's session (samara hil, samara replay)
 find_package(LibLZMA REQUIRED)  # Debian liblzma-dev: the shipped campaigns are NAME.lcm.xz
 add_library(samara_replay recorded_run.cc rig_settings.cc log_reduction.cc reduction_report.cc
-  sim_truth.cc pipeline.cc replay_files.cc)
+  sim_truth.cc pipeline.cc replay_files.cc hil_replay.cc)
 add_library(samara::replay ALIAS samara_replay)
 target_link_libraries(samara_replay
   PUBLIC samara::common samara::logio samara::reduction samara::sysid samara::models samara::report
-         nlohmann_json::nlohmann_json
-  PRIVATE LibLZMA::LibLZMA samara::lcmtypes samara::lcm_schema samara::campaign fmt::fmt tomlplusplus::tomlplusplus)
+         samara::campaign samara::hil nlohmann_json::nlohmann_json
+  PRIVATE LibLZMA::LibLZMA samara::lcmtypes samara::lcm_schema fmt::fmt tomlplusplus::tomlplusplus)

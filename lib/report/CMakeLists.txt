@@ -20,9 +20,11 @@ add_library(samara_report
   figure.cc
   fit_figures.cc
   html_page.cc
+  time_series_figure.cc
+  hil_figures.cc
 )
 add_library(samara::report ALIAS samara_report)
-target_link_libraries(samara_report PUBLIC samara::common PRIVATE fmt::fmt)
+target_link_libraries(samara_report PUBLIC samara::common samara::reduction PRIVATE fmt::fmt)
 target_compile_definitions(samara_report PRIVATE
   SAMARA_GNUPLOT_PATH="${SAMARA_GNUPLOT_PATH}"
   SAMARA_GNUPLOT_VERSION="${SAMARA_GNUPLOT_VERSION}")

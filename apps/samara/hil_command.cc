@@ -1,0 +1,185 @@
+// samara hil PLAN --rig RIG --out DIR: a hardware-in-the-loop power session
+// (MODELS.md §7, CLI.md "HIL power sessions"). The runs are the campaign
+// runner's, as for `samara run` (safety, prompts, progress line, in-process
+// recording, self-describing logs, campaign.json); then the logs it wrote
+// are read back and reduced by lib/replay's ReduceHilLogs — the same code
+// `samara replay` uses — into the `hil` object (--json, DIR/hil.json), the
+// report (DIR/report.html and its figures) and one PASS/FAIL line.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "apps/samara/command_io.h"
+#include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
+#include "apps/samara/stop_signals.h"
+#include "drivers/runtime/backend_registry.h"
+#include "drivers/runtime/campaign_console.h"
+#include "drivers/runtime/campaign_runner.h"
+#include "lib/campaign/plan.h"
+#include "lib/hil/hil_report.h"
+#include "lib/replay/hil_replay.h"
+#include "lib/report/figure.h"
+
+namespace samara::cli {
+namespace {
+
+struct HilOptions {
+  std::string plan_path, rig_path, out_dir, json_path;
+  std::optional<double> time_scale;
+  bool yes = false;
+  const CommandFiles* files = nullptr;
+};
+
+// The plan must be a HIL session: hil runs only, and the robot's mass.
+void CheckHilPlan(const campaign::Plan& plan) {
+  if (!plan.hil) {
+    throw CommandError{plan.source +
+                           ": no [hil] table: a HIL session needs the robot's mass ([hil] "
+                           "mass_kg = ...; see datasets/plans/README.md)",
+                       kExitBadInput};
+  }
+  for (const campaign::PlannedRun& r : plan.runs) {
+    if (r.kind != "hil") {
+      throw CommandError{r.where + r.what + ": a " + r.kind +
+                             " run in a HIL session (samara hil runs kind = \"hil\" only; use "
+                             "samara run for a campaign)",
+                         kExitBadInput};
+    }
+  }
+}
+
+void RunHil(const HilOptions& o) {
+  StopSignals::Install();
+  Result<campaign::Plan> plan = campaign::LoadPlan(o.plan_path);
+  if (!plan.ok()) throw CommandError{plan.status().message(), kExitBadInput};
+  CheckHilPlan(*plan);
+  Result<runtime::RigFile> rig = runtime::LoadRigFile(o.rig_path);
+  if (!rig.ok()) throw CommandError{rig.status().message(), kExitBadInput};
+
+  runtime::CampaignOptions co;
+  co.out_dir = o.out_dir;
+  co.time_scale = o.time_scale;
+  co.force = o.files->force();
+  co.command = "hil";
+  co.log = stderr;
+  Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
+      std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
+  if (!runner.ok()) throw CommandError{runner.status().message(), kExitBadInput};
+  runtime::CampaignRunner& c = **runner;
+  int prompts = 0;
+  for (const auto& p : c.PendingRuns()) prompts += p.prompt.empty() ? 0 : 1;
+  if (prompts > 0 && !o.yes && !::isatty(STDIN_FILENO)) {
+    throw CommandError{"the session asks the operator to mount the robot and stdin is not a "
+                       "terminal; answer with --yes (unattended or simulated runs); nothing was "
+                       "moved",
+                       kExitUsage};
+  }
+  runtime::ConsoleOptions console_options;
+  console_options.tty = ::isatty(STDERR_FILENO) != 0;
+  console_options.assume_yes = o.yes;
+  runtime::TerminalConsole console(console_options);
+  Status s = c.Run(&console, StopSignals::requested(), StopSignals::signal_number());
+  if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitBadInput};
+  const runtime::CampaignSummary& sum = c.summary();
+  std::printf("session %s: %s, %s; %.1f s on the rig clock, %.1f s wall -> %s\n",
+              c.plan().name.c_str(), sum.status.c_str(), sum.message.c_str(), sum.rig_time_s,
+              sum.wall_time_s, o.out_dir.c_str());
+
+  // What was recorded, read back as `samara replay` reads it.
+  std::vector<replay::RecordedLog> logs;
+  std::vector<replay::LogReduction> reductions;
+  for (const runtime::RunRecord& r : sum.runs) {
+    const std::string path = (std::filesystem::path(o.out_dir) / r.log).string();
+    if (r.messages == 0 || !std::filesystem::exists(path)) continue;
+    Result<replay::RecordedLog> log = replay::ReadRecordedLog(path);
+    if (!log.ok()) throw CommandError{log.status().message(), kExitBadInput};
+    Result<replay::LogReduction> red = replay::ReduceRecordedLog(*log);
+    if (!red.ok()) throw CommandError{path + ": " + red.status().message(), kExitBadInput};
+    logs.push_back(std::move(*log));
+    reductions.push_back(std::move(*red));
+  }
+  std::vector<const replay::RecordedLog*> lp;
+  std::vector<const replay::LogReduction*> rp;
+  for (size_t i = 0; i < logs.size(); ++i) lp.push_back(&logs[i]), rp.push_back(&reductions[i]);
+  Result<replay::HilLogs> h = replay::ReduceHilLogs(lp, rp);
+  if (!h.ok()) {
+    if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
+    if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
+    throw CommandError{h.status().message(), kExitNoData};
+  }
+  const hil::HilSession& session = h->session;
+
+  hil::HilReportInput report_in{&session, h->runs, h->sources, h->truth};
+  report_in.sources.push_back(fmt::format("samara {} hil {} --rig {}", SAMARA_VERSION_STRING,
+                                          o.plan_path, o.rig_path));
+  const report::FigureRenderer renderer;
+  Result<hil::HilReportFiles> files =
+      hil::WriteHilReport(report_in, o.out_dir, o.files->existing(), renderer);
+  if (!files.ok()) throw CommandError{files.status().message(), kExitBadInput};
+  if (!files->warning.empty()) std::fprintf(stderr, "samara hil: %s\n", files->warning.c_str());
+  const std::string json = hil::HilJson(session, files->page).dump(2) + "\n";
+  WriteOutputOrThrow((std::filesystem::path(o.out_dir) / "hil.json").string(), json);
+  if (!o.json_path.empty()) WriteOutputOrThrow(o.json_path, json);
+
+  for (size_t i = 0; i < session.trials.size(); ++i) {
+    const hil::Trial& t = session.trials[i];
+    std::printf("  trial %zu (%s step %d): %s\n", i + 1, t.config.c_str(), t.step,
+                t.ok ? fmt::format("{:.4f} ± {:.4f} W, {:.4f} V, {:.4f} A, {:.1f} s, F_z {:.4f} "
+                                   "N, tau_z {:.5f} N m",
+                                   t.power_W.mean, t.power_W.sd, t.voltage_V.mean,
+                                   t.current_A.mean, t.duration_s, t.vertical_force_N.mean,
+                                   t.yaw_torque_Nm.mean)
+                           .c_str()
+                     : ("FAILED, not averaged: " + t.failure).c_str());
+  }
+  for (const hil::SweepPoint& p : session.sweep) {
+    if (p.hover) continue;
+    std::printf("  sweep %g rad/s, %g V: %.4f ± %.4f W (%d trial%s)\n", p.set_rate_rad_per_s,
+                p.set_voltage_V, p.power_W, p.power_sd_W, p.trials, p.trials == 1 ? "" : "s");
+  }
+  std::printf("%s\n", hil::FlightConditionLine(session).c_str());
+  std::printf("report: %s/%s (%zu figures)\n", o.out_dir.c_str(), files->page.c_str(),
+              files->figures.size());
+  std::fflush(stdout);
+
+  if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
+  if (sum.status != "complete") {
+    const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
+    throw CommandError{fmt::format("stopped by {}: {}", SignalName(sig), sum.message),
+                       sum.stopped_at_prompt ? kExitInterrupted : ExitForSignal(sig)};
+  }
+  if (session.passed_trials == 0)
+    throw CommandError{"no trial at the hover setpoint passed", kExitNoData};
+}
+
+}  // namespace
+
+void AddHilCommand(CLI::App& app) {
+  auto opts = std::make_shared<HilOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "hil", "Run a hardware-in-the-loop power session (MODELS.md §7) and report its power and "
+             "flight condition");
+  cmd->add_option("plan", opts->plan_path,
+                  "HIL session plan (TOML, kind = \"hil\" runs and [hil] mass_kg); see "
+                  "datasets/plans/README.md")
+      ->required();
+  cmd->add_option("--rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")
+      ->required();
+  cmd->add_option("--out", opts->out_dir,
+                  "Output folder: one log per run, campaign.json, hil.json, report.html")
+      ->required();
+  cmd->add_option("--time-scale", opts->time_scale,
+                  "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible)");
+  cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
+  cmd->add_option("--json", opts->json_path, "Write the hil object here too");
+  CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});
+  opts->files = &files;
+  files.Run([opts] { RunHil(*opts); });
+}
+
+}  // namespace samara::cli
