@@ -424,5 +424,53 @@ TEST(PlanAgainstRig, ShippedPlansFitTheirRigs) {
   EXPECT_TRUE(CheckPlanAgainstRig(Load("tare_campaign.toml"), prop).ok());
 }
 
+TEST(HilPlans, ShippedSessionIsThePapersThreeTrialsAndARateSweep) {
+  Plan p = Load("hil_session.toml");
+  ASSERT_TRUE(p.hil.has_value());
+  EXPECT_DOUBLE_EQ(p.hil->mass_kg, 0.034);
+  EXPECT_DOUBLE_EQ(p.hil->force_tolerance_fraction, 0.05);
+  EXPECT_DOUBLE_EQ(p.hil->yaw_torque_tolerance_Nm, 0.005);
+  EXPECT_NEAR(p.hil->weight_N(), 0.034 * 9.80665, 1e-15);
+  ASSERT_EQ(p.runs.size(), 2u);
+  EXPECT_EQ(p.runs[0].kind, "hil");
+  EXPECT_EQ(p.runs[0].repeats, 3);
+  ASSERT_EQ(p.runs[0].steps.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.runs[0].steps[0].rate_rad_per_s, 18.8);
+  EXPECT_DOUBLE_EQ(*p.runs[0].steps[0].voltage_V, 2.53);
+  EXPECT_DOUBLE_EQ(p.runs[0].steps[0].measure_s, 30.0);
+  EXPECT_EQ(p.runs[1].steps.size(), 4u);
+  // The resolved plan keeps [hil]: a log replays with the robot's mass.
+  Result<Plan> back = ParsePlan(p.resolved_toml, "resolved.toml", "");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_TRUE(back->hil.has_value());
+  EXPECT_DOUBLE_EQ(back->hil->mass_kg, 0.034);
+  EXPECT_DOUBLE_EQ(*back->hil->hover_rate_rad_per_s, 18.8);
+  RigCapabilities hil = Rig();
+  hil.max_turntable_rate_rad_per_s = 25.0;
+  hil.max_supply_voltage_V = 3.0;
+  hil.max_supply_current_A = 3.2;
+  hil.sim_payload = "hil";
+  Status s = CheckPlanAgainstRig(p, hil);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+}
+
+TEST(HilPlans, HilTableErrors) {
+  const std::string run =
+      "[[configs]]\nkind = \"hil\"\nrates_rad_per_s = [18.8]\nvoltage_V = 2.53\n";
+  ExpectError(kHead + "[hil]\nmas_kg = 0.034\n" + run, 4, 10, "hil.mas_kg: unknown key");
+  ExpectError(kHead + "[hil]\nforce_tolerance_fraction = 0.1\n" + run, 3, 1,
+              "missing key 'mass_kg'");
+  ExpectError(kHead + "[hil]\nmass_kg = 0\n" + run, 4, 11, "hil.mass_kg");
+  ExpectError(kHead + "[hil]\nmass_kg = 0.034\n[[configs]]\nkind = \"tare\"\n"
+                      "rates_rad_per_s = [5.0]\n",
+              3, 1, "the plan has no hil run");
+  ExpectError(kHead + "[hil]\nmass_kg = 0.034\nhover_rate_rad_per_s = 20.0\n" + run, 3, 1,
+              "no hil step has the hover setpoint");
+  Result<Plan> ok = ParsePlan(kHead + "[hil]\nmass_kg = 0.034\n" + run, "plan.toml", "");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_FALSE(ok->hil->hover_rate_rad_per_s.has_value());
+  EXPECT_DOUBLE_EQ(ok->hil->gravity_m_per_s2, 9.80665);
+}
+
 }  // namespace
 }  // namespace samara::campaign
