@@ -19,6 +19,8 @@
 #include "lib/models/propeller.h"
 #include "lib/models/revolving_wing.h"
 #include "lib/models/wing_geometry.h"
+#include "lib/replay/hil_replay.h"
+#include "lib/replay/log_reduction.h"
 #include "lib/replay/recorded_run.h"
 #include "test/apps/hil/hil_cli_util.h"
 #include "test/support/png_check.h"
@@ -303,6 +305,54 @@ TEST_F(HilCli, AnExistingSessionIsNotOverwrittenWithoutForce) {
   EXPECT_EQ(c3, 0) << t3;
   // The same seed and plan: the same session, bit for bit.
   EXPECT_EQ(ReadFile(out + "/hil.json"), before);
+}
+
+// The `hil` object of logs read back alone, as `samara replay` reads them.
+nlohmann::json ReplayHil(const std::vector<std::string>& paths) {
+  std::vector<replay::RecordedLog> logs;
+  std::vector<replay::LogReduction> reds;
+  for (const std::string& p : paths) {
+    auto log = replay::ReadRecordedLog(p);
+    EXPECT_TRUE(log.ok()) << log.status().message();
+    auto red = replay::ReduceRecordedLog(*log);
+    EXPECT_TRUE(red.ok()) << red.status().message();
+    logs.push_back(std::move(*log));
+    reds.push_back(std::move(*red));
+  }
+  std::vector<const replay::RecordedLog*> lp;
+  std::vector<const replay::LogReduction*> rp;
+  for (size_t i = 0; i < logs.size(); ++i) lp.push_back(&logs[i]), rp.push_back(&reds[i]);
+  auto h = replay::ReduceHilLogs(lp, rp);
+  EXPECT_TRUE(h.ok()) << h.status().message();
+  return h.ok() ? hil::HilJson(h->session, "report.html") : nlohmann::json();
+}
+
+using HilDataset = TempDirTest;
+
+TEST_F(HilDataset, TheShippedLogsReplayToTheShippedHilObject) {
+  const std::string d = Datasets("campaigns/hil_session");
+  const nlohmann::json shipped = Json(d + "/hil.json");
+  EXPECT_EQ(ReplayHil({d + "/001_hover.lcm", d + "/002_rate_sweep.lcm"}), shipped);
+  EXPECT_EQ(shipped["flight_condition"]["pass"], true);
+  EXPECT_EQ(shipped["trials"].size(), 3u);
+  EXPECT_EQ(Json(d + "/campaign.json")["status"], "complete");
+  uint64_t bytes = 0;
+  for (const auto& e : fs::directory_iterator(d)) bytes += fs::file_size(e.path());
+  EXPECT_LT(bytes, 1000000u);
+}
+
+TEST_F(HilDataset, RecordingItAgainGivesTheSameHilObject) {
+  const std::string d = Datasets("campaigns/hil_session");
+  const std::string out = Path("out");
+  auto [code, text] = RunSamara({"hil", d + "/plan.toml", "--rig", d + "/rig.toml", "--out", out,
+                                 "--time-scale", "0", "--yes"},
+                                Path("stdout.txt"));
+  ASSERT_EQ(code, 0) << text;
+  EXPECT_EQ(Json(out + "/hil.json"), Json(d + "/hil.json"))
+      << "datasets/campaigns/hil_session is stale: record it again (its README)";
+  // And `samara hil`'s own object is what its logs replay to.
+  EXPECT_EQ(ReplayHil({out + "/001_hover.lcm", out + "/002_rate_sweep.lcm"}),
+            Json(out + "/hil.json"));
 }
 
 }  // namespace
