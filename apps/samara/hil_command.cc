@@ -91,27 +91,20 @@ void RunHil(const HilOptions& o) {
               sum.wall_time_s, o.out_dir.c_str());
 
   // What was recorded, read back as `samara replay` reads it.
-  std::vector<replay::RecordedLog> logs;
-  std::vector<replay::LogReduction> reductions;
+  std::vector<std::string> paths;
   for (const runtime::RunRecord& r : sum.runs) {
     const std::string path = (std::filesystem::path(o.out_dir) / r.log).string();
-    if (r.messages == 0 || !std::filesystem::exists(path)) continue;
-    Result<replay::RecordedLog> log = replay::ReadRecordedLog(path);
-    if (!log.ok()) throw CommandError{log.status().message(), kExitBadInput};
-    Result<replay::LogReduction> red = replay::ReduceRecordedLog(*log);
-    if (!red.ok()) throw CommandError{path + ": " + red.status().message(), kExitBadInput};
-    logs.push_back(std::move(*log));
-    reductions.push_back(std::move(*red));
+    if (r.messages > 0 && std::filesystem::exists(path)) paths.push_back(path);
   }
-  std::vector<const replay::RecordedLog*> lp;
-  std::vector<const replay::LogReduction*> rp;
-  for (size_t i = 0; i < logs.size(); ++i) lp.push_back(&logs[i]), rp.push_back(&reductions[i]);
-  Result<replay::HilLogs> h = replay::ReduceHilLogs(lp, rp);
-  if (!h.ok()) {
+  Result<std::unique_ptr<replay::HilRecording>> rec = replay::ReadHilLogs(paths);
+  if (!rec.ok()) {
     if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
-    throw CommandError{h.status().message(), kExitNoData};
+    throw CommandError{rec.status().message(), rec.status().code() == StatusCode::kNotFound
+                                                   ? kExitNoData
+                                                   : kExitBadInput};
   }
+  const replay::HilLogs* h = &(*rec)->hil;
   const hil::HilSession& session = h->session;
 
   hil::HilReportInput report_in{&session, h->runs, h->sources, h->truth};
@@ -126,22 +119,7 @@ void RunHil(const HilOptions& o) {
   WriteOutputOrThrow((std::filesystem::path(o.out_dir) / "hil.json").string(), json);
   if (!o.json_path.empty()) WriteOutputOrThrow(o.json_path, json);
 
-  for (size_t i = 0; i < session.trials.size(); ++i) {
-    const hil::Trial& t = session.trials[i];
-    std::printf("  trial %zu (%s step %d): %s\n", i + 1, t.config.c_str(), t.step,
-                t.ok ? fmt::format("{:.4f} ± {:.4f} W, {:.4f} V, {:.4f} A, {:.1f} s, F_z {:.4f} "
-                                   "N, tau_z {:.5f} N m",
-                                   t.power_W.mean, t.power_W.sd, t.voltage_V.mean,
-                                   t.current_A.mean, t.duration_s, t.vertical_force_N.mean,
-                                   t.yaw_torque_Nm.mean)
-                           .c_str()
-                     : ("FAILED, not averaged: " + t.failure).c_str());
-  }
-  for (const hil::SweepPoint& p : session.sweep) {
-    if (p.hover) continue;
-    std::printf("  sweep %g rad/s, %g V: %.4f ± %.4f W (%d trial%s)\n", p.set_rate_rad_per_s,
-                p.set_voltage_V, p.power_W, p.power_sd_W, p.trials, p.trials == 1 ? "" : "s");
-  }
+  std::printf("%s", hil::TrialLines(session).c_str());
   std::printf("%s\n", hil::FlightConditionLine(session).c_str());
   std::printf("report: %s/%s (%zu figures)\n", o.out_dir.c_str(), files->page.c_str(),
               files->figures.size());

@@ -285,6 +285,34 @@ nlohmann::json HilJson(const HilSession& s, const std::string& report) {
   return j;
 }
 
+std::string TrialLines(const HilSession& s) {
+  std::string out;
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    const Trial& t = s.trials[i];
+    out += fmt::format("  trial {} ({} step {}): ", i + 1, t.config, t.step);
+    if (!t.ok) {
+      out += "FAILED, not averaged: " + t.failure + "\n";
+      continue;
+    }
+    out += fmt::format(
+        "{:.4f} ± {:.4f} W, {:.4f} V, {:.4f} A, {:.1f} s, F_z {:.4f} N, tau_z {:.5f} N m\n",
+        t.power_W.mean, t.power_W.sd, t.voltage_V.mean, t.current_A.mean, t.duration_s,
+        t.vertical_force_N.mean, t.yaw_torque_Nm.mean);
+  }
+  for (const SweepPoint& p : s.sweep) {
+    if (p.hover) continue;
+    out += fmt::format("  sweep {:g} rad/s, {:g} V: {:.4f} ± {:.4f} W ({} trial{})\n",
+                       p.set_rate_rad_per_s, p.set_voltage_V, p.power_W, p.power_sd_W, p.trials,
+                       p.trials == 1 ? "" : "s");
+  }
+  for (const Trial& t : s.sweep_trials) {
+    if (!t.ok)
+      out += fmt::format("  sweep {:g} rad/s, {:g} V ({} step {}): FAILED: {}\n",
+                         t.set_rate_rad_per_s, t.set_voltage_V, t.config, t.step, t.failure);
+  }
+  return out;
+}
+
 std::string FlightConditionLine(const HilSession& s) {
   const FlightCondition& f = s.flight;
   std::string power;

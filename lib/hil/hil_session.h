@@ -122,6 +122,10 @@ Result<HilSession> ReduceHilSession(const std::vector<HilRunInput>& runs,
 // `report`: the report's file name, "" to leave the key out.
 nlohmann::json HilJson(const HilSession& session, const std::string& report = "");
 
+// One line per hover trial ("  trial 2 (hover step 1): 7.8408 ± 0.0474 W,
+// …" or "FAILED, not averaged: why") and per sweep point, each ending "\n".
+std::string TrialLines(const HilSession& session);
+
 // "flight condition: PASS — F_z 0.334 N vs weight 0.333 N (±5 %: ±0.017 N),
 // τ_z 0.0004 N·m (±0.0050 N·m); power 7.81 ± 0.01 W over 3 trials".
 std::string FlightConditionLine(const HilSession& session);

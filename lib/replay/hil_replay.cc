@@ -76,4 +76,28 @@ Result<HilLogs> ReduceHilLogs(const std::vector<const RecordedLog*>& logs,
   return out;
 }
 
+Result<std::unique_ptr<HilRecording>> ReadHilLogs(const std::vector<std::string>& paths) {
+  auto rec = std::make_unique<HilRecording>();
+  rec->logs.reserve(paths.size());
+  rec->reductions.reserve(paths.size());
+  for (const std::string& path : paths) {
+    Result<RecordedLog> log = ReadRecordedLog(path);
+    if (!log.ok()) return log.status();
+    Result<LogReduction> red = ReduceRecordedLog(*log);
+    if (!red.ok()) return Status(red.status().code(), path + ": " + red.status().message());
+    rec->logs.push_back(std::move(*log));
+    rec->reductions.push_back(std::move(*red));
+  }
+  std::vector<const RecordedLog*> lp;
+  std::vector<const LogReduction*> rp;
+  for (size_t i = 0; i < rec->logs.size(); ++i) {
+    lp.push_back(&rec->logs[i]);
+    rp.push_back(&rec->reductions[i]);
+  }
+  Result<HilLogs> h = ReduceHilLogs(lp, rp);
+  if (!h.ok()) return h.status();
+  rec->hil = std::move(*h);
+  return rec;
+}
+
 }  // namespace samara::replay

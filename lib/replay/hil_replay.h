@@ -6,6 +6,7 @@
 // HIL log, so both give the same `hil` object (hil::HilJson).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,5 +35,14 @@ struct HilLogs {
 // hil::ReduceHilSession.
 Result<HilLogs> ReduceHilLogs(const std::vector<const RecordedLog*>& logs,
                               const std::vector<const LogReduction*>& reductions);
+
+// The logs at `paths` read, reduced and through ReduceHilLogs, owning
+// what the result points into. Errors name the log.
+struct HilRecording {
+  std::vector<RecordedLog> logs;
+  std::vector<LogReduction> reductions;
+  HilLogs hil;
+};
+Result<std::unique_ptr<HilRecording>> ReadHilLogs(const std::vector<std::string>& paths);
 
 }  // namespace samara::replay

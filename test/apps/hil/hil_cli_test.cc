@@ -227,6 +227,33 @@ TEST_F(HilCli, SupplyFaultInATrialEndsSafeAndTheTrialIsFailedNotAveraged) {
   EXPECT_TRUE(fs::exists(out + "/report.html"));
 }
 
+TEST_F(HilCli, AStopSignalMidTrialEndsSafeWithTheTrialFailed) {
+  // 50 s of rig time at 10× (5 s wall); SIGTERM 2.5 s in: in the second trial.
+  const std::string out = Path("out");
+  auto [code, text] = RunProgramSignalled(
+      {SAMARA_CLI_PATH, "hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig",
+       Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "10", "--yes", "--json",
+       Path("hil.json")},
+      Path("stdout.txt"), SIGTERM, std::chrono::milliseconds(2500));
+  EXPECT_EQ(code, 128 + SIGTERM) << text;
+  EXPECT_EQ(Json(out + "/campaign.json")["status"], "aborted");
+  const nlohmann::json j = Json(Path("hil.json"));
+  ASSERT_EQ(j["trials"].size(), 3u) << j.dump(2);
+  int passed = 0;
+  for (const auto& t : j["trials"]) passed += t["ok"] == true ? 1 : 0;
+  EXPECT_LT(passed, 3);
+  EXPECT_EQ(j["trials_passed"], passed);
+  EXPECT_EQ(j["trials"][2]["ok"], false);
+  auto log = replay::ReadRecordedLog(out + "/001_hover.lcm");
+  ASSERT_TRUE(log.ok()) << log.status().message();
+  const reduction::RunSeries& s = log->runs.at(0).series;
+  ASSERT_FALSE(s.rate.empty());
+  EXPECT_EQ(s.rate.back().commanded_rad_per_s, 0.0);
+  EXPECT_LT(std::abs(s.rate.back().rate_rad_per_s), 0.1);
+  ASSERT_FALSE(s.supply.empty());
+  EXPECT_FALSE(s.supply.back().output_on);
+}
+
 TEST_F(HilCli, FlightConditionFailsForARobotTheWingsCannotCarry) {
   const std::string out = Path("out");
   auto [code, text] = RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.060)), "--rig",

@@ -67,6 +67,32 @@ inline std::pair<int, std::string> RunProgram(const std::vector<std::string>& fu
   return {-1, ReadFile(out)};
 }
 
+// RunProgram, with `signal` sent after `after`.
+inline std::pair<int, std::string> RunProgramSignalled(const std::vector<std::string>& full,
+                                                       const std::string& out, int sig,
+                                                       std::chrono::milliseconds after) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int i = open("/dev/null", O_RDONLY);
+    dup2(o, 1);
+    dup2(o, 2);
+    dup2(i, 0);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) signal(s, SIG_DFL);
+    std::vector<char*> argv;
+    for (const std::string& a : full) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  std::this_thread::sleep_for(after);
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return {code, ReadFile(out)};
+}
+
 inline std::pair<int, std::string> RunSamara(const std::vector<std::string>& args,
                                              const std::string& out) {
   std::vector<std::string> full = {SAMARA_CLI_PATH};
