@@ -74,10 +74,11 @@ void RunHil(const HilOptions& o) {
   int prompts = 0;
   for (const auto& p : c.PendingRuns()) prompts += p.prompt.empty() ? 0 : 1;
   if (prompts > 0 && !o.yes && !::isatty(STDIN_FILENO)) {
-    throw CommandError{"the session asks the operator to mount the robot and stdin is not a "
-                       "terminal; answer with --yes (unattended or simulated runs); nothing was "
-                       "moved",
-                       kExitUsage};
+    throw CommandError{
+        "the session asks the operator to mount the robot and stdin is not a "
+        "terminal; answer with --yes (unattended or simulated runs); nothing was "
+        "moved",
+        kExitUsage};
   }
   runtime::ConsoleOptions console_options;
   console_options.tty = ::isatty(STDERR_FILENO) != 0;
@@ -100,16 +101,15 @@ void RunHil(const HilOptions& o) {
   if (!rec.ok()) {
     if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
-    throw CommandError{rec.status().message(), rec.status().code() == StatusCode::kNotFound
-                                                   ? kExitNoData
-                                                   : kExitBadInput};
+    throw CommandError{rec.status().message(),
+                       rec.status().code() == StatusCode::kNotFound ? kExitNoData : kExitBadInput};
   }
   const replay::HilLogs* h = &(*rec)->hil;
   const hil::HilSession& session = h->session;
 
   hil::HilReportInput report_in{&session, h->runs, h->sources, h->truth};
-  report_in.sources.push_back(fmt::format("samara {} hil {} --rig {}", SAMARA_VERSION_STRING,
-                                          o.plan_path, o.rig_path));
+  report_in.sources.push_back(
+      fmt::format("samara {} hil {} --rig {}", SAMARA_VERSION_STRING, o.plan_path, o.rig_path));
   const report::FigureRenderer renderer;
   Result<hil::HilReportFiles> files =
       hil::WriteHilReport(report_in, o.out_dir, o.files->existing(), renderer);
@@ -140,8 +140,9 @@ void RunHil(const HilOptions& o) {
 void AddHilCommand(CLI::App& app) {
   auto opts = std::make_shared<HilOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "hil", "Run a hardware-in-the-loop power session (MODELS.md §7) and report its power and "
-             "flight condition");
+      "hil",
+      "Run a hardware-in-the-loop power session (MODELS.md §7) and report its power and "
+      "flight condition");
   cmd->add_option("plan", opts->plan_path,
                   "HIL session plan (TOML, kind = \"hil\" runs and [hil] mass_kg); see "
                   "datasets/plans/README.md")

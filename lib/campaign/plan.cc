@@ -443,9 +443,9 @@ struct Parser {
     if (n == nullptr) return Status::Ok();
     if (!n->is_table()) return InvalidArgumentError(At(n, source) + "hil: expected a table");
     Reader r(n->as_table(), source, "hil");
-    SAMARA_RETURN_IF_ERROR(r.CheckKeys({"mass_kg", "gravity_m_per_s2", "force_tolerance_fraction",
-                                        "yaw_torque_tolerance_Nm", "hover_rate_rad_per_s",
-                                        "hover_voltage_V"}));
+    SAMARA_RETURN_IF_ERROR(
+        r.CheckKeys({"mass_kg", "gravity_m_per_s2", "force_tolerance_fraction",
+                     "yaw_torque_tolerance_Nm", "hover_rate_rad_per_s", "hover_voltage_V"}));
     HilSpec h;
     h.where = At(n, source);
     std::optional<double> v;

@@ -20,8 +20,8 @@ Result<double> Number(const toml::table* t, const char* key, double fallback,
   if (n == nullptr) return fallback;
   if (auto v = n->value<double>()) return *v;
   const auto& b = n->source().begin;
-  return InvalidArgumentError(fmt::format("{}:{}:{}: {}.{}: expected a number", where, b.line,
-                                          b.column, "sim", key));
+  return InvalidArgumentError(
+      fmt::format("{}:{}:{}: {}.{}: expected a number", where, b.line, b.column, "sim", key));
 }
 
 Result<std::vector<double>> Numbers(const toml::table* t, const char* key) {
@@ -50,18 +50,18 @@ Result<std::optional<HilTruth>> ParseHilTruth(std::string_view rig_toml,
   }
   const toml::table* sim = root.get_as<toml::table>("sim");
   if (sim == nullptr) return std::optional<HilTruth>();
-  const std::string payload = sim->get("payload") ? sim->get("payload")->value_or<std::string>("")
-                                                  : std::string("wing");
+  const std::string payload =
+      sim->get("payload") ? sim->get("payload")->value_or<std::string>("") : std::string("wing");
   if (payload != "hil") return std::optional<HilTruth>();
   const toml::table* motor = sim->get_as<toml::table>("motor");
   const toml::table* prop = sim->get_as<toml::table>("propeller");
   const toml::table* wing = sim->get_as<toml::table>("wing");
   HilTruth t;
-#define HIL_NUM(var, table, key, fallback)                         \
-  do {                                                             \
-    Result<double> v_ = Number(table, key, fallback, source);      \
-    if (!v_.ok()) return v_.status();                              \
-    var = *v_;                                                     \
+#define HIL_NUM(var, table, key, fallback)                    \
+  do {                                                        \
+    Result<double> v_ = Number(table, key, fallback, source); \
+    if (!v_.ok()) return v_.status();                         \
+    var = *v_;                                                \
   } while (0)
   double rho = 0, count = 0, beta_deg = 0, C_L0 = 0, C_L1 = 0, C_D0 = 0, C_D1 = 0;
   HIL_NUM(rho, sim, "rho", models::kAirDensity20C);

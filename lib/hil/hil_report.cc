@@ -41,8 +41,8 @@ Planned PlanFigures(const HilReportInput& in) {
   std::vector<report::TrialPower> trials;
   for (size_t i = 0; i < s.trials.size(); ++i) {
     const Trial& t = s.trials[i];
-    trials.push_back({fmt::format("{}", i + 1), t.power_W.ok() ? t.power_W.mean : kNaN,
-                      t.power_W.sd, t.ok});
+    trials.push_back(
+        {fmt::format("{}", i + 1), t.power_W.ok() ? t.power_W.mean : kNaN, t.power_W.sd, t.ok});
   }
   double hover_rate = s.revolving_rate_rad_per_s;
   for (const SweepPoint& p : s.sweep)
@@ -63,9 +63,9 @@ Planned PlanFigures(const HilReportInput& in) {
     std::vector<report::PowerPoint> pts;
     double lo = 1e300, hi = -1e300;
     for (const SweepPoint& p : s.sweep) {
-      const bool on_line = by_rate ? std::abs(p.set_voltage_V - s.voltage_V) < 1e-9
-                                   : std::abs(p.set_rate_rad_per_s - s.revolving_rate_rad_per_s) <
-                                         1e-9;
+      const bool on_line = by_rate
+                               ? std::abs(p.set_voltage_V - s.voltage_V) < 1e-9
+                               : std::abs(p.set_rate_rad_per_s - s.revolving_rate_rad_per_s) < 1e-9;
       if (!on_line) continue;
       const double x = by_rate ? p.rate_rad_per_s : p.set_voltage_V;
       pts.push_back({x, p.power_W, p.power_sd_W, p.hover});
@@ -99,9 +99,9 @@ Planned PlanFigures(const HilReportInput& in) {
     } else {
       out.figures.emplace_back(
           "hil_power_vs_voltage",
-          report::PowerSweepFigure(pts, mx, my, "motor voltage u_m (V)",
-                                   fmt::format("HIL power against voltage at {:g} rad/s",
-                                               s.revolving_rate_rad_per_s)));
+          report::PowerSweepFigure(
+              pts, mx, my, "motor voltage u_m (V)",
+              fmt::format("HIL power against voltage at {:g} rad/s", s.revolving_rate_rad_per_s)));
       out.captions.push_back("Power against the motor voltage at the hover revolving rate.");
     }
   };
@@ -147,13 +147,14 @@ Result<HilReportFiles> WriteHilReport(const HilReportInput& in, const std::strin
   // The result.
   {
     report::Table t;
-    t.caption = "The session (MODELS.md §7): mean ± SD over the passed trials at the hover setpoint";
+    t.caption =
+        "The session (MODELS.md §7): mean ± SD over the passed trials at the hover setpoint";
     t.header = {"quantity", "value", "unit"};
-    t.rows.push_back({"hover revolving rate (setpoint)", F(s.revolving_rate_rad_per_s, "{:g}"),
-                      "rad/s"});
+    t.rows.push_back(
+        {"hover revolving rate (setpoint)", F(s.revolving_rate_rad_per_s, "{:g}"), "rad/s"});
     t.rows.push_back({"motor voltage (setpoint)", F(s.voltage_V, "{:g}"), "V"});
-    t.rows.push_back({"trials passed / failed",
-                      fmt::format("{} / {}", s.passed_trials, s.failed_trials), ""});
+    t.rows.push_back(
+        {"trials passed / failed", fmt::format("{} / {}", s.passed_trials, s.failed_trials), ""});
     t.rows.push_back({"power, mean ± SD over trials",
                       std::isfinite(s.power_sd_W)
                           ? fmt::format("{:.3f} ± {:.3f}", s.power_W, s.power_sd_W)
@@ -165,10 +166,10 @@ Result<HilReportFiles> WriteHilReport(const HilReportInput& in, const std::strin
     t.rows.push_back({fmt::format("robot weight m g ({:g} kg), tolerance ±{:g} %", s.mass_kg,
                                   100 * f.force_tolerance_fraction),
                       fmt::format("{:.4f} ± {:.4f}", f.weight_N, f.force_tolerance_N), "N"});
-    t.rows.push_back({"net yaw torque τ_z (tolerance)",
-                      fmt::format("{} (±{:.4f})", F(f.yaw_torque_Nm, "{:.5f}"),
-                                  f.yaw_torque_tolerance_Nm),
-                      "N·m"});
+    t.rows.push_back(
+        {"net yaw torque τ_z (tolerance)",
+         fmt::format("{} (±{:.4f})", F(f.yaw_torque_Nm, "{:.5f}"), f.yaw_torque_tolerance_Nm),
+         "N·m"});
     t.rows.push_back({"flight condition", f.pass ? "PASS" : "FAIL", ""});
     if (in.truth) {
       double rate = s.revolving_rate_rad_per_s;
@@ -184,30 +185,28 @@ Result<HilReportFiles> WriteHilReport(const HilReportInput& in, const std::strin
   {
     report::Table t;
     t.caption = "Trials at the hover setpoint (power: mean ± SD of the 30 Hz u·i samples)";
-    t.header = {"trial", "run", "step", "Ω (rad/s)", "u (V)", "i (A)", "power (W)",
-                "duration (s)", "F_z (N)", "τ_z (N·m)", "status"};
+    t.header = {"trial",     "run",          "step",    "Ω (rad/s)", "u (V)", "i (A)",
+                "power (W)", "duration (s)", "F_z (N)", "τ_z (N·m)", "status"};
     for (size_t i = 0; i < s.trials.size(); ++i) {
       const Trial& tr = s.trials[i];
-      t.rows.push_back({fmt::format("{}", i + 1), tr.config, fmt::format("{}", tr.step),
-                        F(tr.rate_rad_per_s, "{:.3f}"), F(tr.voltage_V, "{:.4f}"),
-                        F(tr.current_A, "{:.4f}"),
-                        tr.power_W.ok() ? fmt::format("{:.4f} ± {:.4f}", tr.power_W.mean,
-                                                      tr.power_W.sd)
-                                        : "—",
-                        F(tr.duration_s, "{:.2f}"), F(tr.vertical_force_N),
-                        F(tr.yaw_torque_Nm, "{:.5f}"), tr.ok ? "ok" : "FAILED: " + tr.failure});
+      t.rows.push_back(
+          {fmt::format("{}", i + 1), tr.config, fmt::format("{}", tr.step),
+           F(tr.rate_rad_per_s, "{:.3f}"), F(tr.voltage_V, "{:.4f}"), F(tr.current_A, "{:.4f}"),
+           tr.power_W.ok() ? fmt::format("{:.4f} ± {:.4f}", tr.power_W.mean, tr.power_W.sd) : "—",
+           F(tr.duration_s, "{:.2f}"), F(tr.vertical_force_N), F(tr.yaw_torque_Nm, "{:.5f}"),
+           tr.ok ? "ok" : "FAILED: " + tr.failure});
     }
     page.AddTable(t);
   }
   if (s.sweep.size() > 1) {
     report::Table t;
     t.caption = "Every setpoint (passed trials)";
-    t.header = {"Ω set (rad/s)", "Ω (rad/s)", "u set (V)", "trials", "power (W)", "F_z (N)",
-                "τ_z (N·m)"};
+    t.header = {"Ω set (rad/s)", "Ω (rad/s)", "u set (V)", "trials",
+                "power (W)",     "F_z (N)",   "τ_z (N·m)"};
     for (const SweepPoint& p : s.sweep) {
       t.rows.push_back({F(p.set_rate_rad_per_s, "{:g}"), F(p.rate_rad_per_s, "{:.3f}"),
-                        F(p.set_voltage_V, "{:g}"), fmt::format("{}{}", p.trials,
-                                                                p.hover ? " (hover)" : ""),
+                        F(p.set_voltage_V, "{:g}"),
+                        fmt::format("{}{}", p.trials, p.hover ? " (hover)" : ""),
                         fmt::format("{:.4f} ± {:.4f}", p.power_W, p.power_sd_W),
                         F(p.vertical_force_N), F(p.yaw_torque_Nm, "{:.5f}")});
     }

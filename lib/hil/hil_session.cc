@@ -64,9 +64,9 @@ nlohmann::json Mean(const reduction::MeanAndSd& m) {
 bool HilSession::swept_rate() const {
   std::vector<double> rates;
   for (const SweepPoint& p : sweep) {
-    if (Same(p.set_voltage_V, voltage_V) &&
-        std::none_of(rates.begin(), rates.end(),
-                     [&](double r) { return Same(r, p.set_rate_rad_per_s); }))
+    if (Same(p.set_voltage_V, voltage_V) && std::none_of(rates.begin(), rates.end(), [&](double r) {
+          return Same(r, p.set_rate_rad_per_s);
+        }))
       rates.push_back(p.set_rate_rad_per_s);
   }
   return rates.size() >= 2;

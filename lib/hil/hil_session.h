@@ -26,10 +26,9 @@
 // and lib/campaign; no LCM, no drivers.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lib/campaign/plan.h"
 #include "lib/common/status.h"
@@ -113,7 +112,8 @@ struct HilSession {
 };
 
 // kInvalidArgument for no input run or a run without windows; kNotFound
-// when no window or planned step is at the hover setpoint. Failed trials are no error (see the file comment).
+// when no window or planned step is at the hover setpoint. Failed trials are no error (see the file
+// comment).
 Result<HilSession> ReduceHilSession(const std::vector<HilRunInput>& runs,
                                     const campaign::HilSpec& spec);
 

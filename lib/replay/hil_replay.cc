@@ -50,8 +50,8 @@ Result<HilLogs> ReduceHilLogs(const std::vector<const RecordedLog*>& logs,
           out.sources.push_back(fmt::format("plan: {} (carried by the log)", si.plan_file_name));
           out.sources.push_back(fmt::format("rig: {} ({}){}", si.rig_name, si.rig_file_name,
                                             out.truth ? ", simulated" : ""));
-          out.sources.push_back(fmt::format("recorded by samara {} ({}) on {}",
-                                            si.software_version, si.command, si.hostname));
+          out.sources.push_back(fmt::format("recorded by samara {} ({}) on {}", si.software_version,
+                                            si.command, si.hostname));
         }
       }
       hil::HilRunInput in;
@@ -65,9 +65,8 @@ Result<HilLogs> ReduceHilLogs(const std::vector<const RecordedLog*>& logs,
       out.runs.push_back({fmt::format("run {} {} ({})", out.runs.size() + 1, run.config, name),
                           &run.series, &rr.windows});
     }
-    out.sources.insert(out.sources.begin(),
-                       fmt::format("log: {} ({} bytes, {} events)", log.path, log.bytes,
-                                   log.read.events));
+    out.sources.insert(out.sources.begin(), fmt::format("log: {} ({} bytes, {} events)", log.path,
+                                                        log.bytes, log.read.events));
   }
   if (inputs.empty()) return NotFoundError("the logs hold no hil run");
   Result<hil::HilSession> s = hil::ReduceHilSession(inputs, *out.plan.hil);

@@ -23,10 +23,10 @@ namespace samara::replay {
 
 struct HilLogs {
   hil::HilSession session;
-  std::optional<hil::HilTruth> truth;      // the first hil run's simulated rig
-  std::vector<hil::HilReportRun> runs;     // for the report (pointers into the inputs)
-  std::vector<std::string> sources;        // logs, plan, rig, software version
-  campaign::Plan plan;                     // the plan of the first hil run
+  std::optional<hil::HilTruth> truth;   // the first hil run's simulated rig
+  std::vector<hil::HilReportRun> runs;  // for the report (pointers into the inputs)
+  std::vector<std::string> sources;     // logs, plan, rig, software version
+  campaign::Plan plan;                  // the plan of the first hil run
 };
 
 // `logs[i]` reduced as `reductions[i]` (ReduceRecordedLog); both must

@@ -45,8 +45,8 @@ Figure PowerPerTrialFigure(const std::vector<TrialPower>& trials, double mean_W,
     f.series.push_back(mean);
     if (std::isfinite(sd_W)) {
       for (double sign : {1.0, -1.0}) {
-        Series band(sign > 0 ? fmt::format("mean ± SD over trials ({:.3f} W)", sd_W) : "",
-                    {x0, x1}, {mean_W + sign * sd_W, mean_W + sign * sd_W});
+        Series band(sign > 0 ? fmt::format("mean ± SD over trials ({:.3f} W)", sd_W) : "", {x0, x1},
+                    {mean_W + sign * sd_W, mean_W + sign * sd_W});
         band.color = kMeasured;
         band.dashed = true;
         band.line_width = 1.0;

@@ -14,7 +14,7 @@
 namespace samara::report {
 
 struct TrialPower {
-  std::string label;  // "1", "2", …
+  std::string label;        // "1", "2", …
   double power_W = 0.0;     // NaN: none measured
   double power_sd_W = 0.0;  // of the samples
   bool ok = true;           // failed trials are not in the mean
@@ -36,8 +36,8 @@ struct PowerPoint {
 
 // Power against the swept quantity: measured points ± SD, the hover point
 // marked, and the model's curve (x, power) when not empty.
-Figure PowerSweepFigure(const std::vector<PowerPoint>& points,
-                        const std::vector<double>& model_x, const std::vector<double>& model_W,
-                        const std::string& x_label, const std::string& title);
+Figure PowerSweepFigure(const std::vector<PowerPoint>& points, const std::vector<double>& model_x,
+                        const std::vector<double>& model_W, const std::string& x_label,
+                        const std::string& title);
 
 }  // namespace samara::report

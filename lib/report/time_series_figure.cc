@@ -19,10 +19,14 @@ bool AnyFinite(const std::vector<double>& y) {
 
 std::string PhaseColor(reduction::Phase phase) {
   switch (phase) {
-    case reduction::Phase::kRest: return "#bbbbbb";
-    case reduction::Phase::kSettle: return "#f2c14e";
-    case reduction::Phase::kMeasure: return "#7fc97f";
-    case reduction::Phase::kDone: return "#dddddd";
+    case reduction::Phase::kRest:
+      return "#bbbbbb";
+    case reduction::Phase::kSettle:
+      return "#f2c14e";
+    case reduction::Phase::kMeasure:
+      return "#7fc97f";
+    case reduction::Phase::kDone:
+      return "#dddddd";
   }
   return "#dddddd";
 }

@@ -62,8 +62,9 @@ std::vector<PhaseSpan> PhasesFromMarkers(const std::vector<reduction::PhaseMarke
 // …_force, …_torque, …_power (…_rotor for the tachometer). `title` names
 // the run. Load-cell values as recorded (the bias the rig applied; the
 // drift is not removed here).
-std::vector<std::pair<std::string, Figure>> RunTimeSeriesFigures(
-    const reduction::RunSeries& run, const std::string& stem_prefix, const std::string& title,
-    size_t max_points = 4000);
+std::vector<std::pair<std::string, Figure>> RunTimeSeriesFigures(const reduction::RunSeries& run,
+                                                                 const std::string& stem_prefix,
+                                                                 const std::string& title,
+                                                                 size_t max_points = 4000);
 
 }  // namespace samara::report

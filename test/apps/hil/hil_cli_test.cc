@@ -47,8 +47,7 @@ Prediction Predict(double u_V, double rate_rad_per_s) {
   const models::PropellerCoefficients<double> prop{num(p, "c1"), num(p, "c2"), num(p, "c3"),
                                                    num(p, "kappa_p")};
   const models::PropellerSpec spec{num(p, "r_p"), num(sim, "rho")};
-  auto state =
-      models::SolveMotorPropeller(motor, prop, spec, u_V, rate_rad_per_s * num(p, "r_m"));
+  auto state = models::SolveMotorPropeller(motor, prop, spec, u_V, rate_rad_per_s * num(p, "r_m"));
   EXPECT_TRUE(state.ok());
   Prediction out;
   out.power_W = num(m, "count") * state->power_W;
@@ -79,10 +78,10 @@ using HilCli = TempDirTest;
 
 TEST_F(HilCli, ShippedSessionRecoversTheModelsPowerAndForceWithItsReport) {
   const std::string out = Path("out");
-  auto [code, text] = RunSamara({"hil", Datasets("plans/hil_session.toml"), "--rig",
-                                 Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "0",
-                                 "--yes", "--json", Path("hil.json")},
-                                Path("stdout.txt"));
+  auto [code, text] =
+      RunSamara({"hil", Datasets("plans/hil_session.toml"), "--rig", Datasets("rigs/sim_hil.toml"),
+                 "--out", out, "--time-scale", "0", "--yes", "--json", Path("hil.json")},
+                Path("stdout.txt"));
   ASSERT_EQ(code, 0) << text;
   const nlohmann::json j = Json(Path("hil.json"));
   EXPECT_EQ(j, Json(out + "/hil.json"));
@@ -98,10 +97,10 @@ TEST_F(HilCli, ShippedSessionRecoversTheModelsPowerAndForceWithItsReport) {
 
   const Prediction hover = Predict(2.53, 18.8);
   const double power = j["power_W"].get<double>(), sd = j["power_sd_W"].get<double>();
-  std::cout << fmt::format("power {:.5f} ± {:.5f} W, model {:.5f} W; F_z {:.5f} N, C_T Ω² {:.5f} N\n",
-                           power, sd, hover.power_W,
-                           j["flight_condition"]["vertical_force_N"].get<double>(),
-                           hover.vertical_force_N);
+  std::cout << fmt::format(
+      "power {:.5f} ± {:.5f} W, model {:.5f} W; F_z {:.5f} N, C_T Ω² {:.5f} N\n", power, sd,
+      hover.power_W, j["flight_condition"]["vertical_force_N"].get<double>(),
+      hover.vertical_force_N);
   EXPECT_GT(sd, 0.0);
   EXPECT_LE(std::abs(power - hover.power_W), sd);
   for (const auto& t : j["trials"]) {
@@ -131,10 +130,12 @@ TEST_F(HilCli, ShippedSessionRecoversTheModelsPowerAndForceWithItsReport) {
     if (p["hover"] == true) continue;
     ++swept;
     const Prediction at = Predict(2.53, p["set_rate_rad_per_s"].get<double>());
-    std::cout << fmt::format("sweep {} rad/s: {:.5f} W, model {:.5f} W, ({:+.2f} SE); F_z {:.5f} N, model {:.5f} N\n",
-                             p["set_rate_rad_per_s"].get<double>(), p["power_W"].get<double>(), at.power_W,
-                             (p["power_W"].get<double>() - at.power_W) / (p["power_sd_W"].get<double>() / std::sqrt(300.0)),
-                             p["vertical_force_N"].get<double>(), at.vertical_force_N);
+    std::cout << fmt::format(
+        "sweep {} rad/s: {:.5f} W, model {:.5f} W, ({:+.2f} SE); F_z {:.5f} N, model {:.5f} N\n",
+        p["set_rate_rad_per_s"].get<double>(), p["power_W"].get<double>(), at.power_W,
+        (p["power_W"].get<double>() - at.power_W) /
+            (p["power_sd_W"].get<double>() / std::sqrt(300.0)),
+        p["vertical_force_N"].get<double>(), at.vertical_force_N);
     // Within 4 standard errors of its 300 samples (at this seed the 10 rad/s
     // point lies 3.4 SE low: noise — seeds 36 and 37 put it 1.5 and 0.5 SE high).
     EXPECT_LE(std::abs(p["power_W"].get<double>() - at.power_W),
@@ -182,7 +183,7 @@ TEST_F(HilCli, ShippedSessionRecoversTheModelsPowerAndForceWithItsReport) {
     }
   }
   EXPECT_FALSE(fs::exists(out + "/hil_power_vs_voltage.png"));  // not swept
-  EXPECT_NE(page.find("001_hover.lcm"), std::string::npos);      // the sources
+  EXPECT_NE(page.find("001_hover.lcm"), std::string::npos);     // the sources
   EXPECT_NE(page.find("bias drift"), std::string::npos);
 }
 
@@ -194,10 +195,10 @@ TEST_F(HilCli, SupplyFaultInATrialEndsSafeAndTheTrialIsFailedNotAveraged) {
   ASSERT_NE(rig.find(supply), std::string::npos);
   rig.replace(rig.find(supply), supply.size(), supply + "fault_stop_after_reads = 300\n");
   const std::string out = Path("out");
-  auto [code, text] = RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig",
-                                 Write("faulty.toml", rig), "--out", out, "--time-scale", "0",
-                                 "--yes", "--json", Path("hil.json")},
-                                Path("stdout.txt"));
+  auto [code, text] =
+      RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig", Write("faulty.toml", rig),
+                 "--out", out, "--time-scale", "0", "--yes", "--json", Path("hil.json")},
+                Path("stdout.txt"));
   EXPECT_EQ(code, 4) << text;
   EXPECT_NE(text.find("supply"), std::string::npos) << text;
   const nlohmann::json j = Json(Path("hil.json"));
@@ -230,11 +231,11 @@ TEST_F(HilCli, SupplyFaultInATrialEndsSafeAndTheTrialIsFailedNotAveraged) {
 TEST_F(HilCli, AStopSignalMidTrialEndsSafeWithTheTrialFailed) {
   // 50 s of rig time at 10× (5 s wall); SIGTERM 2.5 s in: in the second trial.
   const std::string out = Path("out");
-  auto [code, text] = RunProgramSignalled(
-      {SAMARA_CLI_PATH, "hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig",
-       Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "10", "--yes", "--json",
-       Path("hil.json")},
-      Path("stdout.txt"), SIGTERM, std::chrono::milliseconds(2500));
+  auto [code, text] =
+      RunProgramSignalled({SAMARA_CLI_PATH, "hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig",
+                           Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "10",
+                           "--yes", "--json", Path("hil.json")},
+                          Path("stdout.txt"), SIGTERM, std::chrono::milliseconds(2500));
   EXPECT_EQ(code, 128 + SIGTERM) << text;
   EXPECT_EQ(Json(out + "/campaign.json")["status"], "aborted");
   const nlohmann::json j = Json(Path("hil.json"));
@@ -256,10 +257,10 @@ TEST_F(HilCli, AStopSignalMidTrialEndsSafeWithTheTrialFailed) {
 
 TEST_F(HilCli, FlightConditionFailsForARobotTheWingsCannotCarry) {
   const std::string out = Path("out");
-  auto [code, text] = RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.060)), "--rig",
-                                 Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "0",
-                                 "--yes", "--json", Path("hil.json")},
-                                Path("stdout.txt"));
+  auto [code, text] = RunSamara(
+      {"hil", Write("plan.toml", ShortHilPlan(0.060)), "--rig", Datasets("rigs/sim_hil.toml"),
+       "--out", out, "--time-scale", "0", "--yes", "--json", Path("hil.json")},
+      Path("stdout.txt"));
   EXPECT_EQ(code, 0) << text;  // a measured verdict, not an error
   const nlohmann::json j = Json(Path("hil.json"));
   EXPECT_EQ(j["flight_condition"]["pass"], false);
@@ -276,22 +277,24 @@ TEST_F(HilCli, RefusesPlansThatAreNoHilSession) {
   const std::string rig = Datasets("rigs/sim_hil.toml");
   std::string no_mass = ShortHilPlan(0.034);
   no_mass.replace(no_mass.find("[hil]\nmass_kg = 0.034000\n"), 25, "");
-  auto [c1, t1] = RunSamara({"hil", Write("a.toml", no_mass), "--rig", rig, "--out",
-                             Path("o1"), "--time-scale", "0", "--yes"},
+  auto [c1, t1] = RunSamara({"hil", Write("a.toml", no_mass), "--rig", rig, "--out", Path("o1"),
+                             "--time-scale", "0", "--yes"},
                             Path("s1.txt"));
   EXPECT_EQ(c1, 1) << t1;
   EXPECT_NE(t1.find("no [hil] table"), std::string::npos) << t1;
   EXPECT_FALSE(fs::exists(Path("o1")));
   auto [c2, t2] = RunSamara(
-      {"hil", Write("b.toml", ShortHilPlan(0.034, "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [5.0]\n")),
+      {"hil",
+       Write("b.toml",
+             ShortHilPlan(0.034, "[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [5.0]\n")),
        "--rig", rig, "--out", Path("o2"), "--time-scale", "0", "--yes"},
       Path("s2.txt"));
   EXPECT_EQ(c2, 1) << t2;
   EXPECT_NE(t2.find("configs[1]: a tare run in a HIL session"), std::string::npos) << t2;
   std::string bad_mass = ShortHilPlan(0.034);
   bad_mass.replace(bad_mass.find("0.034000"), 8, "-1");
-  auto [c3, t3] = RunSamara({"hil", Write("c.toml", bad_mass), "--rig", rig, "--out",
-                             Path("o3"), "--time-scale", "0", "--yes"},
+  auto [c3, t3] = RunSamara({"hil", Write("c.toml", bad_mass), "--rig", rig, "--out", Path("o3"),
+                             "--time-scale", "0", "--yes"},
                             Path("s3.txt"));
   EXPECT_EQ(c3, 1) << t3;
   EXPECT_NE(t3.find("c.toml:4:11: hil.mass_kg"), std::string::npos) << t3;
@@ -326,9 +329,9 @@ TEST_F(HilCli, AnExistingSessionIsNotOverwrittenWithoutForce) {
                             Path("s2.txt"));
   EXPECT_EQ(c2, 1) << t2;
   EXPECT_EQ(ReadFile(out + "/hil.json"), before);
-  auto [c3, t3] = RunSamara(
-      {"hil", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes", "--force"},
-      Path("s3.txt"));
+  auto [c3, t3] =
+      RunSamara({"hil", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes", "--force"},
+                Path("s3.txt"));
   EXPECT_EQ(c3, 0) << t3;
   // The same seed and plan: the same session, bit for bit.
   EXPECT_EQ(ReadFile(out + "/hil.json"), before);

@@ -34,10 +34,9 @@ inline std::string ReadFile(const std::string& path) {
 
 // Runs `program args…` with stdout+stderr to `out` and stdin /dev/null; the
 // exit code (128 + signal when killed), or -1 after `timeout`.
-inline std::pair<int, std::string> RunProgram(const std::vector<std::string>& full,
-                                              const std::string& out,
-                                              std::chrono::seconds timeout = std::chrono::seconds(
-                                                  240)) {
+inline std::pair<int, std::string> RunProgram(
+    const std::vector<std::string>& full, const std::string& out,
+    std::chrono::seconds timeout = std::chrono::seconds(240)) {
   const pid_t pid = fork();
   if (pid == 0) {
     const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

@@ -31,8 +31,8 @@ TEST(HilModel, PowerOfTheShippedRigMatchesThePaperlikeOperatingPoints) {
   EXPECT_NEAR(*PredictPowerW(truth, 2.75, 0.0), 2 * 2.75 * 1.700, 2 * 2.75 * 0.001);
   EXPECT_NEAR(*PredictPowerW(truth, 1.94, 0.0), 2 * 1.94 * 1.070, 2 * 1.94 * 0.001);
   // In the free stream v_s = Ω r_m of the revolving platform.
-  Result<models::MotorPropellerState<double>> at = models::SolveMotorPropeller(
-      truth.motor, truth.prop, truth.prop_spec, 2.53, 18.8 * 0.247);
+  Result<models::MotorPropellerState<double>> at =
+      models::SolveMotorPropeller(truth.motor, truth.prop, truth.prop_spec, 2.53, 18.8 * 0.247);
   ASSERT_TRUE(at.ok());
   EXPECT_NEAR(*PredictPowerW(truth, 2.53, 18.8), 2 * at->power_W, 1e-12);
   EXPECT_GT(std::abs(*PredictPowerW(truth, 2.53, 25.0) - *PredictPowerW(truth, 2.53, 10.0)), 0.01);
@@ -42,8 +42,8 @@ TEST(HilModel, PowerOfTheShippedRigMatchesThePaperlikeOperatingPoints) {
 }
 
 TEST(HilModel, OtherRigsHaveNoHilTruth) {
-  Result<std::optional<HilTruth>> t =
-      ParseHilTruth(Read(std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_prop.toml"), "sim_prop.toml");
+  Result<std::optional<HilTruth>> t = ParseHilTruth(
+      Read(std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_prop.toml"), "sim_prop.toml");
   ASSERT_TRUE(t.ok());
   EXPECT_FALSE(t->has_value());
   EXPECT_FALSE(ParseHilTruth("[sim\n", "bad.toml").ok());

@@ -99,8 +99,9 @@ TEST(HilSession, MeanAndSdOverTrialsAndFlightConditionPass) {
   }
   EXPECT_DOUBLE_EQ(j["trials"][1]["power_W"].get<double>(), 4.40);
   EXPECT_DOUBLE_EQ(j["trials"][1]["duration_s"].get<double>(), 30.0);
-  for (const char* k : {"pass", "vertical_force_N", "weight_N", "yaw_torque_Nm",
-                        "force_tolerance_fraction", "force_tolerance_N", "yaw_torque_tolerance_Nm"}) {
+  for (const char* k :
+       {"pass", "vertical_force_N", "weight_N", "yaw_torque_Nm", "force_tolerance_fraction",
+        "force_tolerance_N", "yaw_torque_tolerance_Nm"}) {
     EXPECT_TRUE(j["flight_condition"].contains(k)) << k;
   }
   EXPECT_EQ(j["flight_condition"]["pass"], true);

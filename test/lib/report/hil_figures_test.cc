@@ -25,10 +25,11 @@ const Series* Find(const Figure& f, const std::string& prefix) {
 }
 
 TEST(HilFigures, PowerPerTrialDrawsTheBandAndKeepsFailedTrialsApart) {
-  const Figure f = PowerPerTrialFigure(
-      {{"1", 4.30, 0.05, true}, {"2", 4.40, 0.05, true}, {"3", 2.0, 0.3, false},
-       {"4", 4.50, 0.05, true}},
-      4.40, 0.10, 4.41, 4.39, 0.12, "18.8 rad/s, 2.53 V");
+  const Figure f = PowerPerTrialFigure({{"1", 4.30, 0.05, true},
+                                        {"2", 4.40, 0.05, true},
+                                        {"3", 2.0, 0.3, false},
+                                        {"4", 4.50, 0.05, true}},
+                                       4.40, 0.10, 4.41, 4.39, 0.12, "18.8 rad/s, 2.53 V");
   ASSERT_TRUE(ValidateFigure(f).ok()) << ValidateFigure(f).message();
   const Series* passed = Find(f, "trials");
   const Series* failed = Find(f, "failed");
@@ -58,8 +59,8 @@ TEST(HilFigures, PowerPerTrialDrawsTheBandAndKeepsFailedTrialsApart) {
 
 TEST(HilFigures, PowerAgainstRateWithTheModelCurve) {
   const Figure f = PowerSweepFigure(
-      {{10, 7.77, 0.04, false}, {18.8, 7.84, 0.001, true}, {25, 7.87, 0.04, false}},
-      {8, 16, 27}, {7.76, 7.82, 7.88}, "revolving rate Omega (rad/s)", "fig. S8B");
+      {{10, 7.77, 0.04, false}, {18.8, 7.84, 0.001, true}, {25, 7.87, 0.04, false}}, {8, 16, 27},
+      {7.76, 7.82, 7.88}, "revolving rate Omega (rad/s)", "fig. S8B");
   ASSERT_TRUE(ValidateFigure(f).ok());
   ASSERT_NE(Find(f, "model"), nullptr);
   EXPECT_EQ(Find(f, "measured")->x, (std::vector<double>{10, 25}));

@@ -70,7 +70,8 @@ TEST(TimeSeriesFigure, PhasesFromMarkersAreBandsWithMeasureWindowsNumbered) {
   EXPECT_DOUBLE_EQ(p[4].t0_s, 21.0);
   EXPECT_DOUBLE_EQ(p[5].t1_s, 36.0);
   EXPECT_NE(PhaseColor(Phase::kMeasure), PhaseColor(Phase::kSettle));
-  const Figure f = TimeSeriesFigure({"speed", "Omega (rad/s)", {{"Omega", {0, 40}, {0, 1}, ""}}}, p);
+  const Figure f =
+      TimeSeriesFigure({"speed", "Omega (rad/s)", {{"Omega", {0, 40}, {0, 1}, ""}}}, p);
   EXPECT_EQ(f.spans.size(), 6u);
   EXPECT_EQ(f.series.size(), 1u);
   EXPECT_TRUE(ValidateFigure(f).ok());
