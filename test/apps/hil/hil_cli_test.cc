@@ -357,12 +357,36 @@ nlohmann::json ReplayHil(const std::vector<std::string>& paths) {
   return h.ok() ? hil::HilJson(h->session, "report.html") : nlohmann::json();
 }
 
+// Equal but for the last bits of a double (the order floating-point sums
+// take may change with the code; a stale dataset differs far more).
+void ExpectSameJson(const nlohmann::json& a, const nlohmann::json& b, const std::string& at = "") {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    EXPECT_LE(std::abs(x - y), 1e-12 * std::max({1.0, std::abs(x), std::abs(y)})) << at;
+    return;
+  }
+  ASSERT_EQ(a.type(), b.type()) << at;
+  if (a.is_object()) {
+    ASSERT_EQ(a.size(), b.size()) << at;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      ASSERT_TRUE(b.contains(it.key())) << at << "." << it.key();
+      ExpectSameJson(it.value(), b[it.key()], at + "." + it.key());
+    }
+  } else if (a.is_array()) {
+    ASSERT_EQ(a.size(), b.size()) << at;
+    for (size_t i = 0; i < a.size(); ++i)
+      ExpectSameJson(a[i], b[i], at + "[" + std::to_string(i) + "]");
+  } else {
+    EXPECT_EQ(a, b) << at;
+  }
+}
+
 using HilDataset = TempDirTest;
 
 TEST_F(HilDataset, TheShippedLogsReplayToTheShippedHilObject) {
   const std::string d = Datasets("campaigns/hil_session");
   const nlohmann::json shipped = Json(d + "/hil.json");
-  EXPECT_EQ(ReplayHil({d + "/001_hover.lcm", d + "/002_rate_sweep.lcm"}), shipped);
+  ExpectSameJson(ReplayHil({d + "/001_hover.lcm", d + "/002_rate_sweep.lcm"}), shipped);
   EXPECT_EQ(shipped["flight_condition"]["pass"], true);
   EXPECT_EQ(shipped["trials"].size(), 3u);
   EXPECT_EQ(Json(d + "/campaign.json")["status"], "complete");
@@ -378,8 +402,9 @@ TEST_F(HilDataset, RecordingItAgainGivesTheSameHilObject) {
                                  "--time-scale", "0", "--yes"},
                                 Path("stdout.txt"));
   ASSERT_EQ(code, 0) << text;
-  EXPECT_EQ(Json(out + "/hil.json"), Json(d + "/hil.json"))
-      << "datasets/campaigns/hil_session is stale: record it again (its README)";
+  SCOPED_TRACE(
+      "datasets/campaigns/hil_session is stale if this fails: record it again (its README)");
+  ExpectSameJson(Json(out + "/hil.json"), Json(d + "/hil.json"));
   // And `samara hil`'s own object is what its logs replay to.
   EXPECT_EQ(ReplayHil({out + "/001_hover.lcm", out + "/002_rate_sweep.lcm"}),
             Json(out + "/hil.json"));
