@@ -5,6 +5,7 @@
 
 #include "apps/samara/fit_json.h"
 #include "apps/samara/sysid_cli_support.h"
+#include "lib/hil/hil_session.h"
 #include "lib/replay/replay_files.h"
 
 namespace samara::cli {
@@ -136,6 +137,7 @@ json ReplayJson(replay::ReplayResult* result, const std::string& out_dir) {
   for (const replay::NotIdentified& n : r.not_identified)
     failed.push_back({{"fit", n.fit}, {"reason", n.reason}});
   out["not_identified"] = std::move(failed);
+  if (r.hil) out["hil"] = hil::HilJson(r.hil->hil.session, replay::kReportFile);
   out["report"] = replay::kReportFile;
   return out;
 }

@@ -35,7 +35,7 @@ double Predict(const HilTruth& t, double u, double rate) {
   return p.ok() ? *p : kNaN;
 }
 
-Planned PlanFigures(const HilReportInput& in) {
+Planned PlanFigures(const HilReportInput& in, bool time_series = true) {
   const HilSession& s = *in.session;
   Planned out;
   std::vector<report::TrialPower> trials;
@@ -108,7 +108,7 @@ Planned PlanFigures(const HilReportInput& in) {
   if (s.swept_rate()) sweep(true);
   if (s.swept_voltage()) sweep(false);
 
-  for (size_t r = 0; r < in.runs.size(); ++r) {
+  for (size_t r = 0; time_series && r < in.runs.size(); ++r) {
     if (in.runs[r].series == nullptr) continue;
     for (auto& [stem, fig] : report::RunTimeSeriesFigures(
              *in.runs[r].series, fmt::format("run{}", r + 1), in.runs[r].title)) {
@@ -123,10 +123,12 @@ Planned PlanFigures(const HilReportInput& in) {
 
 }  // namespace
 
-std::vector<std::string> HilFigureStems(const HilReportInput& input) {
-  std::vector<std::string> stems;
-  for (const auto& [stem, f] : PlanFigures(input).figures) stems.push_back(stem);
-  return stems;
+std::vector<HilFigure> HilReportFigures(const HilReportInput& input, bool time_series) {
+  Planned p = PlanFigures(input, time_series);
+  std::vector<HilFigure> out;
+  for (size_t i = 0; i < p.figures.size(); ++i)
+    out.push_back({p.figures[i].first, std::move(p.figures[i].second), p.captions[i]});
+  return out;
 }
 
 Result<HilReportFiles> WriteHilReport(const HilReportInput& in, const std::string& dir,

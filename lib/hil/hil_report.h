@@ -37,8 +37,15 @@ struct HilReportFiles {
   std::string warning;               // figures skipped (no gnuplot), else ""
 };
 
-// The figure stems WriteHilReport renders for `input`, in order.
-std::vector<std::string> HilFigureStems(const HilReportInput& input);
+// The figures WriteHilReport renders for `input`, in order: power per
+// trial, power against rate / voltage when swept, and (time_series) each
+// run's time series. `samara replay` adds the first ones to its report.
+struct HilFigure {
+  std::string stem;
+  report::Figure figure;
+  std::string caption;
+};
+std::vector<HilFigure> HilReportFigures(const HilReportInput& input, bool time_series = true);
 
 // Writes DIR/report.html and the figures (DIR must exist). Existing files
 // are kept (kRefuse: FAILED_PRECONDITION) or replaced atomically (kReplace).

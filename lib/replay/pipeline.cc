@@ -752,6 +752,7 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
 
   // Every log's rows, in log order; the truths and ρ of the first rig of each kind.
   bool any_usable = false;
+  std::vector<std::string> hil_logs;
   for (size_t i = 0; i < outcomes.size(); ++i) {
     LogOutcome& o = outcomes[i];
     if (!o.summary.error.empty()) {
@@ -780,6 +781,7 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
     append(&r.motor_points, o.motor);
     append(&r.prop_points, o.prop);
     r.hil_trials += o.hil;
+    if (o.hil > 0) hil_logs.push_back(inputs[i].path);
     std::optional<SimTruth> truth = TruthOf(o);
     if (!r.wing_truth && !o.wing.empty()) r.wing_truth = truth;
     if (!r.tare_truth && !o.tare.empty()) r.tare_truth = truth;
@@ -816,10 +818,18 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
     if (options.progress) options.progress(progress);
   }
   FitWing(outcomes, &r);
-  if (r.hil_trials > 0) {
-    r.notes.push_back(fmt::format(
-        "{} HIL trial{} in the logs: `samara hil` reports them (not identified by replay)",
-        r.hil_trials, r.hil_trials == 1 ? "" : "s"));
+  if (!hil_logs.empty()) {
+    // The HIL session, by the code `samara hil` reports with (its logs are
+    // few and small: read again here, with their windows).
+    progress.stage = "HIL session";
+    if (options.progress) options.progress(progress);
+    Result<std::unique_ptr<HilRecording>> hil = ReadHilLogs(hil_logs);
+    if (hil.ok()) {
+      r.hil = std::move(*hil);
+    } else {
+      r.notes.push_back(fmt::format("{} HIL trial{} in the logs, no HIL session: {}", r.hil_trials,
+                                    r.hil_trials == 1 ? "" : "s", hil.status().message()));
+    }
   }
   return r;
 }

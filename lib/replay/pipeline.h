@@ -12,7 +12,8 @@
 //   prop   {c1, c2, c3, κ_p} (§5): with the motor fit of the same replay
 //          (motor-driven, ω residuals too when the tachometer was logged),
 //          else from the measured ω alone (c1, c2)
-//   hil    counted, not identified here (`samara hil` reports its trials)
+//   hil    the HIL power session (hil_replay.h → lib/hil): the same `hil`
+//          object `samara hil` wrote for these logs
 //
 // and, for a simulated rig (its rig file in the log has a [sim] table),
 // the truth beside every estimate (sim_truth.h; C_T and C_Q through
@@ -23,6 +24,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +32,7 @@
 #include "lib/common/status.h"
 #include "lib/models/wing_geometry.h"
 #include "lib/reduction/kinds.h"
+#include "lib/replay/hil_replay.h"
 #include "lib/replay/sim_truth.h"
 #include "lib/sysid/lift_drag_fit.h"
 #include "lib/sysid/motor_fit.h"
@@ -180,7 +183,9 @@ struct ReplayResult {
   std::vector<TareRow> tare_points;
   std::vector<MotorRow> motor_points;
   std::vector<PropRow> prop_points;
-  int hil_trials = 0;  // HIL windows seen (reported by `samara hil`)
+  int hil_trials = 0;  // HIL windows seen
+  // The HIL session of the logs' hil runs (hil_replay.h), when they hold one.
+  std::shared_ptr<const HilRecording> hil;
 
   std::vector<CtcqResult> ctcq;
   std::optional<WingResult> wing;

@@ -10,6 +10,8 @@
 #include <set>
 
 #include "lib/common/csv_writer.h"
+#include "lib/hil/hil_report.h"
+#include "lib/hil/hil_session.h"
 #include "lib/models/propeller.h"
 #include "lib/models/revolving_wing.h"
 #include "lib/report/fit_figures.h"
@@ -495,6 +497,13 @@ Planned Plan(const ReplayResult& r, const ReplayFilesOptions& o) {
     TareFigures(r, &p.figures);
     MotorFigures(r, &p.figures);
     PropFigures(r, &p.figures);
+    if (r.hil) {
+      // The HIL session's own figures (as `samara hil` draws them), without
+      // the runs' time series.
+      const hil::HilReportInput in{&r.hil->hil.session, {}, {}, r.hil->hil.truth};
+      for (hil::HilFigure& f : hil::HilReportFigures(in, false))
+        p.figures.Add(f.stem, std::move(f.figure), f.caption);
+    }
     for (size_t i = 0; i < p.residuals.size(); ++i) {
       const ResidualSet& s = p.residuals[i];
       p.figures.Add("residuals_" + s.stem,
@@ -543,6 +552,28 @@ std::string RenderPage(const ReplayResult& r, const ReplayFilesOptions& o, const
         r.prop->motor_driven ? "motor-driven fit with " + r.prop->motor_source
                              : "fit from the measured omega alone (no motor fit in this replay)",
         Sci(r.prop->k_d), r.prop->k_d_source.empty() ? "—" : r.prop->k_d_source));
+  }
+  if (r.hil) {
+    const hil::HilSession& h = r.hil->hil.session;
+    page.AddHeading("HIL power session");
+    page.AddParagraph(hil::FlightConditionLine(h));
+    report::Table t;
+    t.caption = "HIL trials at the hover setpoint (power: mean ± SD of the u·i samples)";
+    t.header = {"trial",        "run",     "power (W)", "u (V)", "i (A)",
+                "duration (s)", "F_z (N)", "τ_z (N·m)", "status"};
+    for (size_t i = 0; i < h.trials.size(); ++i) {
+      const hil::Trial& x = h.trials[i];
+      auto num = [](const reduction::MeanAndSd& m, const char* f) {
+        return m.ok() ? fmt::format(fmt::runtime(f), m.mean) : std::string("—");
+      };
+      t.rows.push_back(
+          {std::to_string(i + 1), x.config,
+           x.power_W.ok() ? fmt::format("{:.4f} ± {:.4f}", x.power_W.mean, x.power_W.sd) : "—",
+           num(x.voltage_V, "{:.4f}"), num(x.current_A, "{:.4f}"),
+           fmt::format("{:.2f}", x.duration_s), num(x.vertical_force_N, "{:.4f}"),
+           num(x.yaw_torque_Nm, "{:.5f}"), x.ok ? "ok" : "FAILED: " + x.failure});
+    }
+    page.AddTable(t);
   }
   page.AddHeading("Logs");
   report::Table logs;
@@ -595,6 +626,10 @@ std::string ReplaySummaryText(const ReplayResult& r) {
       s += fmt::format("  {}: {} {}, {} messages, {} lost, {} points{}\n", l.log, l.kind, l.config,
                        l.messages, l.lost, l.points, l.error.empty() ? "" : " — NOT USED");
     }
+  }
+  if (r.hil) {
+    s += hil::TrialLines(r.hil->hil.session);
+    s += hil::FlightConditionLine(r.hil->hil.session) + "\n";
   }
   const std::vector<Compared> all = r.Comparisons();
   if (!all.empty()) {

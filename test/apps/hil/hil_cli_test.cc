@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/hil/hil_session.h"
 #include "lib/models/dc_motor.h"
 #include "lib/models/propeller.h"
 #include "lib/models/revolving_wing.h"
@@ -408,6 +409,33 @@ TEST_F(HilDataset, RecordingItAgainGivesTheSameHilObject) {
   // And `samara hil`'s own object is what its logs replay to.
   EXPECT_EQ(ReplayHil({out + "/001_hover.lcm", out + "/002_rate_sweep.lcm"}),
             Json(out + "/hil.json"));
+}
+
+TEST_F(HilDataset, SamaraReplayOfASessionGivesTheSameHilObject) {
+  const std::string out = Path("out");
+  auto [code, text] =
+      RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig",
+                 Datasets("rigs/sim_hil.toml"), "--out", out, "--time-scale", "0", "--yes"},
+                Path("stdout.txt"));
+  ASSERT_EQ(code, 0) << text;
+  const nlohmann::json hil = Json(out + "/hil.json");
+  // The campaign folder, and the log by itself.
+  auto [rc, rtext] =
+      RunSamara({"replay", out, "--out", Path("replayed"), "--json", Path("replay.json")},
+                Path("replay.txt"));
+  ASSERT_EQ(rc, 0) << rtext;
+  const nlohmann::json r = Json(Path("replay.json"));
+  ASSERT_TRUE(r.contains("hil")) << r.dump(2);
+  EXPECT_EQ(r["hil"], hil);
+  EXPECT_NE(rtext.find("flight condition: PASS"), std::string::npos) << rtext;
+  std::string why;
+  EXPECT_TRUE(PngLooksDrawn(Path("replayed/hil_power_trials.png"), 800, 500, 0.02, &why)) << why;
+  EXPECT_NE(ReadFile(Path("replayed/report.html")).find("HIL power session"), std::string::npos);
+  auto [lc, ltext] = RunSamara({"replay", out + "/001_hover.lcm", "--out", Path("replayed_log"),
+                                "--json", Path("replay_log.json")},
+                               Path("replay_log.txt"));
+  ASSERT_EQ(lc, 0) << ltext;
+  EXPECT_EQ(Json(Path("replay_log.json"))["hil"], hil);
 }
 
 }  // namespace
