@@ -10,7 +10,11 @@
 #        - the motor sweep (datasets/plans/motor_sweep.toml);
 #   2. replays the three together with `samara replay` and prints every
 #      identified parameter with its standard error beside the simulator's
-#      truth, and the messages lost (it fails unless that is 0).
+#      truth, and the messages lost (it fails unless that is 0);
+#   3. runs the HIL power session (datasets/plans/hil_session.toml on
+#      datasets/rigs/sim_hil.toml) through `samara hil`: three 30 s trials
+#      at 18.8 rad/s and 2.53 V, a revolving-rate sweep, the mean ± SD
+#      power and the flight condition's PASS/FAIL line, and its report.
 # Everything it writes goes to OUT_DIR (default ./samara-demo; ~2 GB of logs).
 #   scripts/demo.sh [OUT_DIR]
 set -euo pipefail
@@ -45,6 +49,12 @@ if lost != 0:
     sys.exit("demo: messages were lost")
 PY
 echo
+echo "== samara hil hil_session.toml --rig sim_hil.toml"
+"$samara" hil "$root/datasets/plans/hil_session.toml" --rig "$root/datasets/rigs/sim_hil.toml" \
+  --out "$out/hil" --time-scale 0 --yes --force --json "$out/hil.json" 2>"$out/hil.stderr.txt" |
+  grep -v '^  trial '
+echo
 echo "reports: $out/wing/report.html $out/prop/report.html $out/motor/report.html"
 echo "         $out/replay/report.html (all three), JSON $out/replay.json"
+echo "         $out/hil/report.html (HIL power session), JSON $out/hil.json"
 echo "demo finished in ${SECONDS} s (after the build); results in $out"
