@@ -36,5 +36,5 @@ target_link_libraries(samara PRIVATE samara::replay)
 target_sources(samara PRIVATE dashboard_command.cc)
 target_link_libraries(samara PRIVATE samara::dashboard)
 # Design optimization and stability.
-target_sources(samara PRIVATE design_command.cc)
+target_sources(samara PRIVATE design_command.cc experiment_command.cc)
 target_link_libraries(samara PRIVATE samara::design samara::report)

@@ -25,6 +25,7 @@ void AddReduceCommand(CLI::App& app);  // reduce_command.cc: reduce
 void AddDoctorCommand(CLI::App& app);  // doctor_command.cc: doctor
 void AddDashboardCommand(CLI::App& app);  // dashboard_command.cc: dashboard
 void AddDesignCommand(CLI::App& app);  // design_command.cc: design
+void AddExperimentCommand(CLI::App& app);  // experiment_command.cc: experiment
 void AddRunCommand(CLI::App& app);     // run_command.cc: run
 void AddReplayCommand(CLI::App& app);  // replay_command.cc: replay
 void AddHilCommand(CLI::App& app);     // hil_command.cc: hil

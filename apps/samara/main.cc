@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
   samara::cli::AddDoctorCommand(app);
   samara::cli::AddDashboardCommand(app);
   samara::cli::AddDesignCommand(app);
+  samara::cli::AddExperimentCommand(app);
   samara::cli::AddRunCommand(app);
   samara::cli::AddReplayCommand(app);
   samara::cli::AddHilCommand(app);

@@ -6,6 +6,7 @@ add_library(samara_design
   design_problem.cc
   design_report.cc
   design_run.cc
+  experiment.cc
   hover.cc
   identified.cc
   mass_model.cc
@@ -16,6 +17,6 @@ add_library(samara_design
 )
 add_library(samara::design ALIAS samara_design)
 target_link_libraries(samara_design
-  PUBLIC samara::models samara::common samara::report Eigen3::Eigen
+  PUBLIC samara::models samara::common samara::report samara::campaign Eigen3::Eigen
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE NLopt::nlopt fmt::fmt tomlplusplus::tomlplusplus)
