@@ -31,6 +31,7 @@ struct ExperimentCommandOptions {
   std::string json;
   std::string name;
   int configs = 0;  // 0: the fewest that reach the baseline's SEs
+  bool thrust_sd_given = false, torque_sd_given = false;
   design::ExperimentOptions design;
 };
 
@@ -60,6 +61,7 @@ void RunExperiment(ExperimentCommandOptions o) {
   Result<campaign::Plan> baseline = campaign::LoadPlan(o.baseline);
   ThrowIfBad(baseline.status());
   std::string prior_source = "paper-like values (PAPERLIKE.md)";
+  std::string noise_source = o.thrust_sd_given || o.torque_sd_given ? "options" : "default";
   if (!o.prior.empty()) {
     // A `sysid wing --json` file, or a `replay --json` one holding "wing".
     design::DesignSettings settings;
@@ -70,6 +72,15 @@ void RunExperiment(ExperimentCommandOptions o) {
     ThrowIfBad(design::ApplyIdentifiedJson(&settings, kind, o.prior));
     o.design.prior = settings.identified.models.lift_drag;
     prior_source = o.prior;
+    // A replay measured the bench's noise: the default unless given.
+    Result<std::optional<design::ExperimentNoise>> measured =
+        design::NoiseFromReplayJson(j, o.prior);
+    ThrowIfBad(measured.status());
+    if (*measured) {
+      if (!o.thrust_sd_given) o.design.noise.thrust_sd_N = (*measured)->thrust_sd_N;
+      if (!o.torque_sd_given) o.design.noise.torque_sd_N_m = (*measured)->torque_sd_N_m;
+      noise_source = o.prior + " (replay's ctcq residuals)";
+    }
   }
   Result<std::vector<design::CandidateConfiguration>> base =
       design::BaselineConfigurations(*baseline, o.design);
@@ -110,9 +121,9 @@ void RunExperiment(ExperimentCommandOptions o) {
   fmt::print("prior: C_L0 {:.4f}, C_L1 {:.4f}, C_D0 {:.4f}, C_D1 {:.4f} ({})\n",
              o.design.prior.C_L0, o.design.prior.C_L1, o.design.prior.C_D0, o.design.prior.C_D1,
              prior_source);
-  fmt::print("noise per {:.0f} s window: thrust {:.3g} mN, torque {:.3g} mN·m\n",
+  fmt::print("noise per {:.0f} s window: thrust {:.3g} mN, torque {:.3g} mN·m ({})\n",
              design::kNoiseWindowS, o.design.noise.thrust_sd_N * 1e3,
-             o.design.noise.torque_sd_N_m * 1e3);
+             o.design.noise.torque_sd_N_m * 1e3, noise_source);
   const char* kNames[] = {"C_L0", "C_L1", "C_D0", "C_D1"};
   std::vector<std::vector<std::string>> rows;
   for (int p = 0; p < 4; ++p) {
@@ -143,7 +154,8 @@ void RunExperiment(ExperimentCommandOptions o) {
                 {"C_D1", o.design.prior.C_D1}};
   j["noise"] = {{"thrust_sd_N", o.design.noise.thrust_sd_N},
                 {"torque_sd_N_m", o.design.noise.torque_sd_N_m},
-                {"window_s", design::kNoiseWindowS}};
+                {"window_s", design::kNoiseWindowS},
+                {"source", noise_source}};
   j["pitch_grid_deg"] = {o.design.pitch_min_deg, o.design.pitch_max_deg, o.design.pitch_step_deg};
   j["candidates"] = candidates->size();
   j["selection"] = o.configs > 0 ? "configs" : "reach_baseline";
@@ -178,10 +190,16 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--pitch-max", o->design.pitch_max_deg, "highest candidate pitch, deg (50)");
   cmd->add_option("--pitch-step", o->design.pitch_step_deg, "candidate pitch step, deg (5)");
   cmd->add_option("--thrust-sd", o->design.noise.thrust_sd_N,
-                  "thrust noise of one 20 s averaged point, N (0.5e-3)");
+                  "thrust noise of one 20 s averaged point, N (0.5e-3, or a replay --prior's)");
   cmd->add_option("--torque-sd", o->design.noise.torque_sd_N_m,
-                  "torque noise of one 20 s averaged point, N·m (0.02e-3)");
-  DeclareFiles(cmd, {"BASELINE", "--prior"}, {"--out", "--json"}).Run([o] { RunExperiment(*o); });
+                  "torque noise of one 20 s averaged point, N·m (0.02e-3, or a replay --prior's)");
+  CLI::Option* thrust = cmd->get_option("--thrust-sd");
+  CLI::Option* torque = cmd->get_option("--torque-sd");
+  DeclareFiles(cmd, {"BASELINE", "--prior"}, {"--out", "--json"}).Run([o, thrust, torque] {
+    o->thrust_sd_given = thrust->count() > 0;
+    o->torque_sd_given = torque->count() > 0;
+    RunExperiment(*o);
+  });
 }
 
 }  // namespace samara::cli

@@ -112,6 +112,45 @@ double LogDet(const Eigen::Matrix4d& m) {
 
 }  // namespace
 
+Result<std::optional<ExperimentNoise>> NoiseFromReplayJson(const nlohmann::json& replay,
+                                                           const std::string& source) {
+  const auto ctcq = replay.is_object() ? replay.find("ctcq") : replay.end();
+  if (!replay.is_object() || ctcq == replay.end() || !ctcq->is_array() || ctcq->empty()) {
+    return std::optional<ExperimentNoise>{};
+  }
+  std::vector<double> thrust, torque;
+  for (std::size_t i = 0; i < ctcq->size(); ++i) {
+    const nlohmann::json& c = (*ctcq)[i];
+    const auto number = [&](const nlohmann::json& o, const char* key) -> Result<double> {
+      if (!o.is_object() || !o.contains(key) || !o[key].is_number()) {
+        return InvalidArgumentError(fmt::format("{}: ctcq[{}]: no number {}", source, i, key));
+      }
+      const double v = o[key].get<double>();
+      if (!std::isfinite(v) || !(v > 0.0)) {
+        return InvalidArgumentError(
+            fmt::format("{}: ctcq[{}]: {} = {} is not positive", source, i, key, v));
+      }
+      return v;
+    };
+    const nlohmann::json empty;
+    const nlohmann::json& sd = c.is_object() && c.contains("residual_sd") ? c["residual_sd"] : empty;
+    Result<double> t = number(sd, "thrust"), q = number(sd, "torque");
+    Result<double> ts = number(c, "C_T_se"), tf = number(c, "C_T_se_fit");
+    Result<double> qs = number(c, "C_Q_se"), qf = number(c, "C_Q_se_fit");
+    for (const Result<double>* r : {&t, &q, &ts, &tf, &qs, &qf}) {
+      if (!r->ok()) return r->status();
+    }
+    thrust.push_back(*t * *ts / *tf);
+    torque.push_back(*q * *qs / *qf);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  return std::optional<ExperimentNoise>(ExperimentNoise{median(thrust), median(torque)});
+}
+
 Result<std::vector<CandidateConfiguration>> BaselineConfigurations(
     const campaign::Plan& baseline, const ExperimentOptions& options) {
   SAMARA_RETURN_IF_ERROR(CheckOptions(options));

@@ -22,10 +22,12 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "lib/campaign/plan.h"
 #include "lib/common/status.h"
@@ -53,6 +55,15 @@ struct ExperimentOptions {
   double pitch_step_deg = 5.0;
   double rho_kg_per_m3 = models::kAirDensity20C;
 };
+
+/// The per-point noise a `samara replay --json` file measured: over its
+/// "ctcq" configurations, the median of residual_sd (thrust, torque) scaled
+/// by C_T_se / C_T_se_fit (C_Q likewise), so that the error of the shared
+/// bias knots counts as the configurations' SEs carry it. nullopt when the
+/// file has no such entries (a `sysid wing` file). `source` names it in
+/// errors: INVALID_ARGUMENT for a missing, non-positive or non-finite value.
+Result<std::optional<ExperimentNoise>> NoiseFromReplayJson(const nlohmann::json& replay,
+                                                           const std::string& source);
 
 /// One configuration a campaign may fly, with what the prior predicts.
 struct CandidateConfiguration {

@@ -69,6 +69,33 @@ TEST(ExperimentCliTest, FixedCountAndNoOverwrite) {
   EXPECT_EQ(campaign::LoadPlan(out)->runs.size(), 5u);
 }
 
+// A `samara replay --json` prior brings the bench's measured noise (unless
+// --thrust-sd / --torque-sd say otherwise).
+TEST(ExperimentCliTest, ReplayPriorSetsTheNoise) {
+  TempDir dir;
+  const std::string entry =
+      R"({"residual_sd": {"thrust": 1e-5, "torque": 2e-6}, "C_T_se": 3e-9, "C_T_se_fit": 1e-9,)"
+      R"( "C_Q_se": 2e-10, "C_Q_se_fit": 1e-10})";
+  const std::string replay = dir.Write(
+      "replay.json", R"({"wing": {"C_L0": 0.1, "C_L1": 1.7, "C_D0": 0.0437, "C_D1": 1.106},)"
+                     R"( "ctcq": [)" + entry + ", " + entry + ", " + entry + "]}");
+  const CliRun run = RunCli({"experiment", kWingPlan, "--prior", replay, "--configs", "8",
+                             "--out", dir.File("p.toml"), "--json", dir.File("p.json")},
+                            dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = ReadJson(dir.File("p.json"));
+  EXPECT_NEAR(j["noise"]["thrust_sd_N"].get<double>(), 3e-5, 1e-15);
+  EXPECT_NEAR(j["noise"]["torque_sd_N_m"].get<double>(), 4e-6, 1e-16);
+  const CliRun given = RunCli({"experiment", kWingPlan, "--prior", replay, "--configs", "8",
+                               "--torque-sd", "1e-5", "--out", dir.File("q.toml"), "--json",
+                               dir.File("q.json")},
+                              dir);
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  const nlohmann::json q = ReadJson(dir.File("q.json"));
+  EXPECT_NEAR(q["noise"]["thrust_sd_N"].get<double>(), 3e-5, 1e-15);
+  EXPECT_DOUBLE_EQ(q["noise"]["torque_sd_N_m"].get<double>(), 1e-5);
+}
+
 TEST(ExperimentCliTest, RefusesBadInput) {
   TempDir dir;
   const std::string bad_prior = dir.Write("bad.json", "{\"C_L0\": 0.1}");

@@ -181,6 +181,30 @@ TEST(ExperimentDesignTest, PlanRoundTripsThroughParsePlan) {
   for (int j = 0; j < 4; ++j) EXPECT_NEAR(d.se[j], opt->se[j], 1e-9 * opt->se[j]);
 }
 
+// The noise of a replay: medians over its configurations, the shared bias
+// knots' share included; a sysid wing file has none; a bad entry is refused.
+TEST(ExperimentDesignTest, NoiseFromReplayJson) {
+  const auto entry = [](double t, double q, double scale) {
+    return nlohmann::json{{"residual_sd", {{"thrust", t}, {"torque", q}}},
+                          {"C_T_se", 2e-9 * scale}, {"C_T_se_fit", 2e-9},
+                          {"C_Q_se", 3e-10 * scale}, {"C_Q_se_fit", 3e-10}};
+  };
+  nlohmann::json replay = {{"ctcq", {entry(1e-5, 1e-6, 3.0), entry(2e-5, 4e-6, 1.0),
+                                     entry(9e-5, 2e-6, 2.0)}}};
+  Result<std::optional<ExperimentNoise>> n = NoiseFromReplayJson(replay, "r.json");
+  ASSERT_TRUE(n.ok() && n->has_value()) << n.status().ToString();
+  EXPECT_NEAR((*n)->thrust_sd_N, 3e-5, 1e-18);     // median of 3e-5, 2e-5, 18e-5
+  EXPECT_NEAR((*n)->torque_sd_N_m, 4e-6, 1e-18);   // median of 3e-6, 4e-6, 4e-6
+  Result<std::optional<ExperimentNoise>> none =
+      NoiseFromReplayJson(nlohmann::json{{"C_L0", 0.1}}, "w.json");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  replay["ctcq"][1]["C_T_se_fit"] = 0.0;
+  Result<std::optional<ExperimentNoise>> bad = NoiseFromReplayJson(replay, "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("r.json: ctcq[1]: C_T_se_fit"), std::string::npos);
+}
+
 TEST(ExperimentDesignTest, RefusesBadInput) {
   const campaign::Plan plan = PaperPlan();
   const auto cand = CandidateConfigurations(plan, {});
