@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -37,6 +38,15 @@ bool ParseFiniteDouble(std::string_view text, double* value) {
   return ec == std::errc() && end == text.data() + text.size() && std::isfinite(*value);
 }
 
+// Digits before and after the decimal point of a number ParseFiniteDouble
+// accepted ([-]digits[.digits]).
+std::pair<size_t, size_t> DigitCounts(std::string_view text) {
+  if (!text.empty() && text.front() == '-') text.remove_prefix(1);
+  const size_t point = text.find('.');
+  if (point == std::string_view::npos) return {text.size(), 0};
+  return {point, text.size() - point - 1};
+}
+
 }  // namespace
 
 const char* LineErrorName(LineError error) {
@@ -50,6 +60,7 @@ const char* LineErrorName(LineError error) {
     case LineError::kBadNumber: return "bad_number";
     case LineError::kOutOfRange: return "out_of_range";
     case LineError::kTooLong: return "too_long";
+    case LineError::kTooManyDigits: return "too_many_digits";
     case LineError::kCount_: break;
   }
   return "unknown";
@@ -134,6 +145,18 @@ Result<PowerLine> ParsePowerLine(std::string_view line, LineError* error,
   if (out.kind == PowerLine::Kind::kEngineering) {
     if (!ParseFiniteDouble(fields[3], &out.voltage_V)) return bad(3, "a finite decimal number");
     if (!ParseFiniteDouble(fields[4], &out.current_A)) return bad(4, "a finite decimal number");
+    for (int i : {3, 4}) {
+      const auto [integer, fraction] = DigitCounts(fields[i]);
+      if (integer > kMaxIntegerDigits || fraction > kMaxFractionDigits) {
+        return Fail(LineError::kTooManyDigits, error,
+                    fmt::format("column {}: value '{}' has {} digits before the point and {} "
+                                "after, at most {} and {} allowed",
+                                columns[i], fields[i].size() > 24
+                                                ? std::string(fields[i].substr(0, 20)) + "..."
+                                                : std::string(fields[i]),
+                                integer, fraction, kMaxIntegerDigits, kMaxFractionDigits));
+      }
+    }
   } else {
     if (!ParseInt(fields[3], &out.voltage_code)) return bad(3, "an integer ADC code");
     if (!ParseInt(fields[4], &out.current_code)) return bad(4, "an integer ADC code");
@@ -151,6 +174,8 @@ std::string FormatPowerLine(const PowerLine& line, int precision) {
     return WithChecksum(fmt::format("$PWRRAW,{},{},{},{}", line.sequence, line.module_time_us,
                                     line.voltage_code, line.current_code));
   }
+  // More fraction digits than the parser accepts would make a line it rejects.
+  precision = std::clamp(precision, 0, static_cast<int>(kMaxFractionDigits));
   return WithChecksum(fmt::format("$PWR,{},{},{:.{}f},{:.{}f}", line.sequence,
                                   line.module_time_us, line.voltage_V, precision,
                                   line.current_A, precision));

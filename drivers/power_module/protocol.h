@@ -16,6 +16,16 @@ namespace samara::power_module {
 /// bytes without a newline is garbage and is discarded as malformed.
 inline constexpr size_t kMaxLineBytes = 96;
 
+/// Most digits a $PWR value may have before and after its decimal point.
+/// Six and six hold any reading of a bench supply (limits: 60 V, 30 A) to
+/// a microvolt, finer than a 16-bit ADC's code (187.5 µV at ±6.144 V); a
+/// longer number is not a reading. The bound also keeps every accepted
+/// value printable by FormatPowerLine (precision up to 6) within
+/// kMaxLineBytes, so what the parser accepts formats back into a line it
+/// accepts again.
+inline constexpr size_t kMaxIntegerDigits = 6;
+inline constexpr size_t kMaxFractionDigits = 6;
+
 /// Why a line was rejected; each reason is counted separately by the driver.
 enum class LineError {
   kNone = 0,
@@ -27,6 +37,7 @@ enum class LineError {
   kBadNumber,      // a field is not a number of the required kind (NaN, inf too)
   kOutOfRange,     // well-formed but outside the configured physical limits
   kTooLong,        // more than kMaxLineBytes without a newline
+  kTooManyDigits,  // a $PWR value with more digits than kMaxIntegerDigits/kMaxFractionDigits
   kCount_,         // number of reasons, not a reason
 };
 inline constexpr int kLineErrorCount = static_cast<int>(LineError::kCount_);
@@ -59,7 +70,8 @@ Result<PowerLine> ParsePowerLine(std::string_view line, LineError* error = nullp
                                  std::optional<uint32_t>* sequence = nullptr);
 
 /// The exact line the module sends, "\r\n" not included; `precision` digits
-/// after the decimal point for the engineering form.
+/// after the decimal point for the engineering form (at most
+/// kMaxFractionDigits; more is written as kMaxFractionDigits).
 std::string FormatPowerLine(const PowerLine& line, int precision = 4);
 /// Appends "*XX" to a body that already starts with '$' (for fault injection:
 /// lines with crafted fields but a correct checksum).

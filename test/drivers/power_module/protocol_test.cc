@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -93,6 +94,58 @@ TEST(PowerProtocolTest, RejectsEachMalformationWithItsReason) {
   EXPECT_EQ(ReasonOf(WithChecksum("$PWR,1,2,4 ,0.1")), LineError::kBadNumber);
   EXPECT_EQ(ReasonOf(WithChecksum("$PWRRAW,1,2,4.5,3")), LineError::kBadNumber);
   EXPECT_EQ(ReasonOf("$" + std::string(kMaxLineBytes, 'A')), LineError::kTooLong);
+}
+
+// Found by fuzz_power_line (issue 12; test/fuzz/corpus/power_line/
+// regression_70_nines_voltage): a voltage of 70 nines and "4.2" fitted in
+// 92 bytes, parsed as 1e70 V, and formatted back into a line longer than
+// kMaxLineBytes that the parser refused.
+TEST(PowerProtocolTest, ValuesWithMoreDigitsThanAReadingAreRejected) {
+  const std::string fuzzed =
+      "$PWR,0,1000,99999999999999999999999999999999999999999999999999999999999999999999994.2,0.1*63";
+  ASSERT_EQ(fuzzed, WithChecksum("$PWR,0,1000," + std::string(70, '9') + "4.2,0.1"));
+  ASSERT_LE(fuzzed.size(), kMaxLineBytes);
+  LineError reason = LineError::kNone;
+  std::optional<uint32_t> sequence;
+  Result<PowerLine> r = ParsePowerLine(fuzzed, &reason, &sequence);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(reason, LineError::kTooManyDigits);
+  EXPECT_STREQ(LineErrorName(reason), "too_many_digits");
+  EXPECT_EQ(sequence, 0u);  // counted malformed, not a sequence gap
+  EXPECT_NE(r.status().message().find("column 12"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("71 digits before the point"), std::string::npos)
+      << r.status().message();
+
+  // The bounds, on either value field, with and without a sign.
+  EXPECT_TRUE(ParsePowerLine(WithChecksum("$PWR,1,2,999999.999999,-999999.999999")).ok());
+  EXPECT_TRUE(ParsePowerLine(WithChecksum("$PWR,1,2,0.000001,-123456")).ok());
+  EXPECT_EQ(ReasonOf(WithChecksum("$PWR,1,2,1000000,0.1")), LineError::kTooManyDigits);
+  EXPECT_EQ(ReasonOf(WithChecksum("$PWR,1,2,4.2,0.0000001")), LineError::kTooManyDigits);
+  EXPECT_EQ(ReasonOf(WithChecksum("$PWR,1,2,4.2,-1234567.5")), LineError::kTooManyDigits);
+  EXPECT_EQ(ReasonOf(WithChecksum("$PWR,1,2,0000004.2,0.1")), LineError::kTooManyDigits);
+  // Raw codes are bounded by the ADC's range, not by digits.
+  EXPECT_TRUE(ParsePowerLine(WithChecksum("$PWRRAW,1,2,1234567890,-1234567890")).ok());
+}
+
+// Every value the parser accepts formats back, at the formatter's widest
+// precision, into a line within kMaxLineBytes that parses to the same
+// numbers: the fuzzer's invariant on the widest fields.
+TEST(PowerProtocolTest, WidestAcceptedLineFormatsBackExactly) {
+  for (const char* values : {"-999999.999999,-999999.999999", "999999.999999,0.000001",
+                             "-0.000001,123456.5"}) {
+    const std::string text =
+        WithChecksum(std::string("$PWR,4294967295,4294967295,") + values);
+    Result<PowerLine> first = ParsePowerLine(text);
+    ASSERT_TRUE(first.ok()) << text << ": " << first.status().ToString();
+    for (int precision : {6, 9, 100}) {
+      const std::string again_text = FormatPowerLine(*first, precision);
+      EXPECT_LE(again_text.size(), kMaxLineBytes);
+      Result<PowerLine> again = ParsePowerLine(again_text);
+      ASSERT_TRUE(again.ok()) << again_text << ": " << again.status().ToString();
+      EXPECT_EQ(again->voltage_V, first->voltage_V) << again_text;
+      EXPECT_EQ(again->current_A, first->current_A) << again_text;
+    }
+  }
 }
 
 TEST(PowerProtocolTest, ErrorsNameTheColumn) {
