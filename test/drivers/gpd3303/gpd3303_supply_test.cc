@@ -15,15 +15,20 @@ using emulators::Gpd3303EmulatorOptions;
 using emulators::Gpd3303Fault;
 using std::chrono::milliseconds;
 
-// The emulator and the driver both run the instrument's timing at a tenth
-// of the real response times, so the pacing logic is exercised but fast.
-constexpr double kScale = 0.1;
+// The emulator and the driver both run the instrument's real response
+// times (70/80/400 ms). At a tenth of them the emulator's busy windows were
+// a few ms, within the scheduling delay of a loaded host, which faked
+// dropped commands and late replies (seen under load).
+constexpr double kScale = 1.0;
 
-toml::table FastSettings() {
-  return toml::table{{"reply_timeout_s", 0.05}, {"response_time_scale", kScale}};
+// The reply timeout is generous: a reply that always comes costs no time
+// however long the driver is prepared to wait; tests that inject silence
+// wait it out.
+toml::table TestSettings() {
+  return toml::table{{"reply_timeout_s", 0.5}, {"response_time_scale", kScale}};
 }
 
-Gpd3303EmulatorOptions FastEmulator() {
+Gpd3303EmulatorOptions TestEmulator() {
   Gpd3303EmulatorOptions o;
   o.time_scale = kScale;
   return o;
@@ -31,18 +36,18 @@ Gpd3303EmulatorOptions FastEmulator() {
 
 class Gpd3303SupplyTest : public ::testing::Test {
  protected:
-  void StartEmulator(Gpd3303EmulatorOptions options = FastEmulator()) {
+  void StartEmulator(Gpd3303EmulatorOptions options = TestEmulator()) {
     auto e = Gpd3303Emulator::Start(options);
     ASSERT_TRUE(e.ok()) << e.status().ToString();
     emulator_ = std::move(*e);
   }
-  void MakeDriver(const toml::table& settings = FastSettings()) {
+  void MakeDriver(const toml::table& settings = TestSettings()) {
     auto d = CreateGpd3303Supply("gpd3303://" + emulator_->path(), settings);
     ASSERT_TRUE(d.ok()) << d.status().ToString();
     driver_ = std::move(*d);
   }
-  void ConfigureAndStart(toml::table settings = FastSettings(),
-                         Gpd3303EmulatorOptions options = FastEmulator()) {
+  void ConfigureAndStart(toml::table settings = TestSettings(),
+                         Gpd3303EmulatorOptions options = TestEmulator()) {
     StartEmulator(options);
     MakeDriver(settings);
     Status s = driver_->Configure();
@@ -70,7 +75,7 @@ TEST_F(Gpd3303SupplyTest, ConfigureIdentifiesTheInstrument) {
 TEST_F(Gpd3303SupplyTest, RefusesAnotherInstrument) {
   for (const char* identity : {"GW INSTEK,GPD-4303S,SN:EM000002,V1.00",
                                "KORAD KA3005P V5.8 SN:03379314"}) {
-    Gpd3303EmulatorOptions options = FastEmulator();
+    Gpd3303EmulatorOptions options = TestEmulator();
     options.identity = identity;
     StartEmulator(options);
     MakeDriver();
@@ -173,12 +178,12 @@ class Gpd3303VariantTest : public Gpd3303SupplyTest,
 
 TEST_P(Gpd3303VariantTest, WorksWithEveryFirmwareVariant) {
   const Variant v = GetParam();
-  Gpd3303EmulatorOptions options = FastEmulator();
+  Gpd3303EmulatorOptions options = TestEmulator();
   options.terminator = v.terminator;
   options.status_bit_order = v.order;
   options.unit_suffix = v.unit_suffix;
   options.baud = v.baud;
-  toml::table settings = FastSettings();
+  toml::table settings = TestSettings();
   settings.insert_or_assign("status_bit_order", StatusBitOrderName(v.order));
   settings.insert_or_assign("baud", v.baud);
   ConfigureAndStart(settings, options);
@@ -206,10 +211,10 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST_F(Gpd3303SupplyTest, WrongBitOrderSettingIsCaughtAtConfigure) {
   for (StatusBitOrder device : {StatusBitOrder::kManual, StatusBitOrder::kReversed}) {
-    Gpd3303EmulatorOptions options = FastEmulator();
+    Gpd3303EmulatorOptions options = TestEmulator();
     options.status_bit_order = device;
     StartEmulator(options);
-    toml::table settings = FastSettings();
+    toml::table settings = TestSettings();
     settings.insert_or_assign(
         "status_bit_order",
         StatusBitOrderName(device == StatusBitOrder::kManual ? StatusBitOrder::kReversed
@@ -225,11 +230,11 @@ TEST_F(Gpd3303SupplyTest, OldFirmwareStatusFormAndItsTwoLinesAreHandled) {
   // Firmware below about 2.00 (libsigrok): "%1u %1u %1u %1u %1u X %1u X"
   // and two more lines. Neither may pass for a later reply.
   for (ReplyTerminator term : {ReplyTerminator::kCr, ReplyTerminator::kCrLf}) {
-    Gpd3303EmulatorOptions options = FastEmulator();
+    Gpd3303EmulatorOptions options = TestEmulator();
     options.legacy_status = true;
     options.terminator = term;
     options.identity = "GW INSTEK,GPD-3303S,SN:EM000002,V1.10";
-    ConfigureAndStart(FastSettings(), options);
+    ConfigureAndStart(TestSettings(), options);
     EXPECT_TRUE(supply().status().legacy_form);
     EXPECT_FALSE(supply().status().baud.has_value());
     ASSERT_TRUE(driver_->SetVoltage(1, 2.5).ok());
@@ -247,24 +252,26 @@ TEST_F(Gpd3303SupplyTest, OldFirmwareStatusFormAndItsTwoLinesAreHandled) {
   }
 }
 
-// Four sets in a row without read-back: paced, all land; with the driver
-// told the instrument is 100 times faster than it is, some are dropped.
+// Sets in a row without read-back: paced, all land and none is dropped;
+// with the driver told the instrument is 100 times faster than it is, some
+// are dropped. The unpaced case sends sixteen, so that a loaded host cannot
+// hide the drops by delaying the emulator's thread until every one of them
+// is already waiting (waiting lines count as arrived in time).
 TEST_F(Gpd3303SupplyTest, PacingIsWhatKeepsCommandsFromBeingDropped) {
   for (double driver_scale : {kScale, 0.01}) {
     SCOPED_TRACE(driver_scale);
-    Gpd3303EmulatorOptions options = FastEmulator();
-    options.time_scale = driver_scale == kScale ? kScale : 1.0;
-    StartEmulator(options);
-    toml::table settings = FastSettings();
+    StartEmulator();  // the instrument's real busy times
+    toml::table settings = TestSettings();
     settings.insert_or_assign("response_time_scale", driver_scale);
     settings.insert_or_assign("verify_setpoints", false);
-    settings.insert_or_assign("reply_timeout_s", 0.3);  // queries wait for their replies anyway
     MakeDriver(settings);
     ASSERT_TRUE(driver_->Configure().ok());
     ASSERT_TRUE(driver_->SetVoltage(1, 5.0).ok());
     ASSERT_TRUE(driver_->SetCurrentLimit(1, 1.5).ok());
     ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
     ASSERT_TRUE(driver_->SetCurrentLimit(2, 2.5).ok());
+    const bool paced = driver_scale == kScale;
+    for (int i = 0; !paced && i < 12; ++i) ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
     // The last command is still being worked off for one response time;
     // on a loaded host the emulator's thread may need longer still, so
     // wait for the outcome instead of a fixed time. Dropped commands never
@@ -278,12 +285,10 @@ TEST_F(Gpd3303SupplyTest, PacingIsWhatKeepsCommandsFromBeingDropped) {
     while (!landed() && std::chrono::steady_clock::now() < give_up) {
       std::this_thread::sleep_for(milliseconds(10));
     }
-    const bool all_landed = landed();
-    if (driver_scale == kScale) {
-      EXPECT_TRUE(all_landed);
+    if (paced) {
+      EXPECT_TRUE(landed());
       EXPECT_EQ(emulator_->dropped_commands(), 0u);
     } else {
-      EXPECT_FALSE(all_landed);
       EXPECT_GT(emulator_->dropped_commands(), 0u);
     }
   }
@@ -298,7 +303,7 @@ TEST_F(Gpd3303SupplyTest, ReadingsArePolledAtMostAt10Hz) {
 }
 
 TEST_F(Gpd3303SupplyTest, FrontPanelOutputKeyIsSeenWithinTheStatusInterval) {
-  toml::table settings = FastSettings();
+  toml::table settings = TestSettings();
   settings.insert_or_assign("status_interval_s", 0.05);
   ConfigureAndStart(settings);
   Result<SupplyChannelState> c = driver_->ReadChannel(1);
@@ -370,8 +375,10 @@ TEST_F(Gpd3303SupplyTest, LateReplyIsAnsweredByTheRetry) {
   ASSERT_TRUE(driver_->SetVoltage(1, 2.5).ok());
   ASSERT_TRUE(driver_->SetCurrentLimit(1, 1.0).ok());
   ASSERT_TRUE(driver_->SetOutput(true).ok());
-  // Past the reply timeout (8 ms response + 50 ms).
-  emulator_->InjectFault(Gpd3303Fault::kDelayed, 1, milliseconds(100));
+  // Past the reply timeout T (80 ms response + 500 ms), so the first attempt
+  // times out whatever the load; well within the retry's window (to 2T),
+  // so the late reply answers it even when the emulator's thread runs late.
+  emulator_->InjectFault(Gpd3303Fault::kDelayed, 1, milliseconds(750));
   Result<SupplyChannelState> c = driver_->ReadChannel(1);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_DOUBLE_EQ(c->measured_voltage_V, 2.5);
@@ -411,7 +418,7 @@ TEST_F(Gpd3303SupplyTest, UnpluggedInstrumentIsUnavailable) {
 }
 
 TEST_F(Gpd3303SupplyTest, MissingPortIsNotFound) {
-  auto d = CreateGpd3303Supply("gpd3303:///dev/samara-no-such-gpd", FastSettings());
+  auto d = CreateGpd3303Supply("gpd3303:///dev/samara-no-such-gpd", TestSettings());
   ASSERT_TRUE(d.ok());
   EXPECT_EQ((*d)->Configure().code(), StatusCode::kNotFound);
 }
