@@ -13,22 +13,28 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
-option(SAMARA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(SAMARA_FUZZ "Build libFuzzer harnesses (requires clang)" OFF)
+option(SAMARA_SANITIZE "Build with AddressSanitizer (and LeakSanitizer) and UndefinedBehaviorSanitizer" OFF)
+option(SAMARA_FUZZ "Also build the libFuzzer harnesses (clang; implies SAMARA_SANITIZE)" OFF)
 option(SAMARA_BENCHMARKS "Build the benchmarks under test/benchmarks" ON)
 option(SAMARA_TESTS "Build the tests" ON)
 option(SAMARA_EMULATOR_TOOLS "Build the standalone device-emulator programs (the tests use their libraries)" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
-if(SAMARA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# One sanitizer build serves the tests and the fuzzers (scripts/build.sh
+# --sanitize): every object is compiled once with ASan (LeakSanitizer comes
+# with it), UBSan and, with SAMARA_FUZZ, libFuzzer's coverage
+# instrumentation; the tests link the sanitizer runtimes, the harnesses
+# libFuzzer too. Any UBSan report aborts (no recovery), so a test or a
+# fuzzer cannot pass over one.
 if(SAMARA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SAMARA_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  set(SAMARA_SANITIZE ON CACHE BOOL "" FORCE)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SAMARA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

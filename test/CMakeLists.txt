@@ -16,7 +16,7 @@ endfunction()
 
 if(SAMARA_FUZZ)
   # Every libFuzzer harness and nothing else (scripts/build.sh --fuzz); the
-  # harnesses live in test/fuzz/ and beside their units' tests.
+  # harnesses live in test/fuzz/, one folder per source folder.
   add_custom_target(samara_fuzzers)
 endif()
 

@@ -20,7 +20,7 @@ target_link_libraries(samara_driver_runtime
   PUBLIC samara::driver_interfaces Threads::Threads samara::sim_bench samara::bus samara::lcmtypes tomlplusplus::tomlplusplus
          samara::logio samara::campaign samara::reduction
   PRIVATE nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt samara::lcm_schema)
 # The real backends (real_backends.cc); each factory's header and library.
 target_link_libraries(samara_driver_runtime PRIVATE
   samara::ati_netft samara::ati_daq samara::odrive samara::gpd3303 samara::power_module samara::tachometer)

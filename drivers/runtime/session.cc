@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "lcmtypes/channels.h"
+#include "lib/logio/lcm_decode.h"
 
 namespace samara::runtime {
 
@@ -71,7 +72,8 @@ struct Heard {
     if (!IsRigChannel(channel)) return;
     if (channel == channels::kSession) {
       samara::session_info_t m;
-      if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      // Not m.decode(): it throws (or worse) on a hostile string length.
+      if (logio::DecodeLcm(m, rb->data, rb->data_size) < 0) {
         ++self->undecodable_sessions;
         ++self->unannounced[channel];
         return;

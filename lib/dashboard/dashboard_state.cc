@@ -11,6 +11,7 @@
 
 #include "lcmtypes/channels.h"
 #include "lib/dashboard/rig_geometry.h"
+#include "lib/logio/lcm_decode.h"
 #include "lib/logio/logger.h"
 
 namespace samara::dashboard {
@@ -18,6 +19,13 @@ namespace {
 
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// later − earlier in µs, for times a message carries: they may be anything
+// (INT64_MIN, INT64_MAX), and their int64 difference would overflow
+// (test/fuzz/dashboard).
+double UsBetween(int64_t later, int64_t earlier) {
+  return static_cast<double>(later) - static_cast<double>(earlier);
+}
 
 enum class Source : uint8_t {
   kOther,
@@ -377,7 +385,9 @@ struct DashboardState::Impl {
   // The bin of a sample time, advancing the ring; nullptr when the sample is
   // older than the window (a clock that jumped back resets the plots).
   Bin* BinFor(int64_t utime) {
-    const int64_t id = utime >= 0 ? utime / bin_us : -((-utime + bin_us - 1) / bin_us);
+    // Floor division without negating: a message may carry any utime,
+    // INT64_MIN included (test/fuzz/dashboard).
+    const int64_t id = utime / bin_us - (utime % bin_us < 0 ? 1 : 0);
     const int64_t n = static_cast<int64_t>(bins.size());
     if (!have_head || id - head_id >= n) {
       for (Bin& b : bins) b = Bin{};
@@ -647,8 +657,10 @@ struct DashboardState::Impl {
   template <typename Msg>
   void Decode(std::string_view ch, Source source, Msg* scratch, const void* data, size_t size,
               int64_t rx) {
+    // DecodeLcm: lcm-gen's decode() would throw (or worse) on hostile
+    // string lengths and array counts (test/fuzz/dashboard).
     if (size > static_cast<size_t>(std::numeric_limits<int>::max()) ||
-        scratch->decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) {
+        logio::DecodeLcm(*scratch, data, size) != static_cast<int>(size)) {
       Channel& c = Count(ch, source, size, rx);
       ++c.malformed;
       ++counters.decode_errors;
@@ -786,16 +798,15 @@ struct DashboardState::Impl {
     }
     const double messages = static_cast<double>(h.back().count - h.front().count);
     r.wall_hz = messages * 1e6 / static_cast<double>(h.back().wall - h.front().wall);
-    const int64_t rig_us = h.back().utime - h.front().utime;
-    r.rig_hz =
-        ch.rig_clock && rig_us > 0 ? messages * 1e6 / static_cast<double>(rig_us) : r.wall_hz;
+    const double rig_us = UsBetween(h.back().utime, h.front().utime);
+    r.rig_hz = ch.rig_clock && rig_us > 0 ? messages * 1e6 / rig_us : r.wall_hz;
     return r;
   }
 
   json ProgressJson(const Copy& c, double rig_clock_rate) const {
     if (!c.marker) return nullptr;
     const Marker& m = *c.marker;
-    const double elapsed = std::max(0.0, (c.latest.utime - m.utime) * 1e-6);
+    const double elapsed = std::max(0.0, UsBetween(c.latest.utime, m.utime) * 1e-6);
     json p = {{"kind", m.kind},
               {"config", m.config},
               {"wing", m.wing},
@@ -826,7 +837,7 @@ struct DashboardState::Impl {
         run_left = phase_left;
       } else if (m.step > c.first_step && c.step_start_utime > c.first_step_utime) {
         const double mean_step_s =
-            (c.step_start_utime - c.first_step_utime) * 1e-6 / (m.step - c.first_step);
+            UsBetween(c.step_start_utime, c.first_step_utime) * 1e-6 / (m.step - c.first_step);
         run_left = phase_left + steps_left * mean_step_s;
       }
     }
@@ -1024,7 +1035,10 @@ struct DashboardState::Impl {
       snap->version = snapshot->version + 1;
     }
     j["version"] = snap->version;
-    snap->json = j.dump();
+    // Text from the bus (device names, faults, the rig file) need not be
+    // UTF-8; a strict dump() throws on it and would end the process from
+    // the server's ticker. Invalid bytes become U+FFFD (test/fuzz/dashboard).
+    snap->json = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     // The plot bins completed since the previous snapshot, appended by hand:
     // thousands of numbers in %.6g rather than 17 digits each.
     snap->json.pop_back();

@@ -14,6 +14,7 @@
 #include <lcm/lcm.h>
 
 #include "lcmtypes/channels.h"
+#include "lib/logio/lcm_decode.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/log_info_t.hpp"
 #include "samara/session_info_t.hpp"
@@ -376,7 +377,8 @@ void Logger::OnSession(const void* rbuf_void, const char*, void* self_void) {
   auto* self = static_cast<Logger*>(self_void);
   const auto* rbuf = static_cast<const lcm_recv_buf_t*>(rbuf_void);
   samara::session_info_t m;
-  if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return;
+  // Not m.decode(): it throws (or worse) on a hostile string length.
+  if (DecodeLcm(m, rbuf->data, rbuf->data_size) < 0) return;
   std::lock_guard<std::mutex> lock(self->stats_mutex_);
   for (SessionSeen& s : self->sessions_) {
     if (s.session_id == m.session_id) {

@@ -1,5 +1,7 @@
-// The serial line reader on arbitrary bytes fed in arbitrary chunks.
+// The serial line reader on arbitrary bytes fed in arbitrary chunks: no
+// line holds a terminator or exceeds the limit, and no byte is invented.
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 #include <string_view>
 
@@ -7,7 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
-  samara::io::LineSplitter lines(1 + data[0] % 64);
+  const size_t max_line = 1 + data[0] % 64;
+  samara::io::LineSplitter lines(max_line);
   size_t pos = 1;
   size_t total_out = 0;
   while (pos < size) {
@@ -20,9 +23,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!l.ok()) continue;
       if (!l->has_value()) break;
       if ((*l)->find_first_of("\r\n") != std::string::npos) __builtin_trap();
+      if ((*l)->size() > max_line) __builtin_trap();  // longer lines are errors
       total_out += (*l)->size();
     }
   }
   if (total_out > size) __builtin_trap();
+  // What is held back is at most one line in the making.
+  if (lines.buffered() > size) __builtin_trap();
   return 0;
 }

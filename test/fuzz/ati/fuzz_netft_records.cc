@@ -1,5 +1,7 @@
 // Net F/T decoders on arbitrary bytes: the first byte picks the decoder
 // (RDT datagram + sequence tracking, READCALINFO reply, netftapi2.xml).
+// Accepted scalings turn every count into a finite force and torque.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -42,14 +44,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (info.ok()) {
         auto s = ScalingFromCalInfo(*info);
         if (!s.ok()) __builtin_trap();
-        (void)s->ForceN(INT32_MIN);
+        // Any count the box can send converts to a finite force and torque.
+        for (int32_t c : {INT32_MIN, INT32_MAX, 1, -1}) {
+          if (!std::isfinite(s->ForceN(c)) || !std::isfinite(s->TorqueNm(c))) __builtin_trap();
+        }
       }
       break;
     }
     default: {
       auto s = ParseNetFtApiXml(
           std::string_view(reinterpret_cast<const char*>(rest.data()), rest.size()), "fuzz.xml");
-      if (s.ok() && !(s->counts_per_force > 0 && s->counts_per_torque > 0)) __builtin_trap();
+      if (s.ok()) {
+        if (!(s->counts_per_force > 0 && s->counts_per_torque > 0)) __builtin_trap();
+        for (int32_t c : {INT32_MIN, INT32_MAX, 1, -1}) {
+          if (!std::isfinite(s->ForceN(c)) || !std::isfinite(s->TorqueNm(c))) __builtin_trap();
+        }
+      }
       break;
     }
   }

@@ -2,6 +2,7 @@
 // or a Status, never a crash, and every column of a table must be readable
 // with every check. What the writer writes from a parsed table must parse
 // back to the same cells.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstddef>
@@ -24,7 +25,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (auto checks : {samara::ColumnCheck::kNumber, samara::ColumnCheck::kFinite,
                         samara::ColumnCheck::kNonNegative, samara::ColumnCheck::kPositive}) {
       auto values = table->RequireColumn(name, checks);
-      if (values.ok()) FUZZ_CHECK(values->size() == table->num_rows());
+      if (!values.ok()) {
+        // Errors name the file (and the line and column where there is one).
+        FUZZ_CHECK(values.status().message().rfind("fuzz.csv", 0) == 0);
+        continue;
+      }
+      FUZZ_CHECK(values->size() == table->num_rows());
+      // Each check keeps its promise on every value it let through.
+      for (double v : *values) {
+        if (checks != samara::ColumnCheck::kNumber) FUZZ_CHECK(std::isfinite(v));
+        if (checks == samara::ColumnCheck::kNonNegative) FUZZ_CHECK(v >= 0.0);
+        if (checks == samara::ColumnCheck::kPositive) FUZZ_CHECK(v > 0.0);
+      }
     }
     (void)table->RequireStringColumn(name);
   }
