@@ -111,6 +111,22 @@ Result<double> OptionalNumber(const XmlElement& el, std::string_view key, double
   return NumberAttribute(el, key, w);
 }
 
+// Finite but absurd values are refused (issue 8 §2). ATI's largest
+// transducers (Omega331: 40 kN on a ±10 V DAQ) need a few thousand N per
+// volt and are rated tens of kN; these bounds leave a factor of 250 above
+// them, and within them no reading of the DAQ's range overflows a force.
+// Found by test/fuzz/ati/fuzz_ati_cal_v10.cc: an Axis row of 1e308 made
+// every force infinite.
+constexpr double kMaxPerVolt = 1e6;    // N/V or N·m/V, any element of the working matrix
+constexpr double kMaxRatedLoad = 1e7;  // N or N·m, any row's max
+
+Status CheckRatedLoad(double max_si, int row, const XmlElement& el, const Where& w) {
+  if (std::abs(max_si) <= kMaxRatedLoad) return Status::Ok();
+  return w.Error(el, fmt::format("attribute 'max': a rated load of {:.3g} {} is beyond ±{:.0e} {}",
+                                 max_si, row < 3 ? "N" : "N·m", kMaxRatedLoad,
+                                 row < 3 ? "N" : "N·m"));
+}
+
 // The six rows of one kind (<Axis> or <UserAxis>), placed by Name.
 struct Rows {
   std::array<const XmlElement*, 6> el{};
@@ -282,6 +298,7 @@ Result<Calibration> ParseCalibration(std::string_view text, std::string_view sou
       auto m = OptionalNumber(*user.el[i], "max", 0.0, w);
       if (!m.ok()) return m.status();
       cal.max_si[i] = *m * to_si[i];
+      SAMARA_RETURN_IF_ERROR(CheckRatedLoad(cal.max_si[i], i, *user.el[i], w));
     }
     SAMARA_RETURN_IF_ERROR(RequireAllRows(user, *c, "UserAxis", w));
     cal.user_axis = u;
@@ -303,6 +320,7 @@ Result<Calibration> ParseCalibration(std::string_view text, std::string_view sou
       auto m = OptionalNumber(*axis.el[i], "max", 0.0, w);
       if (!m.ok()) return m.status();
       cal.max_si[i] = *m * to_si[i];
+      SAMARA_RETURN_IF_ERROR(CheckRatedLoad(cal.max_si[i], i, *axis.el[i], w));
     }
     SAMARA_RETURN_IF_ERROR(RequireAllRows(axis, *c, "Axis", w));
     cal.basic_matrix = basic;
@@ -316,6 +334,17 @@ Result<Calibration> ParseCalibration(std::string_view text, std::string_view sou
   }
   for (int i = 0; i < 6; ++i) cal.matrix_file_units.row(i) = cal.matrix.row(i) / to_si[i];
   if (!cal.matrix.allFinite()) return w.Error(*c, "the calibration matrix is not finite");
+  {
+    Eigen::Index row = 0, gauge = 0;
+    const double largest = cal.matrix.cwiseAbs().maxCoeff(&row, &gauge);
+    if (largest > kMaxPerVolt) {
+      const XmlElement& el = cal.matrix_source == "Axis" ? *axis.el[row] : *user.el[row];
+      return w.Error(el, fmt::format("row {}, gauge {}: {:.3g} {} per volt is beyond ±{:.0e} (no "
+                                     "transducer is that insensitive; check the units and the scale)",
+                                     kAxisNames[row], gauge + 1, cal.matrix(row, gauge),
+                                     row < 3 ? "N" : "N·m", kMaxPerVolt));
+    }
+  }
 
   if (cal.basic_matrix && cal.user_axis) {
     UserAxisCheck check;

@@ -1,7 +1,8 @@
 // What every accepted ATI .cal file promises (drivers/ati/daq/calibration.h),
 // checked by both .cal harnesses: finite SI values throughout, a matrix
 // that turns any voltage the DAQ can read (±10 V) into finite forces and
-// torques, and the structure the header documents.
+// torques, plausible magnitudes (at most 1e6 N or N·m per volt, rated
+// loads within 1e7), and the structure the header documents.
 #pragma once
 
 #include <cmath>
@@ -18,7 +19,9 @@ inline void CheckCalibration(const drivers::ati::Calibration& cal) {
                    cal.metres_per_dist_unit, cal.degrees_per_angle_unit}) {
     FUZZ_CHECK(std::isfinite(f) && f > 0.0);
   }
-  for (double m : cal.max_si) FUZZ_CHECK(std::isfinite(m));
+  // Plausible (calibration.cc): per volt and rated load.
+  FUZZ_CHECK(cal.matrix.cwiseAbs().maxCoeff() <= 1e6);
+  for (double m : cal.max_si) FUZZ_CHECK(std::isfinite(m) && std::abs(m) <= 1e7);
   for (int i = 0; i < 3; ++i) {
     FUZZ_CHECK(std::isfinite(cal.basic_transform.displacement_m[i]));
     FUZZ_CHECK(std::isfinite(cal.basic_transform.rotation_deg[i]));

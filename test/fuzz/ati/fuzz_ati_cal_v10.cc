@@ -14,10 +14,11 @@
 
 #include <array>
 #include <charconv>
-#include <optional>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -39,21 +40,27 @@ std::string Printf(const char* format, double v) {
 }
 
 std::string Number(FuzzedDataProvider& in) {
-  static const char* const kHostile[] = {"nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e309",
-                                         "4.9e-324", "1e-320", "0", "-0", "+2.5", "", " ", "1.5.2",
-                                         "0x10", "1,5", "1e", "--1", "1e-300", "2.2250738585072014e-308"};
+  static const char* const kHostile[] = {
+      "nan",      "NaN",    "inf", "-inf", "1e308", "-1e308", "1e309",
+      "4.9e-324", "1e-320", "0",   "-0",   "+2.5",  "",       " ",
+      "1.5.2",    "0x10",   "1,5", "1e",   "--1",   "1e-300", "2.2250738585072014e-308"};
   switch (in.ConsumeIntegralInRange<int>(0, 7)) {
-    case 0: return kHostile[in.ConsumeIntegralInRange<size_t>(0, std::size(kHostile) - 1)];
-    case 1: return Printf("%.17g", in.ConsumeFloatingPoint<double>());
-    case 2: return Printf("%.5e", in.ConsumeFloatingPointInRange<double>(-1e6, 1e6));
-    case 3: return std::to_string(in.ConsumeIntegralInRange<int>(-100000, 100000));
+    case 0:
+      return kHostile[in.ConsumeIntegralInRange<size_t>(0, std::size(kHostile) - 1)];
+    case 1:
+      return Printf("%.17g", in.ConsumeFloatingPoint<double>());
+    case 2:
+      return Printf("%.5e", in.ConsumeFloatingPointInRange<double>(-1e6, 1e6));
+    case 3:
+      return std::to_string(in.ConsumeIntegralInRange<int>(-100000, 100000));
     case 4: {
       // Printable junk, sometimes with spaces (which split a values list).
       std::string s = in.ConsumeRandomLengthString(12);
       for (char& c : s) c = static_cast<char>(0x20 + static_cast<unsigned char>(c) % 0x5f);
       return s;
     }
-    default: return Printf("%.5f", in.ConsumeFloatingPointInRange<double>(-50.0, 50.0));
+    default:
+      return Printf("%.5f", in.ConsumeFloatingPointInRange<double>(-50.0, 50.0));
   }
 }
 
@@ -67,10 +74,18 @@ std::string Escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') {
           out += ' ';
@@ -88,10 +103,14 @@ std::optional<std::array<double, 6>> SixOf(const std::string& list) {
   std::array<double, 6> out{};
   size_t n = 0, at = 0;
   while (true) {
-    while (at < list.size() && (list[at] == ' ' || list[at] == '\t' || list[at] == '\n' || list[at] == '\r')) ++at;
+    while (at < list.size() &&
+           (list[at] == ' ' || list[at] == '\t' || list[at] == '\n' || list[at] == '\r'))
+      ++at;
     if (at == list.size()) break;
     size_t end = at;
-    while (end < list.size() && list[end] != ' ' && list[end] != '\t' && list[end] != '\n' && list[end] != '\r') ++end;
+    while (end < list.size() && list[end] != ' ' && list[end] != '\t' && list[end] != '\n' &&
+           list[end] != '\r')
+      ++end;
     std::string_view token(list.data() + at, end - at);
     if (token.front() == '+') token.remove_prefix(1);
     double v = 0;
@@ -115,8 +134,9 @@ std::string Header(const std::string& version, const std::string& force, const s
                    const std::string& dist, const std::string& angle) {
   std::string s = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<FTSensor Serial=\"FT10001\" ";
   s += "BodyStyle=\"Nano17\" Family=\"DAQ\" NumGages=\"6\" CalFileVersion=\"" + version + "\">\n";
-  s += "<Calibration PartNumber=\"SI-12-0.12\" CalDate=\"6/14/2011\" ForceUnits=\"" + Escape(force) +
-       "\" TorqueUnits=\"" + Escape(torque) + "\" DistUnits=\"" + Escape(dist) + "\"";
+  s += "<Calibration PartNumber=\"SI-12-0.12\" CalDate=\"6/14/2011\" ForceUnits=\"" +
+       Escape(force) + "\" TorqueUnits=\"" + Escape(torque) + "\" DistUnits=\"" + Escape(dist) +
+       "\"";
   if (!angle.empty()) s += " AngleUnits=\"" + Escape(angle) + "\"";
   s += " OutputRange=\"20\" HWTempComp=\"True\" GainMultiplier=\"1\">\n";
   return s;
@@ -162,7 +182,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto tail = [&] {
     const char* keys[6] = {"Dx", "Dy", "Dz", "Rx", "Ry", "Rz"};
     std::string s = "<BasicTransform";
-    for (int i = 0; i < 6; ++i) s += std::string(" ") + keys[i] + "=\"" + Escape(transform[i]) + "\"";
+    for (int i = 0; i < 6; ++i)
+      s += std::string(" ") + keys[i] + "=\"" + Escape(transform[i]) + "\"";
     s += "/>\n";
     if (bias) s += "<BiasSlope values=\"" + Escape(bias_values) + "\"/>\n";
     if (gain) s += "<GainSlope values=\"" + Escape(gain_values) + "\"/>\n";
@@ -172,6 +193,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string footer = "</Calibration>\n</FTSensor>\n";
   const std::string v10 = Header("1.0", force, torque, dist, angle) + axis_rows() + tail() + footer;
 
+  // FUZZ_PRINT=1 fuzz_ati_cal_v10 FILE shows the file an input makes.
+  static const bool print = std::getenv("FUZZ_PRINT") != nullptr;
+  if (print) std::fprintf(stderr, "%s", v10.c_str());
   samara::Result<Calibration> cal = ParseCalibration(v10, "fuzz.cal");
   if (!cal.ok()) {
     FUZZ_CHECK(cal.status().message().rfind("fuzz.cal:", 0) == 0);
@@ -206,7 +230,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string user_rows;
   for (int i = 0; i < 6; ++i) {
     user_rows += std::string("<UserAxis Name=\"") + kAxisNames[i] + "\" values=\"";
-    for (int j = 0; j < 6; ++j) user_rows += (j ? " " : "") + Printf("%.17g", cal->matrix_file_units(i, j));
+    for (int j = 0; j < 6; ++j)
+      user_rows += (j ? " " : "") + Printf("%.17g", cal->matrix_file_units(i, j));
     user_rows += "\"/>\n";
   }
   const std::string v11 =
@@ -217,7 +242,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(again->matrix == cal->matrix);
   FUZZ_CHECK(again->user_axis_check && again->user_axis_check->agrees);
 
-  const std::string user_only = Header("1.1", force, torque, dist, angle) + tail() + user_rows + footer;
+  const std::string user_only =
+      Header("1.1", force, torque, dist, angle) + tail() + user_rows + footer;
   samara::Result<Calibration> user = ParseCalibration(user_only, "fuzz_user.cal");
   FUZZ_CHECK(user.ok());
   samara::fuzz::CheckCalibration(*user);

@@ -121,7 +121,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view first_line = request.substr(0, request.find_first_of("\r\n"));
   const std::string_view method = first_line.substr(0, first_line.find(' '));
   const size_t head_end = answer.find("\r\n\r\n");
-  const std::string_view head(answer.data(), head_end == std::string::npos ? answer.size() : head_end);
+  const std::string_view head(answer.data(),
+                              head_end == std::string::npos ? answer.size() : head_end);
   if (status >= 200 && status < 300) {
     FUZZ_CHECK(method == "GET");
     std::string_view target = first_line.substr(method.size());

@@ -16,10 +16,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lcmtypes/channels.h"
 #include "lib/dashboard/dashboard_state.h"
@@ -32,21 +31,31 @@ using samara::dashboard::DashboardState;
 
 double Value(FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange<int>(0, 9)) {
-    case 0: return std::numeric_limits<double>::quiet_NaN();
-    case 1: return in.ConsumeBool() ? HUGE_VAL : -HUGE_VAL;
-    case 2: return in.ConsumeBool() ? 1e308 : -1e308;
-    case 3: return in.ConsumeBool() ? 5e-324 : -0.0;
-    case 4: return in.ConsumeFloatingPoint<double>();
-    default: return in.ConsumeFloatingPointInRange<double>(-100.0, 100.0);
+    case 0:
+      return std::numeric_limits<double>::quiet_NaN();
+    case 1:
+      return in.ConsumeBool() ? HUGE_VAL : -HUGE_VAL;
+    case 2:
+      return in.ConsumeBool() ? 1e308 : -1e308;
+    case 3:
+      return in.ConsumeBool() ? 5e-324 : -0.0;
+    case 4:
+      return in.ConsumeFloatingPoint<double>();
+    default:
+      return in.ConsumeFloatingPointInRange<double>(-100.0, 100.0);
   }
 }
 
 int64_t Time(FuzzedDataProvider& in, int64_t now) {
   switch (in.ConsumeIntegralInRange<int>(0, 7)) {
-    case 0: return in.ConsumeIntegral<int64_t>();
-    case 1: return 0;
-    case 2: return now - in.ConsumeIntegralInRange<int64_t>(0, 10'000'000);
-    default: return now + in.ConsumeIntegralInRange<int64_t>(-1000, 100'000);
+    case 0:
+      return in.ConsumeIntegral<int64_t>();
+    case 1:
+      return 0;
+    case 2:
+      return now - in.ConsumeIntegralInRange<int64_t>(0, 10'000'000);
+    default:
+      return now + in.ConsumeIntegralInRange<int64_t>(-1000, 100'000);
   }
 }
 
@@ -59,19 +68,21 @@ std::string Text(FuzzedDataProvider& in, size_t max = 64) {
 }
 
 const char* const kChannels[] = {
-    samara::channels::kForceTorque,    samara::channels::kTurntableState,
+    samara::channels::kForceTorque,      samara::channels::kTurntableState,
     samara::channels::kTurntableCommand, samara::channels::kPower,
-    samara::channels::kSupplyState,    samara::channels::kSupplyCommand,
-    samara::channels::kTachometer,     samara::channels::kRunMarker,
-    samara::channels::kLogInfo,        samara::channels::kDeviceStatus,
+    samara::channels::kSupplyState,      samara::channels::kSupplyCommand,
+    samara::channels::kTachometer,       samara::channels::kRunMarker,
+    samara::channels::kLogInfo,          samara::channels::kDeviceStatus,
     samara::channels::kSession};
 
 // lcm-gen's fingerprint of the type a channel carries (0 for others).
 uint64_t FingerprintOf(const std::string& channel) {
   using namespace samara::channels;
   if (channel == kForceTorque) return static_cast<uint64_t>(samara::force_torque_t::getHash());
-  if (channel == kTurntableState) return static_cast<uint64_t>(samara::turntable_state_t::getHash());
-  if (channel == kTurntableCommand) return static_cast<uint64_t>(samara::turntable_command_t::getHash());
+  if (channel == kTurntableState)
+    return static_cast<uint64_t>(samara::turntable_state_t::getHash());
+  if (channel == kTurntableCommand)
+    return static_cast<uint64_t>(samara::turntable_command_t::getHash());
   if (channel == kPower) return static_cast<uint64_t>(samara::power_t::getHash());
   if (channel == kSupplyState) return static_cast<uint64_t>(samara::supply_state_t::getHash());
   if (channel == kSupplyCommand) return static_cast<uint64_t>(samara::supply_command_t::getHash());
@@ -101,7 +112,8 @@ struct Pair {
   template <typename Msg>
   void Message(const std::string& channel, const char* own, const Msg& m, int64_t rx) {
     std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
-    FUZZ_CHECK(m.encode(buf.data(), 0, static_cast<int>(buf.size())) == static_cast<int>(buf.size()));
+    FUZZ_CHECK(m.encode(buf.data(), 0, static_cast<int>(buf.size())) ==
+               static_cast<int>(buf.size()));
     if (channel == own) {
       by_message.OnMessage(channel, m, rx);
       by_bytes.OnEncoded(channel, buf.data(), buf.size(), rx);
@@ -173,7 +185,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         // decoding goes past it into the lengths and counts.
         std::string bytes(8, '\0');
         const uint64_t fp = FingerprintOf(channel);
-        for (int i = 0; i < 8; ++i) bytes[static_cast<size_t>(i)] = static_cast<char>(fp >> (56 - 8 * i));
+        for (int i = 0; i < 8; ++i)
+          bytes[static_cast<size_t>(i)] = static_cast<char>(fp >> (56 - 8 * i));
         p.Bytes(channel, bytes + in.ConsumeRandomLengthString(256), rx);
         break;
       }
@@ -189,7 +202,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.num_gauges = static_cast<int8_t>(in.ConsumeIntegralInRange<int>(0, 7));
         m.gauge_volts.resize(static_cast<size_t>(m.num_gauges));
         for (double& v : m.gauge_volts) v = Value(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kForceTorque), samara::channels::kForceTorque, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kForceTorque),
+                  samara::channels::kForceTorque, m, rx);
         break;
       }
       case 3: {
@@ -200,7 +214,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.rate_rad_per_s = Value(in);
         m.commanded_rate_rad_per_s = Value(in);
         m.fault_flags = in.ConsumeIntegral<int32_t>();
-        p.Message(any_channel ? channel : std::string(samara::channels::kTurntableState), samara::channels::kTurntableState, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kTurntableState),
+                  samara::channels::kTurntableState, m, rx);
         break;
       }
       case 4: {
@@ -210,7 +225,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.sequence = in.ConsumeIntegral<int32_t>();
         m.voltage_V = Value(in);
         m.current_A = Value(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kPower), samara::channels::kPower, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kPower),
+                  samara::channels::kPower, m, rx);
         break;
       }
       case 5: {
@@ -223,7 +239,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.measured_voltage_V = Value(in);
         m.measured_current_A = Value(in);
         m.output_on = in.ConsumeBool();
-        p.Message(any_channel ? channel : std::string(samara::channels::kSupplyState), samara::channels::kSupplyState, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kSupplyState),
+                  samara::channels::kSupplyState, m, rx);
         break;
       }
       case 6: {
@@ -231,7 +248,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.utime = Time(in, now);
         m.receive_utime = rx;
         m.omega_rad_per_s = Value(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kTachometer), samara::channels::kTachometer, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kTachometer),
+                  samara::channels::kTachometer, m, rx);
         break;
       }
       case 7:
@@ -251,7 +269,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.session_id = in.ConsumeIntegralInRange<int64_t>(0, 3);
         m.planned_duration_s = Value(in);
         m.planned_steps = in.ConsumeIntegralInRange<int32_t>(-1, 50);
-        p.Message(any_channel ? channel : std::string(samara::channels::kRunMarker), samara::channels::kRunMarker, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kRunMarker),
+                  samara::channels::kRunMarker, m, rx);
         break;
       }
       case 9: {
@@ -265,7 +284,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.malformed = in.ConsumeIntegral<int64_t>();
         m.timeouts = in.ConsumeIntegral<int64_t>();
         m.last_fault = Text(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kDeviceStatus), samara::channels::kDeviceStatus, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kDeviceStatus),
+                  samara::channels::kDeviceStatus, m, rx);
         break;
       }
       case 10: {
@@ -281,7 +301,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.rig_file_toml = Text(in, 600);
         m.plan_file_name = Text(in);
         m.plan_toml = Text(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kSession), samara::channels::kSession, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kSession),
+                  samara::channels::kSession, m, rx);
         break;
       }
       case 11: {
@@ -293,7 +314,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.channel_regex = Text(in);
         m.rig_file_name = Text(in);
         m.rig_file_toml = Text(in, 600);
-        p.Message(any_channel ? channel : std::string(samara::channels::kLogInfo), samara::channels::kLogInfo, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kLogInfo),
+                  samara::channels::kLogInfo, m, rx);
         break;
       }
       case 12: {
@@ -301,7 +323,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.utime = Time(in, now);
         m.receive_utime = rx;
         m.rate_rad_per_s = Value(in);
-        p.Message(any_channel ? channel : std::string(samara::channels::kTurntableCommand), samara::channels::kTurntableCommand, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kTurntableCommand),
+                  samara::channels::kTurntableCommand, m, rx);
         break;
       }
       case 13: {
@@ -312,17 +335,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         m.voltage_V = Value(in);
         m.current_limit_A = Value(in);
         m.output_on = in.ConsumeBool();
-        p.Message(any_channel ? channel : std::string(samara::channels::kSupplyCommand), samara::channels::kSupplyCommand, m, rx);
+        p.Message(any_channel ? channel : std::string(samara::channels::kSupplyCommand),
+                  samara::channels::kSupplyCommand, m, rx);
         break;
       }
       case 14:
         p.by_message.OnFeedOverflow(channel, in.ConsumeIntegralInRange<uint64_t>(0, 1000));
-        p.by_bytes.OnFeedOverflow(channel, p.by_message.counters().feed_overflows -
-                                               p.by_bytes.counters().feed_overflows);
+        p.by_bytes.OnFeedOverflow(
+            channel, p.by_message.counters().feed_overflows - p.by_bytes.counters().feed_overflows);
         break;
       default:
         // A few per input: each builds the JSON twice.
-        if (++snapshots <= 12) Snapshot(p, now + in.ConsumeIntegralInRange<int64_t>(-1000, 100'000));
+        if (++snapshots <= 12)
+          Snapshot(p, now + in.ConsumeIntegralInRange<int64_t>(-1000, 100'000));
         break;
     }
   }

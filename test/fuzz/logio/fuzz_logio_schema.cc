@@ -43,7 +43,8 @@ void CrossCheck(const samara::logio::LcmTypeRegistry& types, const std::vector<u
   // DecodeLcm checks the schema first exactly for the types with strings.
   const auto* type = types.Find(std::string("samara.") + Msg::getTypeName());
   bool strings = false;
-  for (const auto& member : type->members) strings |= member.primitive == samara::logio::Primitive::kString;
+  for (const auto& member : type->members)
+    strings |= member.primitive == samara::logio::Primitive::kString;
   FUZZ_CHECK(strings == samara::logio::kHasStrings<Msg>);
   Msg m;
   const int used = samara::logio::DecodeLcm(m, msg.data(), msg.size());
@@ -56,7 +57,8 @@ void CrossCheck(const samara::logio::LcmTypeRegistry& types, const std::vector<u
   std::vector<uint8_t> again(static_cast<size_t>(m.getEncodedSize()));
   const int written = m.encode(again.data(), 0, static_cast<int>(again.size()));
   FUZZ_CHECK(written >= 8 && written <= static_cast<int>(again.size()));
-  auto back = samara::logio::DecodeMessage(types, *type, again.data(), static_cast<size_t>(written));
+  auto back =
+      samara::logio::DecodeMessage(types, *type, again.data(), static_cast<size_t>(written));
   FUZZ_CHECK(back.ok() && SameValues(*back, *generic));
 }
 
@@ -66,21 +68,34 @@ void DecodeAll(const samara::logio::LcmTypeRegistry& types, const uint8_t* body,
   if (size > 0) std::memcpy(msg.data() + 8, body, size);
   for (const std::string& name : types.TypeNames()) {
     uint64_t fp = types.Fingerprint(name);
-    for (int i = 0; i < 8; ++i) msg[static_cast<size_t>(i)] = static_cast<uint8_t>(fp >> (56 - 8 * i));
+    for (int i = 0; i < 8; ++i)
+      msg[static_cast<size_t>(i)] = static_cast<uint8_t>(fp >> (56 - 8 * i));
     auto generic = samara::logio::DecodeMessage(types, *types.Find(name), msg.data(), msg.size());
     if (!samara_types) continue;
-    if (name == "samara.device_status_t") CrossCheck<samara::device_status_t>(types, msg, generic);
-    else if (name == "samara.force_torque_t") CrossCheck<samara::force_torque_t>(types, msg, generic);
-    else if (name == "samara.log_info_t") CrossCheck<samara::log_info_t>(types, msg, generic);
-    else if (name == "samara.power_t") CrossCheck<samara::power_t>(types, msg, generic);
-    else if (name == "samara.run_marker_t") CrossCheck<samara::run_marker_t>(types, msg, generic);
-    else if (name == "samara.session_info_t") CrossCheck<samara::session_info_t>(types, msg, generic);
-    else if (name == "samara.supply_command_t") CrossCheck<samara::supply_command_t>(types, msg, generic);
-    else if (name == "samara.supply_state_t") CrossCheck<samara::supply_state_t>(types, msg, generic);
-    else if (name == "samara.tachometer_t") CrossCheck<samara::tachometer_t>(types, msg, generic);
-    else if (name == "samara.turntable_command_t") CrossCheck<samara::turntable_command_t>(types, msg, generic);
-    else if (name == "samara.turntable_state_t") CrossCheck<samara::turntable_state_t>(types, msg, generic);
-    else FUZZ_CHECK(!"a samara type without a cross-check");
+    if (name == "samara.device_status_t")
+      CrossCheck<samara::device_status_t>(types, msg, generic);
+    else if (name == "samara.force_torque_t")
+      CrossCheck<samara::force_torque_t>(types, msg, generic);
+    else if (name == "samara.log_info_t")
+      CrossCheck<samara::log_info_t>(types, msg, generic);
+    else if (name == "samara.power_t")
+      CrossCheck<samara::power_t>(types, msg, generic);
+    else if (name == "samara.run_marker_t")
+      CrossCheck<samara::run_marker_t>(types, msg, generic);
+    else if (name == "samara.session_info_t")
+      CrossCheck<samara::session_info_t>(types, msg, generic);
+    else if (name == "samara.supply_command_t")
+      CrossCheck<samara::supply_command_t>(types, msg, generic);
+    else if (name == "samara.supply_state_t")
+      CrossCheck<samara::supply_state_t>(types, msg, generic);
+    else if (name == "samara.tachometer_t")
+      CrossCheck<samara::tachometer_t>(types, msg, generic);
+    else if (name == "samara.turntable_command_t")
+      CrossCheck<samara::turntable_command_t>(types, msg, generic);
+    else if (name == "samara.turntable_state_t")
+      CrossCheck<samara::turntable_state_t>(types, msg, generic);
+    else
+      FUZZ_CHECK(!"a samara type without a cross-check");
   }
 }
 

@@ -162,6 +162,13 @@ TEST(CalibrationTest, MalformedFilesNameTheLine) {
       {"Serial=\"FT1\" ", "", "bad.cal:2:1", "Serial"},
       {"</Calibration>", "</Calibratio>", "bad.cal:10:5", "do not match"},
       {"values=\"1 0 0 0 0 0\"", "values=\"nan 0 0 0 0 0\"", "bad.cal:4:5", "finite"},
+      // Finite but absurd (found by fuzz_ati_cal_v10): every force would be
+      // infinite, or a rated load beyond any transducer.
+      {"values=\"0 1 0 0 0 0\"", "values=\"0 1e300 0 0 0 0\"", "bad.cal:5:5",
+       "row Fy, gauge 2: 1e+300 N per volt is beyond ±1e+06"},
+      {"values=\"0 0 0 0 0 1\"", "values=\"0 0 0 0 0 2e9\"", "bad.cal:9:5",
+       "row Tz, gauge 6: 2e+06 N·m per volt"},
+      {"max=\"17\"", "max=\"1e308\"", "bad.cal:6:5", "a rated load of 1e+308 N is beyond ±1e+07 N"},
   };
   for (const auto& c : cases) {
     auto cal = ParseCalibration(Variant(c.what, c.replace), "bad.cal");
