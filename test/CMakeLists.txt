@@ -10,8 +10,17 @@ function(samara_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  set(props TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  if(SAMARA_SANITIZE)
+    # The suppressions of leaks inside Debian's libraries, in every test and
+    # in the samara processes the CLI tests start (they inherit it).
+    list(APPEND props ENVIRONMENT
+         "LSAN_OPTIONS=suppressions=${SAMARA_SOURCE_ROOT}/test/sanitizer/lsan.supp:print_suppressions=0")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 if(SAMARA_FUZZ)

@@ -942,7 +942,10 @@ struct Parser {
       SAMARA_RETURN_IF_ERROR(ParseConfig(*t, i, defaults));
     }
     // A load the plan simulates but no run fits is a typo.
-    for (const auto& [name, load] : plan.sim_loads) {
+    for (const auto& entry : plan.sim_loads) {
+      // Not a structured binding: clang 14 cannot capture one in a lambda.
+      const std::string& name = entry.first;
+      const auto& load = entry.second;
       bool used = std::any_of(plan.runs.begin(), plan.runs.end(),
                               [&](const PlannedRun& r) { return r.load == name; });
       if (!used)

@@ -192,8 +192,11 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
   };
 
   SettleDetector d(c, settle_marker.setpoint_rate_rad_per_s, t_start);
-  auto [rf, rl] = Range(run.rate, t_start, t_limit);
-  size_t ri = rf;
+  // Not a structured binding: clang 14 (the sanitizer build's) cannot
+  // capture one in the lambda below.
+  const auto rate_range = Range(run.rate, t_start, t_limit);
+  const size_t rl = rate_range.second;
+  size_t ri = rate_range.first;
   SettleState s = SettleState::kSettling;
   bool judged_at_start = false;
   SettleState at_start = SettleState::kSettling;

@@ -5,6 +5,7 @@
 #include "lib/campaign/plan.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -174,7 +175,9 @@ TEST(Prompts, FollowTheManualChanges) {
 
 std::string Geometry() {
   static const std::string path = [] {
-    const std::string p = ::testing::TempDir() + "/plan_test_geometry.csv";
+    // One file per process: ctest runs this binary's tests in parallel.
+    const std::string p =
+        ::testing::TempDir() + "/plan_test_geometry." + std::to_string(::getpid()) + ".csv";
     std::ofstream(p) << "wing,r,chord\nw1,0.03,0.04\nw1,0.18,0.09\nw2,0.03,0.06\nw2,0.16,0.01\n";
     return p;
   }();
@@ -322,7 +325,8 @@ TEST(PlanErrors, ImpossibleSequences) {
 }
 
 TEST(PlanErrors, GeometryCsvErrorsNameTheCsvLine) {
-  const std::string bad = ::testing::TempDir() + "/plan_test_bad_geometry.csv";
+  const std::string bad =
+      ::testing::TempDir() + "/" + std::to_string(::getpid()) + "_plan_test_bad_geometry.csv";
   std::ofstream(bad) << "wing,r,chord\nw1,0.03,0.04\nw1,0.02,0.09\n";
   Result<Plan> p = ParsePlan(
       kHead + "geometry = \"" + bad + "\"\n[[configs]]\nkind = \"tare\"\nrates_rad_per_s = [1]\n",

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "lib/design/chord_polynomial.h"
 #include "lib/models/propeller.h"
@@ -16,6 +17,7 @@ using testing::PaperSettings;
 
 struct Solved {
   DesignSettings settings;
+  std::unique_ptr<HoverModel> model;  // outlives the optimum, owned here
   DesignOptimum optimum;
 };
 
@@ -23,9 +25,9 @@ const Solved& PaperOptimum() {
   static const Solved solved = [] {
     Solved s;
     s.settings = PaperSettings();
-    const HoverModel* model =
-        new HoverModel(s.settings.identified.models, s.settings.mass, s.settings.wing_nodes);
-    Result<DesignOptimum> r = OptimizeDesign(*model, s.settings.limits, s.settings.solver);
+    s.model = std::make_unique<HoverModel>(s.settings.identified.models, s.settings.mass,
+                                           s.settings.wing_nodes);
+    Result<DesignOptimum> r = OptimizeDesign(*s.model, s.settings.limits, s.settings.solver);
     EXPECT_TRUE(r.ok()) << r.status().message();
     if (r.ok()) s.optimum = *r;
     return s;
