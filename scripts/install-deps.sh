@@ -4,6 +4,8 @@
 set -euo pipefail
 # chromium is for the dashboard's page test only (measured: 25 packages the
 # CI image lacks, 124 MB to download, ~33 s to install).
+# iproute2 gives scripts/netns-run.sh its `ip` (loopback and the multicast
+# route inside the tests' private network namespace).
 packages=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   libeigen3-dev libceres-dev libnlopt-cxx-dev liblcm-dev liblcm-bin
@@ -11,6 +13,7 @@ packages=(
   libspdlog-dev libbenchmark-dev libpugixml-dev python3
   libcpp-httplib-dev libjs-chart.js libpng-dev chromium
   gnuplot-nox liblzma-dev xz-utils
+  iproute2
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -6,7 +6,10 @@
 # where no namespace can be made, the command runs as it is, with a note.
 #   scripts/netns-run.sh ctest --test-dir build -j2
 set -euo pipefail
-if [[ "${SAMARA_IN_NETNS:-0}" != 1 ]] && unshare -n true 2>/dev/null; then
+# The probe makes a namespace and sets it up as the real one will be, so a
+# machine without `ip` or without the right to make one falls back whole.
+setup='ip link set lo up && ip route add 224.0.0.0/4 dev lo'
+if [[ "${SAMARA_IN_NETNS:-0}" != 1 ]] && unshare -n bash -c "$setup" 2>/dev/null; then
   exec unshare -n env SAMARA_IN_NETNS=1 bash -c '
     ip link set lo up && ip route add 224.0.0.0/4 dev lo || { echo "netns-run: cannot set up loopback" >&2; exit 1; }
     exec "$@"' netns-run "$@"

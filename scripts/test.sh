@@ -1,18 +1,35 @@
 #!/usr/bin/env bash
-# The test command of the README: installs dependencies, builds, runs ctest
-# in a network namespace of its own (scripts/netns-run.sh: a private
-# loopback, so the tests' LCM and UDP traffic meets nothing else).
-#   scripts/test.sh              release build and every test
-#   scripts/test.sh --sanitize   the same tests in the clang ASan+LSan+UBSan
-#                                build (build-asan/, which also holds the
-#                                fuzzers: scripts/fuzz-smoke.sh runs them)
+# The test command of the README, and what CI runs (.ci/run):
+#   scripts/test.sh            installs dependencies, builds the clang
+#                              ASan + LeakSanitizer + UBSan configuration
+#                              (build-asan/: every test and every libFuzzer
+#                              harness), runs every test, then gives every
+#                              harness FUZZ_SECONDS (default 20) on its seeds
+#   scripts/test.sh --release  the GCC release build (build/, what the demo
+#                              and the benchmarks use) and every test in it
+# ctest runs in a network namespace of its own (scripts/netns-run.sh: only a
+# loopback, so the tests' LCM and UDP traffic meets nothing else) with
+# CTEST_JOBS at once (default twice the cores: most tests wait on sockets,
+# pipes and child processes, not on a CPU).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mode=${1:---sanitize}
+case "$mode" in
+  --sanitize|--release) ;;
+  *) echo "test.sh: unknown option '$mode' (use --release)" >&2; exit 2 ;;
+esac
 scripts/install-deps.sh
-scripts/build.sh "${1:-release}"
-dir=build
-[[ "${1:-}" == "--sanitize" ]] && dir=build-asan
-# Leaks are failures; so is any UBSan report (the build does not recover).
+jobs=${CTEST_JOBS:-$((2 * $(nproc)))}
+if [[ "$mode" == --release ]]; then
+  scripts/build.sh release
+  scripts/netns-run.sh ctest --test-dir build --output-on-failure -j "$jobs" --timeout 300
+  exit
+fi
+scripts/build.sh --sanitize
+# Leaks are failures (test/sanitizer/lsan.supp lists the few inside Debian's
+# libraries); so is any UBSan report (the build does not recover).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-scripts/netns-run.sh ctest --test-dir "$dir" --output-on-failure -j "${JOBS:-$(nproc)}" --timeout 300
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/test/sanitizer/lsan.supp:print_suppressions=0}
+scripts/netns-run.sh ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 300
+FUZZ_SECONDS=${FUZZ_SECONDS:-20} scripts/fuzz-smoke.sh --no-build

@@ -7,6 +7,12 @@ function(samara_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} samara::test_support GTest::gtest GTest::gtest_main)
+  # The CLI tests (test/apps/) start samara and read what it wrote; their
+  # own code computes nothing, and at -O0 they compile in half the time
+  # (measured: cli_commands_test.cc under ASan, 20.4 s at -O1, 9.7 s at -O0).
+  if(CMAKE_CURRENT_SOURCE_DIR MATCHES "/test/apps(/|$)")
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()

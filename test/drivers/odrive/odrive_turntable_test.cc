@@ -414,10 +414,13 @@ TEST_F(OdriveTurntableTest, UnwrapsACircularPosition) {
   ConfigureAndStart(settings, {.position_wrap_turns = 1.0});
   emulator_->set_position_turns(0, 0.9);
   ASSERT_TRUE(driver_->ReadState().ok());
-  // Backwards at 4 turns/s for 0.4 s: from 0.9 through 0 to about -0.7.
+  // Backwards at 1 turn/s for 1.6 s: from 0.9 through 0 to about -0.7.
+  // Unwrapping needs less than half a turn between two reads; at 1 turn/s
+  // that is a 0.5 s stall of this thread, which a loaded CI machine's
+  // scheduler does not reach (at 4 turns/s, 125 ms did, once).
   double angle = 0.0;
-  for (int i = 0; i < 20; ++i) {
-    ASSERT_TRUE(driver_->CommandRate(-kTwoPi * 4.0).ok());
+  for (int i = 0; i < 80; ++i) {
+    ASSERT_TRUE(driver_->CommandRate(-kTwoPi * 1.0).ok());
     std::this_thread::sleep_for(milliseconds(20));
     Result<TurntableState> s = driver_->ReadState();
     ASSERT_TRUE(s.ok());
