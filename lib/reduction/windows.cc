@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <cctype>
 #include <cmath>
 #include <set>
@@ -81,12 +82,22 @@ class SequenceCounter {
     if (b.sequence < 0 || a.sequence < 0) return 1;
     const uint32_t d = static_cast<uint32_t>(b.sequence - a.sequence);
     if (d == 1) return 1;
-    const double dt_s = (b.utime - a.utime) * 1e-6;
+    const double dt_s = (static_cast<double>(b.utime) - static_cast<double>(a.utime)) * 1e-6;
     const double most = std::isfinite(rate_Hz_) ? dt_s * rate_Hz_ * 1.5 + 2.0 : 65536.0;
     if (d == 0 || static_cast<double>(d - 1) > most) return 0;
     return static_cast<int64_t>(d);
   }
-  static int64_t CeilDiv(int64_t a, int64_t b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); }
+  // In 128 bits: a log another tool wrote may hold any timestamps, and
+  // (t − a)·d of two far-apart ones overflows 64 (found by
+  // test/fuzz/replay/fuzz_replay_log.cc). The quotient is clamped to d's
+  // range by the callers.
+  static int64_t CeilDiv(__int128 a, __int128 b) {
+    const __int128 q = a >= 0 ? (a + b - 1) / b : -((-a) / b);
+    return static_cast<int64_t>(std::clamp<__int128>(q, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max()));
+  }
+  static __int128 Offset(int64_t t, int64_t from, int64_t d) {
+    return (static_cast<__int128>(t) - from) * d;
+  }
   // Missing sample j (1..d−1) between a and b is at a + j·span/d; count
   // those at or after t (window start) or before t (window end).
   void Edge(const Sample& a, const Sample& b, int64_t t, bool count_from_t) {
@@ -95,13 +106,13 @@ class SequenceCounter {
       ++count_->resets;
       return;
     }
-    const int64_t span = b.utime - a.utime;
+    const __int128 span = static_cast<__int128>(b.utime) - a.utime;
     if (d == 1 || span <= 0) return;
     if (count_from_t) {
-      const int64_t j_min = std::max<int64_t>(1, CeilDiv((t - a.utime) * d, span));
+      const int64_t j_min = std::max<int64_t>(1, CeilDiv(Offset(t, a.utime, d), span));
       count_->lost += std::max<int64_t>(0, d - j_min);
     } else {
-      const int64_t j_max = CeilDiv((t - a.utime) * d, span) - 1;
+      const int64_t j_max = CeilDiv(Offset(t, a.utime, d), span) - 1;
       count_->lost += std::clamp<int64_t>(j_max, 0, d - 1);
     }
   }

@@ -17,6 +17,7 @@
 
 #include "lcmtypes/channels.h"
 #include "lib/common/file_io.h"
+#include "lib/logio/lcm_decode.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
@@ -142,9 +143,12 @@ bool FastTach(const uint8_t* d, size_t n, reduction::ScalarSample* s) {
 
 // The same through lcm-gen's decoders: the reference, and the fallback
 // should a type change under the fast path.
+// Through logio::DecodeLcm, not m->decode(): lcm-gen's decoder throws (or
+// worse) on a hostile string length, which a log another tool recorded may
+// hold (found by test/fuzz/replay/fuzz_replay_log.cc).
 template <typename Msg>
 bool GenDecode(const uint8_t* d, size_t n, Msg* m) {
-  return m->decode(d, 0, static_cast<int>(n)) == static_cast<int>(n);
+  return logio::DecodeLcm(*m, d, n) == static_cast<int>(n);
 }
 bool SlowFt(const uint8_t* d, size_t n, reduction::WrenchSample* s) {
   samara::force_torque_t m;
