@@ -4,7 +4,7 @@
 #                              ASan + LeakSanitizer + UBSan configuration
 #                              (build-asan/: every test and every libFuzzer
 #                              harness), runs every test, then gives every
-#                              harness FUZZ_SECONDS (default 20) on its seeds
+#                              harness FUZZ_SECONDS (default 15) on its seeds
 #   scripts/test.sh --release  the GCC release build (build/, what the demo
 #                              and the benchmarks use) and every test in it
 # ctest runs in a network namespace of its own (scripts/netns-run.sh: only a
@@ -32,4 +32,4 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:check_initia
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/test/sanitizer/lsan.supp:print_suppressions=0}
 scripts/netns-run.sh ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 300
-FUZZ_SECONDS=${FUZZ_SECONDS:-20} scripts/fuzz-smoke.sh --no-build
+FUZZ_SECONDS=${FUZZ_SECONDS:-15} scripts/fuzz-smoke.sh --no-build

@@ -438,7 +438,7 @@ Wrench BiasModel::Drift() const {
 Wrench BiasModel::DriftPerS() const {
   Wrench d = Drift();
   if (!drift_available()) return d;
-  const double dt_s = (knots.back().utime - knots.front().utime) * 1e-6;
+  const double dt_s = (static_cast<double>(knots.back().utime) - static_cast<double>(knots.front().utime)) * 1e-6;
   for (double& x : d) x = dt_s > 0.0 ? x / dt_s : 0.0;
   return d;
 }
