@@ -177,7 +177,7 @@ TEST(DashboardPage, DrawsEveryPlotInHeadlessChromiumWithNoConsoleError) {
   drive.Signal(SIGINT);
   drive.Wait();
   EXPECT_EQ(dash.Stop(), 0);
-  fs::remove_all(dir);
+  RemoveBrowserDir(dir);
 }
 
 }  // namespace

@@ -24,6 +24,19 @@ extern char** environ;
 
 namespace samara::dashboard::testing {
 
+// Removes a folder a Chromium profile was in. Chromium's helper processes
+// may still write into the profile for a moment after the browser has
+// quit, which makes one remove_all race them (seen under ASan on a loaded
+// machine); so retry for up to 5 s, and never throw.
+inline void RemoveBrowserDir(const std::string& dir) {
+  for (int k = 0; k < 50; ++k) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    if (!ec) return;
+    usleep(100000);
+  }
+}
+
 class HeadlessChromium {
  public:
   // Starts `chromium` with the flags this machine needs (no sandbox as
