@@ -3,7 +3,7 @@
 // in DIR (and published on LCM with --url), operator prompts between runs,
 // a progress line, DIR/campaign.json after every run, --resume. The work is
 // drivers/runtime's CampaignRunner; the stop path is StopSignals, as for
-// `samara drive`.
+// `samara drive`; --dashboard serves the live page in-process (run_dashboard.h).
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -14,6 +14,7 @@
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
+#include "apps/samara/run_dashboard.h"
 #include "apps/samara/stop_signals.h"
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/campaign_console.h"
@@ -27,6 +28,7 @@ namespace {
 
 struct RunOptions {
   std::string plan_path, rig_path, out_dir, json_path, url;
+  std::optional<std::string> dashboard;  // HOST:PORT of the live page
   std::optional<double> time_scale;
   bool yes = false, resume = false, allow_shared_url = false, no_report = false;
   const CommandFiles* files = nullptr;  // --force, and the --json output
@@ -70,6 +72,10 @@ void RunCampaign(const RunOptions& o) {
                  rig->source.c_str());
   }
 
+  // Bound before anything moves: a busy port ends here.
+  std::unique_ptr<CampaignDashboard> dash;
+  if (o.dashboard) dash = CampaignDashboard::Start(*o.dashboard);
+
   runtime::CampaignOptions co;
   co.out_dir = o.out_dir;
   co.time_scale = o.time_scale;
@@ -78,6 +84,7 @@ void RunCampaign(const RunOptions& o) {
   co.url = o.url;
   co.allow_shared_url = o.allow_shared_url;
   co.log = stderr;
+  if (dash) co.sinks.push_back(dash.get());
   Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
       std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
   if (!runner.ok()) throw CommandError{runner.status().message(), kExitBadInput};
@@ -103,8 +110,12 @@ void RunCampaign(const RunOptions& o) {
   runtime::ConsoleOptions console_options;
   console_options.tty = ::isatty(STDERR_FILENO) != 0;
   console_options.assume_yes = o.yes;
-  runtime::TerminalConsole console(console_options);
-  Status s = c.Run(&console, StopSignals::requested(), StopSignals::signal_number());
+  runtime::TerminalConsole terminal(console_options);
+  std::unique_ptr<runtime::CampaignConsole> forwarding;
+  if (dash) forwarding = dash->Forwarding(&terminal);
+  Status s = c.Run(forwarding ? forwarding.get() : &terminal, StopSignals::requested(),
+                   StopSignals::signal_number());
+  if (dash) dash->Stop();  // the page stops with the campaign
   if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitBadInput};
 
   const runtime::CampaignSummary& sum = c.summary();
@@ -162,6 +173,18 @@ void AddRunCommand(CLI::App& app) {
                 "With --url: start even when another rig publishes there");
   cmd->add_option("--json", opts->json_path,
                   "Write the campaign summary (campaign.json's content) here too");
+  cmd->add_option("--dashboard", opts->dashboard,
+                  "Serve the campaign's live page (samara dashboard's) on HOST:PORT while it runs; "
+                  "a non-loopback address exposes it to that network")
+      ->expected(0, 1)
+      ->default_str(kDefaultDashboardAddress)
+      ->type_name("[HOST:PORT]")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            auto a = dashboard::ParseListenAddress(v);
+            return a.ok() ? std::string() : a.status().message();
+          },
+          "HOST:PORT"));
   cmd->add_flag("--no-report", opts->no_report,
                 "Do not replay the complete campaign into DIR/report.html (and its CSVs and "
                 "figures) at the end");

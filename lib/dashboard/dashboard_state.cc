@@ -300,6 +300,7 @@ struct DashboardState::Impl {
   std::deque<ClosingWindow> closing;
   uint64_t windows_dropped = 0;
   bool power_seen = false;
+  std::optional<CampaignStatus> campaign_status;
   // Decoding scratch, reused so a warm decode does not allocate.
   samara::force_torque_t ft_msg{};
   samara::turntable_state_t tt_msg{};
@@ -723,6 +724,7 @@ struct DashboardState::Impl {
     std::vector<Bin> new_bins;
     std::vector<ClosingWindow> ready;
     uint64_t windows_dropped = 0;
+    std::optional<CampaignStatus> campaign_status;
   };
 
   Copy TakeCopy(int64_t wall) {
@@ -733,6 +735,7 @@ struct DashboardState::Impl {
     c.counters = counters;
     c.latest = latest;
     c.marker = marker;
+    c.campaign_status = campaign_status;
     c.first_step = first_step;
     c.first_step_utime = first_step_utime;
     c.step_start_utime = step_start_utime;
@@ -920,6 +923,17 @@ struct DashboardState::Impl {
     j["step"] = c.marker ? json(c.marker->step) : json(nullptr);
     j["config"] = c.marker ? json(c.marker->config) : json(nullptr);
     j["progress"] = ProgressJson(c, rig_clock_rate);
+    if (c.campaign_status) {
+      const CampaignStatus& cs = *c.campaign_status;
+      j["campaign_progress"] = {
+          {"run", cs.run},
+          {"runs", cs.runs},
+          {"config", cs.config},
+          {"elapsed_wall_s", OrNull(cs.elapsed_wall_s)},
+          {"eta_wall_s", cs.eta_wall_s >= 0 ? OrNull(cs.eta_wall_s) : json(nullptr)}};
+    } else {
+      j["campaign_progress"] = nullptr;
+    }
     const LatestValues& l = c.latest;
     j["turntable_rate_rad_per_s"] = l.have_tt ? OrNull(l.rate) : json(nullptr);
     j["turntable_commanded_rad_per_s"] = l.have_tt ? OrNull(l.commanded) : json(nullptr);
@@ -1129,6 +1143,11 @@ void DashboardState::OnFeedOverflow(std::string_view channel, uint64_t messages)
   c.overflows += messages;
   c.lost += messages;
   impl_->counters.feed_overflows += messages;
+}
+
+void DashboardState::SetCampaignStatus(const CampaignStatus& status) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->campaign_status = status;
 }
 
 std::shared_ptr<const Snapshot> DashboardState::Update(int64_t wall_utime) {

@@ -64,6 +64,16 @@ struct DashboardOptions {
   double rate_window_s = 2.0;               // message rates are averaged over this
 };
 
+// The campaign around the current run, from a process that runs one
+// (`samara run --dashboard`); a plain LCM feed has none. /api/state's
+// "campaign_progress".
+struct CampaignStatus {
+  int run = 0, runs = 0;  // 1-based run of the campaign (plan order), and the plan's runs
+  std::string config;
+  double elapsed_wall_s = 0.0;  // this invocation
+  double eta_wall_s = -1.0;     // the campaign's; < 0: not known yet
+};
+
 struct Snapshot {
   uint64_t version = 0;
   int64_t wall_utime = 0;
@@ -108,6 +118,8 @@ class DashboardState {
                  int64_t receive_utime);
   // Messages the feed lost before they reached this state (its own queue).
   void OnFeedOverflow(std::string_view channel, uint64_t messages);
+  // The campaign's progress (any thread; cheap: a short lock, no I/O).
+  void SetCampaignStatus(const CampaignStatus& status);
 
   // --- reading ---
   // Builds and publishes the next snapshot at wall time `wall_utime` (host

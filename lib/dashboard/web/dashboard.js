@@ -203,6 +203,10 @@
 
   function show(s) {
     const p = s.progress;
+    const cp = s.campaign_progress;
+    $('p-run').textContent = cp
+      ? `${cp.run} / ${cp.runs}${cp.eta_wall_s != null ? `, ETA ${fmt(cp.eta_wall_s, 3)} s` : ''}`
+      : '–';
     $('p-config').textContent = s.config ?? '–';
     $('p-kind').textContent = p ? p.kind : '–';
     $('p-step').textContent = p ? `${p.step + 1}${p.planned_steps ? ` / ${p.planned_steps}` : ''}` : '–';

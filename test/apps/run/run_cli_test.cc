@@ -5,17 +5,26 @@
 // and with readable logs; a device fault ends 4 and --resume completes;
 // folder guards; plan errors with file:line:column; bit-identical logs from
 // two invocations; and `--url` recorded by Debian's lcm-logger gives a log
-// that carries the session with the rig and the resolved plan.
+// that carries the session with the rig and the resolved plan;
+// --dashboard serves the campaign's live page in-process (every recorded
+// message counted, none lost; a busy port refused before anything moves;
+// a stop signal with a browser attached still ends safe).
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
+#include <netinet/in.h>
 #include <pty.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -640,6 +649,253 @@ TEST_F(RunCli, BusyUrlIsRefusedBeforeAnythingMoves) {
   EXPECT_NE(text.find("nothing was moved"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(Path("out")));
   EXPECT_EQ(d.code, 130) << ReadFile(Path("drive.txt"));
+}
+
+// A TCP socket listening on 127.0.0.1 at a free port (the kernel's choice).
+int ListenOnFreeLoopbackPort(int* port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  if (fd < 0 || bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(fd, 4) != 0) {
+    if (fd >= 0) close(fd);
+    return -1;
+  }
+  socklen_t n = sizeof a;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  *port = ntohs(a.sin_port);
+  return fd;
+}
+
+int FreeLoopbackPort() {
+  int port = 0;
+  const int fd = ListenOnFreeLoopbackPort(&port);
+  if (fd >= 0) close(fd);
+  return port;
+}
+
+uint64_t DashboardMessages(const std::string& text, int port, uint64_t* lost) {
+  const std::string head = fmt::format("dashboard http://127.0.0.1:{}/: ", port);
+  const size_t at = text.find(head);
+  if (at == std::string::npos) return 0;
+  unsigned long long messages = 0, by_sequence = 0;
+  if (std::sscanf(text.c_str() + at + head.size(), "%llu messages (%llu lost by sequence", &messages,
+                  &by_sequence) != 2)
+    return 0;
+  *lost = by_sequence;
+  return messages;
+}
+
+// The page's state polled while the campaign runs: the dashboard saw the
+// runs' messages (on the rig clock of a run, per-channel counts never above
+// what the logs hold, nothing lost), the campaign's progress run by run,
+// and exactly as many messages in all as campaign.json records.
+TEST_F(RunCli, DashboardServesTheCampaignLiveWithEveryMessage) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  const int port = FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const std::string address = fmt::format("127.0.0.1:{}", port);
+  // At 10× the three runs take ≈ 1.3, 1.8 and 2.7 s of wall time.
+  const pid_t pid =
+      Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", out,
+             "--time-scale", "10", "--yes", "--no-report", "--dashboard", address},
+            Path("stdout.txt"));
+  std::vector<nlohmann::json> states;
+  httplib::Client client("127.0.0.1", port);
+  client.set_connection_timeout(std::chrono::seconds(1));
+  client.set_read_timeout(std::chrono::seconds(5));
+  int status = 0;
+  bool exited = false;
+  const auto end = Clock::now() + std::chrono::seconds(120);
+  while (Clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (auto r = client.Get("/api/state"); r && r->status == 200) {
+      nlohmann::json j = nlohmann::json::parse(r->body, nullptr, false);
+      if (!j.is_discarded()) states.push_back(std::move(j));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+  const std::string text = ReadFile(Path("stdout.txt"));
+  ASSERT_TRUE(exited) << text;
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << text;
+  EXPECT_NE(text.find("dashboard serving http://" + address + "/"), std::string::npos) << text;
+
+  const nlohmann::json j = Json(out + "/campaign.json");
+  ASSERT_EQ(j["status"], "complete");
+  ASSERT_EQ(j["runs"].size(), 3u);
+  uint64_t recorded = 0;
+  std::map<std::string, uint64_t> log_count;
+  for (const nlohmann::json& r : j["runs"]) {
+    recorded += r["messages"].get<uint64_t>();
+    const LogView v = ReadLog(out + "/" + r["log"].get<std::string>());
+    for (const auto& [channel, n] : v.count) log_count[channel] += n;
+  }
+  uint64_t lost = 1;
+  EXPECT_EQ(DashboardMessages(text, port, &lost), recorded) << text;
+  EXPECT_EQ(lost, 0u) << text;
+
+  // Polled while it ran: a few snapshots a second for ≈ 6 s.
+  ASSERT_GE(states.size(), 20u) << text;
+  std::map<std::string, uint64_t> previous;
+  std::set<int> runs_seen;
+  std::set<std::string> configs_seen;
+  int with_messages = 0;
+  for (const nlohmann::json& s : states) {
+    uint64_t total = 0;
+    for (const auto& [channel, c] : s["channels"].items()) {
+      const uint64_t n = c["count"].get<uint64_t>();
+      total += n;
+      EXPECT_EQ(c["lost"], 0) << channel;
+      EXPECT_EQ(c["malformed"], 0) << channel;
+      ASSERT_TRUE(log_count.count(channel)) << channel << " is in no log";
+      EXPECT_LE(n, log_count[channel]) << channel;
+      EXPECT_GE(n, previous[channel]) << channel;
+      previous[channel] = n;
+    }
+    if (total == 0) continue;
+    ++with_messages;
+    // The latest message is on the rig clock of one of the runs.
+    const int64_t utime = s["utime"].get<int64_t>();
+    bool in_a_run = false;
+    for (const nlohmann::json& r : j["runs"]) {
+      in_a_run = in_a_run || (utime >= r["start_utime"].get<int64_t>() &&
+                              utime <= r["end_utime"].get<int64_t>());
+    }
+    EXPECT_TRUE(in_a_run) << utime;
+    if (s["campaign_progress"].is_object()) {
+      const nlohmann::json& p = s["campaign_progress"];
+      EXPECT_EQ(p["runs"], 3);
+      const int run = p["run"].get<int>();
+      ASSERT_TRUE(run >= 1 && run <= 3) << p;
+      EXPECT_EQ(p["config"], j["runs"][run - 1]["config"]) << p;
+      runs_seen.insert(run);
+    }
+    if (s["config"].is_string()) configs_seen.insert(s["config"].get<std::string>());
+  }
+  EXPECT_GE(with_messages, 15);
+  EXPECT_EQ(runs_seen, (std::set<int>{1, 2, 3}));
+  EXPECT_EQ(configs_seen, (std::set<std::string>{"slow", "fast", "driven"}));
+  // Stopped with the campaign: nothing listens any more.
+  EXPECT_FALSE(client.Get("/api/state"));
+}
+
+// As fast as the simulation goes: the dashboard, fed in-process, still
+// counts every message and loses none.
+TEST_F(RunCli, DashboardAtTimeScaleZeroLosesNothing) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const int port = FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  auto [code, text] = RunSamara(
+      {"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--time-scale",
+       "0", "--yes", "--no-report", "--dashboard", fmt::format("127.0.0.1:{}", port)},
+      Path("stdout.txt"));
+  ASSERT_EQ(code, 0) << text;
+  uint64_t recorded = 0;
+  for (const nlohmann::json& r : Json(Path("out/campaign.json"))["runs"])
+    recorded += r["messages"].get<uint64_t>();
+  EXPECT_GT(recorded, 10000u);
+  uint64_t lost = 1;
+  EXPECT_EQ(DashboardMessages(text, port, &lost), recorded) << text;
+  EXPECT_EQ(lost, 0u) << text;
+}
+
+TEST_F(RunCli, DashboardOnABusyPortIsRefusedBeforeAnythingMoves) {
+  int port = 0;
+  const int busy = ListenOnFreeLoopbackPort(&port);
+  ASSERT_GE(busy, 0);
+  const std::string plan = Write("plan.toml", kPlan);
+  auto [code, text] = RunSamara(
+      {"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"), "--time-scale",
+       "0", "--yes", "--dashboard", fmt::format("127.0.0.1:{}", port)},
+      Path("stdout.txt"));
+  close(busy);
+  EXPECT_EQ(code, 1) << text;
+  EXPECT_NE(text.find(fmt::format("--dashboard: cannot listen on 127.0.0.1:{}", port)),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("nothing was moved"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(Path("out")));
+  // A malformed address is a usage error, before anything moves too.
+  auto [usage, usage_text] =
+      RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", Path("out"),
+                 "--yes", "--dashboard", "127.0.0.1:99999"},
+                Path("stdout2.txt"));
+  EXPECT_EQ(usage, 2) << usage_text;
+  EXPECT_NE(usage_text.find("--dashboard"), std::string::npos) << usage_text;
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunCli, HelpListsTheDashboardOption) {
+  auto [code, text] = RunSamara({"run", "--help"}, Path("stdout.txt"));
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("--dashboard [HOST:PORT]"), std::string::npos) << text;
+  EXPECT_NE(text.find("live page"), std::string::npos) << text;
+}
+
+// A stop signal with a browser following the stream: the safe stop runs to
+// its end, the stream is closed, exit 128 + the signal.
+TEST_F(RunCli, DashboardWithAStreamClientStillStopsSafelyOnSignal) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  const int port = FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  const pid_t pid = Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"),
+                           "--out", out, "--time-scale", "10", "--yes", "--dashboard",
+                           fmt::format("127.0.0.1:{}", port)},
+                          Path("stdout.txt"));
+  std::atomic<int> events{0};
+  std::atomic<bool> stream_done{false};
+  std::thread stream([&] {
+    const auto end = Clock::now() + std::chrono::seconds(60);
+    while (events == 0 && Clock::now() < end) {
+      httplib::Client c("127.0.0.1", port);
+      c.set_read_timeout(std::chrono::seconds(5));
+      c.Get("/api/stream", [&](const char* data, size_t n) {
+        for (size_t k = 0; k + 5 < n; ++k) events += std::string_view(data + k, 6) == "data: ";
+        return true;
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    stream_done = true;
+  });
+  // Into the second run, with the stream following.
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  bool second = false;
+  while (Clock::now() < end && !(second && events > 5)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      const nlohmann::json j = Json(out + "/campaign.json");
+      second = j["runs"].size() == 2 && j["runs"][1]["status"] == "running";
+    } catch (...) {
+    }
+  }
+  kill(pid, SIGTERM);
+  const Ending e = WaitEnd(pid);
+  stream.join();
+  const std::string text = ReadFile(Path("stdout.txt"));
+  ASSERT_TRUE(second) << text;
+  EXPECT_GT(events, 5);
+  EXPECT_TRUE(stream_done);
+  ASSERT_TRUE(e.exited) << text;
+  EXPECT_EQ(e.code, 128 + SIGTERM) << text;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "aborted");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const LogView v = ReadLog(out + "/" + j["runs"][i]["log"].get<std::string>());
+    EXPECT_EQ(v.events, j["runs"][i]["messages"].get<uint64_t>());
+    ExpectSafeEnd(v);
+  }
 }
 
 }  // namespace

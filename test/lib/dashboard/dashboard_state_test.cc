@@ -321,6 +321,28 @@ TEST(DashboardState, ProgressAndEta) {
   EXPECT_EQ(j["setpoint_rate_rad_per_s"], 20.0);
 }
 
+// `samara run --dashboard` adds the campaign around the run; a plain LCM
+// feed has none (null, not zeros).
+TEST(DashboardState, CampaignProgressOnlyWhenACampaignSaysSo) {
+  DashboardState s;
+  EXPECT_TRUE(State(s, kT0)["campaign_progress"].is_null());
+  CampaignStatus c;
+  c.run = 2;
+  c.runs = 29;
+  c.config = "w3_b20";
+  c.elapsed_wall_s = 12.5;
+  s.SetCampaignStatus(c);
+  json p = State(s, kT0 + 100'000)["campaign_progress"];
+  EXPECT_EQ(p["run"], 2);
+  EXPECT_EQ(p["runs"], 29);
+  EXPECT_EQ(p["config"], "w3_b20");
+  EXPECT_EQ(p["elapsed_wall_s"], 12.5);
+  EXPECT_TRUE(p["eta_wall_s"].is_null());  // not known yet
+  c.eta_wall_s = 340.0;
+  s.SetCampaignStatus(c);
+  EXPECT_EQ(State(s, kT0 + 200'000)["campaign_progress"]["eta_wall_s"], 340.0);
+}
+
 TEST(DashboardState, EstimatesAfterEachWindowMatchTheOfflineReduction) {
   DashboardState s;
   SyntheticRun run;
