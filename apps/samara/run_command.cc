@@ -184,7 +184,7 @@ void AddRunCommand(CLI::App& app) {
             auto a = dashboard::ParseListenAddress(v);
             return a.ok() ? std::string() : a.status().message();
           },
-          "HOST:PORT"));
+          ""));
   cmd->add_flag("--no-report", opts->no_report,
                 "Do not replay the complete campaign into DIR/report.html (and its CSVs and "
                 "figures) at the end");

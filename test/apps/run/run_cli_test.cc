@@ -801,8 +801,8 @@ TEST_F(RunCli, DashboardAtTimeScaleZeroLosesNothing) {
       Path("stdout.txt"));
   ASSERT_EQ(code, 0) << text;
   uint64_t recorded = 0;
-  for (const nlohmann::json& r : Json(Path("out/campaign.json"))["runs"])
-    recorded += r["messages"].get<uint64_t>();
+  const nlohmann::json j = Json(Path("out/campaign.json"));
+  for (const nlohmann::json& r : j["runs"]) recorded += r["messages"].get<uint64_t>();
   EXPECT_GT(recorded, 10000u);
   uint64_t lost = 1;
   EXPECT_EQ(DashboardMessages(text, port, &lost), recorded) << text;
@@ -868,15 +868,19 @@ TEST_F(RunCli, DashboardWithAStreamClientStillStopsSafelyOnSignal) {
     }
     stream_done = true;
   });
-  // Into the second run, with the stream following.
+  // Into the second run's steps (the page says so: its markers arrived,
+  // so its devices run), with the stream following.
+  httplib::Client client("127.0.0.1", port);
+  client.set_connection_timeout(std::chrono::seconds(1));
   const auto end = Clock::now() + std::chrono::seconds(60);
   bool second = false;
   while (Clock::now() < end && !(second && events > 5)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    try {
-      const nlohmann::json j = Json(out + "/campaign.json");
-      second = j["runs"].size() == 2 && j["runs"][1]["status"] == "running";
-    } catch (...) {
+    if (auto r = client.Get("/api/state"); r && r->status == 200) {
+      const nlohmann::json s = nlohmann::json::parse(r->body, nullptr, false);
+      second = !s.is_discarded() && s["campaign_progress"].is_object() &&
+               s["campaign_progress"]["run"] == 2 && s["config"] == "fast" &&
+               (s["phase"] == "settle" || s["phase"] == "measure");
     }
   }
   kill(pid, SIGTERM);
@@ -890,12 +894,18 @@ TEST_F(RunCli, DashboardWithAStreamClientStillStopsSafelyOnSignal) {
   EXPECT_EQ(e.code, 128 + SIGTERM) << text;
   const nlohmann::json j = Json(out + "/campaign.json");
   EXPECT_EQ(j["status"], "aborted");
-  ASSERT_EQ(j["runs"].size(), 2u);
+  ASSERT_EQ(j["runs"].size(), 2u) << text;
+  EXPECT_EQ(j["runs"][1]["status"], "aborted");
   for (int i = 0; i < 2; ++i) {
     const LogView v = ReadLog(out + "/" + j["runs"][i]["log"].get<std::string>());
     EXPECT_EQ(v.events, j["runs"][i]["messages"].get<uint64_t>());
     ExpectSafeEnd(v);
   }
+  // The stop came while the platform turned.
+  double fastest = 0.0;
+  for (const auto& t : ReadLog(out + "/002_fast.lcm").turntable)
+    fastest = std::max(fastest, std::abs(t.rate_rad_per_s));
+  EXPECT_GT(fastest, 1.0);
 }
 
 }  // namespace
