@@ -16,6 +16,8 @@
 #include "lib/models/revolving_wing.h"
 #include "lib/report/fit_figures.h"
 #include "lib/report/html_page.h"
+#include "lib/report/time_series_figure.h"
+#include "lib/replay/recorded_run.h"
 
 namespace samara::replay {
 namespace fs = std::filesystem;
@@ -473,6 +475,29 @@ std::vector<ResidualSet> Residuals(const ReplayResult& r) {
   return out;
 }
 
+// Each kind's first log, read again for its first run's time series
+// (speed, force, torque, power, phases shaded): what the rig did, beside
+// the points it gave. Only the first of each kind, so a 29-configuration
+// campaign adds one read of one log, not 29.
+void TimeSeriesFigures(const ReplayResult& r, Figures* figs) {
+  std::set<std::string> done;
+  for (const LogSummary& l : r.logs) {
+    if (l.kind.empty() || !l.error.empty() || !done.insert(l.kind).second) continue;
+    Result<RecordedLog> log = ReadRecordedLog(l.log);
+    if (!log.ok() || log->runs.empty()) continue;
+    const RecordedRun& run = log->runs.front();
+    const std::string name = std::filesystem::path(l.log).filename().string();
+    const std::string title =
+        run.config.empty() ? name : fmt::format("{} ({})", run.config, name);
+    std::string prefix = "series_" + l.kind;
+    std::replace(prefix.begin(), prefix.end(), '+', '_');
+    for (auto& [stem, fig] : report::RunTimeSeriesFigures(run.series, prefix, title))
+      figs->Add(stem, std::move(fig),
+                title + ": as recorded, phases shaded (REST grey, SETTLE amber, MEASURE green, "
+                        "numbered).");
+  }
+}
+
 struct Planned {
   std::vector<std::pair<std::string, std::string>> csvs;  // name, text
   Figures figures;
@@ -497,6 +522,7 @@ Planned Plan(const ReplayResult& r, const ReplayFilesOptions& o) {
     TareFigures(r, &p.figures);
     MotorFigures(r, &p.figures);
     PropFigures(r, &p.figures);
+    TimeSeriesFigures(r, &p.figures);
     if (r.hil) {
       // The HIL session's own figures (as `samara hil` draws them), without
       // the runs' time series.

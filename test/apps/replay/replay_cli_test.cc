@@ -160,6 +160,13 @@ TEST_F(ReplayCli, ShippedWingCampaignRecoversTheTruth) {
       << why;
   EXPECT_TRUE(samara::testing::PngLooksDrawn(Path("wing/acf_wing_C_T.png"), 900, 500, 0.005, &why))
       << why;
+  // What the rig did: the first wing run's time series, phases shaded.
+  EXPECT_NE(html.find("phases shaded"), std::string::npos);
+  for (const char* panel : {"speed", "force", "torque"}) {
+    EXPECT_TRUE(samara::testing::PngLooksDrawn(
+        Path(std::string("wing/series_wing_") + panel + ".png"), 900, 380, 0.02, &why))
+        << panel << ": " << why;
+  }
 }
 
 // The shipped tare + propeller campaign replayed with the motor sweep: k_d,
