@@ -244,6 +244,12 @@ Result<std::unique_ptr<DashboardServer>> DashboardServer::Start(DashboardState* 
   state->Update(NowUtime());  // /api/state answers from the first request
   m.ticker_thread = std::thread(&Impl::Ticker, &m);
   m.listen_thread = std::thread([&m] { m.http.listen_after_bind(); });
+  // httplib's stop() does nothing until the listen loop has begun, and a
+  // loop that begins after it never ends: a Stop() right after Start() (a
+  // campaign refused at once) would then join forever. So Start returns
+  // once the loop runs (it begins within a scheduler tick; 5 s bound).
+  for (int k = 0; k < 5000 && !m.http.is_running(); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return s;
 }
 

@@ -373,6 +373,22 @@ TEST(DashboardServer, StopEndsOpenStreamsPromptly) {
   f.server->Stop();  // idempotent
 }
 
+// A Stop() right after Start() (a campaign refused at once) returns: the
+// listen loop has begun before Start does, so httplib's stop() reaches it.
+// Before, a loop that began after stop() never ended and Stop() joined
+// forever (seen under load as a test timeout). 100 tries, each bounded.
+TEST(DashboardServer, StopRightAfterStartReturns) {
+  for (int k = 0; k < 100; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+      Fixture f;
+      ASSERT_NE(f.server, nullptr);
+      f.server->Stop();
+    }
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, 10s) << "try " << k;
+  }
+}
+
 TEST(DashboardServer, ListenAddresses) {
   EXPECT_EQ(ServerOptions{}.host, "127.0.0.1");  // loopback unless told otherwise
   EXPECT_EQ(ServerOptions{}.port, 8080);
