@@ -10,9 +10,9 @@ set -euo pipefail
 # machine without `ip` or without the right to make one falls back whole.
 setup='ip link set lo up && ip route add 224.0.0.0/4 dev lo'
 if [[ "${SAMARA_IN_NETNS:-0}" != 1 ]] && unshare -n bash -c "$setup" 2>/dev/null; then
-  exec unshare -n env SAMARA_IN_NETNS=1 bash -c '
-    ip link set lo up && ip route add 224.0.0.0/4 dev lo || { echo "netns-run: cannot set up loopback" >&2; exit 1; }
-    exec "$@"' netns-run "$@"
+  exec unshare -n env SAMARA_IN_NETNS=1 bash -c "
+    $setup || { echo 'netns-run: cannot set up loopback' >&2; exit 1; }
+    exec \"\$@\"" netns-run "$@"
 fi
 [[ "${SAMARA_IN_NETNS:-0}" == 1 ]] || echo "netns-run: no network namespace here; running in the host's" >&2
 exec "$@"

@@ -87,16 +87,14 @@ class SequenceCounter {
     if (d == 0 || static_cast<double>(d - 1) > most) return 0;
     return static_cast<int64_t>(d);
   }
-  // In 128 bits: a log another tool wrote may hold any timestamps, and
-  // (t − a)·d of two far-apart ones overflows 64 (found by
-  // test/fuzz/replay/fuzz_replay_log.cc). The quotient is clamped to d's
-  // range by the callers.
-  static int64_t CeilDiv(__int128 a, __int128 b) {
-    const __int128 q = a >= 0 ? (a + b - 1) / b : -((-a) / b);
-    return static_cast<int64_t>(std::clamp<__int128>(q, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max()));
-  }
-  static __int128 Offset(int64_t t, int64_t from, int64_t d) {
-    return (static_cast<__int128>(t) - from) * d;
+  // ceil((t − a)·d / span) within [0, d], in 128 bits: a log another tool
+  // wrote may hold any timestamps, and (t − a)·d of two far-apart ones
+  // overflows 64 (found by test/fuzz/replay/fuzz_replay_log.cc). Outside
+  // [0, d] the callers' clamps give the same counts.
+  static int64_t MissingIndex(int64_t t, int64_t a, __int128 span, int64_t d) {
+    const __int128 num = (static_cast<__int128>(t) - a) * d;
+    const __int128 q = num >= 0 ? (num + span - 1) / span : -((-num) / span);
+    return static_cast<int64_t>(std::clamp<__int128>(q, 0, d));
   }
   // Missing sample j (1..d−1) between a and b is at a + j·span/d; count
   // those at or after t (window start) or before t (window end).
@@ -109,10 +107,10 @@ class SequenceCounter {
     const __int128 span = static_cast<__int128>(b.utime) - a.utime;
     if (d == 1 || span <= 0) return;
     if (count_from_t) {
-      const int64_t j_min = std::max<int64_t>(1, CeilDiv(Offset(t, a.utime, d), span));
+      const int64_t j_min = std::max<int64_t>(1, MissingIndex(t, a.utime, span, d));
       count_->lost += std::max<int64_t>(0, d - j_min);
     } else {
-      const int64_t j_max = CeilDiv(Offset(t, a.utime, d), span) - 1;
+      const int64_t j_max = MissingIndex(t, a.utime, span, d) - 1;
       count_->lost += std::clamp<int64_t>(j_max, 0, d - 1);
     }
   }

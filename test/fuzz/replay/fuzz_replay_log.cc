@@ -47,18 +47,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (reduced.ok()) {
     for (const auto& run : reduced->runs) {
       for (const auto& p : run.wing.points) {
-        CheckMean(p.omega_rad_per_s), CheckMean(p.thrust_N), CheckMean(p.torque_Nm);
+        CheckMean(p.omega_rad_per_s);
+        CheckMean(p.thrust_N);
+        CheckMean(p.torque_Nm);
       }
-      for (const auto& p : run.tare.points) CheckMean(p.omega_rad_per_s), CheckMean(p.torque_Nm);
+      for (const auto& p : run.tare.points) {
+        CheckMean(p.omega_rad_per_s);
+        CheckMean(p.torque_Nm);
+      }
       for (const auto& p : run.motor.points) {
-        CheckMean(p.u_m_V), CheckMean(p.current_A), CheckMean(p.omega_rad_per_s);
+        CheckMean(p.u_m_V);
+        CheckMean(p.current_A);
+        CheckMean(p.omega_rad_per_s);
       }
       for (const auto& p : run.prop.points) {
-        CheckMean(p.u_m_V), CheckMean(p.torque_Nm), CheckMean(p.thrust_N);
+        CheckMean(p.u_m_V);
+        CheckMean(p.torque_Nm);
+        CheckMean(p.thrust_N);
         FUZZ_CHECK(std::isfinite(p.v_s_m_per_s));
       }
       for (const auto& t : run.hil.points) {
-        CheckMean(t.power_W), CheckMean(t.voltage_V), CheckMean(t.current_A);
+        CheckMean(t.power_W);
+        CheckMean(t.voltage_V);
+        CheckMean(t.current_A);
         FUZZ_CHECK(std::isfinite(t.duration_s) && t.duration_s >= 0.0);
       }
     }
