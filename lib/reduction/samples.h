@@ -26,6 +26,15 @@ inline constexpr const char* kWrenchAxisNames[6] = {"Fx", "Fy", "Fz", "Tx", "Ty"
 // read as unsigned), or kNoSequence where the source has none.
 inline constexpr int64_t kNoSequence = -1;
 
+// The widest clock a run may have, µs either side of zero (±73,000 years):
+// any two such times differ by less than 2^62, so no difference, midpoint
+// or time-plus-duration of a reduction can overflow. A log whose times lie
+// beyond is refused as corrupt, not reduced.
+inline constexpr int64_t kMaxAbsUtime = int64_t{1} << 61;
+inline constexpr bool IsPlausibleUtime(int64_t utime) {
+  return utime >= -kMaxAbsUtime && utime <= kMaxAbsUtime;
+}
+
 struct WrenchSample {
   int64_t utime = 0;  // sample time, µs
   Wrench wrench{};

@@ -32,6 +32,18 @@ Status ValidateSettleCriteria(const SettleCriteria& c) {
     return InvalidArgumentError(
         fmt::format("settle criteria: timeout_s must be positive, got {}", c.timeout_s));
   }
+  // Durations become µs counts added to sample times: a day is more than
+  // any settle, and past ~10^12 s the count overflows.
+  const std::pair<const char*, double> durations[] = {{"rate_window_s", c.rate_window_s},
+                                                      {"load_window_s", c.load_window_s},
+                                                      {"min_settle_s", c.min_settle_s},
+                                                      {"timeout_s", c.timeout_s}};
+  for (const auto& [name, v] : durations) {
+    if (v > kMaxSettleDurationS) {
+      return InvalidArgumentError(fmt::format(
+          "settle criteria: {} must be at most {} s (a day), got {}", name, kMaxSettleDurationS, v));
+    }
+  }
   if (c.min_load_samples < 2) {
     return InvalidArgumentError("settle criteria: min_load_samples must be at least 2");
   }

@@ -30,6 +30,8 @@
 
 namespace samara::reduction {
 
+inline constexpr double kMaxSettleDurationS = 86400.0;
+
 struct SettleCriteria {
   // |moving mean of the rate − setpoint| ≤ max(abs, fraction·|setpoint|).
   double rate_tolerance_rad_per_s = 0.05;

@@ -3,9 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <limits>
 #include <cctype>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <set>
 
 namespace samara::reduction {
@@ -15,6 +16,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Samples ahead to prefetch in the passes over a window (one cache line
 // each): the series is many megabytes, read once per window.
 constexpr size_t kPrefetchSamples = 32;
+// A phase planned longer than 30 years is no plan's: its marker bounds
+// nothing, and its µs count could overflow the clock it is added to.
+constexpr double kMaxPhaseS = 1e9;
 
 // Index range [first, last) of samples with utime in [t0, t1).
 template <typename Sample>
@@ -40,8 +44,8 @@ double MedianIntervalRateHz(const std::vector<Sample>& s) {
   d.reserve(take);
   for (size_t k = 0; k < take; ++k) {
     const size_t i = k * intervals / take;
-    const int64_t dt = s[i + 1].utime - s[i].utime;
-    if (dt > 0) d.push_back(dt);
+    int64_t dt = 0;  // any clock a log holds: a difference may not fit
+    if (!__builtin_sub_overflow(s[i + 1].utime, s[i].utime, &dt) && dt > 0) d.push_back(dt);
   }
   if (d.size() < 2) return kNaN;
   auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
@@ -192,9 +196,7 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
     if (tach) return run.tach[k].value;
     const WrenchSample& ws = run.wrench[k];
     if (ws.utime >= piece.until || ws.utime < piece.from) piece = bias.PieceAt(ws.utime);
-    return sign *
-           (ws.wrench[axis] - (piece.at[axis] + piece.slope_per_us[axis] *
-                                                    static_cast<double>(ws.utime - piece.from)));
+    return sign * (ws.wrench[axis] - piece.At(ws.utime, axis));
   };
   auto range = [&](int64_t t0, int64_t t1) {
     return tach ? Range(run.tach, t0, t1) : Range(run.wrench, t0, t1);
@@ -292,7 +294,11 @@ void CheckSettle(const RunSeries& run, const BiasModel& bias, const PhaseMarker&
 // next marker is missing and the phase ends at its planned duration, so
 // it never runs on into the next phase's data.
 int64_t PhaseEnd(const PhaseMarker& m, int64_t next, bool* limited = nullptr) {
-  if (!std::isfinite(m.planned_duration_s) || !(m.planned_duration_s > 0.0)) return next;
+  // Beyond kMaxPhaseS a plan duration says nothing a log's clock can hold.
+  if (!std::isfinite(m.planned_duration_s) || !(m.planned_duration_s > 0.0) ||
+      m.planned_duration_s > kMaxPhaseS) {
+    return next;
+  }
   const int64_t planned = m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1e6));
   const int64_t latest =
       m.utime + static_cast<int64_t>(std::llround(m.planned_duration_s * 1.01e6)) + 50'000;
@@ -404,7 +410,8 @@ BiasModel::Piece BiasModel::PieceAt(int64_t utime) const {
   p.until = kForever;
   if (knots.empty()) return p;
   if (utime < knots.front().utime) {
-    p.from = std::numeric_limits<int64_t>::min();
+    // Constant here, so `from` is the time asked for: t − from stays
+    // small for every t of the piece, where INT64_MIN would overflow it.
     p.until = knots.front().utime;
     p.at = knots.front().mean;
     return p;
@@ -482,6 +489,18 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
   if (run.markers.empty())
     return InvalidArgumentError("no run markers: nothing says where a window starts");
   if (!IsTimeOrdered(run.markers)) return InvalidArgumentError("run markers are not in time order");
+  // Each series is in time order (the load cell's within every range read,
+  // between binary-search edges inside the markers' span), so its ends and
+  // the markers' bound every time the reduction subtracts.
+  auto plausible = [](const auto& series) {
+    return series.empty() ||
+           (IsPlausibleUtime(series.front().utime) && IsPlausibleUtime(series.back().utime));
+  };
+  if (!plausible(run.markers) || !plausible(run.wrench) || !plausible(run.rate) ||
+      !plausible(run.power) || !plausible(run.supply) || !plausible(run.tach)) {
+    return OutOfRangeError(fmt::format(
+        "sample times beyond ±{} µs (73,000 years): the log's clock is corrupt", kMaxAbsUtime));
+  }
   // The load cell's series is most of the memory: its order is checked in
   // the passes that read it (every sample of every window and rest, and
   // the edges the binary searches find), not by a pass of its own.
@@ -501,8 +520,8 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
     return OutOfRangeError(
         fmt::format("rest_use_fraction must be in (0, 1], got {}", opt.rest_use_fraction));
   }
-  if (!(opt.discard_s >= 0.0) || !std::isfinite(opt.discard_s)) {
-    return OutOfRangeError(fmt::format("discard_s must be ≥ 0, got {}", opt.discard_s));
+  if (!(opt.discard_s >= 0.0) || !(opt.discard_s <= kMaxPhaseS)) {
+    return OutOfRangeError(fmt::format("discard_s must be in [0, {:g}] s, got {}", kMaxPhaseS, opt.discard_s));
   }
   if (opt.check_settle) SAMARA_RETURN_IF_ERROR(ValidateSettleCriteria(opt.settle));
 
@@ -617,7 +636,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
       for (int a = 0; a < 6; ++a) w.wrench[a] = axis[a].Get();
       w.wrench_count.n = axis[0].n();
       gaps.Edges(run.wrench, f, l, w.start_utime, w.end_utime);
-      w.bias = bias.At(w.start_utime + (w.end_utime - w.start_utime) / 2);
+      w.bias = bias.At(std::midpoint(w.start_utime, w.end_utime));
       for (int a : AxesOfKind(kind, opt.geometry)) {
         const MeanAndSd& st = w.wrench[a];
         if (!(st.sd > 0.0)) continue;
@@ -629,9 +648,7 @@ Result<RunWindows> ReduceWindows(const RunSeries& run, const StreamRates& rates,
           const WrenchSample& s = run.wrench[k];
           if (!AllFinite(s.wrench)) continue;
           if (s.utime >= piece.until) piece = bias.PieceAt(s.utime);
-          const double x =
-              s.wrench[a] -
-              (piece.at[a] + piece.slope_per_us[a] * static_cast<double>(s.utime - piece.from));
+          const double x = s.wrench[a] - piece.At(s.utime, a);
           if (std::abs(x - st.mean) > limit) ++w.spikes;
         }
       }

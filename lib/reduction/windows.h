@@ -106,9 +106,11 @@ struct BiasModel {
     Wrench slope_per_us{};
     Wrench At(int64_t t) const {
       Wrench b;
-      const double dt = static_cast<double>(t - from);
-      for (int a = 0; a < 6; ++a) b[a] = at[a] + slope_per_us[a] * dt;
+      for (int a = 0; a < 6; ++a) b[a] = At(t, a);
       return b;
+    }
+    double At(int64_t t, int axis) const {
+      return at[axis] + slope_per_us[axis] * static_cast<double>(t - from);
     }
   };
   Piece PieceAt(int64_t utime) const;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "test/lib/reduction/synthetic_run.h"
 
@@ -355,6 +356,68 @@ TEST(WindowsTest, RefusesWhatMakesTheRunMeaningless) {
   WindowOptions bad;
   bad.rest_use_fraction = 0.0;
   EXPECT_EQ(ReduceWindows(made.series, {}, bad).status().code(), StatusCode::kOutOfRange);
+}
+
+void ShiftClock(RunSeries* run, int64_t delta_us) {
+  auto shift = [&](auto& series) {
+    for (auto& s : series) s.utime += delta_us;
+  };
+  shift(run->markers);
+  shift(run->wrench);
+  shift(run->rate);
+  shift(run->power);
+  shift(run->supply);
+  shift(run->tach);
+}
+
+// Found by test/fuzz/dashboard/fuzz_dashboard_state.cc: a log another tool
+// wrote may hold any times. Within ±kMaxAbsUtime a run reduces as it would
+// at any epoch; beyond, it is refused, and no difference overflows on the way.
+TEST(WindowsTest, TheWidestPlausibleClockReducesAsAnyOtherAndBeyondItIsRefused) {
+  auto made = MakeRun(WingSpec());
+  auto reference = ReduceWindows(made.series, EstimateStreamRates(made.series));
+  ASSERT_TRUE(reference.ok()) << reference.status().ToString();
+
+  for (bool at_the_top : {true, false}) {
+    RunSeries run = made.series;
+    const int64_t first = run.markers.front().utime;
+    int64_t last = run.markers.back().utime;
+    for (int64_t t : {run.wrench.back().utime, run.rate.back().utime})
+      last = std::max(last, t);
+    ShiftClock(&run, at_the_top ? kMaxAbsUtime - last : -kMaxAbsUtime - first);
+    // A plan duration no clock holds bounds nothing.
+    run.markers.back().planned_duration_s = 1e300;
+    auto r = ReduceWindows(run, EstimateStreamRates(run));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_EQ(r->windows.size(), reference->windows.size());
+    for (size_t k = 0; k < r->windows.size(); ++k) {
+      EXPECT_NEAR(r->windows[k].wrench[kTx].mean, reference->windows[k].wrench[kTx].mean, 1e-12);
+      EXPECT_EQ(r->windows[k].wrench_count.n, reference->windows[k].wrench_count.n);
+      EXPECT_EQ(r->windows[k].spikes, reference->windows[k].spikes);
+    }
+  }
+
+  RunSeries beyond = made.series;
+  beyond.wrench.back().utime = std::numeric_limits<int64_t>::max();
+  auto r = ReduceWindows(beyond, {});
+  ASSERT_EQ(r.status().code(), StatusCode::kOutOfRange);
+  EXPECT_NE(r.status().message().find("clock is corrupt"), std::string::npos);
+  RunSeries before = made.series;
+  before.markers.front().utime = std::numeric_limits<int64_t>::min();
+  EXPECT_EQ(ReduceWindows(before, {}).status().code(), StatusCode::kOutOfRange);
+}
+
+TEST(WindowsTest, TheBiasBeforeTheFirstRestIsItsMeanAtAnyTime) {
+  BiasModel bias;
+  bias.knots.push_back({.utime = 1'000'000, .mean = {1, 2, 3, 4, 5, 6}});
+  bias.knots.push_back({.utime = 2'000'000, .mean = {3, 2, 3, 4, 5, 6}});
+  for (int64_t t : {int64_t{0}, int64_t{999'999}, -kMaxAbsUtime}) {
+    const BiasModel::Piece p = bias.PieceAt(t);
+    EXPECT_EQ(p.At(t, kFx), 1.0);
+    EXPECT_EQ(p.At(999'999, kFx), 1.0);
+    EXPECT_EQ(p.until, 1'000'000);
+  }
+  EXPECT_DOUBLE_EQ(bias.PieceAt(1'500'000).At(1'500'000, kFx), 2.0);
 }
 
 TEST(WindowsTest, ParsesAxisNames) {
