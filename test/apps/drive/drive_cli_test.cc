@@ -161,7 +161,10 @@ struct Listener {
   std::atomic<bool> done{false};
   std::thread thread;
 
-  explicit Listener(const std::string& url) : lcm(url) {
+  // A 4 MB receive buffer (the kernel caps it at net.core.rmem_max): the
+  // sanitizer build drains slower than the 10x HIL rig publishes, and a
+  // full default buffer (208 KB) drops the last datagrams, the safe states.
+  explicit Listener(const std::string& url) : lcm(url + "&recv_buf_size=4194304") {
     lcm.subscribeFunction(samara::channels::kTurntableState, &Thunk<&Listener::Tt>, this)->setQueueCapacity(100000);
     lcm.subscribeFunction(samara::channels::kSupplyState, &Thunk<&Listener::Sup>, this)->setQueueCapacity(100000);
     lcm.subscribeFunction(samara::channels::kDeviceStatus, &Thunk<&Listener::Stat>, this)->setQueueCapacity(100000);

@@ -114,21 +114,28 @@ TEST(PowerModuleSensorTest, ModuleClockRemovesReceiveJitter) {
   rig.emulator->set_period_us(20'000);
   // The module samples every 20 ms but its lines leave 10 ms, 30 ms, 10 ms…
   // apart (a bursty link); the host must space the samples by 20 ms.
+  // Deadlines from the start, not sleeps: on a loaded machine a late line
+  // is only late (the lower envelope ignores it) and the next is on time;
+  // sleeps would carry every stretch into the whole schedule.
+  constexpr int kLines = 20;
   std::thread writer([&] {
-    for (int k = 0; k < 14; ++k) {
-      ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
-      std::this_thread::sleep_for(milliseconds(k % 2 == 0 ? 10 : 30));
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < kLines; ++k) {
+      std::this_thread::sleep_until(t0 + milliseconds(20 * k - (k % 2 == 1 ? 10 : 0)));
+      EXPECT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
     }
   });
   std::vector<drivers::PowerSample> out;
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-  while (out.size() < 14 && std::chrono::steady_clock::now() < give_up) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (out.size() < kLines && std::chrono::steady_clock::now() < give_up) {
     (void)rig.sensor->Read(milliseconds(100), &out);
   }
   writer.join();
-  ASSERT_EQ(out.size(), 14u);
+  ASSERT_EQ(out.size(), static_cast<size_t>(kLines));
   double receive_irregularity = 0.0;
-  for (size_t k = 3; k < out.size(); ++k) {
+  // From the sixth line: the early lines (odd k) 1 and 3 have set the
+  // envelope, so only a line that beats both by 5 ms could still move it.
+  for (size_t k = 5; k < out.size(); ++k) {
     const double ds = out[k].time.sample_utime - out[k - 1].time.sample_utime;
     const double dr = out[k].time.receive_utime - out[k - 1].time.receive_utime;
     // Scheduler noise on a loaded 2-core CI machine stays well below the
