@@ -12,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "lib/logio/big_endian.h"
+
 namespace samara::logio {
 namespace {
 
@@ -23,27 +25,6 @@ constexpr size_t kMaxWarnings = 50;
 constexpr size_t kPrefetchAhead = 2048;
 constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
 
-// Big-endian on disk: one load and a byte swap on the little-endian hosts
-// the bench runs on.
-uint32_t GetU32(const uint8_t* p) {
-  uint32_t v;
-  std::memcpy(&v, p, sizeof v);
-  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap32(v);
-  return v;
-}
-int64_t GetI64(const uint8_t* p) {
-  uint64_t v;
-  std::memcpy(&v, p, sizeof v);
-  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap64(v);
-  return static_cast<int64_t>(v);
-}
-void PutU32(uint8_t* p, uint32_t v) {
-  for (int i = 3; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
-}
-void PutI64(uint8_t* p, int64_t s) {
-  uint64_t v = static_cast<uint64_t>(s);
-  for (int i = 7; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
-}
 
 }  // namespace
 
@@ -168,7 +149,7 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
     if (Available() < kEventHeaderBytes) SAMARA_RETURN_IF_ERROR(Fill(kEventHeaderBytes));
     if (Available() == 0) return false;
     const uint8_t* h = data_ + pos_;
-    if (Available() < 4 || GetU32(h) != kEventSync) {
+    if (Available() < 4 || LoadBigU32(h) != kEventSync) {
       if (Available() >= 4 || !std::equal(h, h + Available(), kSyncBytes)) {
         SAMARA_RETURN_IF_ERROR(ScanToSync());
         continue;
@@ -182,8 +163,8 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
       pos_ = end_;
       return false;
     }
-    const uint32_t channel_len = GetU32(h + 20);
-    const uint32_t data_len = GetU32(h + 24);
+    const uint32_t channel_len = LoadBigU32(h + 20);
+    const uint32_t data_len = LoadBigU32(h + 24);
     if (channel_len == 0 || channel_len >= kMaxChannelLength) {
       Skip(1, "bad channel length");
       continue;
@@ -213,8 +194,8 @@ Result<bool> EventLogReader::Next(LogEventView* event) {
       pos_ = end_;
       return false;
     }
-    event->event_number = GetI64(h + 4);
-    event->timestamp_us = GetI64(h + 12);
+    event->event_number = LoadBigI64(h + 4);
+    event->timestamp_us = LoadBigI64(h + 12);
     event->channel =
         std::string_view(reinterpret_cast<const char*>(h + kEventHeaderBytes), channel_len);
     event->data = h + kEventHeaderBytes + channel_len;
@@ -234,7 +215,7 @@ bool LooksLikeEventLog(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) return false;
   uint8_t b[4];
-  bool ok = std::fread(b, 1, 4, f) == 4 && GetU32(b) == kEventSync;
+  bool ok = std::fread(b, 1, 4, f) == 4 && LoadBigU32(b) == kEventSync;
   std::fclose(f);
   return ok;
 }
@@ -283,11 +264,11 @@ Status EventLogWriter::Write(std::string_view channel, int64_t timestamp_us, con
   }
   if (size > kMaxEventDataBytes) return OutOfRangeError("event data too large to log");
   uint8_t header[kEventHeaderBytes];
-  PutU32(header, kEventSync);
-  PutI64(header + 4, next_event_number_);
-  PutI64(header + 12, timestamp_us);
-  PutU32(header + 20, static_cast<uint32_t>(channel.size()));
-  PutU32(header + 24, static_cast<uint32_t>(size));
+  StoreBigU32(header, kEventSync);
+  StoreBigI64(header + 4, next_event_number_);
+  StoreBigI64(header + 12, timestamp_us);
+  StoreBigU32(header + 20, static_cast<uint32_t>(channel.size()));
+  StoreBigU32(header + 24, static_cast<uint32_t>(size));
   if (std::fwrite(header, 1, sizeof header, file_) != sizeof header ||
       std::fwrite(channel.data(), 1, channel.size(), file_) != channel.size() ||
       (size > 0 && std::fwrite(data, 1, size, file_) != size)) {

@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "lib/logio/big_endian.h"
+
 namespace samara::logio {
 namespace {
 
@@ -559,8 +561,7 @@ class Decoder {
 Result<LcmValue> DecodeMessage(const LcmTypeRegistry& registry, const LcmStruct& type,
                                const uint8_t* data, size_t size) {
   if (size < 8) return DataLossError("message shorter than its fingerprint");
-  uint64_t fp = 0;
-  for (int i = 0; i < 8; ++i) fp = (fp << 8) | data[i];
+  const uint64_t fp = LoadBigU64(data);
   if (fp != registry.Fingerprint(type.full_name())) {
     return DataLossError(fmt::format("fingerprint {:016x} is not {}'s", fp, type.full_name()));
   }

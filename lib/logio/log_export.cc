@@ -13,6 +13,8 @@
 
 #include <fmt/format.h>
 
+#include "lib/logio/big_endian.h"
+
 namespace samara::logio {
 namespace {
 
@@ -143,9 +145,7 @@ class Flattener {
 
 uint64_t Fingerprint(const LogEvent& e) {
   if (e.data.size() < 8) return 0;
-  uint64_t fp = 0;
-  for (int i = 0; i < 8; ++i) fp = (fp << 8) | e.data[i];
-  return fp;
+  return LoadBigU64(e.data.data());
 }
 
 Result<std::unique_ptr<EventLogReader>> OpenLog(const std::string& path) {

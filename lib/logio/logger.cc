@@ -14,6 +14,7 @@
 #include <lcm/lcm.h>
 
 #include "lcmtypes/channels.h"
+#include "lib/logio/big_endian.h"
 #include "lib/logio/lcm_decode.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/log_info_t.hpp"
@@ -37,12 +38,6 @@ size_t FixedSize(Primitive p) {
     case Primitive::kString: return 0;
   }
   return 0;
-}
-
-uint64_t GetU64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return v;
 }
 
 // LCM reports a bad URL or channel regex only on stderr, returning NULL;
@@ -453,9 +448,9 @@ void Logger::WriteBatch(const Batch& batch) {
     c.stats.last_utime = r.receive_utime;
     if (r.data_size < 16) continue;
     const uint8_t* data = batch.bytes.data() + r.data_offset;
-    const uint64_t fp = GetU64(data);
+    const uint64_t fp = LoadBigU64(data);
     if (!std::binary_search(samara_fingerprints_.begin(), samara_fingerprints_.end(), fp)) continue;
-    const auto utime = static_cast<int64_t>(GetU64(data + 8));
+    const auto utime = static_cast<int64_t>(LoadBigU64(data + 8));
     if (!c.stats.rig_clock) {
       c.stats.rig_clock = true;
       c.stats.min_message_utime = c.stats.max_message_utime = utime;
@@ -465,8 +460,7 @@ void Logger::WriteBatch(const Batch& batch) {
     for (const SequenceField& f : sequence_fields_) {
       if (f.fingerprint != fp || r.data_size < f.offset + 4) continue;
       const uint8_t* p = data + f.offset;
-      const auto seq = static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) |
-                                            (uint32_t{p[2]} << 8) | uint32_t{p[3]});
+      const int32_t seq = LoadBigI32(p);
       c.sequence.Add(seq, utime);
       c.stats.sequence_gaps = c.sequence.lost();
       c.stats.sequence_restarts = c.sequence.restarts();

@@ -17,6 +17,7 @@
 
 #include "lcmtypes/channels.h"
 #include "lib/common/file_io.h"
+#include "lib/logio/big_endian.h"
 #include "lib/logio/lcm_decode.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/force_torque_t.hpp"
@@ -34,23 +35,6 @@ namespace {
 using reduction::Phase;
 using reduction::PhaseMarker;
 
-// ---- Big-endian fields at fixed offsets (LCM's wire format) ----------------
-
-uint64_t LoadU64(const uint8_t* p) {
-  uint64_t v;
-  std::memcpy(&v, p, sizeof v);
-  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap64(v);
-  return v;
-}
-uint32_t LoadU32(const uint8_t* p) {
-  uint32_t v;
-  std::memcpy(&v, p, sizeof v);
-  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap32(v);
-  return v;
-}
-int64_t LoadI64(const uint8_t* p) { return static_cast<int64_t>(LoadU64(p)); }
-double LoadF64(const uint8_t* p) { return std::bit_cast<double>(LoadU64(p)); }
-
 // Sequential reader for the marker layouts decoded by hand (legacy ones).
 struct Cursor {
   const uint8_t* p;
@@ -61,10 +45,10 @@ struct Cursor {
     ok = ok && pos + k <= n;
     return ok;
   }
-  int64_t I64() { return Need(8) ? (pos += 8, LoadI64(p + pos - 8)) : 0; }
-  int32_t I32() { return Need(4) ? (pos += 4, static_cast<int32_t>(LoadU32(p + pos - 4))) : 0; }
+  int64_t I64() { return Need(8) ? (pos += 8, logio::LoadBigI64(p + pos - 8)) : 0; }
+  int32_t I32() { return Need(4) ? (pos += 4, static_cast<int32_t>(logio::LoadBigU32(p + pos - 4))) : 0; }
   int8_t I8() { return Need(1) ? static_cast<int8_t>(p[pos++]) : 0; }
-  double F64() { return Need(8) ? (pos += 8, LoadF64(p + pos - 8)) : 0.0; }
+  double F64() { return Need(8) ? (pos += 8, logio::LoadBigF64(p + pos - 8)) : 0.0; }
   std::string Str() {
     const int32_t len = I32();  // includes the terminating NUL
     if (!ok || len < 1 || !Need(static_cast<size_t>(len))) {
@@ -102,42 +86,42 @@ const Fingerprints& Fp() {
 }
 
 bool FastFt(const uint8_t* d, size_t n, reduction::WrenchSample* s) {
-  if (n < kFtFixedBytes || LoadU64(d) != Fp().ft) return false;
+  if (n < kFtFixedBytes || logio::LoadBigU64(d) != Fp().ft) return false;
   const int8_t gauges = static_cast<int8_t>(d[84]);
   if (gauges < 0 || n != kFtFixedBytes + 8 * static_cast<size_t>(gauges)) return false;
-  s->utime = LoadI64(d + 8);
-  s->sequence = LoadU32(d + 24);
-  for (int a = 0; a < 6; ++a) s->wrench[a] = LoadF64(d + 36 + 8 * a);
+  s->utime = logio::LoadBigI64(d + 8);
+  s->sequence = logio::LoadBigU32(d + 24);
+  for (int a = 0; a < 6; ++a) s->wrench[a] = logio::LoadBigF64(d + 36 + 8 * a);
   return true;
 }
 bool FastTurntable(const uint8_t* d, size_t n, reduction::RateSample* s) {
-  if (n != kTurntableBytes || LoadU64(d) != Fp().turntable) return false;
-  s->utime = LoadI64(d + 8);
-  s->rate_rad_per_s = LoadF64(d + 32);
-  s->commanded_rad_per_s = LoadF64(d + 40);
+  if (n != kTurntableBytes || logio::LoadBigU64(d) != Fp().turntable) return false;
+  s->utime = logio::LoadBigI64(d + 8);
+  s->rate_rad_per_s = logio::LoadBigF64(d + 32);
+  s->commanded_rad_per_s = logio::LoadBigF64(d + 40);
   return true;
 }
 bool FastPower(const uint8_t* d, size_t n, reduction::PowerSample* s) {
-  if (n != kPowerBytes || LoadU64(d) != Fp().power) return false;
-  s->utime = LoadI64(d + 8);
-  s->sequence = LoadU32(d + 24);
-  s->voltage_V = LoadF64(d + 28);
-  s->current_A = LoadF64(d + 36);
+  if (n != kPowerBytes || logio::LoadBigU64(d) != Fp().power) return false;
+  s->utime = logio::LoadBigI64(d + 8);
+  s->sequence = logio::LoadBigU32(d + 24);
+  s->voltage_V = logio::LoadBigF64(d + 28);
+  s->current_A = logio::LoadBigF64(d + 36);
   return true;
 }
 bool FastSupply(const uint8_t* d, size_t n, reduction::SupplySample* s) {
-  if (n != kSupplyBytes || LoadU64(d) != Fp().supply) return false;
-  s->utime = LoadI64(d + 8);
+  if (n != kSupplyBytes || logio::LoadBigU64(d) != Fp().supply) return false;
+  s->utime = logio::LoadBigI64(d + 8);
   s->channel = static_cast<int8_t>(d[24]);
-  s->voltage_V = LoadF64(d + 41);
-  s->current_A = LoadF64(d + 49);
+  s->voltage_V = logio::LoadBigF64(d + 41);
+  s->current_A = logio::LoadBigF64(d + 49);
   s->output_on = d[57] != 0;
   return true;
 }
 bool FastTach(const uint8_t* d, size_t n, reduction::ScalarSample* s) {
-  if (n != kTachBytes || LoadU64(d) != Fp().tach) return false;
-  s->utime = LoadI64(d + 8);
-  s->value = LoadF64(d + 24);
+  if (n != kTachBytes || logio::LoadBigU64(d) != Fp().tach) return false;
+  s->utime = logio::LoadBigI64(d + 8);
+  s->value = logio::LoadBigF64(d + 24);
   return true;
 }
 
@@ -333,7 +317,7 @@ int DecodeMarker(const uint8_t* d, size_t n, PhaseMarker* out) {
     out->planned_steps = m.planned_steps;
     phase = m.phase;
     layout = 1;
-  } else if (n >= 8 && LoadU64(d) == Legacy().v2) {
+  } else if (n >= 8 && logio::LoadBigU64(d) == Legacy().v2) {
     Cursor c{d, n};
     out->utime = c.I64();
     c.I64();  // receive_utime
@@ -350,8 +334,8 @@ int DecodeMarker(const uint8_t* d, size_t n, PhaseMarker* out) {
     out->planned_steps = c.I32();
     if (!c.ok || c.pos != n) return 0;
     layout = 1;
-  } else if (n >= 8 && (LoadU64(d) == Legacy().v0 || LoadU64(d) == Legacy().v1)) {
-    const bool v1 = LoadU64(d) == Legacy().v1;
+  } else if (n >= 8 && (logio::LoadBigU64(d) == Legacy().v0 || logio::LoadBigU64(d) == Legacy().v1)) {
+    const bool v1 = logio::LoadBigU64(d) == Legacy().v1;
     Cursor c{d, n};
     out->utime = c.I64();
     c.I64();  // receive_utime
@@ -506,36 +490,21 @@ class Collector {
     bool ok = true;
     const Layouts& fast = fast_;
     switch (kinds_[c]) {
-      case Chan::kFt: {
-        reduction::WrenchSample s;
-        ok = fast.ft ? FastFt(e.data, e.size, &s) : SlowFt(e.data, e.size, &s);
-        if (ok) Push(&all_.wrench, s, 0);
+      case Chan::kFt:
+        ok = Take<FastFt, SlowFt>(e, fast.ft, &all_.wrench, 0);
         break;
-      }
-      case Chan::kTurntable: {
-        reduction::RateSample s;
-        ok = fast.turntable ? FastTurntable(e.data, e.size, &s) : SlowTurntable(e.data, e.size, &s);
-        if (ok) Push(&all_.rate, s, 1);
+      case Chan::kTurntable:
+        ok = Take<FastTurntable, SlowTurntable>(e, fast.turntable, &all_.rate, 1);
         break;
-      }
-      case Chan::kPower: {
-        reduction::PowerSample s;
-        ok = fast.power ? FastPower(e.data, e.size, &s) : SlowPower(e.data, e.size, &s);
-        if (ok) Push(&all_.power, s, 2);
+      case Chan::kPower:
+        ok = Take<FastPower, SlowPower>(e, fast.power, &all_.power, 2);
         break;
-      }
-      case Chan::kSupply: {
-        reduction::SupplySample s;
-        ok = fast.supply ? FastSupply(e.data, e.size, &s) : SlowSupply(e.data, e.size, &s);
-        if (ok) Push(&all_.supply, s, 3);
+      case Chan::kSupply:
+        ok = Take<FastSupply, SlowSupply>(e, fast.supply, &all_.supply, 3);
         break;
-      }
-      case Chan::kTach: {
-        reduction::ScalarSample s;
-        ok = fast.tach ? FastTach(e.data, e.size, &s) : SlowTach(e.data, e.size, &s);
-        if (ok) Push(&all_.tach, s, 4);
+      case Chan::kTach:
+        ok = Take<FastTach, SlowTach>(e, fast.tach, &all_.tach, 4);
         break;
-      }
       case Chan::kMarker: {
         MarkerAt m;
         const int layout = DecodeMarker(e.data, e.size, &m.marker);
@@ -626,6 +595,18 @@ class Collector {
 
   // Appends, noting whether the series is still in sample-time order (the
   // usual case: then no sort, and no pass over it to check).
+  // One sample of a stream: the fixed layout's decoder when the log's
+  // fingerprints allow it, lcm-gen's otherwise.
+  // (The decoders are template arguments so the hot loop calls them directly.)
+  template <auto DecodeFast, auto DecodeSlow, typename Sample>
+  bool Take(const logio::LogEventView& e, bool fast_layout, std::vector<Sample>* series,
+            int stream) {
+    Sample s;
+    const bool ok = fast_layout ? DecodeFast(e.data, e.size, &s) : DecodeSlow(e.data, e.size, &s);
+    if (ok) Push(series, s, stream);
+    return ok;
+  }
+
   template <typename Sample>
   void Push(std::vector<Sample>* v, const Sample& s, int series) {
     if (!v->empty() && s.utime < v->back().utime) unsorted_[series] = true;
