@@ -3,9 +3,8 @@
 // (CLI.md, "Design"). Options → settings from lib/design → RunDesign →
 // summary, JSON and report.
 #include <fmt/format.h>
-#include <unistd.h>
 
-#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,6 +14,7 @@
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/sysid_cli_support.h"
+#include "lib/common/progress_line.h"
 #include "lib/design/design_report.h"
 #include "lib/design/design_run.h"
 #include "lib/design/settings.h"
@@ -61,21 +61,21 @@ void RunDesignCommand(const DesignOptions& o) {
     run_options.evaluate = std::move(*file);
   }
   // A progress line with an ETA, on a terminal only.
-  const auto t0 = std::chrono::steady_clock::now();
-  if (isatty(STDERR_FILENO)) {
-    run_options.progress = [t0](const std::string& phase, int done, int total) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const std::string eta = done > 0 && done < total
-                                  ? fmt::format(", ETA {:.1f} s", elapsed / done * (total - done))
-                                  : "";
-      std::fprintf(stderr, "\rsamara design: %s %d/%d%s        ", phase.c_str(), done, total,
-                   eta.c_str());
-      if (done == total) std::fprintf(stderr, "\r%60s\r", "");
-    };
-  }
-  Result<design::DesignRun> run = design::RunDesign(settings, run_options);
-  if (run_options.progress) std::fprintf(stderr, "\r%60s\r", "");
+  Result<design::DesignRun> run = [&] {
+    ProgressLine line;
+    if (line.terminal()) {
+      run_options.progress = [&line](const std::string& phase, int done, int total) {
+        if (!line.Due() && done < total) return;
+        const double eta_s = EtaSeconds(done, total, line.elapsed_s());
+        line.Show(fmt::format("samara design: {} {}/{}{}", phase, done, total,
+                              done < total && std::isfinite(eta_s)
+                                  ? ", ETA " + FormatDuration(eta_s)
+                                  : ""),
+                  /*force=*/done == total);
+      };
+    }
+    return design::RunDesign(settings, run_options);
+  }();
   ThrowIfBad(run.status());
 
   // The CLI's table layout: one number format per column.

@@ -4,7 +4,6 @@
 // coefficient CSVs and report.html into OUT and the CLI.md JSON with
 // --json. The work is lib/replay's pipeline, the same `samara run` calls.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -16,6 +15,7 @@
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/json_output.h"
 #include "apps/samara/replay_json.h"
+#include "lib/common/progress_line.h"
 #include "lib/replay/pipeline.h"
 #include "lib/replay/replay_files.h"
 
@@ -30,32 +30,6 @@ struct ReplayCliOptions {
   const CommandFiles* files = nullptr;
 };
 
-// "\r" progress on a terminal once the replay has taken 2 s; nothing otherwise.
-class ProgressLine {
- public:
-  ProgressLine() : tty_(::isatty(STDERR_FILENO) != 0), start_(Clock::now()) {}
-  void Show(const replay::ReplayProgress& p) {
-    const double t = std::chrono::duration<double>(Clock::now() - start_).count();
-    if (!tty_ || t < 2.0) return;
-    std::string eta = "?";
-    if (p.bytes_done > 0 && p.bytes_done < p.bytes_total && p.stage == "reading logs")
-      eta = fmt::format("{:.0f} s", t * (p.bytes_total - p.bytes_done) / p.bytes_done);
-    std::fprintf(stderr, "\r\033[Kreplay: %s, %zu/%zu logs, %.0f of %.0f MB, %.1f s, ETA %s",
-                 p.stage.c_str(), p.logs_done, p.logs_total, p.bytes_done / 1e6,
-                 p.bytes_total / 1e6, t, eta.c_str());
-    shown_ = true;
-  }
-  ~ProgressLine() {
-    if (shown_) std::fputs("\r\033[K", stderr);
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  bool tty_;
-  Clock::time_point start_;
-  bool shown_ = false;
-};
-
 int ExitFor(StatusCode code) { return code == StatusCode::kNotFound ? kExitNoData : kExitBadInput; }
 
 void RunReplay(const ReplayCliOptions& o) {
@@ -64,8 +38,12 @@ void RunReplay(const ReplayCliOptions& o) {
   replay::ReplayOptions ro;
   ro.jobs = o.jobs;
   Result<replay::ReplayResult> result = [&] {
-    ProgressLine line;
-    ro.progress = [&line](const replay::ReplayProgress& p) { line.Show(p); };
+    // On a terminal once the replay has taken 2 s; nothing otherwise.
+    // (It is called between stages and as logs finish: no throttle.)
+    ProgressLine line({.show_after_s = 2.0, .refresh_s = 0.0});
+    ro.progress = [&line](const replay::ReplayProgress& p) {
+      line.Show(replay::FormatReplayProgress(p, line.elapsed_s()));
+    };
     return replay::Replay(*inputs, ro);
   }();
   if (!result.ok()) throw CommandError{result.status().message(), ExitFor(result.status().code())};

@@ -17,7 +17,7 @@ add_library(samara_driver_runtime
 )
 add_library(samara::driver_runtime ALIAS samara_driver_runtime)
 target_link_libraries(samara_driver_runtime
-  PUBLIC samara::driver_interfaces Threads::Threads samara::sim_bench samara::bus samara::lcmtypes tomlplusplus::tomlplusplus
+  PUBLIC samara::common samara::driver_interfaces Threads::Threads samara::sim_bench samara::bus samara::lcmtypes tomlplusplus::tomlplusplus
          samara::logio samara::campaign samara::reduction
   PRIVATE nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt samara::lcm_schema)

@@ -11,13 +11,6 @@ namespace samara::runtime {
 
 using Clock = std::chrono::steady_clock;
 
-std::string FormatDuration(double seconds) {
-  if (!(seconds >= 0.0) || !std::isfinite(seconds)) return "--:--";
-  const long long s = std::llround(seconds);
-  if (s >= 3600) return fmt::format("{}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
-  return fmt::format("{}:{:02d}", s / 60, s % 60);
-}
-
 namespace {
 
 const char* PhaseName(int8_t phase) {
@@ -65,18 +58,8 @@ std::string FormatProgress(const CampaignProgress& p) {
   return s;
 }
 
-TerminalConsole::~TerminalConsole() { ClearLine(); }
-
-void TerminalConsole::ClearLine() {
-  if (o_.tty && line_shown_) {
-    std::fputs("\r\033[2K", o_.out);
-    std::fflush(o_.out);
-  }
-  line_shown_ = false;
-}
-
 void TerminalConsole::Line(const std::string& text) {
-  ClearLine();
+  line_.Erase();
   std::fprintf(o_.out, "%s\n", text.c_str());
   std::fflush(o_.out);
 }
@@ -87,7 +70,7 @@ bool TerminalConsole::Prompt(const campaign::PlannedRun& run, const std::string&
     Line(fmt::format("run {}/{} {}: {} (answered by --yes)", i, n, run.config, text));
     return true;
   }
-  ClearLine();
+  line_.Erase();
   std::fprintf(o_.out,
                "\n>>> run %d/%d %s: %s\n    Press Enter when done, or type q and Enter to stop the "
                "campaign: ",
@@ -140,13 +123,8 @@ void TerminalConsole::OnMarker(const CampaignProgress& p, const samara::run_mark
 }
 
 void TerminalConsole::OnTick(const CampaignProgress& p) {
-  if (!o_.tty) return;
-  const auto now = Clock::now();
-  if (now < next_refresh_) return;
-  next_refresh_ = now + std::chrono::milliseconds(static_cast<int>(o_.refresh_s * 1000));
-  std::fprintf(o_.out, "\r\033[2K%s", FormatProgress(p).c_str());
-  std::fflush(o_.out);
-  line_shown_ = true;
+  // Formatting costs more than the throttle's clock read: only when due.
+  if (line_.terminal() && line_.Due()) line_.Show(FormatProgress(p));
 }
 
 void TerminalConsole::OnRunEnd(const RunRecord& r) {

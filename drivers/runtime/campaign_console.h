@@ -10,6 +10,7 @@
 #include <string>
 
 #include "drivers/runtime/campaign_runner.h"
+#include "lib/common/progress_line.h"
 
 namespace samara::runtime {
 
@@ -22,15 +23,13 @@ struct ConsoleOptions {
   double plain_every_s = 10.0;  // plain progress lines at most this often, wall s
 };
 
-// "1:02:03" (or "2:03" under an hour); "--:--" when negative.
-std::string FormatDuration(double seconds);
 // The progress line (no newline).
 std::string FormatProgress(const CampaignProgress& p);
 
 class TerminalConsole final : public CampaignConsole {
  public:
-  explicit TerminalConsole(ConsoleOptions options) : o_(options) {}
-  ~TerminalConsole() override;
+  explicit TerminalConsole(ConsoleOptions options)
+      : o_(options), line_({.out = options.out, .terminal = options.tty, .refresh_s = options.refresh_s}) {}
 
   bool Prompt(const campaign::PlannedRun& run, const std::string& text, int i, int n,
               const std::atomic<bool>* stop) override;
@@ -40,12 +39,10 @@ class TerminalConsole final : public CampaignConsole {
   void OnRunEnd(const RunRecord& record) override;
 
  private:
-  void ClearLine();
   void Line(const std::string& text);  // a whole line, above the progress line
 
   ConsoleOptions o_;
-  bool line_shown_ = false;
-  std::chrono::steady_clock::time_point next_refresh_{};
+  ProgressLine line_;
   std::chrono::steady_clock::time_point next_plain_{};
   int run_ = 0, runs_ = 0;
 };

@@ -5,6 +5,7 @@ add_library(samara_common
   csv_reader.cc
   csv_writer.cc
   file_io.cc
+  progress_line.cc
 )
 add_library(samara::common ALIAS samara_common)
 target_include_directories(samara_common PUBLIC ${SAMARA_SOURCE_ROOT})

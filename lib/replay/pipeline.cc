@@ -8,6 +8,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 
 #include "lib/campaign/plan.h"
 #include "lib/common/file_io.h"
+#include "lib/common/progress_line.h"
 #include "lib/models/revolving_wing.h"
 #include "lib/replay/log_reduction.h"
 #include "lib/replay/recorded_run.h"
@@ -832,6 +834,16 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
     }
   }
   return r;
+}
+
+std::string FormatReplayProgress(const ReplayProgress& p, double elapsed_s) {
+  const double eta_s =
+      p.stage == "reading logs"
+          ? EtaSeconds(static_cast<double>(p.bytes_done), static_cast<double>(p.bytes_total), elapsed_s)
+          : std::numeric_limits<double>::quiet_NaN();
+  return fmt::format("replay: {}, {}/{} logs, {:.0f} of {:.0f} MB, {:.1f} s, ETA {}", p.stage,
+                     p.logs_done, p.logs_total, p.bytes_done / 1e6, p.bytes_total / 1e6, elapsed_s,
+                     std::isfinite(eta_s) && p.bytes_done < p.bytes_total ? FormatDuration(eta_s) : "?");
 }
 
 }  // namespace samara::replay

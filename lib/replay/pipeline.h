@@ -48,6 +48,10 @@ struct ReplayProgress {
   std::string stage;  // "reading logs", "fitting lift/drag", …
 };
 
+// The progress line's text, e.g. "replay: reading logs, 2/4 logs, 120 of
+// 416 MB, 3.1 s, ETA 0:07" (the ETA from the bytes read, while reading).
+std::string FormatReplayProgress(const ReplayProgress& p, double elapsed_s);
+
 struct ReplayOptions {
   int jobs = 0;  // logs read at once; ≤ 0: the number of cores
   // Called from the calling thread between stages and as logs finish.

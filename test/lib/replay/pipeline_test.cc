@@ -20,6 +20,24 @@ std::string Datasets(const std::string& rel) {
   return std::string(SAMARA_DATASETS_DIR) + "/" + rel;
 }
 
+TEST(FormatReplayProgress, SaysTheStageTheLogsTheBytesAndAnEtaWhileReading) {
+  ReplayProgress p;
+  p.stage = "reading logs";
+  p.logs_done = 1;
+  p.logs_total = 4;
+  p.bytes_done = 100'000'000;
+  p.bytes_total = 400'000'000;
+  EXPECT_EQ(FormatReplayProgress(p, 2.5), "replay: reading logs, 1/4 logs, 100 of 400 MB, 2.5 s, ETA 0:08");
+  p.stage = "fitting lift/drag";
+  p.logs_done = 4;
+  p.bytes_done = p.bytes_total;
+  EXPECT_EQ(FormatReplayProgress(p, 9.0), "replay: fitting lift/drag, 4/4 logs, 400 of 400 MB, 9.0 s, ETA ?");
+  p.stage = "reading logs";
+  p.bytes_done = 0;
+  EXPECT_EQ(FormatReplayProgress(p, 0.5).substr(0, 22), "replay: reading logs, ");
+  EXPECT_NE(FormatReplayProgress(p, 0.5).find("ETA ?"), std::string::npos);
+}
+
 TEST(ListReplayInputs, CampaignFolderListsItsCompressedLogsInRunOrder) {
   auto in = ListReplayInputs({Datasets("campaigns/tare_prop")});
   ASSERT_TRUE(in.ok()) << in.status().ToString();
