@@ -41,7 +41,7 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
     const fs::file_status st = fs::status(arg, ec);
     if (ec || !fs::exists(st)) return NotFoundError(arg + ": no such file or folder");
     if (!fs::is_directory(st)) {
-      out.push_back({arg, 0, "", ""});
+      out.push_back({.path = arg});
       continue;
     }
     const std::string json_path = (fs::path(arg) / "campaign.json").string();

@@ -625,7 +625,7 @@ std::string RenderPage(const ReplayResult& r, const ReplayFilesOptions& o, const
     page.AddParagraph(fmt::format("{} ({} points, residual SD {} {}): {}", s.title,
                                   s.residuals.size(), Sci(s.sigma), s.residual_label,
                                   p.whiteness[i].verdict));
-    for (const std::string stem : {"residuals_" + s.stem, "acf_" + s.stem}) {
+    for (const std::string& stem : {"residuals_" + s.stem, "acf_" + s.stem}) {
       auto it = rendered.find(stem);
       if (it != rendered.end()) page.AddFigure(it->second, p.figures.captions.at(stem));
     }
