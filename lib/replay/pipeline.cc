@@ -41,7 +41,9 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
     const fs::file_status st = fs::status(arg, ec);
     if (ec || !fs::exists(st)) return NotFoundError(arg + ": no such file or folder");
     if (!fs::is_directory(st)) {
-      out.push_back({.path = arg});
+      ReplayInput log;
+      log.path = arg;
+      out.push_back(std::move(log));
       continue;
     }
     const std::string json_path = (fs::path(arg) / "campaign.json").string();

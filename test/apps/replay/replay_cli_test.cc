@@ -464,8 +464,10 @@ TEST_F(ReplayCli, LcmLoggerLogReplaysWithNoFlags) {
       << "\"\n[[configs]]\nkind = \"wing\"\nwing = \"w3\"\n"
          "beta_deg = [20]\nrest_s = 1.0\nsettle_s = 3.0\n"
          "measure_s = 2.0\nrates_rad_per_s = [15.708, 31.416, 43.98]\n";
+  // A 4 MB receive buffer (capped at net.core.rmem_max): with the default
+  // 208 KB, a logger starved for a second on a loaded machine drops datagrams.
   const pid_t logger =
-      Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url, Path("logger.lcm")}, Path("logger.txt"));
+      Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url + "&recv_buf_size=4194304", Path("logger.lcm")}, Path("logger.txt"));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   std::string text;
   const int code =

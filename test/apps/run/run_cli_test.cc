@@ -572,8 +572,10 @@ rates_rad_per_s = [15.708]
 )";
   const std::string plan = Write("plan.toml", plan_text);
   const std::string lcm_log = Path("lcm-logger.lcm");
+  // A 4 MB receive buffer (capped at net.core.rmem_max): with the default
+  // 208 KB, a logger starved for a second on a loaded machine drops datagrams.
   const pid_t logger =
-      Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url, lcm_log}, Path("logger.txt"));
+      Spawn({LCM_LOGGER_PATH, "-q", "--lcm-url=" + url + "&recv_buf_size=4194304", lcm_log}, Path("logger.txt"));
   const std::string samara_log = Path("samara-log.lcm");
   const pid_t recorder =
       Spawn({SAMARA_CLI_PATH, "log", "--out", samara_log, "--url", url}, Path("recorder.txt"));

@@ -12,11 +12,12 @@ using drivers::gpd3303::kGpd3303s;
 using drivers::gpd3303::Reading;
 
 // The documented response times are what a host must wait; the unit is
-// modelled busy for half of them, so that this thread's own scheduling
-// delay (the busy window starts when it reads a command, not when the
-// command arrived) cannot fake a drop. A host ignoring the pacing still
-// loses commands.
-constexpr double kBusyFraction = 0.5;
+// modelled busy for a quarter of them, so that this thread's own
+// scheduling delay (the busy window starts when it reads a command, not
+// when the command arrived) cannot fake a drop: at half, a 35 ms stall of
+// this thread under ctest -j4 on 2 cores dropped a paced command. A host
+// ignoring the pacing still loses commands.
+constexpr double kBusyFraction = 0.25;
 
 }  // namespace
 

@@ -4,7 +4,7 @@
 // Model: per channel a voltage setpoint, a current limit and a resistive
 // load; with the outputs on the channel runs in CV (V = VSET) or, when
 // VSET/R exceeds ISET, in CC (I = ISET); off reads 0. The instrument's
-// busy times (half the documented 70 ms after a set, 80 ms to answer a
+// busy times (a quarter of the documented 70 ms after a set, 80 ms to answer a
 // query, 400 ms for STATUS?, scaled by time_scale) are modelled: a command
 // arriving while the unit is busy is dropped, as the real one drops it.
 //
