@@ -3,7 +3,9 @@
 // in DIR (and published on LCM with --url), operator prompts between runs,
 // a progress line, DIR/campaign.json after every run, --resume. The work is
 // drivers/runtime's CampaignRunner; the stop path is StopSignals, as for
-// `samara drive`; --dashboard serves the live page in-process (run_dashboard.h).
+// `samara drive`; --dashboard serves the live page in-process (run_dashboard.h);
+// --until-se stops the campaign once the live fit reaches its targets
+// (run_until_se.h).
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -15,6 +17,7 @@
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/run_dashboard.h"
+#include "apps/samara/run_until_se.h"
 #include "apps/samara/stop_signals.h"
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/campaign_console.h"
@@ -28,6 +31,7 @@ namespace {
 
 struct RunOptions {
   std::string plan_path, rig_path, out_dir, json_path, url;
+  std::optional<std::string> until_se;  // target SEs
   std::optional<std::string> dashboard;  // HOST:PORT of the live page
   std::optional<double> time_scale;
   bool yes = false, resume = false, allow_shared_url = false, no_report = false;
@@ -65,6 +69,8 @@ void RunCampaign(const RunOptions& o) {
   StopSignals::Install();  // from here on every way of ending is a stop request
   Result<campaign::Plan> plan = campaign::LoadPlan(o.plan_path);
   if (!plan.ok()) throw CommandError{plan.status().message(), kExitBadInput};
+  std::vector<replay::SeTarget> targets;
+  if (o.until_se) targets = CampaignUntilSe::ParseOrThrow(*o.until_se, *plan);
   Result<runtime::RigFile> rig = runtime::LoadRigFile(o.rig_path);
   if (!rig.ok()) throw CommandError{rig.status().message(), kExitBadInput};
   if (rig->experiment) {
@@ -89,6 +95,9 @@ void RunCampaign(const RunOptions& o) {
       std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
   if (!runner.ok()) throw CommandError{runner.status().message(), kExitBadInput};
   runtime::CampaignRunner& c = **runner;
+  std::unique_ptr<CampaignUntilSe> until_se;
+  if (o.until_se)
+    until_se = std::make_unique<CampaignUntilSe>(std::move(targets), o.out_dir, &c, stderr);
 
   // Nobody can answer a prompt without a terminal: refuse before anything moves.
   std::vector<runtime::CampaignRunner::Pending> pending = c.PendingRuns();
@@ -137,7 +146,11 @@ void RunCampaign(const RunOptions& o) {
   }
 
   if (sum.status == "complete") {
+    const int code = until_se ? until_se->ReportEnd(sum) : kExitOk;
     if (!o.no_report) WriteCampaignReport(o);
+    if (code != kExitOk) {
+      throw CommandError{"until-se: a targeted parameter was never identified (above)", code};
+    }
     return;
   }
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
@@ -185,6 +198,11 @@ void AddRunCommand(CLI::App& app) {
             return a.ok() ? std::string() : a.status().message();
           },
           ""));
+  cmd->add_option("--until-se", opts->until_se,
+                  "Identify after every run and stop the campaign once every target standard "
+                  "error is reached: NAME=SE,... (C_L0 C_L1 C_D0 C_D1 k_d k_m R_m c1 c2 c3 "
+                  "kappa_p) or a TOML/JSON file of them")
+      ->type_name("TARGETS");
   cmd->add_flag("--no-report", opts->no_report,
                 "Do not replay the complete campaign into DIR/report.html (and its CSVs and "
                 "figures) at the end");

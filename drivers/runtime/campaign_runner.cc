@@ -416,6 +416,14 @@ std::string CampaignRunner::CampaignJson() const {
                    {"campaign", camp},
                    {"message", summary_.message},
                    {"faults", summary_.faults}};
+  if (!summary_.stop_reason.empty()) {
+    j["stop_reason"] = summary_.stop_reason;
+    j["runs_not_started"] = summary_.runs_not_started;
+  }
+  for (const auto& [key, text] : extra_json) {
+    nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
+    if (!v.is_discarded() && !j.contains(key)) j[key] = std::move(v);
+  }
   return j.dump(2);
 }
 
@@ -646,7 +654,20 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     SAMARA_RETURN_IF_ERROR(m.WriteJson());
     if (console != nullptr) console->OnRunEnd(r);
     if (r.status == "complete") {
-      if (on_run_complete) on_run_complete(r);
+      // The hooks may reallocate sum.runs no more than they may run the rig:
+      // r is copied for them.
+      const RunRecord done = r;
+      if (on_run_complete) on_run_complete(done);
+      std::optional<std::string> stop;
+      if (stop_after_run && k + 1 < pending.size()) stop = stop_after_run(done);
+      if (!extra_json.empty() || stop) SAMARA_RETURN_IF_ERROR(m.WriteJson());
+      if (stop) {
+        const int left = static_cast<int>(pending.size() - (k + 1));
+        sum.stop_reason = *stop;
+        sum.runs_not_started = left;
+        finish("complete", fmt::format("{}; {} of {} runs not started", *stop, left, n));
+        break;
+      }
       continue;
     }
     if (r.status == "aborted") {
@@ -661,7 +682,8 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     }
     break;
   }
-  if (status == "complete") message = fmt::format("{} of {} runs complete", n, n);
+  if (status == "complete" && sum.stop_reason.empty())
+    message = fmt::format("{} of {} runs complete", n, n);
   sum.status = status;
   sum.message = message;
   sum.in_progress = false;

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -96,6 +97,10 @@ struct CampaignSummary {
   int stop_signal = 0;             // aborted by a signal: which
   bool stopped_at_prompt = false;  // aborted by the operator at a prompt
   std::string message;             // why it ended, one line
+  // Ended early, complete, by CampaignRunner::stop_after_run: its reason,
+  // and the planned runs left unstarted.
+  std::string stop_reason;
+  int runs_not_started = 0;
 };
 
 // What the runner shows the operator; the app supplies a terminal.
@@ -153,6 +158,16 @@ class CampaignRunner {
   // Called after each run that completed, with its record (e.g. a live
   // reduction); on the caller's thread, between runs.
   std::function<void(const RunRecord&)> on_run_complete;
+  // Called next, between runs, when more runs remain: a reason ends the
+  // campaign there (status "complete", the later runs not started;
+  // summary().stop_reason and campaign.json "stop_reason",
+  // "runs_not_started" say so). E.g. `samara run --until-se`. The rig is
+  // already safe: each run ended in the safe stop.
+  std::function<std::optional<std::string>(const RunRecord&)> stop_after_run;
+  // More top-level keys of campaign.json, each a JSON text, written with it
+  // (e.g. "until_se"); the hooks above may set them, and the campaign.json
+  // after the hooks carries them.
+  std::map<std::string, std::string> extra_json;
 
   const CampaignSummary& summary() const { return summary_; }
   const campaign::Plan& plan() const { return plan_; }

@@ -9,9 +9,10 @@
 #   pipeline          logs or campaign folders → points → every identification
 #   replay_files      the points and coefficient CSVs and report.html of a replay
 #   hil_replay        the logs' hil runs → lib/hil's session (samara hil, samara replay)
+#   se_targets        `samara run --until-se`: target SEs, checked after every run
 find_package(LibLZMA REQUIRED)  # Debian liblzma-dev: the shipped campaigns are NAME.lcm.xz
 add_library(samara_replay recorded_run.cc rig_settings.cc log_reduction.cc reduction_report.cc
-  sim_truth.cc pipeline.cc replay_files.cc hil_replay.cc)
+  sim_truth.cc pipeline.cc replay_files.cc hil_replay.cc se_targets.cc)
 add_library(samara::replay ALIAS samara_replay)
 target_link_libraries(samara_replay
   PUBLIC samara::common samara::logio samara::reduction samara::sysid samara::models samara::report

@@ -635,6 +635,33 @@ void FitProp(const std::vector<LogOutcome>& outcomes, ReplayResult* r) {
   r->prop = std::move(p);
 }
 
+// k_d per session (campaign) from the tare points its logs gave: the k_d
+// its propeller runs are reduced with.
+// A log holding propeller runs is reduced with that k_d and never gives it.
+std::map<int64_t, PlatformDrag> SessionDrag(const std::vector<LogOutcome>& outcomes) {
+  std::map<int64_t, std::vector<sysid::TarePoint>> tare_by_session;
+  for (const LogOutcome& o : outcomes) {
+    if (o.kinds.count("prop") > 0) continue;
+    for (const TareRow& t : o.tare) {
+      tare_by_session[o.summary.session_id].push_back(
+          {t.point.omega_rad_per_s.mean, t.point.torque_Nm.mean});
+    }
+  }
+  std::map<int64_t, PlatformDrag> drag;
+  for (auto& [session, pts] : tare_by_session) {
+    auto fit = sysid::FitPlatformDrag(pts);
+    if (fit.ok() && fit->identification.identified()) {
+      drag[session] = {fit->k_d.value, fit->k_d.se, fit->n,
+                       fmt::format("the tare of the same campaign ({} points)", fit->n)};
+    }
+  }
+  return drag;
+}
+
+Result<ReplayResult> Identify(const std::vector<ReplayInput>& inputs,
+                              std::vector<LogOutcome> outcomes, const ReplayOptions& options,
+                              ReplayProgress* progress);
+
 }  // namespace
 
 std::vector<Compared> ReplayResult::Comparisons() const {
@@ -683,7 +710,6 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
   const int jobs = options.jobs > 0
                        ? options.jobs
                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  ReplayResult r;
   ReplayProgress progress;
   progress.logs_total = inputs.size();
   for (const ReplayInput& in : inputs) {
@@ -707,24 +733,11 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
 
   // Propeller runs: k_d from the tare of their own campaign (session).
   std::vector<size_t> deferred;
-  std::map<int64_t, std::vector<sysid::TarePoint>> tare_by_session;
-  for (size_t i = 0; i < outcomes.size(); ++i) {
+  for (size_t i = 0; i < outcomes.size(); ++i)
     if (outcomes[i].deferred) deferred.push_back(i);
-    for (const TareRow& t : outcomes[i].tare) {
-      tare_by_session[outcomes[i].summary.session_id].push_back(
-          {t.point.omega_rad_per_s.mean, t.point.torque_Nm.mean});
-    }
-  }
   if (!deferred.empty()) {
     std::vector<std::optional<double>> k_d(inputs.size());
-    std::map<int64_t, PlatformDrag> drag;
-    for (auto& [session, pts] : tare_by_session) {
-      auto fit = sysid::FitPlatformDrag(pts);
-      if (fit.ok() && fit->identification.identified()) {
-        drag[session] = {fit->k_d.value, fit->k_d.se, fit->n,
-                         fmt::format("the tare of the same campaign ({} points)", fit->n)};
-      }
-    }
+    const std::map<int64_t, PlatformDrag> drag = SessionDrag(outcomes);
     // A log listed as a prop run but not read yet: its session is that of
     // the campaign it was listed with (one campaign.json, one session).
     std::map<std::string, int64_t> session_of_listing;
@@ -754,6 +767,18 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
     }
   }
 
+  return Identify(inputs, std::move(outcomes), options, &progress);
+}
+
+namespace {
+
+// The replay of logs read and reduced (outcomes[i] of inputs[i]): every
+// log's rows, then every fit.
+Result<ReplayResult> Identify(const std::vector<ReplayInput>& inputs,
+                              std::vector<LogOutcome> outcomes, const ReplayOptions& options,
+                              ReplayProgress* progress_out) {
+  ReplayProgress& progress = *progress_out;
+  ReplayResult r;
   // Every log's rows, in log order; the truths and ρ of the first rig of each kind.
   bool any_usable = false;
   std::vector<std::string> hil_logs;
@@ -838,6 +863,8 @@ Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs, const Replay
   return r;
 }
 
+}  // namespace
+
 std::string FormatReplayProgress(const ReplayProgress& p, double elapsed_s) {
   const double eta_s =
       p.stage == "reading logs"
@@ -846,6 +873,61 @@ std::string FormatReplayProgress(const ReplayProgress& p, double elapsed_s) {
   return fmt::format("replay: {}, {}/{} logs, {:.0f} of {:.0f} MB, {:.1f} s, ETA {}", p.stage,
                      p.logs_done, p.logs_total, p.bytes_done / 1e6, p.bytes_total / 1e6, elapsed_s,
                      std::isfinite(eta_s) && p.bytes_done < p.bytes_total ? FormatDuration(eta_s) : "?");
+}
+
+struct IncrementalReplay::State {
+  std::vector<ReplayInput> inputs;
+  std::vector<LogOutcome> outcomes;
+  // Logs holding propeller runs, and the k_d each was reduced with.
+  std::map<size_t, std::optional<double>> prop_k_d;
+
+  // Log i (read once already: its session is known) reduced with its
+  // session's k_d, as Replay reduces a deferred log.
+  void ReduceProp(size_t i, const std::map<int64_t, PlatformDrag>& drag) {
+    const int64_t session = outcomes[i].summary.session_id;
+    auto it = drag.find(session);
+    std::optional<double> k_d;
+    if (it != drag.end()) k_d = it->second.k_d_N_m_s2;
+    outcomes[i] = LogOutcome{};
+    ProcessLog(i, inputs[i], k_d, false, &outcomes[i]);
+    if (it != drag.end() && outcomes[i].k_d) outcomes[i].k_d = it->second;
+    prop_k_d[i] = k_d;
+  }
+};
+
+IncrementalReplay::IncrementalReplay() : state_(std::make_unique<State>()) {}
+IncrementalReplay::~IncrementalReplay() = default;
+size_t IncrementalReplay::logs() const { return state_->inputs.size(); }
+
+const LogSummary& IncrementalReplay::Add(const ReplayInput& input) {
+  State& st = *state_;
+  const size_t i = st.inputs.size();
+  st.inputs.push_back(input);
+  st.outcomes.emplace_back();
+  ProcessLog(i, input, std::nullopt, true, &st.outcomes[i]);
+  if (st.outcomes[i].deferred) {
+    st.ReduceProp(i, SessionDrag(st.outcomes));
+  } else if (!st.outcomes[i].tare.empty()) {
+    // A tare moves its session's k_d: the propeller logs reduced with the
+    // old one are reduced again.
+    const std::map<int64_t, PlatformDrag> drag = SessionDrag(st.outcomes);
+    const int64_t session = st.outcomes[i].summary.session_id;
+    for (auto& [j, used] : st.prop_k_d) {
+      if (st.outcomes[j].summary.session_id != session) continue;
+      auto it = drag.find(session);
+      const std::optional<double> now =
+          it != drag.end() ? std::optional<double>(it->second.k_d_N_m_s2) : std::nullopt;
+      if (now != used) st.ReduceProp(j, drag);
+    }
+  }
+  return st.outcomes[i].summary;
+}
+
+Result<ReplayResult> IncrementalReplay::Identify() const {
+  if (state_->inputs.empty()) return InvalidArgumentError("no log to replay");
+  ReplayProgress progress;
+  progress.logs_total = progress.logs_done = state_->inputs.size();
+  return samara::replay::Identify(state_->inputs, state_->outcomes, {}, &progress);
 }
 
 }  // namespace samara::replay

@@ -234,4 +234,29 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
 Result<ReplayResult> Replay(const std::vector<ReplayInput>& inputs,
                             const ReplayOptions& options = {});
 
+// The replay of a campaign while it is recorded (`samara run --until-se`):
+// each log is read and reduced once, when added, and its points kept, so
+// that identifying after every run costs one reduction and one fit.
+// Identify() gives what Replay() of the logs added so far gives. A
+// propeller log is reduced with the k_d of the tare its campaign has
+// recorded so far; a tare added after it reduces it again with the new k_d.
+class IncrementalReplay {
+ public:
+  IncrementalReplay();
+  ~IncrementalReplay();
+  IncrementalReplay(const IncrementalReplay&) = delete;
+  IncrementalReplay& operator=(const IncrementalReplay&) = delete;
+
+  // Reads and reduces one more log (a campaign's: in run order). Returns
+  // its summary: `error` set when it gave nothing (kept, as Replay keeps it).
+  const LogSummary& Add(const ReplayInput& input);
+  size_t logs() const;
+  // Replay()'s result for the logs added so far, and its errors.
+  Result<ReplayResult> Identify() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 }  // namespace samara::replay

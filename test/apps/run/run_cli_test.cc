@@ -911,3 +911,146 @@ TEST_F(RunCli, DashboardWithAStreamClientStillStopsSafelyOnSignal) {
 }
 
 }  // namespace
+
+// --until-se: four short tare runs on the propeller rig (k_d from each run's
+// two speeds), identified after every run.
+const char kTarePlan[] = R"([campaign]
+name = "until_se"
+[settle]
+mode = "fixed"
+[defaults]
+kind = "tare"
+rest_s = 1.0
+end_rest_s = 1.0
+settle_s = 3.0
+measure_s = 2.0
+rates_rad_per_s = [12.0, 24.0]
+[[configs]]
+config = "t1"
+[[configs]]
+config = "t2"
+[[configs]]
+config = "t3"
+[[configs]]
+config = "t4"
+)";
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = 0; (at = text.find(what, at)) != std::string::npos; at += what.size()) ++n;
+  return n;
+}
+
+// Targets never reached run every run and say which; a target the runs
+// reach stops the campaign after the first run whose SE reaches it, the
+// later runs not started, every log made intact and the rig safe; --resume
+// continues it with the runs made counted.
+TEST_F(RunCli, UntilSeStopsOnceEveryTargetIsReachedAndSaysWhenNot) {
+  const std::string plan = Write("plan.toml", kTarePlan);
+  const std::string rig = Datasets("rigs/sim_prop.toml");
+  const std::string all = Path("all");
+  auto [code, text] = RunSamara({"run", plan, "--rig", rig, "--out", all, "--time-scale", "0",
+                                 "--yes", "--until-se", "k_d=1e-30"},
+                                Path("stdout.txt"));
+  ASSERT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("4 of 4 runs complete"), std::string::npos) << text;
+  EXPECT_NE(text.find("ran out of runs before every target standard error was reached: k_d ("),
+            std::string::npos)
+      << text;
+  for (int i = 1; i <= 4; ++i)
+    EXPECT_EQ(Count(text, fmt::format("until-se after run {} of 4: k_d ", i)), 1u) << text;
+  nlohmann::json j = Json(all + "/campaign.json");
+  EXPECT_EQ(j["status"], "complete");
+  EXPECT_FALSE(j.contains("stop_reason"));
+  EXPECT_EQ(j["until_se"]["all_reached"], false);
+  EXPECT_EQ(j["until_se"]["not_reached"], nlohmann::json::array({"k_d"}));
+  EXPECT_DOUBLE_EQ(j["until_se"]["targets"]["k_d"].get<double>(), 1e-30);
+  const nlohmann::json history = j["until_se"]["history"];
+  ASSERT_EQ(history.size(), 4u);
+  std::vector<double> se;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(history[i]["run"], i + 1);
+    ASSERT_TRUE(history[i]["se"]["k_d"].is_number()) << history;
+    se.push_back(history[i]["se"]["k_d"].get<double>());
+    EXPECT_GT(se.back(), 0.0);
+  }
+  // A target first reached after a later run: the smallest SE of runs 2–4
+  // where it is below every earlier one.
+  int stop_after = 0;
+  for (int i = 1; i < 3 && stop_after == 0; ++i) {
+    if (se[i] < *std::min_element(se.begin(), se.begin() + i)) stop_after = i + 1;
+  }
+  ASSERT_GT(stop_after, 1) << history;  // the SEs of these runs fall at least once
+  const double target = se[stop_after - 1];
+
+  const std::string out = Path("out");
+  auto [stopped, stopped_text] = RunSamara(
+      {"run", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes", "--until-se",
+       fmt::format("k_d={:.17g}", target), "--json", Path("summary.json")},
+      Path("stdout2.txt"));
+  ASSERT_EQ(stopped, 0) << stopped_text;
+  const std::string reason = fmt::format(
+      "until-se: every target standard error reached after run {} of 4", stop_after);
+  EXPECT_NE(stopped_text.find("campaign until_se: complete, " + reason), std::string::npos)
+      << stopped_text;
+  EXPECT_NE(stopped_text.find(" reached — every target reached"), std::string::npos)
+      << stopped_text;
+  j = Json(out + "/campaign.json");
+  EXPECT_EQ(j, Json(Path("summary.json")));
+  EXPECT_EQ(j["status"], "complete");
+  EXPECT_EQ(j["in_progress"], false);
+  EXPECT_EQ(j["stop_reason"], reason);
+  EXPECT_EQ(j["runs_not_started"], 4 - stop_after);
+  EXPECT_EQ(j["until_se"]["all_reached"], true);
+  EXPECT_EQ(j["until_se"]["checked_after_run"], stop_after);
+  EXPECT_LE(j["until_se"]["se"]["k_d"].get<double>(), target);
+  ASSERT_EQ(j["runs"].size(), static_cast<size_t>(stop_after));
+  for (int i = 0; i < stop_after; ++i) {
+    const nlohmann::json& r = j["runs"][i];
+    EXPECT_EQ(r["status"], "complete");
+    const std::string log = r["log"].get<std::string>();
+    const LogView v = ReadLog(out + "/" + log);
+    EXPECT_EQ(v.events, r["messages"].get<uint64_t>());
+    ExpectSafeEnd(v);
+    EXPECT_EQ(ReadFile(out + "/" + log), ReadFile(all + "/" + log)) << log;  // the same run
+  }
+  for (int i = stop_after + 1; i <= 4; ++i)
+    EXPECT_FALSE(fs::exists(out + fmt::format("/{:03d}_t{}.lcm", i, i)));
+  EXPECT_TRUE(fs::exists(out + "/report.html"));
+
+  // --resume continues the stopped campaign; the runs made count from the start.
+  auto [resumed, resumed_text] =
+      RunSamara({"run", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes",
+                 "--resume", "--until-se", "k_d=1e-30"},
+                Path("stdout3.txt"));
+  ASSERT_EQ(resumed, 0) << resumed_text;
+  j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["runs"].size(), 4u);
+  EXPECT_FALSE(j.contains("stop_reason"));
+  ASSERT_EQ(j["until_se"]["history"].size(), 4u);
+  EXPECT_DOUBLE_EQ(j["until_se"]["se"]["k_d"].get<double>(), se[3]);
+}
+
+TEST_F(RunCli, UntilSeBadTargetsAreAUsageErrorBeforeAnythingMoves) {
+  const std::string plan = Write("plan.toml", kTarePlan);
+  const std::pair<const char*, const char*> cases[] = {
+      {"C_X=1e-5", "unknown parameter 'C_X'"},
+      {"k_d=0", "finite and positive"},
+      {"k_d=-1e-9", "finite and positive"},
+      {"k_d=nan", "finite and positive"},
+      {"k_d=inf", "finite and positive"},
+      {"k_d=1e-9,k_d=2e-9", "given twice"},
+      {"k_d", "neither NAME=SE"},
+      {"C_L0=5e-5", "C_L0: the plan has no run that identifies it"},
+  };
+  for (const auto& [arg, says] : cases) {
+    auto [code, text] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out",
+                                   Path("out"), "--time-scale", "0", "--yes", "--until-se", arg},
+                                  Path("stdout.txt"));
+    EXPECT_EQ(code, 2) << arg << ": " << text;
+    EXPECT_NE(text.find("--until-se: "), std::string::npos) << text;
+    EXPECT_NE(text.find(says), std::string::npos) << arg << ": " << text;
+    EXPECT_EQ(Count(text, "\n"), 1u) << text;  // one clear line
+    EXPECT_FALSE(fs::exists(Path("out")));
+  }
+}

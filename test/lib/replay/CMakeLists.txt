@@ -21,3 +21,4 @@ target_include_directories(recorded_run_test PRIVATE ${SAMARA_REPLAY_TEST_GEN})
 samara_add_test(log_reduction_test SOURCES log_reduction_test.cc
   LIBS samara::replay samara::lcmtypes samara::common)
 samara_add_test(pipeline_test SOURCES pipeline_test.cc LIBS samara::replay)
+samara_add_test(se_targets_test SOURCES se_targets_test.cc LIBS samara::replay)
