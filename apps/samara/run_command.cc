@@ -31,7 +31,7 @@ namespace {
 
 struct RunOptions {
   std::string plan_path, rig_path, out_dir, json_path, url;
-  std::optional<std::string> until_se;  // target SEs
+  std::optional<std::string> until_se;   // target SEs
   std::optional<std::string> dashboard;  // HOST:PORT of the live page
   std::optional<double> time_scale;
   bool yes = false, resume = false, allow_shared_url = false, no_report = false;

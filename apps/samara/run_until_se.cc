@@ -22,9 +22,9 @@ std::vector<replay::SeTarget> CampaignUntilSe::ParseOrThrow(const std::string& a
   for (const campaign::PlannedRun& r : plan.runs) kinds.insert(r.kind);
   Status reachable = replay::CheckSeTargetsReachable(*targets, kinds);
   if (!reachable.ok()) {
-    throw CommandError{fmt::format("--until-se: {}: {}; nothing was moved", plan.source,
-                                   reachable.message()),
-                       kExitUsage};
+    throw CommandError{
+        fmt::format("--until-se: {}: {}; nothing was moved", plan.source, reachable.message()),
+        kExitUsage};
   }
   return std::move(*targets);
 }
@@ -53,7 +53,8 @@ void CampaignUntilSe::Add(const runtime::RunRecord& r) {
   in.kind = r.kind;
   in.listed_by = (std::filesystem::path(out_dir_) / runtime::kCampaignJson).string();
   until_se_.AddRun(in, r.index + 1, static_cast<int>(runner_->plan().runs.size()));
-  runner_->extra_json["until_se"] = until_se_.Json().dump();
+  runner_->extra_json["until_se"] =
+      until_se_.Json().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::fprintf(console_, "%s\n", until_se_.ProgressLine().c_str());
   std::fflush(console_);
 }

@@ -635,9 +635,8 @@ void FitProp(const std::vector<LogOutcome>& outcomes, ReplayResult* r) {
   r->prop = std::move(p);
 }
 
-// k_d per session (campaign) from the tare points its logs gave: the k_d
-// its propeller runs are reduced with.
-// A log holding propeller runs is reduced with that k_d and never gives it.
+// k_d per session (campaign) from the tare points of its logs: the k_d its
+// propeller runs are reduced with (so a log holding propeller runs gives none).
 std::map<int64_t, PlatformDrag> SessionDrag(const std::vector<LogOutcome>& outcomes) {
   std::map<int64_t, std::vector<sysid::TarePoint>> tare_by_session;
   for (const LogOutcome& o : outcomes) {

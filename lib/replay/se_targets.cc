@@ -1,13 +1,13 @@
 #include "lib/replay/se_targets.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <toml++/toml.h>
 
 #include "lib/common/file_io.h"
 
@@ -22,11 +22,16 @@ struct Param {
 
 const std::vector<Param>& Params() {
   static const std::vector<Param> kParams = {
-      {"C_L0", {"wing"}, {}},          {"C_L1", {"wing"}, {}},
-      {"C_D0", {"wing"}, {}},          {"C_D1", {"wing"}, {}},
-      {"k_d", {"tare", "prop"}, {}},   {"k_m", {"motor"}, {}},
-      {"R_m", {"motor"}, {}},          {"c1", {"prop"}, {}},
-      {"c2", {"prop"}, {}},            {"c3", {"prop"}, {"motor"}},
+      {"C_L0", {"wing"}, {}},
+      {"C_L1", {"wing"}, {}},
+      {"C_D0", {"wing"}, {}},
+      {"C_D1", {"wing"}, {}},
+      {"k_d", {"tare", "prop"}, {}},
+      {"k_m", {"motor"}, {}},
+      {"R_m", {"motor"}, {}},
+      {"c1", {"prop"}, {}},
+      {"c2", {"prop"}, {}},
+      {"c3", {"prop"}, {"motor"}},
       {"kappa_p", {"prop"}, {"motor"}},
   };
   return kParams;
@@ -52,8 +57,7 @@ Status AddTarget(const std::string& where, const std::string& name, double se,
         "{}{} = {}: a target standard error must be finite and positive", where, name, se));
   }
   for (const SeTarget& t : *out) {
-    if (t.name == name)
-      return InvalidArgumentError(fmt::format("{}{}: given twice", where, name));
+    if (t.name == name) return InvalidArgumentError(fmt::format("{}{}: given twice", where, name));
   }
   out->push_back({name, se});
   return Status::Ok();
@@ -78,8 +82,8 @@ Result<std::vector<SeTarget>> ParseList(const std::string& arg) {
     if (value.empty() || end != value.c_str() + value.size())
       return InvalidArgumentError(fmt::format("{}: '{}' is not a number", name, value));
     if (errno == ERANGE) {
-      return InvalidArgumentError(
-          fmt::format("{}: '{}' is out of range: a target must be finite and positive", name, value));
+      return InvalidArgumentError(fmt::format(
+          "{}: '{}' is out of range: a target must be finite and positive", name, value));
     }
     SAMARA_RETURN_IF_ERROR(AddTarget("", name, se, &out));
   }
@@ -120,8 +124,7 @@ Result<std::vector<SeTarget>> ParseJson(const std::string& text, const std::stri
     if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
     return InvalidArgumentError(fmt::format("{}: not valid JSON: {}", path, reason));
   }
-  if (!j.is_object())
-    return InvalidArgumentError(path + ": not a JSON object of NAME: SE targets");
+  if (!j.is_object()) return InvalidArgumentError(path + ": not a JSON object of NAME: SE targets");
   std::vector<SeTarget> out;
   for (const auto& [name, v] : j.items()) {
     if (!v.is_number())
@@ -173,9 +176,9 @@ Status CheckSeTargetsReachable(const std::vector<SeTarget>& targets,
     if (!any || !also) {
       std::string need = fmt::format("{}", fmt::join(p->any, " or "));
       if (!p->also.empty()) need += fmt::format(" and {}", fmt::join(p->also, " and "));
-      return InvalidArgumentError(
-          fmt::format("{}: the plan has no run that identifies it ({} runs needed; it has {})",
-                      t.name, need, run_kinds.empty() ? "none" : fmt::format("{}", fmt::join(run_kinds, ", "))));
+      return InvalidArgumentError(fmt::format(
+          "{}: the plan has no run that identifies it ({} runs needed; it has {})", t.name, need,
+          run_kinds.empty() ? "none" : fmt::format("{}", fmt::join(run_kinds, ", "))));
     }
   }
   return Status::Ok();
@@ -258,12 +261,11 @@ std::string UntilSe::ProgressLine() const {
   const char* sep = " ";
   for (const SeProgress& p : progress_) {
     if (!p.se) {
-      line += fmt::format("{}{} not identified yet (target {})", sep, p.target.name,
-                          Sci(p.target.se));
+      line +=
+          fmt::format("{}{} not identified yet (target {})", sep, p.target.name, Sci(p.target.se));
     } else {
       line += fmt::format("{}{} {} {} {}{}", sep, p.target.name, Sci(*p.se),
-                          p.reached() ? "≤" : ">", Sci(p.target.se),
-                          p.reached() ? " reached" : "");
+                          p.reached() ? "≤" : ">", Sci(p.target.se), p.reached() ? " reached" : "");
     }
     sep = "; ";
   }
@@ -272,8 +274,8 @@ std::string UntilSe::ProgressLine() const {
 }
 
 std::string UntilSe::StopReason() const {
-  return fmt::format("until-se: every target standard error reached after run {} of {}",
-                     last_run_, runs_);
+  return fmt::format("until-se: every target standard error reached after run {} of {}", last_run_,
+                     runs_);
 }
 
 std::string UntilSe::NotReached() const {
@@ -303,10 +305,14 @@ nlohmann::json UntilSe::Json() const {
   nlohmann::json history = nlohmann::json::array();
   for (const auto& [run, progress] : history_)
     history.push_back({{"run", run}, {"se", ses(progress)}});
-  nlohmann::json j{{"targets", targets},         {"se", se},
-                   {"reached", reached},         {"not_reached", not_reached},
-                   {"all_reached", all_reached()}, {"checked_after_run", last_run_},
-                   {"runs_checked", runs_checked_}, {"history", history}};
+  nlohmann::json j{{"targets", targets},
+                   {"se", se},
+                   {"reached", reached},
+                   {"not_reached", not_reached},
+                   {"all_reached", all_reached()},
+                   {"checked_after_run", last_run_},
+                   {"runs_checked", runs_checked_},
+                   {"history", history}};
   if (!why_not_.empty()) j["not_identified_because"] = why_not_;
   return j;
 }

@@ -12,13 +12,12 @@
 // knots' error and, for the propeller, the motor constants').
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "lib/common/status.h"
 #include "lib/replay/pipeline.h"

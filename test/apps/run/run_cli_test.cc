@@ -984,13 +984,13 @@ TEST_F(RunCli, UntilSeStopsOnceEveryTargetIsReachedAndSaysWhenNot) {
   const double target = se[stop_after - 1];
 
   const std::string out = Path("out");
-  auto [stopped, stopped_text] = RunSamara(
-      {"run", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes", "--until-se",
-       fmt::format("k_d={:.17g}", target), "--json", Path("summary.json")},
-      Path("stdout2.txt"));
+  auto [stopped, stopped_text] =
+      RunSamara({"run", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes",
+                 "--until-se", fmt::format("k_d={:.17g}", target), "--json", Path("summary.json")},
+                Path("stdout2.txt"));
   ASSERT_EQ(stopped, 0) << stopped_text;
-  const std::string reason = fmt::format(
-      "until-se: every target standard error reached after run {} of 4", stop_after);
+  const std::string reason =
+      fmt::format("until-se: every target standard error reached after run {} of 4", stop_after);
   EXPECT_NE(stopped_text.find("campaign until_se: complete, " + reason), std::string::npos)
       << stopped_text;
   EXPECT_NE(stopped_text.find(" reached — every target reached"), std::string::npos)
@@ -1019,10 +1019,9 @@ TEST_F(RunCli, UntilSeStopsOnceEveryTargetIsReachedAndSaysWhenNot) {
   EXPECT_TRUE(fs::exists(out + "/report.html"));
 
   // --resume continues the stopped campaign; the runs made count from the start.
-  auto [resumed, resumed_text] =
-      RunSamara({"run", plan, "--rig", rig, "--out", out, "--time-scale", "0", "--yes",
-                 "--resume", "--until-se", "k_d=1e-30"},
-                Path("stdout3.txt"));
+  auto [resumed, resumed_text] = RunSamara({"run", plan, "--rig", rig, "--out", out, "--time-scale",
+                                            "0", "--yes", "--resume", "--until-se", "k_d=1e-30"},
+                                           Path("stdout3.txt"));
   ASSERT_EQ(resumed, 0) << resumed_text;
   j = Json(out + "/campaign.json");
   EXPECT_EQ(j["runs"].size(), 4u);
@@ -1053,4 +1052,27 @@ TEST_F(RunCli, UntilSeBadTargetsAreAUsageErrorBeforeAnythingMoves) {
     EXPECT_EQ(Count(text, "\n"), 1u) << text;  // one clear line
     EXPECT_FALSE(fs::exists(Path("out")));
   }
+}
+
+// One run at one speed: one tare point, k_d without a standard error. The
+// campaign is kept and reported, the exit is 3 (a fit that did not identify).
+TEST_F(RunCli, UntilSeATargetNeverIdentifiedExits3WithTheCampaignKept) {
+  std::string text = kTarePlan;
+  text.replace(text.find("[12.0, 24.0]"), 12, "[12.0]");
+  text = text.substr(0, text.find("[[configs]]\nconfig = \"t2\""));
+  const std::string plan = Write("plan.toml", text);
+  const std::string out = Path("out");
+  auto [code, said] = RunSamara({"run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", out,
+                                 "--time-scale", "0", "--yes", "--until-se", "k_d=1e-3"},
+                                Path("stdout.txt"));
+  EXPECT_EQ(code, 3) << said;
+  EXPECT_NE(said.find("k_d (not identified; target 1.00e-03)"), std::string::npos) << said;
+  EXPECT_NE(said.find("until-se after run 1 of 1: k_d not identified yet"), std::string::npos)
+      << said;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "complete");
+  ASSERT_EQ(j["runs"].size(), 1u);
+  EXPECT_TRUE(j["until_se"]["se"]["k_d"].is_null());
+  ExpectSafeEnd(ReadLog(out + "/001_t1.lcm"));
+  EXPECT_TRUE(fs::exists(out + "/report.html"));
 }

@@ -662,6 +662,58 @@ TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {
   EXPECT_EQ(RunCampaign(kFaultPlan, RigText("prop"), dir, resume).summary.status, "complete");
 }
 
+// The generic stop hook (`samara run --until-se` uses it): called between
+// runs with the run just complete, never after the last; a reason ends the
+// campaign "complete" there, the later runs not started, and campaign.json
+// carries the reason and the hooks' extra keys.
+TEST(CampaignRunner, StopHookEndsTheCampaignCompleteBetweenRuns) {
+  for (int stop_after : {1, 3}) {
+    const std::string dir = TempDir(fmt::format("stophook{}", stop_after));
+    CampaignOptions o;
+    o.out_dir = dir;
+    auto c = CampaignRunner::Create(Plan(kFaultPlan), Rig(RigText("prop")),
+                                    BackendRegistry::Default(), o);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    std::vector<int> asked;
+    (*c)->on_run_complete = [&](const RunRecord& r) {
+      (*c)->extra_json["hook"] = fmt::format("{{\"after_run\": {}}}", r.index + 1);
+    };
+    (*c)->stop_after_run = [&](const RunRecord& r) -> std::optional<std::string> {
+      asked.push_back(r.index + 1);
+      if (r.index + 1 == stop_after) return std::string("enough data");
+      return std::nullopt;
+    };
+    TestConsole console;
+    std::atomic<bool> no_stop{false};
+    ASSERT_TRUE((*c)->Run(&console, &no_stop).ok());
+    const CampaignSummary& sum = (*c)->summary();
+    const nlohmann::json j = CampaignJsonOf(dir);
+    EXPECT_EQ(sum.status, "complete");
+    EXPECT_EQ(j["status"], "complete");
+    EXPECT_EQ(j["in_progress"], false);
+    if (stop_after == 1) {
+      EXPECT_EQ(asked, std::vector<int>{1});
+      EXPECT_EQ(sum.stop_reason, "enough data");
+      EXPECT_EQ(sum.runs_not_started, 2);
+      EXPECT_EQ(sum.message, "enough data; 2 of 3 runs not started");
+      EXPECT_EQ(j["stop_reason"], "enough data");
+      EXPECT_EQ(j["runs_not_started"], 2);
+      ASSERT_EQ(sum.runs.size(), 1u);
+      EXPECT_FALSE(fs::exists(dir + "/002_spin.lcm"));
+      EXPECT_EQ(j["hook"]["after_run"], 1);
+      ExpectEndedSafe(ReadLog(dir + "/001_tare.lcm"));
+    } else {
+      // A reason after the last run has nothing to stop: never asked.
+      EXPECT_EQ(asked, (std::vector<int>{1, 2}));
+      EXPECT_TRUE(sum.stop_reason.empty());
+      EXPECT_FALSE(j.contains("stop_reason"));
+      EXPECT_EQ(sum.message, "3 of 3 runs complete");
+      EXPECT_EQ(sum.runs.size(), 3u);
+      EXPECT_EQ(j["hook"]["after_run"], 3);
+    }
+  }
+}
+
 TEST(CampaignRunner, FixedSettlingLastsSettleS) {
   const std::string plan = std::string(kTarePlan).replace(
       std::string(kTarePlan).find("[[configs]]"), 11, "[settle]\nmode = \"fixed\"\n[[configs]]");
