@@ -40,7 +40,10 @@ void RunReplay(const ReplayCliOptions& o) {
   Result<replay::ReplayResult> result = [&] {
     // On a terminal once the replay has taken 2 s; nothing otherwise.
     // (It is called between stages and as logs finish: no throttle.)
-    ProgressLine line({.show_after_s = 2.0, .refresh_s = 0.0});
+    ProgressLineOptions shown_after_2_s;
+    shown_after_2_s.show_after_s = 2.0;
+    shown_after_2_s.refresh_s = 0.0;
+    ProgressLine line(shown_after_2_s);
     ro.progress = [&line](const replay::ReplayProgress& p) {
       line.Show(replay::FormatReplayProgress(p, line.elapsed_s()));
     };

@@ -29,7 +29,7 @@ std::string FormatProgress(const CampaignProgress& p);
 class TerminalConsole final : public CampaignConsole {
  public:
   explicit TerminalConsole(ConsoleOptions options)
-      : o_(options), line_({.out = options.out, .terminal = options.tty, .refresh_s = options.refresh_s}) {}
+      : o_(options), line_(LineOptions(options)) {}
 
   bool Prompt(const campaign::PlannedRun& run, const std::string& text, int i, int n,
               const std::atomic<bool>* stop) override;
@@ -40,6 +40,13 @@ class TerminalConsole final : public CampaignConsole {
 
  private:
   void Line(const std::string& text);  // a whole line, above the progress line
+  static ProgressLineOptions LineOptions(const ConsoleOptions& o) {
+    ProgressLineOptions line;
+    line.out = o.out;
+    line.terminal = o.tty;
+    line.refresh_s = o.refresh_s;
+    return line;
+  }
 
   ConsoleOptions o_;
   ProgressLine line_;

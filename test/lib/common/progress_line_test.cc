@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -30,10 +31,20 @@ class Screen {
   std::FILE* f_;
 };
 
+ProgressLineOptions On(std::FILE* out, std::optional<bool> terminal, double show_after_s = 0.0,
+                       double refresh_s = 0.0) {
+  ProgressLineOptions o;
+  o.out = out;
+  o.terminal = terminal;
+  o.show_after_s = show_after_s;
+  o.refresh_s = refresh_s;
+  return o;
+}
+
 TEST(ProgressLineTest, RewritesOneLineInPlaceAndErasesItAtTheEnd) {
   Screen screen;
   {
-    ProgressLine line({.out = screen.file(), .terminal = true, .refresh_s = 0.0});
+    ProgressLine line(On(screen.file(), true));
     line.Show("step 1/3");
     line.Show("step 2/3");
     EXPECT_TRUE(line.shown());
@@ -44,7 +55,7 @@ TEST(ProgressLineTest, RewritesOneLineInPlaceAndErasesItAtTheEnd) {
 TEST(ProgressLineTest, OffATerminalPrintsNothing) {
   Screen screen;
   {
-    ProgressLine line({.out = screen.file()});  // a file is no terminal
+    ProgressLine line(On(screen.file(), std::nullopt));  // a file is no terminal
     EXPECT_FALSE(line.terminal());
     line.Show("step 1/3", /*force=*/true);
     EXPECT_FALSE(line.Due());
@@ -54,12 +65,12 @@ TEST(ProgressLineTest, OffATerminalPrintsNothing) {
 
 TEST(ProgressLineTest, AQuickCommandShowsNothingAndRefreshesAreThrottled) {
   Screen screen;
-  ProgressLine quick({.out = screen.file(), .terminal = true, .show_after_s = 60.0});
+  ProgressLine quick(On(screen.file(), true, /*show_after_s=*/60.0));
   quick.Show("never", /*force=*/true);
   EXPECT_FALSE(quick.Due());
   EXPECT_EQ(screen.Text(), "");
 
-  ProgressLine line({.out = screen.file(), .terminal = true, .refresh_s = 60.0});
+  ProgressLine line(On(screen.file(), true, 0.0, /*refresh_s=*/60.0));
   EXPECT_TRUE(line.Due());
   line.Show("first");
   EXPECT_FALSE(line.Due());
@@ -72,7 +83,7 @@ TEST(ProgressLineTest, AQuickCommandShowsNothingAndRefreshesAreThrottled) {
 
 TEST(ProgressLineTest, ShowsOnceTheWorkHasTakenItsDelay) {
   Screen screen;
-  ProgressLine line({.out = screen.file(), .terminal = true, .show_after_s = 0.05});
+  ProgressLine line(On(screen.file(), true, /*show_after_s=*/0.05));
   line.Show("early");
   std::this_thread::sleep_for(std::chrono::milliseconds(80));
   EXPECT_GE(line.elapsed_s(), 0.05);
