@@ -21,7 +21,7 @@ target_link_libraries(samara PRIVATE samara::doctor)
 target_sources(samara PRIVATE drive_command.cc stop_signals.cc)
 target_link_libraries(samara PRIVATE samara::driver_runtime)
 # Campaigns.
-target_sources(samara PRIVATE run_command.cc run_dashboard.cc run_until_se.cc)
+target_sources(samara PRIVATE run_command.cc campaign_console.cc run_dashboard.cc run_until_se.cc)
 target_link_libraries(samara PRIVATE samara::campaign)
 # HIL power sessions.
 target_sources(samara PRIVATE hil_command.cc)

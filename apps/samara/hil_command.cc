@@ -6,19 +6,18 @@
 // `samara replay` uses — into the `hil` object (--json, DIR/hil.json), the
 // report (DIR/report.html and its figures) and one PASS/FAIL line.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
 
+#include "apps/samara/campaign_console.h"
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/stop_signals.h"
 #include "drivers/runtime/backend_registry.h"
-#include "drivers/runtime/campaign_console.h"
 #include "drivers/runtime/campaign_runner.h"
 #include "lib/campaign/plan.h"
 #include "lib/hil/hil_report.h"
@@ -71,21 +70,8 @@ void RunHil(const HilOptions& o) {
       std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
   if (!runner.ok()) throw CommandError{runner.status().message(), kExitBadInput};
   runtime::CampaignRunner& c = **runner;
-  int prompts = 0;
-  for (const auto& p : c.PendingRuns()) prompts += p.prompt.empty() ? 0 : 1;
-  if (prompts > 0 && !o.yes && !::isatty(STDIN_FILENO)) {
-    throw CommandError{
-        "the session asks the operator to mount the robot and stdin is not a "
-        "terminal; answer with --yes (unattended or simulated runs); nothing was "
-        "moved",
-        kExitUsage};
-  }
-  runtime::ConsoleOptions console_options;
-  console_options.tty = ::isatty(STDERR_FILENO) != 0;
-  console_options.assume_yes = o.yes;
-  runtime::TerminalConsole console(console_options);
-  Status s = c.Run(&console, StopSignals::requested(), StopSignals::signal_number());
-  if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitBadInput};
+  RefusePromptsWithoutATerminal(c, o.yes);  // before anything moves
+  RunOnTheTerminal(&c, o.yes);
   const runtime::CampaignSummary& sum = c.summary();
   std::printf("session %s: %s, %s; %.1f s on the rig clock, %.1f s wall -> %s\n",
               c.plan().name.c_str(), sum.status.c_str(), sum.message.c_str(), sum.rig_time_s,

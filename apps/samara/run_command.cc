@@ -7,12 +7,12 @@
 // --until-se stops the campaign once the live fit reaches its targets
 // (run_until_se.h).
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <optional>
 #include <string>
 
+#include "apps/samara/campaign_console.h"
 #include "apps/samara/command_io.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
@@ -20,7 +20,6 @@
 #include "apps/samara/run_until_se.h"
 #include "apps/samara/stop_signals.h"
 #include "drivers/runtime/backend_registry.h"
-#include "drivers/runtime/campaign_console.h"
 #include "drivers/runtime/campaign_runner.h"
 #include "lib/campaign/plan.h"
 #include "lib/replay/pipeline.h"
@@ -100,32 +99,16 @@ void RunCampaign(const RunOptions& o) {
     until_se = std::make_unique<CampaignUntilSe>(std::move(targets), o.out_dir, &c, stderr);
 
   // Nobody can answer a prompt without a terminal: refuse before anything moves.
-  std::vector<runtime::CampaignRunner::Pending> pending = c.PendingRuns();
-  int prompts = 0;
-  for (const auto& p : pending) prompts += p.prompt.empty() ? 0 : 1;
-  if (prompts > 0 && !o.yes && !::isatty(STDIN_FILENO)) {
-    for (const auto& p : pending) {
-      if (!p.prompt.empty())
-        std::fprintf(stderr, "  run %d %s: %s\n", p.run->index + 1, p.run->config.c_str(),
-                     p.prompt.c_str());
-    }
-    throw CommandError{
-        fmt::format(
-            "the plan asks the operator {} time{} (listed above) and stdin is not a terminal; "
-            "answer them with --yes (unattended or simulated runs); nothing was moved",
-            prompts, prompts == 1 ? "" : "s"),
-        kExitUsage};
+  RefusePromptsWithoutATerminal(c, o.yes);
+  try {
+    RunOnTheTerminal(&c, o.yes, [&dash](runtime::CampaignConsole* terminal) {
+      return dash ? dash->Forwarding(terminal) : nullptr;
+    });
+  } catch (...) {
+    if (dash) dash->Stop();
+    throw;
   }
-  runtime::ConsoleOptions console_options;
-  console_options.tty = ::isatty(STDERR_FILENO) != 0;
-  console_options.assume_yes = o.yes;
-  runtime::TerminalConsole terminal(console_options);
-  std::unique_ptr<runtime::CampaignConsole> forwarding;
-  if (dash) forwarding = dash->Forwarding(&terminal);
-  Status s = c.Run(forwarding ? forwarding.get() : &terminal, StopSignals::requested(),
-                   StopSignals::signal_number());
   if (dash) dash->Stop();  // the page stops with the campaign
-  if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitBadInput};
 
   const runtime::CampaignSummary& sum = c.summary();
   uint64_t messages = 0, lost = 0;

@@ -301,9 +301,6 @@ TEST_F(HilCli, RefusesPlansThatAreNoHilSession) {
   EXPECT_NE(t3.find("c.toml:4:11: hil.mass_kg"), std::string::npos) << t3;
   // Over the rig's limits, before anything moves.
   std::string fast = ShortHilPlan(0.034);
-  fast.replace(fast.find("[18.8]"), 6, "[40.0]");
-  fast += "[hil]\n";
-  fast = ShortHilPlan(0.034);
   fast.replace(fast.find("rates_rad_per_s = [18.8]"), 24, "rates_rad_per_s = [30.0]");
   auto [c4, t4] = RunSamara({"hil", Write("d.toml", fast), "--rig", rig, "--out", Path("o4"),
                              "--time-scale", "0", "--yes"},
@@ -315,6 +312,8 @@ TEST_F(HilCli, RefusesPlansThatAreNoHilSession) {
                              Path("o5"), "--time-scale", "0"},
                             Path("s5.txt"));
   EXPECT_EQ(c5, 2) << t5;
+  EXPECT_NE(t5.find("asks the operator 1 time (listed above)"), std::string::npos) << t5;
+  EXPECT_NE(t5.find("run 1 "), std::string::npos) << t5;  // the prompt itself, listed
   EXPECT_FALSE(fs::exists(Path("o5") + "/001_hover.lcm"));
 }
 
