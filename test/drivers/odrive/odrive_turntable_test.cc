@@ -236,8 +236,14 @@ TEST_F(OdriveTurntableTest, PersistentFaultsFlagNoFeedbackAndNeverReadZero) {
     EXPECT_EQ(after.samples, before.samples);
     EXPECT_GE(after.malformed + after.timeouts, before.malformed + before.timeouts + 2);
     emulator_->ClearFaults();
-    s = driver_->ReadState();
-    ASSERT_TRUE(s.ok());
+    // Feedback returns once the fault clears: within a few reads, as a
+    // reply may miss the tests' 50 ms timeout on a loaded host.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    do {
+      ASSERT_TRUE(driver_->CommandRate(0.5).ok());
+      s = driver_->ReadState();
+      ASSERT_TRUE(s.ok());
+    } while (s->fault_flags != kTurntableFaultNone && std::chrono::steady_clock::now() < until);
     EXPECT_EQ(s->fault_flags, kTurntableFaultNone);
     EXPECT_TRUE(std::isfinite(s->rate_rad_per_s));
   }

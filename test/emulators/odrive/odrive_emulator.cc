@@ -146,12 +146,19 @@ void OdriveEmulator::Advance(Clock::time_point now) {
 void OdriveEmulator::Serve(std::stop_token stop) {
   io::FdStream& master = pty_.master();
   master.set_max_line_bytes(drivers::odrive::kOdriveV3.max_line_length);
+  // When this thread last ran: a line read now may have waited since then
+  // (this thread stalled on a loaded host, not the host late), so the
+  // device's time is advanced only that far before the line is handled —
+  // else a feed that came in time would find the watchdog expired.
+  Clock::time_point ran = Clock::now();
   while (!stop.stop_requested()) {
     Result<std::string> line = master.ReadLine(std::chrono::milliseconds(5));
     {
       std::lock_guard lock(mutex_);
-      Advance(Clock::now());
+      const Clock::time_point now = Clock::now();
+      Advance(line.ok() ? std::min(now, std::max(ran, last_advance_)) : now);
     }
+    ran = Clock::now();
     if (!line.ok()) {
       if (line.status().code() == StatusCode::kUnavailable) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));

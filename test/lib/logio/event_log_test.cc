@@ -316,27 +316,31 @@ TEST_F(EventLogTest, ReadsWhatLcmLoggerWrote) {
   }
   ASSERT_GT(fs::file_size(log, ec), 0u) << "lcm-logger did not start";
   auto events = SampleEvents(200);
-  for (size_t i = 0; i < events.size(); ++i) {
-    std::vector<uint8_t> data = events[i].data;
-    data.insert(data.begin(), static_cast<uint8_t>(i));  // an id, as the payload may be empty
-    ASSERT_EQ(lcm_publish(lcm, events[i].channel.c_str(), data.data(), static_cast<unsigned>(data.size())), 0);
-    // Paced: lcm-logger's 30-message LCM queue drops silently when its
-    // thread stalls, which a busy CI machine makes likely at full speed.
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
   // lcm-logger flushes only when it writes an event past its flush
-  // interval, so probes go on until the file holds all 200 events: the
-  // test stops the logger on that condition, not after a guessed delay.
+  // interval, so probes go on until the file holds what was sent.
   auto on_disk = [&] {
     size_t n = 0;
     for (const LogEvent& e : ReadEvents(log)) n += e.channel != "PROBE";
     return n;
   };
-  deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (on_disk() < events.size() && std::chrono::steady_clock::now() < deadline) {
-    lcm_publish(lcm, "PROBE", &probe, 1);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto wait_on_disk = [&](size_t n) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (on_disk() < n && std::chrono::steady_clock::now() < until) {
+      lcm_publish(lcm, "PROBE", &probe, 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  // In batches of 10, each on disk before the next: lcm-logger's LCM queue
+  // holds 30 messages and drops silently when its thread stalls, which a
+  // loaded CI machine makes likely (15 of 200 lost with 2 ms pacing).
+  constexpr size_t kBatch = 10;
+  for (size_t i = 0; i < events.size(); ++i) {
+    std::vector<uint8_t> data = events[i].data;
+    data.insert(data.begin(), static_cast<uint8_t>(i));  // an id, as the payload may be empty
+    ASSERT_EQ(lcm_publish(lcm, events[i].channel.c_str(), data.data(), static_cast<unsigned>(data.size())), 0);
+    if ((i + 1) % kBatch == 0) wait_on_disk(i + 1);
   }
+  wait_on_disk(events.size());
   logger.SignalGroup(SIGINT);
   logger.Wait();
   ReadStats stats;
