@@ -9,8 +9,8 @@ target_compile_definitions(samara PRIVATE SAMARA_VERSION_STRING="${PROJECT_VERSI
 target_precompile_headers(samara PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <toml++/toml.h> <fmt/format.h>)
 
 # Identification and forward models.
-target_sources(samara PRIVATE sysid_commands.cc fit_json.cc model_commands.cc sysid_cli_support.cc sysid_inputs.cc json_output.cc)
-target_link_libraries(samara PRIVATE samara::sysid samara::models)
+target_sources(samara PRIVATE sysid_commands.cc fit_json.cc model_commands.cc sysid_cli_support.cc command_spec.cc json_output.cc)
+target_link_libraries(samara PRIVATE samara::inputs samara::sysid samara::models)
 # Instruments.
 target_sources(samara PRIVATE cal_command.cc)
 target_link_libraries(samara PRIVATE samara::ati_calibration)

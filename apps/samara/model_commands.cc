@@ -10,13 +10,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "apps/samara/command_io.h"
+#include "apps/samara/command_spec.h"
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
-#include "apps/samara/json_output.h"
 #include "apps/samara/sysid_cli_support.h"
-#include "apps/samara/sysid_inputs.h"
-#include "lib/common/csv_reader.h"
+#include "lib/inputs/model_files.h"
+#include "lib/inputs/wing_geometry.h"
 #include "lib/models/dc_motor.h"
 #include "lib/models/lift_drag.h"
 #include "lib/models/propeller.h"
@@ -26,6 +25,7 @@ namespace samara::cli {
 namespace {
 
 using nlohmann::json;
+namespace ranges = inputs::ranges;
 
 // ---------------------------------------------------------------- wing
 
@@ -61,8 +61,7 @@ models::LiftDragCoefficients<double> LiftDragOrThrow(const ModelWingOptions& opt
                        "coefficients; give one of them",
                        kExitUsage};
   }
-  const LiftDragModelFile file = ValueOrThrow(
-      LiftDragModelFromJson(ValueOrThrow(ReadJsonObject(options.lift_drag)), options.lift_drag));
+  const inputs::LiftDragModelFile file = ValueOrThrow(inputs::LoadLiftDragModel(options.lift_drag));
   if (!file.identified) {
     throw CommandError{fmt::format("{}: the lift/drag fit did not identify (converged: false); "
                                    "its coefficients are not a model",
@@ -73,15 +72,11 @@ models::LiftDragCoefficients<double> LiftDragOrThrow(const ModelWingOptions& opt
 }
 
 void RunModelWing(const ModelWingOptions& options) {
-  const CsvTable table = ReadCsvOrThrow(options.geometry);
-  const std::vector<LoadedWing> wings = ValueOrThrow(LoadWingGeometries(table));
-  const LoadedWing* wing = nullptr;
-  for (const LoadedWing& w : wings) {
-    if (w.geometry.name() == options.wing) wing = &w;
-  }
+  const inputs::WingGeometryTable wings = ValueOrThrow(inputs::LoadWingGeometry(options.geometry));
+  const inputs::LoadedWing* wing = wings.Find(options.wing);
   if (wing == nullptr) {
     throw CommandError{fmt::format("{}: no wing '{}' (found: {})", options.geometry, options.wing,
-                                   WingNames(wings))};
+                                   wings.Names())};
   }
   const models::RevolvingWingModel model =
       ValueOrThrow(models::RevolvingWingModel::Create(wing->geometry));
@@ -172,35 +167,31 @@ void RunModelWing(const ModelWingOptions& options) {
 }
 
 void SetupModelWing(CLI::App& model) {
-  auto options = std::make_shared<ModelWingOptions>();
-  CLI::App* cmd = model.add_subcommand(
-      "wing", "C_T, C_Q and the alpha(r) profile of a wing pair for given lift/drag coefficients");
-  cmd->add_option("--geometry", options->geometry, "CSV with wing,r,chord (m), root to tip")
-      ->required();
-  cmd->add_option("--wing", options->wing, "which wing of the geometry file")->required();
-  cmd->add_option("--beta-deg", options->beta_deg, "pitch angle, degrees")
+  auto o = std::make_shared<ModelWingOptions>();
+  CommandSpec cmd(model, "wing",
+                  "C_T, C_Q and the alpha(r) profile of a wing pair for given lift/drag "
+                  "coefficients");
+  cmd.Input("--geometry", &o->geometry, "CSV with wing,r,chord (m), root to tip");
+  cmd.app()->add_option("--wing", o->wing, "which wing of the geometry file")->required();
+  cmd.app()
+      ->add_option("--beta-deg", o->beta_deg, "pitch angle, degrees")
       ->required()
       ->check(OpenInterval(-90.0, 90.0));
-  cmd->add_option("--lift-drag", options->lift_drag,
-                  "the JSON `samara sysid wing --json` wrote: its coefficients, and the range of "
-                  "pitch and angle of attack they were fitted to (checked)");
-  cmd->add_option("--cl0", options->C_L0, "C_L0 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
-  cmd->add_option("--cl1", options->C_L1, "C_L1 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
-  cmd->add_option("--cd0", options->C_D0, "C_D0 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
-  cmd->add_option("--cd1", options->C_D1, "C_D1 (without --lift-drag)")->check(PlausibleNumber(ranges::kLiftDrag));
-  cmd->add_flag("--extrapolate", options->extrapolate,
-                "compute even far outside the data --lift-drag was fitted to (README, "
-                "\"Extrapolation\")");
-  cmd->add_option("--rho", options->rho, "air density, kg/m³")
-      ->check(PositiveFiniteNumber())
-      ->check(PlausibleNumber(ranges::kAirDensity))
-      ->capture_default_str();
-  cmd->add_option("--omega", options->omega,
-                  "also give thrust and torque at this revolving speed, rad/s")
-      ->check(PositiveFiniteNumber())
-      ->check(PlausibleNumber(ranges::kOmega));
-  cmd->add_option("--json", options->json, "write the results as JSON");
-  DeclareFiles(cmd, {"--geometry", "--lift-drag"}, {"--json"}).Run([options] { RunModelWing(*options); });
+  cmd.OptionalInput("--lift-drag", &o->lift_drag,
+                    "the JSON `samara sysid wing --json` wrote: its coefficients, and the range "
+                    "of pitch and angle of attack they were fitted to (checked)");
+  cmd.Quantity("--cl0", &o->C_L0, "C_L0 (without --lift-drag)", Sign::kAny, ranges::kLiftDrag);
+  cmd.Quantity("--cl1", &o->C_L1, "C_L1 (without --lift-drag)", Sign::kAny, ranges::kLiftDrag);
+  cmd.Quantity("--cd0", &o->C_D0, "C_D0 (without --lift-drag)", Sign::kAny, ranges::kLiftDrag);
+  cmd.Quantity("--cd1", &o->C_D1, "C_D1 (without --lift-drag)", Sign::kAny, ranges::kLiftDrag);
+  cmd.app()->add_flag("--extrapolate", o->extrapolate,
+                      "compute even far outside the data --lift-drag was fitted to (README, "
+                      "\"Extrapolation\")");
+  cmd.AirDensity(&o->rho);
+  cmd.Quantity("--omega", &o->omega, "also give thrust and torque at this revolving speed, rad/s",
+               Sign::kPositive, ranges::kOmega);
+  cmd.Json(&o->json);
+  cmd.Run([o] { RunModelWing(*o); });
 }
 
 // ---------------------------------------------------------------- prop
@@ -215,12 +206,8 @@ struct ModelPropOptions {
 };
 
 void RunModelProp(const ModelPropOptions& options) {
-  PropellerModelFile file =
-      ValueOrThrow(PropellerModelFromJson(ValueOrThrow(ReadJsonObject(options.prop)), options.prop));
-  if (!options.motor.empty()) {
-    file.motor =
-        ValueOrThrow(MotorFromJson(ValueOrThrow(ReadJsonObject(options.motor)), options.motor));
-  }
+  inputs::PropellerModelFile file = ValueOrThrow(inputs::LoadPropellerModel(options.prop));
+  if (!options.motor.empty()) file.motor = ValueOrThrow(inputs::LoadMotorModel(options.motor));
   if (!file.motor) {
     throw CommandError{fmt::format(
         "{}: missing key 'k_m' (the propeller was fitted without a motor; pass --motor "
@@ -273,26 +260,22 @@ void RunModelProp(const ModelPropOptions& options) {
 }
 
 void SetupModelProp(CLI::App& model) {
-  auto options = std::make_shared<ModelPropOptions>();
-  CLI::App* cmd = model.add_subcommand(
-      "prop", "steady state of the motor-driven propeller: thrust, omega, current, power");
-  cmd->add_option("--prop", options->prop, "propeller JSON written by `samara sysid prop --json`")
+  auto o = std::make_shared<ModelPropOptions>();
+  CommandSpec cmd(model, "prop",
+                  "steady state of the motor-driven propeller: thrust, omega, current, power");
+  cmd.Input("--prop", &o->prop, "propeller JSON written by `samara sysid prop --json`");
+  cmd.OptionalInput("--motor", &o->motor,
+                    "motor JSON (`samara sysid motor --json`); overrides k_m, R_m of --prop");
+  cmd.Quantity("--u-m", &o->u_m, "supply voltage, V", Sign::kPositive, ranges::kVoltage)
       ->required();
-  cmd->add_option("--motor", options->motor,
-                  "motor JSON (`samara sysid motor --json`); overrides k_m, R_m of --prop");
-  cmd->add_option("--u-m", options->u_m, "supply voltage, V")
-      ->required()
-      ->check(PositiveFiniteNumber())
-      ->check(PlausibleNumber(ranges::kVoltage));
-  cmd->add_option("--v-s", options->v_s, "axial free-stream speed, m/s")
-      ->required()
-      ->check(NonNegativeFiniteNumber())
-      ->check(PlausibleNumber(ranges::kFreeStream));
-  cmd->add_flag("--extrapolate", options->extrapolate,
-                "compute even far outside the data the propeller was fitted to (README, "
-                "\"Extrapolation\")");
-  cmd->add_option("--json", options->json, "write the results as JSON");
-  DeclareFiles(cmd, {"--prop", "--motor"}, {"--json"}).Run([options] { RunModelProp(*options); });
+  cmd.Quantity("--v-s", &o->v_s, "axial free-stream speed, m/s", Sign::kNonNegative,
+               ranges::kFreeStream)
+      ->required();
+  cmd.app()->add_flag("--extrapolate", o->extrapolate,
+                      "compute even far outside the data the propeller was fitted to (README, "
+                      "\"Extrapolation\")");
+  cmd.Json(&o->json);
+  cmd.Run([o] { RunModelProp(*o); });
 }
 
 }  // namespace

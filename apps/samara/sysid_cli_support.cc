@@ -4,17 +4,17 @@
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
-#include <utility>
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "apps/samara/command_io.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/json_output.h"
+#include "lib/common/csv_reader.h"
 
 namespace samara::cli {
 namespace {
@@ -183,13 +183,13 @@ CLI::Validator OpenInterval(double lo, double hi) {
       fmt::format("({}, {})", lo, hi));
 }
 
-CLI::Validator PlausibleNumber(const PlausibleRange& range) {
+CLI::Validator PlausibleNumber(const inputs::PlausibleRange& range) {
   return CLI::Validator(
       [range](std::string& text) -> std::string {
         double value = 0.0;
         if (!ParseFlagNumber(text, &value)) return "'" + text + "' is not a number";
         if (!std::isfinite(value)) return "'" + text + "' is not a finite number";
-        if (value < range.min || value > range.max) return OutsideRangeText(value, range);
+        if (value < range.min || value > range.max) return inputs::OutsideRangeText(value, range);
         return {};
       },
       fmt::format("[{:g}, {:g}] {}", range.min, range.max, range.unit));
@@ -202,20 +202,6 @@ void ThrowIfError(const Status& status) {
 Status WithSource(const Status& status, const std::string& source) {
   if (status.ok()) return status;
   return Status(status.code(), fmt::format("{}: {}", source, status.message()));
-}
-
-CsvTable ReadCsvOrThrow(const std::string& path) { return ValueOrThrow(CsvTable::ReadFile(path)); }
-
-std::vector<double> ColumnOrThrow(const CsvTable& table, const char* name, ColumnCheck checks) {
-  return ValueOrThrow(table.RequireColumn(name, checks));
-}
-
-void RequireRowsOrThrow(const CsvTable& table, std::size_t min_rows, const char* fit) {
-  if (table.num_rows() < min_rows) {
-    throw CommandError{fmt::format("{}: {} data row{}; {} needs at least {}", table.source(),
-                                   table.num_rows(), table.num_rows() == 1 ? "" : "s", fit,
-                                   min_rows)};
-  }
 }
 
 void WriteJsonOrThrow(const std::string& path, const nlohmann::json& value) {

@@ -12,9 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/samara/commands.h"
-#include "apps/samara/sysid_inputs.h"
-#include "lib/common/csv_reader.h"
 #include "lib/common/status.h"
+#include "lib/inputs/ranges.h"
 #include "lib/sysid/fit_types.h"
 
 #include <Eigen/Core>
@@ -28,8 +27,8 @@ CLI::Validator PositiveFiniteNumber();
 CLI::Validator NonNegativeFiniteNumber();
 /// Finite and strictly between lo and hi.
 CLI::Validator OpenInterval(double lo, double hi);
-/// Within a PlausibleRange of sysid_inputs.h (README, "Input ranges").
-CLI::Validator PlausibleNumber(const PlausibleRange& range);
+/// Within a PlausibleRange of lib/inputs/ranges.h (README, "Input ranges").
+CLI::Validator PlausibleNumber(const inputs::PlausibleRange& range);
 
 /// Throws CommandError{status.message()} when status is not OK.
 void ThrowIfError(const Status& status);
@@ -42,13 +41,6 @@ T ValueOrThrow(Result<T> result) {
 
 /// Prefixes a library error with its input's name ("M.csv: too few ...").
 Status WithSource(const Status& status, const std::string& source);
-
-/// The table in `path`, or a CommandError naming what is wrong with it.
-CsvTable ReadCsvOrThrow(const std::string& path);
-/// A checked numeric column, or a CommandError.
-std::vector<double> ColumnOrThrow(const CsvTable& table, const char* name, ColumnCheck checks);
-/// Fails with "P.csv: 2 data rows; FIT needs at least N" when too short.
-void RequireRowsOrThrow(const CsvTable& table, std::size_t min_rows, const char* fit);
 
 /// Writes `value` to `path` (atomically) when path is not empty.
 void WriteJsonOrThrow(const std::string& path, const nlohmann::json& value);

@@ -1,6 +1,7 @@
 add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(sysid)
+add_subdirectory(inputs)
 add_subdirectory(design)
 add_subdirectory(report)
 add_subdirectory(reduction)

@@ -2,7 +2,7 @@
 // (`sysid prop --motor`) and prop.json (`model prop --prop`). Any bytes
 // must give the values or a Status naming the file, never a crash; values
 // that load must satisfy the loaders' checks and plausible ranges
-// (apps/samara/sysid_inputs.h): nothing like 1e308 gets through.
+// (lib/inputs): nothing like 1e308 gets through.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -10,20 +10,21 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "apps/samara/json_output.h"
-#include "apps/samara/sysid_inputs.h"
+#include "lib/inputs/json_file.h"
+#include "lib/inputs/model_files.h"
+#include "lib/inputs/ranges.h"
 #include "test/fuzz/fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto object = samara::cli::ParseJsonObject(text, "fuzz.json");
+  auto object = samara::inputs::ParseJsonObject(text, "fuzz.json");
   if (!object.ok()) {
     FUZZ_CHECK(object.status().message().rfind("fuzz.json: ", 0) == 0);
     return 0;
   }
   FUZZ_CHECK(object->is_object());
-  auto motor = samara::cli::MotorFromJson(*object, "fuzz.json");
-  namespace ranges = samara::cli::ranges;
+  auto motor = samara::inputs::MotorFromJson(*object, "fuzz.json");
+  namespace ranges = samara::inputs::ranges;
   if (motor.ok()) {
     FUZZ_CHECK(std::isfinite(motor->k_m_V_s_per_rad) && motor->k_m_V_s_per_rad > 0.0);
     FUZZ_CHECK(std::isfinite(motor->R_m_ohm) && motor->R_m_ohm > 0.0);
@@ -32,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } else {
     FUZZ_CHECK(motor.status().message().rfind("fuzz.json: ", 0) == 0);
   }
-  auto prop = samara::cli::PropellerModelFromJson(*object, "fuzz.json");
+  auto prop = samara::inputs::PropellerModelFromJson(*object, "fuzz.json");
   if (prop.ok()) {
     FUZZ_CHECK(prop->spec.radius_m > 0.0 && std::isfinite(prop->spec.radius_m));
     FUZZ_CHECK(prop->coefficients.kappa_p >= 0.0 && std::isfinite(prop->coefficients.c1));
@@ -44,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } else {
     FUZZ_CHECK(prop.status().message().rfind("fuzz.json: ", 0) == 0);
   }
-  auto lift_drag = samara::cli::LiftDragModelFromJson(*object, "fuzz.json");
+  auto lift_drag = samara::inputs::LiftDragModelFromJson(*object, "fuzz.json");
   if (lift_drag.ok()) {
     for (double v : {lift_drag->coefficients.C_L0, lift_drag->coefficients.C_L1,
                      lift_drag->coefficients.C_D0, lift_drag->coefficients.C_D1}) {

@@ -1,20 +1,22 @@
 // libFuzzer harness for the identification inputs (issue 8 §2): any bytes
-// read as the CSV of `sysid motor`, `sysid tare`, `sysid ctcq` and a wing
-// geometry, with the CLI's column checks and plausible ranges
-// (apps/samara/sysid_inputs.h). Invariants: a value outside its range is
-// refused naming file:line and the column; and whatever passes the checks,
-// a fit never yields a non-finite estimate, standard error or RMSE while
-// it says it identified, nor a non-finite C_T, C_Q from a geometry.
+// read as the CSV of `sysid motor`, `sysid tare`, `sysid ctcq`, `sysid
+// wing --coeffs`, `sysid prop` and a wing geometry, through the loaders
+// the CLI uses (lib/inputs). Invariants: a refusal names the file (and,
+// for a value outside its range, the line and the column); whatever loads
+// is within its plausible range; and a fit of what loads never yields a
+// non-finite estimate, standard error or RMSE while it says it identified,
+// nor a non-finite C_T, C_Q from a geometry.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "apps/samara/sysid_inputs.h"
 #include "lib/common/csv_reader.h"
+#include "lib/inputs/bench_points.h"
+#include "lib/inputs/ranges.h"
+#include "lib/inputs/wing_geometry.h"
 #include "lib/models/revolving_wing.h"
 #include "lib/sysid/motor_fit.h"
 #include "lib/sysid/platform_drag_fit.h"
@@ -23,38 +25,44 @@
 
 namespace {
 
-using samara::ColumnCheck;
 using samara::CsvTable;
-namespace ranges = samara::cli::ranges;
+namespace inputs = samara::inputs;
+namespace ranges = samara::inputs::ranges;
 
-// The column as the CLI reads it, or nullopt when it refuses it; a refusal
-// for range names the file, the line and the column.
-std::optional<std::vector<double>> Column(const CsvTable& table, const char* name,
-                                          ColumnCheck checks,
-                                          const samara::cli::PlausibleRange& range) {
-  auto values = table.RequireColumn(name, checks);
-  if (!values.ok()) return std::nullopt;
-  const samara::Status in_range = samara::cli::CheckRange(table, name, *values, range);
-  if (!in_range.ok()) {
-    FUZZ_CHECK(in_range.message().rfind("fuzz.csv:", 0) == 0);
-    FUZZ_CHECK(in_range.message().find(std::string("column '") + name + "'") != std::string::npos);
-    FUZZ_CHECK(in_range.message().find("outside the plausible range") != std::string::npos);
-    return std::nullopt;
+// True when `result` loaded; a refusal names the file, and a range refusal
+// the line and the column too.
+template <typename T>
+bool Loaded(const samara::Result<T>& result) {
+  if (result.ok()) return true;
+  const std::string& message = result.status().message();
+  FUZZ_CHECK(message.rfind("fuzz.csv", 0) == 0);
+  if (message.find("outside the plausible range") != std::string::npos) {
+    FUZZ_CHECK(message.rfind("fuzz.csv:", 0) == 0);
+    FUZZ_CHECK(message.find(": column '") != std::string::npos);
   }
-  for (double v : *values) FUZZ_CHECK(std::isfinite(v) && v >= range.min && v <= range.max);
-  return std::move(values).value();
+  return false;
+}
+
+bool In(double v, const inputs::PlausibleRange& range) {
+  return std::isfinite(v) && v >= range.min && v <= range.max;
 }
 
 bool Finite(const samara::sysid::Estimate& e) { return std::isfinite(e.value) && std::isfinite(e.se); }
 
+void Lines(const CsvTable& table, const std::vector<int>& lines, std::size_t n) {
+  FUZZ_CHECK(lines.size() == n);
+  for (std::size_t k = 0; k < lines.size(); ++k) FUZZ_CHECK(lines[k] == table.line(k));
+}
+
 void Motor(const CsvTable& table) {
-  const auto u = Column(table, "u_m", ColumnCheck::kFinite, ranges::kVoltage);
-  const auto i = Column(table, "current", ColumnCheck::kFinite, ranges::kCurrent);
-  const auto w = Column(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
-  if (!u || !i || !w) return;
-  std::vector<samara::sysid::MotorPoint> points;
-  for (std::size_t k = 0; k < u->size(); ++k) points.push_back({(*u)[k], (*i)[k], (*w)[k]});
-  const auto fit = samara::sysid::FitMotorConstants(points);
+  const auto data = inputs::LoadMotorPoints(table);
+  if (!Loaded(data)) return;
+  Lines(table, data->lines, data->points.size());
+  for (const auto& p : data->points) {
+    FUZZ_CHECK(In(p.u_m_V, ranges::kVoltage) && In(p.current_A, ranges::kCurrent));
+    FUZZ_CHECK(In(p.omega_rad_per_s, ranges::kOmega));
+  }
+  const auto fit = samara::sysid::FitMotorConstants(data->points);
   if (!fit.ok()) {
     FUZZ_CHECK(!fit.status().message().empty());
     return;
@@ -67,37 +75,62 @@ void Motor(const CsvTable& table) {
 }
 
 void Tare(const CsvTable& table) {
-  const auto w = Column(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
-  const auto q = Column(table, "torque", ColumnCheck::kFinite, ranges::kTorque);
-  if (!w || !q) return;
-  std::vector<samara::sysid::TarePoint> points;
-  for (std::size_t k = 0; k < w->size(); ++k) points.push_back({(*w)[k], (*q)[k]});
-  const auto fit = samara::sysid::FitPlatformDrag(points);
+  const auto data = inputs::LoadTarePoints(table);
+  if (!Loaded(data)) return;
+  Lines(table, data->lines, data->points.size());
+  const auto fit = samara::sysid::FitPlatformDrag(data->points);
   if (!fit.ok() || !fit->identification.identified()) return;
   FUZZ_CHECK(Finite(fit->k_d) && std::isfinite(fit->torque.rmse));
 }
 
 void Ctcq(const CsvTable& table) {
-  const auto w = Column(table, "omega", ColumnCheck::kNonNegative, ranges::kOmega);
-  const auto t = Column(table, "thrust", ColumnCheck::kFinite, ranges::kThrust);
-  const auto q = Column(table, "torque", ColumnCheck::kFinite, ranges::kTorque);
-  if (!w || !t || !q) return;
-  std::vector<samara::sysid::ThrustTorquePoint> points;
-  for (std::size_t k = 0; k < w->size(); ++k) points.push_back({(*w)[k], (*t)[k], (*q)[k]});
-  const auto fit = samara::sysid::FitThrustTorqueCoefficients(points);
-  if (!fit.ok() || !fit->identification.identified()) return;
-  FUZZ_CHECK(Finite(fit->C_T) && Finite(fit->C_Q));
+  const auto data = inputs::LoadCtcqPoints(table);
+  if (!Loaded(data)) return;
+  std::size_t rows = 0;
+  for (const auto& c : data->configs) {
+    FUZZ_CHECK(c.points.size() >= 2 && c.points.size() == c.lines.size());
+    FUZZ_CHECK(std::abs(c.beta_deg) < 90.0);
+    rows += c.points.size();
+    const auto fit = samara::sysid::FitThrustTorqueCoefficients(c.points);
+    if (!fit.ok() || !fit->identification.identified()) continue;
+    FUZZ_CHECK(Finite(fit->C_T) && Finite(fit->C_Q));
+  }
+  FUZZ_CHECK(rows == table.num_rows());
+}
+
+void Coefficients(const CsvTable& table) {
+  const auto data = inputs::LoadCoefficients(table);
+  if (!Loaded(data)) return;
+  FUZZ_CHECK(data->rows.size() == table.num_rows() && data->rows.size() >= 3);
+  for (const auto& r : data->rows) {
+    FUZZ_CHECK(In(r.C_T, ranges::kThrustCoefficient) && In(r.C_Q, ranges::kTorqueCoefficient));
+    FUZZ_CHECK(r.C_T_se.has_value() == r.C_Q_se.has_value());
+  }
+}
+
+void Propeller(const CsvTable& table) {
+  const auto free = inputs::LoadPropellerPoints(table);
+  if (Loaded(free)) {
+    for (const auto& p : free->points) {
+      FUZZ_CHECK(In(p.omega_rad_per_s, ranges::kOmega) && p.omega_rad_per_s > 0.0);
+      FUZZ_CHECK(In(p.v_s_m_per_s, ranges::kFreeStream) && In(p.thrust_N, ranges::kThrust));
+    }
+  }
+  const auto driven = inputs::LoadMotorPropellerPoints(table);
+  if (Loaded(driven)) {
+    for (const auto& p : driven->points) {
+      FUZZ_CHECK(In(p.u_m_V, ranges::kVoltage) && p.u_m_V > 0.0);
+      FUZZ_CHECK(!p.omega_rad_per_s || In(*p.omega_rad_per_s, ranges::kOmega));
+    }
+  }
 }
 
 void Geometry(const CsvTable& table) {
-  const auto wings = samara::cli::LoadWingGeometries(table);
-  if (!wings.ok()) {
-    FUZZ_CHECK(wings.status().message().rfind("fuzz.csv", 0) == 0);
-    return;
-  }
+  const auto wings = inputs::LoadWingGeometry(table);
+  if (!Loaded(wings)) return;
   // A few wings only: the node-count search costs per planform.
-  for (std::size_t k = 0; k < wings->size() && k < 2; ++k) {
-    const auto model = samara::models::RevolvingWingModel::Create((*wings)[k].geometry, 4);
+  for (std::size_t k = 0; k < wings->wings.size() && k < 2; ++k) {
+    const auto model = samara::models::RevolvingWingModel::Create(wings->wings[k].geometry, 4);
     FUZZ_CHECK(model.ok());
     const auto c = model->Coefficients<double>({0.1, 1.7, 0.0437, 1.106}, 0.35);
     FUZZ_CHECK(std::isfinite(c.C_T) && std::isfinite(c.C_Q));
@@ -114,6 +147,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Motor(*table);
   Tare(*table);
   Ctcq(*table);
+  Coefficients(*table);
+  Propeller(*table);
   Geometry(*table);
   return 0;
 }
