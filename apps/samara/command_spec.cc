@@ -6,8 +6,7 @@
 
 namespace samara::cli {
 
-CommandSpec::CommandSpec(CLI::App& parent, const std::string& name,
-                         const std::string& description)
+CommandSpec::CommandSpec(CLI::App& parent, const std::string& name, const std::string& description)
     : cmd_(parent.add_subcommand(name, description)) {}
 
 CLI::Option* CommandSpec::Input(const std::string& flag, std::string* path,

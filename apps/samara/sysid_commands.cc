@@ -124,10 +124,10 @@ void RunCtcq(const CtcqOptions& options) {
   fmt::print("samara sysid ctcq: {} ({}, {})\n", options.points, Counted(data.num_rows, "point"),
              Counted(data.configs.size(), "configuration"));
   fmt::print("method: {} (T = C_T Omega^2, Q = C_Q Omega^2)\n", method);
-  fmt::print("{}", FormatTextTable({"config", "wing", "beta_deg", "n", "C_T (N·s²)", "SE",
-                                    "C_Q (N·m·s²)", "SE", "RMSE T (N)", "RMSE Q (N·m)"},
-                                   rows,
-                                   {false, false, true, true, true, true, true, true, true, true}));
+  fmt::print("{}",
+             FormatTextTable({"config", "wing", "beta_deg", "n", "C_T (N·s²)", "SE", "C_Q (N·m·s²)",
+                              "SE", "RMSE T (N)", "RMSE Q (N·m)"},
+                             rows, {false, false, true, true, true, true, true, true, true, true}));
   if (out["outliers"].empty()) {
     fmt::print("  outliers (|residual| > 3 SD): none\n");
   } else {
@@ -146,7 +146,8 @@ void RunCtcq(const CtcqOptions& options) {
 
 void SetupCtcq(CLI::App& sysid) {
   auto o = std::make_shared<CtcqOptions>();
-  CommandSpec cmd(sysid, "ctcq", "thrust and torque coefficients C_T, C_Q of each wing configuration");
+  CommandSpec cmd(sysid, "ctcq",
+                  "thrust and torque coefficients C_T, C_Q of each wing configuration");
   cmd.Input("--points", &o->points,
             "CSV of averaged points: config,wing,beta_deg,omega,thrust,torque (rad/s, N, N·m)");
   cmd.Output("--out", &o->out,
@@ -193,8 +194,8 @@ void RunWing(const WingOptions& options) {
   const models::LiftDragSummary peaks = models::SummarizeLiftDrag(fit.coefficients());
 
   fmt::print("samara sysid wing: {} ({}, {} in {}), rho = {} kg/m³\n", options.coeffs,
-             Counted(fit.n, "configuration"), Counted(wings.wings.size(), "wing"),
-             options.geometry, fit.rho_kg_per_m3);
+             Counted(fit.n, "configuration"), Counted(wings.wings.size(), "wing"), options.geometry,
+             fit.rho_kg_per_m3);
   fmt::print("method: {}\n", fit.method);
   fmt::print("{}", FormatParameterTable({{"C_L0", fit.C_L0.value, fit.C_L0.se, "-"},
                                          {"C_L1", fit.C_L1.value, fit.C_L1.se, "-"},
@@ -231,8 +232,7 @@ void RunWing(const WingOptions& options) {
     for (int i : fit.outlier_configs) {
       const sysid::ConfigurationPrediction& p = fit.configs.at(i);
       fmt::print("    {}:{}  config {}  C_T residual {:+.3g} N·s², C_Q residual {:+.3g} N·m·s²\n",
-                 options.coeffs, coeffs.rows.at(i).line, p.config, p.C_T_residual,
-                 p.C_Q_residual);
+                 options.coeffs, coeffs.rows.at(i).line, p.config, p.C_T_residual, p.C_Q_residual);
     }
   }
   fmt::print("{}", IdentificationSummary(fit.identification));
@@ -344,10 +344,10 @@ struct PropOptions {
 template <typename Points>
 Points PropPointsOrThrow(Result<Points> points, bool with_motor) {
   if (points.status().code() == StatusCode::kNotFound) {
-    const char* hint =
-        with_motor ? " (with --motor the columns are u_m,v_s,thrust[,omega])"
-                   : " (without --motor the columns are omega,v_s,thrust[,torque]; pass "
-                     "--motor motor.json to fit against the supply voltage u_m)";
+    const char* hint = with_motor
+                           ? " (with --motor the columns are u_m,v_s,thrust[,omega])"
+                           : " (without --motor the columns are omega,v_s,thrust[,torque]; pass "
+                             "--motor motor.json to fit against the supply voltage u_m)";
     throw CommandError{points.status().message() + hint};
   }
   return ValueOrThrow(std::move(points));
@@ -364,8 +364,9 @@ void PrintPropHeader(const PropOptions& options, int n, const std::string& metho
   fmt::print("samara sysid prop: {} ({} points), r_p = {} m, rho = {} kg/m³\n", options.input, n,
              options.radius, options.rho);
   fmt::print("method: {}\n", method);
-  fmt::print("model: t_p = c1 w² (c2 - X - S), tau_p = c3 w² + r_p t_p (kappa_p X + S), "
-             "a = c1/(4 pi rho r_p^4) (MODELS.md §5; r_p not absorbed into c1)\n");
+  fmt::print(
+      "model: t_p = c1 w² (c2 - X - S), tau_p = c3 w² + r_p t_p (kappa_p X + S), "
+      "a = c1/(4 pi rho r_p^4) (MODELS.md §5; r_p not absorbed into c1)\n");
 }
 
 void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
@@ -385,8 +386,7 @@ void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
 
   PrintPropHeader(options, fit.n, fit.method);
   fmt::print("motor: k_m = {} V·s/rad, R_m = {} Ω (from {})\n",
-             FormatValue(fit.motor.k_m_V_s_per_rad), FormatValue(fit.motor.R_m_ohm),
-             options.motor);
+             FormatValue(fit.motor.k_m_V_s_per_rad), FormatValue(fit.motor.R_m_ohm), options.motor);
   PrintFit({{"c1", fit.c1.value, fit.c1.se, "N·s²"},
             {"c2", fit.c2.value, fit.c2.se, "-"},
             {"c3", fit.c3.value, fit.c3.se, "N·m·s²"},

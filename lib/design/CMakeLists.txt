@@ -18,5 +18,6 @@ add_library(samara_design
 add_library(samara::design ALIAS samara_design)
 target_link_libraries(samara_design
   PUBLIC samara::models samara::common samara::report samara::campaign Eigen3::Eigen
+  PRIVATE samara::inputs
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE NLopt::nlopt fmt::fmt tomlplusplus::tomlplusplus)

@@ -12,6 +12,7 @@
 
 #include "lib/common/file_io.h"
 #include "lib/design/chord_polynomial.h"
+#include "lib/inputs/json_file.h"
 
 namespace samara::design {
 namespace {
@@ -355,18 +356,10 @@ std::string Resolve(const std::string& base_dir, const std::string& path) {
 }  // namespace
 
 Status ApplyIdentifiedJson(DesignSettings* s, const std::string& kind, const std::string& path) {
-  Result<std::string> text = ReadFileToString(path);
-  if (!text.ok()) return text.status();
-  nlohmann::json o;
-  try {
-    o = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::exception& e) {
-    std::string reason = e.what();
-    const auto bracket = reason.find("] ");
-    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
-    return InvalidArgumentError(fmt::format("{}: not valid JSON: {}", path, reason));
-  }
-  if (!o.is_object()) return InvalidArgumentError(fmt::format("{}: expected a JSON object", path));
+  // Read as `samara model` reads the same files (lib/inputs).
+  Result<nlohmann::json> object = inputs::ReadJsonObject(path);
+  if (!object.ok()) return object.status();
+  nlohmann::json o = std::move(object).value();
   if (kind == "wing") {
     SAMARA_RETURN_IF_ERROR(WingFromJson(o, path, &s->identified));
   } else if (kind == "motor") {
@@ -431,9 +424,8 @@ Result<DesignSettings> ParseDesignSettings(const std::string& text, const std::s
   bool have[3] = {false, false, false};
   if (!files[3].empty()) {
     SAMARA_RETURN_IF_ERROR(ApplyIdentifiedJson(&s, "replay", Resolve(base_dir, files[3])));
-    Result<std::string> t = ReadFileToString(Resolve(base_dir, files[3]));
-    nlohmann::json o = nlohmann::json::parse(*t, nullptr, false);
-    for (int g = 0; g < 3; ++g) have[g] = o.is_object() && o.contains(groups[g]);
+    const Result<nlohmann::json> o = inputs::ReadJsonObject(Resolve(base_dir, files[3]));
+    for (int g = 0; g < 3; ++g) have[g] = o.ok() && o->contains(groups[g]);
   }
   // prop before motor: a motor file or table overrides the prop fit's motor.
   for (int g : {0, 2, 1}) {

@@ -37,8 +37,8 @@ Result<double> RequireNumber(const nlohmann::json& object, const std::string& ke
                              const std::string& source, NumberCheck check, std::string_view hint) {
   const auto it = object.find(key);
   if (it == object.end()) {
-    return NotFoundError(fmt::format("{}: missing key '{}'{}{}", source, key,
-                                     hint.empty() ? "" : " ", hint));
+    return NotFoundError(
+        fmt::format("{}: missing key '{}'{}{}", source, key, hint.empty() ? "" : " ", hint));
   }
   if (!it->is_number()) {
     return InvalidArgumentError(

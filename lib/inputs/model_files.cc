@@ -112,13 +112,13 @@ Result<LiftDragModelFile> LiftDragModelFromJson(const nlohmann::json& object,
                                                 const std::string& source) {
   constexpr const char* kHint = "(expected the JSON that `samara sysid wing --json` writes)";
   LiftDragModelFile file;
-  SAMARA_RETURN_IF_ERROR(ReadKeys(
-      object, source,
-      {{"C_L0", &file.coefficients.C_L0, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
-       {"C_L1", &file.coefficients.C_L1, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
-       {"C_D0", &file.coefficients.C_D0, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
-       {"C_D1", &file.coefficients.C_D1, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
-       {"rho", &file.rho, NumberCheck::kPositive, ranges::kAirDensity, kHint}}));
+  SAMARA_RETURN_IF_ERROR(
+      ReadKeys(object, source,
+               {{"C_L0", &file.coefficients.C_L0, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
+                {"C_L1", &file.coefficients.C_L1, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
+                {"C_D0", &file.coefficients.C_D0, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
+                {"C_D1", &file.coefficients.C_D1, NumberCheck::kFinite, ranges::kLiftDrag, kHint},
+                {"rho", &file.rho, NumberCheck::kPositive, ranges::kAirDensity, kHint}}));
   file.data_range = DataRangeFromJson(object);
   file.identified = SaysIdentified(object);
   return file;

@@ -9,8 +9,8 @@ std::string OutsideRangeText(double value, const PlausibleRange& range) {
                      range.min, range.max, range.unit);
 }
 
-Status CheckRange(const CsvTable& table, std::string_view column,
-                  const std::vector<double>& values, const PlausibleRange& range) {
+Status CheckRange(const CsvTable& table, std::string_view column, const std::vector<double>& values,
+                  const PlausibleRange& range) {
   for (std::size_t row = 0; row < values.size(); ++row) {
     if (values[row] < range.min || values[row] > range.max) {
       return table.CellError(StatusCode::kOutOfRange, row, column,
@@ -18,24 +18,6 @@ Status CheckRange(const CsvTable& table, std::string_view column,
     }
   }
   return Status::Ok();
-}
-
-Result<std::vector<double>> RequireRangedColumn(const CsvTable& table, std::string_view name,
-                                                ColumnCheck checks, const PlausibleRange& range) {
-  Result<std::vector<double>> values = table.RequireColumn(name, checks);
-  if (!values.ok()) return values;
-  SAMARA_RETURN_IF_ERROR(CheckRange(table, name, *values, range));
-  return values;
-}
-
-Result<std::optional<std::vector<double>>> OptionalRangedColumn(const CsvTable& table,
-                                                                std::string_view name,
-                                                                ColumnCheck checks,
-                                                                const PlausibleRange& range) {
-  Result<std::optional<std::vector<double>>> values = table.OptionalColumn(name, checks);
-  if (!values.ok() || !values->has_value()) return values;
-  SAMARA_RETURN_IF_ERROR(CheckRange(table, name, **values, range));
-  return values;
 }
 
 }  // namespace samara::inputs

@@ -3,7 +3,6 @@
 // a value outside it naming file:line, the column, the value and the range.
 #pragma once
 
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,17 +50,7 @@ std::string OutsideRangeText(double value, const PlausibleRange& range);
 
 /// OUT_OF_RANGE naming file:line, the column, the value and the range for
 /// the first of `values` (column `column` of `table`) outside `range`.
-Status CheckRange(const CsvTable& table, std::string_view column,
-                  const std::vector<double>& values, const PlausibleRange& range);
-
-/// A numeric column with `checks` (CsvTable::RequireColumn) whose every
-/// value is also within `range`.
-Result<std::vector<double>> RequireRangedColumn(const CsvTable& table, std::string_view name,
-                                                ColumnCheck checks, const PlausibleRange& range);
-/// The same for a column that may be absent (nullopt then).
-Result<std::optional<std::vector<double>>> OptionalRangedColumn(const CsvTable& table,
-                                                                std::string_view name,
-                                                                ColumnCheck checks,
-                                                                const PlausibleRange& range);
+Status CheckRange(const CsvTable& table, std::string_view column, const std::vector<double>& values,
+                  const PlausibleRange& range);
 
 }  // namespace samara::inputs

@@ -47,7 +47,9 @@ bool In(double v, const inputs::PlausibleRange& range) {
   return std::isfinite(v) && v >= range.min && v <= range.max;
 }
 
-bool Finite(const samara::sysid::Estimate& e) { return std::isfinite(e.value) && std::isfinite(e.se); }
+bool Finite(const samara::sysid::Estimate& e) {
+  return std::isfinite(e.value) && std::isfinite(e.se);
+}
 
 void Lines(const CsvTable& table, const std::vector<int>& lines, std::size_t n) {
   FUZZ_CHECK(lines.size() == n);

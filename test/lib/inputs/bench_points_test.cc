@@ -79,15 +79,17 @@ TEST(LoadMotorPointsTest, RefusesTooFewRowsForTheFit) {
 
 TEST(LoadMotorPointsTest, FromAFileRefusesMissingEmptyAndHeaderOnlyFiles) {
   TempDir dir;
-  EXPECT_EQ(Refusal(LoadMotorPoints(dir.File("none.csv"))), dir.File("none.csv") + ": no such file");
+  EXPECT_EQ(Refusal(LoadMotorPoints(dir.File("none.csv"))),
+            dir.File("none.csv") + ": no such file");
   EXPECT_EQ(Refusal(LoadMotorPoints(dir.Write("empty.csv", ""))),
             dir.File("empty.csv") + ": empty file (no header row)");
   EXPECT_EQ(Refusal(LoadMotorPoints(dir.Write("comments.csv", "# nothing\n\n"))),
             dir.File("comments.csv") + ": empty file (no header row)");
   EXPECT_EQ(Refusal(LoadMotorPoints(dir.Write("header.csv", "u_m,current,omega\n"))),
             dir.File("header.csv") + ": no data rows after the header (line 1)");
-  const auto good = LoadMotorPoints(dir.Write("M.csv", "u_m,current,omega\n1,0.5,1000\n"
-                                                       "2,0.9,2100\n3,1.4,3100\n"));
+  const auto good = LoadMotorPoints(dir.Write("M.csv",
+                                              "u_m,current,omega\n1,0.5,1000\n"
+                                              "2,0.9,2100\n3,1.4,3100\n"));
   ASSERT_TRUE(good.ok()) << good.status().message();
   EXPECT_EQ(good->source, dir.File("M.csv"));
   EXPECT_EQ(good->lines, (std::vector<int>{2, 3, 4}));
@@ -108,8 +110,9 @@ TEST(LoadTarePointsTest, RefusesBadCellsAndTooFewRows) {
             "T.csv:3: column 'torque': 'x' is not a number");
   EXPECT_EQ(Refusal(LoadTarePoints(Table("omega,torque\n2,-1e-4\n4,1e308\n", "T.csv"))),
             "T.csv:3: column 'torque': 1e+308 N·m is outside the plausible range -100 to 100 N·m");
-  EXPECT_EQ(Refusal(LoadTarePoints(Table("omega,torque\n2,-1e-4\n1e308,-2e-4\n", "T.csv"))),
-            "T.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
+  EXPECT_EQ(
+      Refusal(LoadTarePoints(Table("omega,torque\n2,-1e-4\n1e308,-2e-4\n", "T.csv"))),
+      "T.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
   EXPECT_EQ(Refusal(LoadTarePoints(Table("omega,torque\n2,-1e-4\n", "T.csv"))),
             "T.csv: 1 data row; the platform-drag fit (1 parameter) needs at least 2");
   EXPECT_EQ(Refusal(LoadTarePoints(Table("omega\n2\n3\n", "T.csv"))),
@@ -121,13 +124,12 @@ TEST(LoadTarePointsTest, RefusesBadCellsAndTooFewRows) {
 constexpr char kCtcqHead[] = "config,wing,beta_deg,omega,thrust,torque\n";
 
 TEST(LoadCtcqPointsTest, GroupsRowsByConfigInOrderOfFirstAppearance) {
-  const auto data = LoadCtcqPoints(Table(std::string(kCtcqHead) +
-                                         "B,w2,30,10,0.05,0.003\n"
-                                         "A,w1,20,10,0.03,0.002\n"
-                                         "# second speed\n"
-                                         "B,w2,30,20,0.2,0.012\n"
-                                         "\n"
-                                         "A,w1,20,20,0.12,0.008\n"));
+  const auto data = LoadCtcqPoints(Table(std::string(kCtcqHead) + "B,w2,30,10,0.05,0.003\n"
+                                                                  "A,w1,20,10,0.03,0.002\n"
+                                                                  "# second speed\n"
+                                                                  "B,w2,30,20,0.2,0.012\n"
+                                                                  "\n"
+                                                                  "A,w1,20,20,0.12,0.008\n"));
   ASSERT_TRUE(data.ok()) << data.status().message();
   EXPECT_EQ(data->num_rows, 4u);
   ASSERT_EQ(data->configs.size(), 2u);
@@ -154,9 +156,12 @@ TEST(LoadCtcqPointsTest, RefusesEachBadInputWithItsMessage) {
   const Case cases[] = {
       {"config,wing,beta_deg,omega,thrust\nA,w,1,2,3\n",
        "P.csv: missing column 'torque' (found: config, wing, beta_deg, omega, thrust)"},
-      {kCtcqHead + a + "A,w1,20,-10,0.1,0.01\n", "P.csv:4: column 'omega': '-10' must not be negative"},
-      {kCtcqHead + a + "A,w1,20,NaN,0.1,0.01\n", "P.csv:4: column 'omega': 'NaN' is not a finite number"},
-      {kCtcqHead + a + "A,w1,20,30,lots,0.01\n", "P.csv:4: column 'thrust': 'lots' is not a number"},
+      {kCtcqHead + a + "A,w1,20,-10,0.1,0.01\n",
+       "P.csv:4: column 'omega': '-10' must not be negative"},
+      {kCtcqHead + a + "A,w1,20,NaN,0.1,0.01\n",
+       "P.csv:4: column 'omega': 'NaN' is not a finite number"},
+      {kCtcqHead + a + "A,w1,20,30,lots,0.01\n",
+       "P.csv:4: column 'thrust': 'lots' is not a number"},
       {kCtcqHead + a + "A,w1,20,30,1e308,0.01\n",
        "P.csv:4: column 'thrust': 1e+308 N is outside the plausible range -1000 to 1000 N"},
       {kCtcqHead + a + "A,w1,20,30,0.1,-1e300\n",
@@ -294,8 +299,9 @@ TEST(LoadPropellerPointsTest, RefusesEachBadInputWithItsMessage) {
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);  // the CLI adds its hint
   EXPECT_EQ(Refusal(LoadPropellerPoints(Table("omega,v_s,thrust\n1000,0,0.02\n0,0,0\n"))),
             "P.csv:3: column 'omega': '0' must be positive");
-  EXPECT_EQ(Refusal(LoadPropellerPoints(Table("omega,v_s,thrust\n1000,0,0.02\n1e308,0,0.05\n"))),
-            "P.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
+  EXPECT_EQ(
+      Refusal(LoadPropellerPoints(Table("omega,v_s,thrust\n1000,0,0.02\n1e308,0,0.05\n"))),
+      "P.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
   EXPECT_EQ(Refusal(LoadPropellerPoints(
                 Table("omega,v_s,thrust,torque\n1000,0,0.02,1e-4\n1500,0,0.05,1e308\n"))),
             "P.csv:3: column 'torque': 1e+308 N·m is outside the plausible range -100 to 100 N·m");
@@ -332,13 +338,16 @@ TEST(LoadMotorPropellerPointsTest, RefusesEachBadInputWithItsMessage) {
             "P.csv:3: column 'u_m': '0' must be positive");
   EXPECT_EQ(Refusal(LoadMotorPropellerPoints(Table("u_m,v_s,thrust\n1,-2,0.02\n" + rest))),
             "P.csv:2: column 'v_s': '-2' must not be negative");
-  EXPECT_EQ(Refusal(LoadMotorPropellerPoints(Table("u_m,v_s,thrust\n1,0,0.02\n2,1e308,0.06\n" + rest))),
-            "P.csv:3: column 'v_s': 1e+308 m/s is outside the plausible range 0 to 100 m/s");
-  EXPECT_EQ(Refusal(LoadMotorPropellerPoints(Table("u_m,v_s,thrust\n1,0,0.02\n2,0,1e308\n" + rest))),
-            "P.csv:3: column 'thrust': 1e+308 N is outside the plausible range -1000 to 1000 N");
-  EXPECT_EQ(Refusal(LoadMotorPropellerPoints(
-                Table("u_m,v_s,thrust,omega\n1,0,0.02,500\n2,0,0.06,1e308\n"))),
-            "P.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
+  EXPECT_EQ(
+      Refusal(LoadMotorPropellerPoints(Table("u_m,v_s,thrust\n1,0,0.02\n2,1e308,0.06\n" + rest))),
+      "P.csv:3: column 'v_s': 1e+308 m/s is outside the plausible range 0 to 100 m/s");
+  EXPECT_EQ(
+      Refusal(LoadMotorPropellerPoints(Table("u_m,v_s,thrust\n1,0,0.02\n2,0,1e308\n" + rest))),
+      "P.csv:3: column 'thrust': 1e+308 N is outside the plausible range -1000 to 1000 N");
+  EXPECT_EQ(
+      Refusal(
+          LoadMotorPropellerPoints(Table("u_m,v_s,thrust,omega\n1,0,0.02,500\n2,0,0.06,1e308\n"))),
+      "P.csv:3: column 'omega': 1e+308 rad/s is outside the plausible range 0 to 20000 rad/s");
   EXPECT_EQ(Refusal(LoadMotorPropellerPoints(
                 Table("u_m,v_s,thrust\n1,0,0.02\n2,0,0.06\n3,0,0.11\n2,5,0.04\n"))),
             "P.csv: 4 data rows; the motor-driven propeller fit (4 parameters) needs at least 5");

@@ -21,7 +21,8 @@ using testing::TempDir;
 constexpr char kHint[] = "(expected the JSON that `samara sysid motor --json` writes)";
 
 TEST(MotorFromJsonTest, ReadsTheConstants) {
-  const auto motor = MotorFromJson(json::parse(R"({"k_m": 6.58e-4, "R_m": 0.87, "n": 15})"), "m.json");
+  const auto motor =
+      MotorFromJson(json::parse(R"({"k_m": 6.58e-4, "R_m": 0.87, "n": 15})"), "m.json");
   ASSERT_TRUE(motor.ok()) << motor.status().message();
   EXPECT_DOUBLE_EQ(motor->k_m_V_s_per_rad, 6.58e-4);
   EXPECT_DOUBLE_EQ(motor->R_m_ohm, 0.87);
@@ -49,7 +50,8 @@ TEST(MotorFromJsonTest, RefusesEachBadKeyNamingIt) {
 TEST(LoadMotorModelTest, RefusesMissingInvalidAndNonObjectFiles) {
   TempDir dir;
   EXPECT_EQ(Refusal(LoadMotorModel(dir.File("m.json"))), dir.File("m.json") + ": no such file");
-  const std::string invalid = Refusal(LoadMotorModel(dir.Write("bad.json", "{\"k_m\": 6.58e-4,\n")));
+  const std::string invalid =
+      Refusal(LoadMotorModel(dir.Write("bad.json", "{\"k_m\": 6.58e-4,\n")));
   EXPECT_EQ(invalid.rfind(dir.File("bad.json") + ": not valid JSON: parse error at line 2", 0), 0u)
       << invalid;
   EXPECT_EQ(Refusal(LoadMotorModel(dir.Write("array.json", "[1, 2]"))),
@@ -129,9 +131,10 @@ TEST(LoadPropellerModelTest, ReadsTheFile) {
   const auto file = LoadPropellerModel(dir.Write("prop.json", kPropJson));
   ASSERT_TRUE(file.ok()) << file.status().message();
   EXPECT_DOUBLE_EQ(file->coefficients.c3, 2.32e-10);
-  EXPECT_EQ(Refusal(LoadPropellerModel(dir.Write("empty.json", ""))).rfind(
-                dir.File("empty.json") + ": not valid JSON: parse error at line 1, column 1", 0),
-            0u);
+  EXPECT_EQ(
+      Refusal(LoadPropellerModel(dir.Write("empty.json", "")))
+          .rfind(dir.File("empty.json") + ": not valid JSON: parse error at line 1, column 1", 0),
+      0u);
 }
 
 TEST(LiftDragModelFromJsonTest, ReadsCoefficientsAndRefusesAbsurdOnes) {
@@ -146,12 +149,14 @@ TEST(LiftDragModelFromJsonTest, ReadsCoefficientsAndRefusesAbsurdOnes) {
   ASSERT_EQ(file->data_range.size(), 1u);
   EXPECT_DOUBLE_EQ(file->data_range[0].min, 10.0);
 
-  EXPECT_EQ(Refusal(LiftDragModelFromJson(
-                json::parse(R"({"C_L0": 0.1, "C_L1": 1e308, "C_D0": 0.04, "C_D1": 1.1, "rho": 1.2})"),
-                "w.json")),
-            "w.json: key 'C_L1': 1e+308 - is outside the plausible range -10 to 10 -");
-  EXPECT_EQ(Refusal(LiftDragModelFromJson(json::parse(R"({"C_L0": 0.1})"), "w.json")),
-            "w.json: missing key 'C_L1' (expected the JSON that `samara sysid wing --json` writes)");
+  EXPECT_EQ(
+      Refusal(LiftDragModelFromJson(
+          json::parse(R"({"C_L0": 0.1, "C_L1": 1e308, "C_D0": 0.04, "C_D1": 1.1, "rho": 1.2})"),
+          "w.json")),
+      "w.json: key 'C_L1': 1e+308 - is outside the plausible range -10 to 10 -");
+  EXPECT_EQ(
+      Refusal(LiftDragModelFromJson(json::parse(R"({"C_L0": 0.1})"), "w.json")),
+      "w.json: missing key 'C_L1' (expected the JSON that `samara sysid wing --json` writes)");
   TempDir dir;
   EXPECT_EQ(Refusal(LoadLiftDragModel(dir.File("w.json"))), dir.File("w.json") + ": no such file");
 }
@@ -161,8 +166,9 @@ TEST(RequirePlausibleNumberTest, ChecksFinitenessSignAndRange) {
   const PlausibleRange range{0.0, 4.0, "m"};
   EXPECT_EQ(Refusal(RequirePlausibleNumber(object, "a", "f.json", NumberCheck::kFinite, range)),
             "f.json: key 'a': 5 m is outside the plausible range 0 to 4 m");
-  EXPECT_EQ(Refusal(RequirePlausibleNumber(object, "b", "f.json", NumberCheck::kNonNegative, range)),
-            "f.json: key 'b' must not be negative, found -1");
+  EXPECT_EQ(
+      Refusal(RequirePlausibleNumber(object, "b", "f.json", NumberCheck::kNonNegative, range)),
+      "f.json: key 'b' must not be negative, found -1");
   EXPECT_EQ(Refusal(RequireNumber(object, "c", "f.json", NumberCheck::kFinite)),
             "f.json: key 'c' must be a number, found null");
   EXPECT_EQ(OutsideRangeText(1e308, ranges::kOmega),

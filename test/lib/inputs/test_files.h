@@ -41,7 +41,8 @@ std::string Refusal(const Result<T>& result) {
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "samara_inputs_XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "samara_inputs_XXXXXX").string();
     path_ = ::mkdtemp(pattern.data()) != nullptr ? pattern : "";
   }
   ~TempDir() {

@@ -16,10 +16,10 @@ using testing::Table;
 using testing::TempDir;
 
 TEST(LoadWingGeometryTest, GivesEachWingWithTheLineOfItsFirstStation) {
-  const auto table = LoadWingGeometry(Table(
-      "wing,r,chord\n# the paper's w2\nw2,0.03,0.05\nw2,0.1,0.07\nw2,0.2,0.08\n\n"
-      "w1,0.03,0.04\nw1,0.18,0.09\n",
-      "W.csv"));
+  const auto table = LoadWingGeometry(
+      Table("wing,r,chord\n# the paper's w2\nw2,0.03,0.05\nw2,0.1,0.07\nw2,0.2,0.08\n\n"
+            "w1,0.03,0.04\nw1,0.18,0.09\n",
+            "W.csv"));
   ASSERT_TRUE(table.ok()) << table.status().message();
   EXPECT_EQ(table->source, "W.csv");
   ASSERT_EQ(table->wings.size(), 2u);
@@ -79,7 +79,8 @@ TEST(LoadWingGeometryTest, FromAFile) {
   EXPECT_EQ(Refusal(LoadWingGeometry(dir.File("W.csv"))), dir.File("W.csv") + ": no such file");
   EXPECT_EQ(Refusal(LoadWingGeometry(dir.Write("H.csv", "wing,r,chord\n"))),
             dir.File("H.csv") + ": no data rows after the header (line 1)");
-  const auto table = LoadWingGeometry(dir.Write("W.csv", "wing,r,chord\nw1,0.03,0.04\nw1,0.18,0.09\n"));
+  const auto table =
+      LoadWingGeometry(dir.Write("W.csv", "wing,r,chord\nw1,0.03,0.04\nw1,0.18,0.09\n"));
   ASSERT_TRUE(table.ok()) << table.status().message();
   EXPECT_EQ(table->source, dir.File("W.csv"));
 }
