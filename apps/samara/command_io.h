@@ -18,6 +18,8 @@
 //
 // and its work writes with WriteOutputOrThrow(path, text) (or
 // WriteJsonOrThrow), which refuses a path that was not declared.
+// (The sysid and model commands declare their options through CommandSpec,
+// command_spec.h, which makes this call.)
 #pragma once
 
 #include <functional>

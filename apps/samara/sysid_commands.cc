@@ -46,17 +46,34 @@ const std::map<std::string, sysid::PropellerMethod> kPropellerMethods = {
     {"nelder-mead", sysid::PropellerMethod::kNelderMead},
 };
 
-json CommandJson(const char* command, const std::string& input) {
-  return {{"command", command}, {"input", input}};
+// The JSON of a command: its name, its input and what its fit wrote.
+json CommandJson(const char* command, const std::string& input, const json& fit = json::object()) {
+  json out = {{"command", command}, {"input", input}};
+  out.update(fit);
+  return out;
 }
 
-// The end of every single-fit summary: its parameters, residuals and
-// identifiability.
-void PrintFit(const std::vector<ParameterLine>& parameters, const ResidualReport& report,
-              const sysid::Identification& identification) {
-  fmt::print("{}", FormatParameterTable(parameters));
+// The fit of a lib/sysid call, or the CommandError its failure is
+// (kExitNotIdentified when there is no usable estimate), naming `source`.
+template <typename Fit>
+Fit FitOrThrow(Result<Fit> result, const std::string& source) {
+  ThrowIfFitError(WithSource(result.status(), source));
+  return std::move(result).value();
+}
+
+// The end of a one-table fit, after its header lines: the parameter table
+// (`note` under it), the RMSE and outliers of each series, the
+// identifiability; then the JSON and the exit status (FinishFit).
+void FinishTableFit(json out, const std::string& source,
+                    const std::vector<ParameterLine>& parameters,
+                    const std::vector<ResidualSeries>& series, const sysid::Identification& id,
+                    const std::string& json_path, const std::string& note = "") {
+  ResidualReport report(source);
+  for (const ResidualSeries& s : series) report.Add(s);
+  fmt::print("{}{}", FormatParameterTable(parameters), note);
   fmt::print("{}", report.Summary());
-  fmt::print("{}", IdentificationSummary(identification));
+  fmt::print("{}", IdentificationSummary(id));
+  FinishFit(std::move(out), id, json_path, source);
 }
 
 // ---------------------------------------------------------------- ctcq
@@ -82,10 +99,9 @@ void RunCtcq(const CtcqOptions& options) {
   std::vector<std::string> failures;
   CsvWriter csv({"config", "wing", "beta_deg", "C_T", "C_T_se", "C_Q", "C_Q_se", "n"});
   for (const inputs::CtcqConfiguration& c : data.configs) {
-    Result<sysid::ThrustTorqueFit> result = sysid::FitThrustTorqueCoefficients(c.points);
-    ThrowIfFitError(
-        WithSource(result.status(), fmt::format("{}: config '{}'", data.source, c.config)));
-    const sysid::ThrustTorqueFit& fit = *result;
+    const sysid::ThrustTorqueFit fit =
+        FitOrThrow(sysid::FitThrustTorqueCoefficients(c.points),
+                   fmt::format("{}: config '{}'", data.source, c.config));
     method = fit.method;
     all.covariance = fit.identification.covariance;
     if (!fit.identification.identified()) {
@@ -181,10 +197,8 @@ void RunWing(const WingOptions& options) {
   // operator sees both objectives.
   fit_options.cross_check =
       options.cross_check || options.method == sysid::LiftDragMethod::kNelderMead;
-  Result<sysid::LiftDragFit> result =
-      sysid::FitLiftDragCoefficients(configs, wings.Geometries(), fit_options);
-  ThrowIfFitError(WithSource(result.status(), options.coeffs));
-  const sysid::LiftDragFit& fit = *result;
+  const sysid::LiftDragFit fit = FitOrThrow(
+      sysid::FitLiftDragCoefficients(configs, wings.Geometries(), fit_options), options.coeffs);
 
   json out;
   out["command"] = "sysid wing";
@@ -262,31 +276,25 @@ void SetupWing(CLI::App& sysid) {
 
 // ---------------------------------------------------------------- motor
 
-struct MotorOptions {
+// The options of a command that fits one table: motor, tare.
+struct TableFitOptions {
   std::string input;
   std::string json;
 };
 
-void RunMotor(const MotorOptions& options) {
+void RunMotor(const TableFitOptions& options) {
   const auto data = ValueOrThrow(inputs::LoadMotorPoints(options.input));
-  Result<sysid::MotorFit> result = sysid::FitMotorConstants(data.points);
-  ThrowIfFitError(WithSource(result.status(), options.input));
-  const sysid::MotorFit& fit = *result;
-
-  json out = CommandJson("sysid motor", options.input);
-  out.update(MotorFitJson(fit, data.lines, options.input));
-  ResidualReport report(options.input);
-  report.Add({"omega", "rad/s", &fit.omega, data.lines});
-
-  fmt::print("samara sysid motor: {} ({} points)\n", options.input, fit.n);
-  fmt::print("method: {}\n", fit.method);
-  PrintFit({{"k_m", fit.k_m.value, fit.k_m.se, "V·s/rad"}, {"R_m", fit.R_m.value, fit.R_m.se, "Ω"}},
-           report, fit.identification);
-  FinishFit(std::move(out), fit.identification, options.json, options.input);
+  const sysid::MotorFit fit = FitOrThrow(sysid::FitMotorConstants(data.points), options.input);
+  fmt::print("samara sysid motor: {} ({} points)\nmethod: {}\n", options.input, fit.n, fit.method);
+  FinishTableFit(
+      CommandJson("sysid motor", options.input, MotorFitJson(fit, data.lines, options.input)),
+      options.input,
+      {{"k_m", fit.k_m.value, fit.k_m.se, "V·s/rad"}, {"R_m", fit.R_m.value, fit.R_m.se, "Ω"}},
+      {{"omega", "rad/s", &fit.omega, data.lines}}, fit.identification, options.json);
 }
 
 void SetupMotor(CLI::App& sysid) {
-  auto o = std::make_shared<MotorOptions>();
+  auto o = std::make_shared<TableFitOptions>();
   CommandSpec cmd(sysid, "motor",
                   "DC motor constants k_m, R_m from steady states u_m = i R_m + k_m omega");
   cmd.Input("--input", &o->input, "CSV with u_m,current,omega (V, A, rad/s)");
@@ -296,30 +304,19 @@ void SetupMotor(CLI::App& sysid) {
 
 // ---------------------------------------------------------------- tare
 
-struct TareOptions {
-  std::string input;
-  std::string json;
-};
 
-void RunTare(const TareOptions& options) {
+void RunTare(const TableFitOptions& options) {
   const auto data = ValueOrThrow(inputs::LoadTarePoints(options.input));
-  Result<sysid::PlatformDragFit> result = sysid::FitPlatformDrag(data.points);
-  ThrowIfFitError(WithSource(result.status(), options.input));
-  const sysid::PlatformDragFit& fit = *result;
-
-  json out = CommandJson("sysid tare", options.input);
-  out.update(TareFitJson(fit, data.lines, options.input));
-  ResidualReport report(options.input);
-  report.Add({"torque", "N·m", &fit.torque, data.lines});
-
-  fmt::print("samara sysid tare: {} ({} points)\n", options.input, fit.n);
-  fmt::print("method: {}\n", fit.method);
-  PrintFit({{"k_d", fit.k_d.value, fit.k_d.se, "N·m·s²"}}, report, fit.identification);
-  FinishFit(std::move(out), fit.identification, options.json, options.input);
+  const sysid::PlatformDragFit fit = FitOrThrow(sysid::FitPlatformDrag(data.points), options.input);
+  fmt::print("samara sysid tare: {} ({} points)\nmethod: {}\n", options.input, fit.n, fit.method);
+  FinishTableFit(
+      CommandJson("sysid tare", options.input, TareFitJson(fit, data.lines, options.input)),
+      options.input, {{"k_d", fit.k_d.value, fit.k_d.se, "N·m·s²"}},
+      {{"torque", "N·m", &fit.torque, data.lines}}, fit.identification, options.json);
 }
 
 void SetupTare(CLI::App& sysid) {
-  auto o = std::make_shared<TareOptions>();
+  auto o = std::make_shared<TableFitOptions>();
   CommandSpec cmd(sysid, "tare",
                   "platform drag k_d of the propeller turntable spun without propellers");
   cmd.Input("--input", &o->input, "CSV with omega,torque (rad/s, N·m; the cell's vertical torque)");
@@ -372,51 +369,43 @@ void PrintPropHeader(const PropOptions& options, int n, const std::string& metho
 void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {
   const models::MotorConstants motor = ValueOrThrow(inputs::LoadMotorModel(options.motor));
   const auto data = PropPointsOrThrow(inputs::LoadMotorPropellerPoints(table), true);
-  Result<sysid::MotorPropellerFit> result =
-      sysid::FitMotorPropeller(data.points, motor, PropFitOptions(options));
-  ThrowIfFitError(WithSource(result.status(), options.input));
-  const sysid::MotorPropellerFit& fit = *result;
+  const sysid::MotorPropellerFit fit = FitOrThrow(
+      sysid::FitMotorPropeller(data.points, motor, PropFitOptions(options)), options.input);
 
-  json out = CommandJson("sysid prop", options.input);
+  json out = CommandJson("sysid prop", options.input,
+                         MotorPropellerFitJson(fit, data.lines, options.input));
   out["motor_file"] = options.motor;
-  out.update(MotorPropellerFitJson(fit, data.lines, options.input));
-  ResidualReport report(options.input);
-  report.Add({"thrust", "N", &fit.thrust, data.lines});
-  if (fit.omega) report.Add({"omega", "rad/s", &*fit.omega, data.lines});
+  std::vector<ResidualSeries> series = {{"thrust", "N", &fit.thrust, data.lines}};
+  if (fit.omega) series.push_back({"omega", "rad/s", &*fit.omega, data.lines});
 
   PrintPropHeader(options, fit.n, fit.method);
   fmt::print("motor: k_m = {} V·s/rad, R_m = {} Ω (from {})\n",
              FormatValue(fit.motor.k_m_V_s_per_rad), FormatValue(fit.motor.R_m_ohm), options.motor);
-  PrintFit({{"c1", fit.c1.value, fit.c1.se, "N·s²"},
-            {"c2", fit.c2.value, fit.c2.se, "-"},
-            {"c3", fit.c3.value, fit.c3.se, "N·m·s²"},
-            {"kappa_p", fit.kappa_p.value, fit.kappa_p.se, "-"}},
-           report, fit.identification);
-  FinishFit(std::move(out), fit.identification, options.json, options.input);
+  FinishTableFit(std::move(out), options.input,
+                 {{"c1", fit.c1.value, fit.c1.se, "N·s²"},
+                  {"c2", fit.c2.value, fit.c2.se, "-"},
+                  {"c3", fit.c3.value, fit.c3.se, "N·m·s²"},
+                  {"kappa_p", fit.kappa_p.value, fit.kappa_p.se, "-"}},
+                 series, fit.identification, options.json);
 }
 
 void RunPropWithoutMotor(const PropOptions& options, const CsvTable& table) {
   const auto data = PropPointsOrThrow(inputs::LoadPropellerPoints(table), false);
-  Result<sysid::PropellerFit> result = sysid::FitPropeller(data.points, PropFitOptions(options));
-  ThrowIfFitError(WithSource(result.status(), options.input));
-  const sysid::PropellerFit& fit = *result;
+  const sysid::PropellerFit fit =
+      FitOrThrow(sysid::FitPropeller(data.points, PropFitOptions(options)), options.input);
 
-  json out = CommandJson("sysid prop", options.input);
-  out.update(PropellerFitJson(fit, data.lines, options.input));
-  ResidualReport report(options.input);
-  report.Add({"thrust", "N", &fit.thrust, data.lines});
-  if (fit.torque) report.Add({"torque", "N·m", &*fit.torque, data.lines});
   std::vector<ParameterLine> parameters = {{"c1", fit.c1.value, fit.c1.se, "N·s²"},
                                            {"c2", fit.c2.value, fit.c2.se, "-"}};
   if (fit.c3) parameters.push_back({"c3", fit.c3->value, fit.c3->se, "N·m·s²"});
   if (fit.kappa_p) parameters.push_back({"kappa_p", fit.kappa_p->value, fit.kappa_p->se, "-"});
+  std::vector<ResidualSeries> series = {{"thrust", "N", &fit.thrust, data.lines}};
+  if (fit.torque) series.push_back({"torque", "N·m", &*fit.torque, data.lines});
 
   PrintPropHeader(options, fit.n, fit.method);
-  fmt::print("{}", FormatParameterTable(parameters));
-  if (!fit.c3) fmt::print("  (no torque column: c3 and kappa_p are not identifiable)\n");
-  fmt::print("{}", report.Summary());
-  fmt::print("{}", IdentificationSummary(fit.identification));
-  FinishFit(std::move(out), fit.identification, options.json, options.input);
+  FinishTableFit(
+      CommandJson("sysid prop", options.input, PropellerFitJson(fit, data.lines, options.input)),
+      options.input, parameters, series, fit.identification, options.json,
+      fit.c3 ? "" : "  (no torque column: c3 and kappa_p are not identifiable)\n");
 }
 
 void RunProp(const PropOptions& options) {
