@@ -271,7 +271,9 @@ TEST_F(Gpd3303SupplyTest, PacingIsWhatKeepsCommandsFromBeingDropped) {
     ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
     ASSERT_TRUE(driver_->SetCurrentLimit(2, 2.5).ok());
     const bool paced = driver_scale == kScale;
-    for (int i = 0; !paced && i < 12; ++i) ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
+    // Unpaced: 200 sets ≈ 0.15 s, many times the unit's busy window, so
+    // some land inside one even when the emulator's thread starts late.
+    for (int i = 0; !paced && i < 200; ++i) ASSERT_TRUE(driver_->SetVoltage(2, 6.0).ok());
     // The last command is still being worked off for one response time;
     // on a loaded host the emulator's thread may need longer still, so
     // wait for the outcome instead of a fixed time. Dropped commands never
