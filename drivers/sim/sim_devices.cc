@@ -89,7 +89,7 @@ class SimStreamingSensor : public Base, protected SimStream {
   Status Read(std::chrono::microseconds /*timeout*/, std::vector<Sample>* out) override {
     if (!this->active()) return FailedPreconditionError(this->name() + ": read while not active");
     ++reads_;
-    if (faults_.stop_after_reads > 0 && reads_ > faults_.stop_after_reads) {
+    if (faults_.stop_after_reads > 0 && reads_ > static_cast<uint64_t>(faults_.stop_after_reads)) {
       ++counters_.timeouts;
       return DeadlineExceededError(this->name() + ": no sample (device stopped answering)");
     }
@@ -219,7 +219,7 @@ class SimTurntable final : public drivers::TurntableDriver {
   Result<drivers::TurntableState> ReadState() override {
     if (state() == drivers::LifecycleState::kUnconfigured) return FailedPreconditionError(name() + ": not configured");
     ++reads_;
-    if (faults_.stop_after_reads > 0 && reads_ > faults_.stop_after_reads) {
+    if (faults_.stop_after_reads > 0 && reads_ > static_cast<uint64_t>(faults_.stop_after_reads)) {
       ++counters_.timeouts;
       return UnavailableError(name() + ": no feedback (device stopped answering)");
     }
@@ -293,7 +293,7 @@ class SimSupply final : public drivers::BenchSupply {
   Result<drivers::SupplyChannelState> ReadChannel(int channel) override {
     if (channel < 1 || channel > channels_) return OutOfRangeError(fmt::format("{}: no channel {}", name(), channel));
     ++reads_;
-    if (faults_.stop_after_reads > 0 && reads_ > faults_.stop_after_reads) {
+    if (faults_.stop_after_reads > 0 && reads_ > static_cast<uint64_t>(faults_.stop_after_reads)) {
       ++counters_.timeouts;
       return UnavailableError(name() + ": no reply (device stopped answering)");
     }

@@ -257,7 +257,7 @@ WingCoefficients<T> RevolvingWingModel::Loads(
     if (!solved[k].loaded) continue;
     const internal::InflowState& st = solved[k].state;
     const double r = r_[k], c = chord_[k];
-    T dphi;
+    T dphi{};  // unused for double (the slope helpers ignore it)
     if constexpr (!std::is_arithmetic_v<T>) {
       // Implicit-function theorem on g(φ; θ) = 0: dφ/dθ = −g_θ / g_φ, with
       // g_θ = c (cos φ, sin 2α cos φ, −sin φ, −(1 − cos 2α) sin φ).

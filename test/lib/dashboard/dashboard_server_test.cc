@@ -162,7 +162,8 @@ TEST(DashboardServer, StateIsTheLatestSnapshotAsJson) {
     ASSERT_EQ(r->status, 200);
     EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
     j = json::parse(r->body);
-    if (j["channels"].contains("SAMARA_FT")) break;
+    // A tick may have caught the feed midway: wait for one after all 50.
+    if (j["channels"].contains("SAMARA_FT") && j["channels"]["SAMARA_FT"]["count"] == 50) break;
     std::this_thread::sleep_for(20ms);
   }
   EXPECT_EQ(j["channels"]["SAMARA_FT"]["count"], 50);
