@@ -6,6 +6,7 @@
 // is within its plausible range; and a fit of what loads never yields a
 // non-finite estimate, standard error or RMSE while it says it identified,
 // nor a non-finite C_T, C_Q from a geometry.
+#include <cctype>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -29,16 +30,19 @@ using samara::CsvTable;
 namespace inputs = samara::inputs;
 namespace ranges = samara::inputs::ranges;
 
-// True when `result` loaded; a refusal names the file, and a range refusal
-// the line and the column too.
+// True when `result` loaded; a refusal names the file, and a value out of
+// range (a cell's, or a wing's as a whole) the line too: "fuzz.csv:N: ".
+// Told by its code, not its text: a header may spell any message (found by
+// this harness: a column named "…outside the plausible range").
 template <typename T>
 bool Loaded(const samara::Result<T>& result) {
   if (result.ok()) return true;
   const std::string& message = result.status().message();
   FUZZ_CHECK(message.rfind("fuzz.csv", 0) == 0);
-  if (message.find("outside the plausible range") != std::string::npos) {
-    FUZZ_CHECK(message.rfind("fuzz.csv:", 0) == 0);
-    FUZZ_CHECK(message.find(": column '") != std::string::npos);
+  if (result.status().code() == samara::StatusCode::kOutOfRange) {
+    constexpr std::string_view kFile = "fuzz.csv:";
+    FUZZ_CHECK(message.rfind(kFile, 0) == 0 && message.size() > kFile.size() &&
+               std::isdigit(static_cast<unsigned char>(message[kFile.size()])));
   }
   return false;
 }
