@@ -21,13 +21,14 @@ double ProgressLine::elapsed_s() const {
   return std::chrono::duration<double>(Clock::now() - start_).count();
 }
 
-bool ProgressLine::Due() const {
-  return terminal_ && options_.out != nullptr && elapsed_s() >= options_.show_after_s &&
-         Clock::now() >= next_refresh_;
+bool ProgressLine::MayShow() const {
+  return terminal_ && options_.out != nullptr && elapsed_s() >= options_.show_after_s;
 }
 
+bool ProgressLine::Due() const { return MayShow() && Clock::now() >= next_refresh_; }
+
 void ProgressLine::Show(const std::string& text, bool force) {
-  if (!terminal_ || options_.out == nullptr || elapsed_s() < options_.show_after_s) return;
+  if (!MayShow()) return;
   const Clock::time_point now = Clock::now();
   if (!force && now < next_refresh_) return;
   next_refresh_ = now + std::chrono::duration_cast<Clock::duration>(

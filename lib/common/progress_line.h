@@ -40,6 +40,7 @@ class ProgressLine {
 
  private:
   using Clock = std::chrono::steady_clock;
+  bool MayShow() const;  // a terminal, and the work has taken show_after_s
   ProgressLineOptions options_;
   bool terminal_;
   Clock::time_point start_;

@@ -32,11 +32,9 @@ inline std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-// Runs `program args…` with stdout+stderr to `out` and stdin /dev/null; the
-// exit code (128 + signal when killed), or -1 after `timeout`.
-inline std::pair<int, std::string> RunProgram(
-    const std::vector<std::string>& full, const std::string& out,
-    std::chrono::seconds timeout = std::chrono::seconds(240)) {
+// Starts `program args…` with stdout+stderr to `out`, stdin /dev/null and
+// every stop signal at its default, as a shell would start it.
+inline pid_t SpawnToFile(const std::vector<std::string>& full, const std::string& out) {
   const pid_t pid = fork();
   if (pid == 0) {
     const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -51,6 +49,15 @@ inline std::pair<int, std::string> RunProgram(
     execv(argv[0], argv.data());
     _exit(127);
   }
+  return pid;
+}
+
+// Runs `program args…` with stdout+stderr to `out` and stdin /dev/null; the
+// exit code (128 + signal when killed), or -1 after `timeout`.
+inline std::pair<int, std::string> RunProgram(
+    const std::vector<std::string>& full, const std::string& out,
+    std::chrono::seconds timeout = std::chrono::seconds(240)) {
+  const pid_t pid = SpawnToFile(full, out);
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < end) {
     int status = 0;
@@ -70,20 +77,7 @@ inline std::pair<int, std::string> RunProgram(
 inline std::pair<int, std::string> RunProgramSignalled(const std::vector<std::string>& full,
                                                        const std::string& out, int sig,
                                                        std::chrono::milliseconds after) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int i = open("/dev/null", O_RDONLY);
-    dup2(o, 1);
-    dup2(o, 2);
-    dup2(i, 0);
-    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) signal(s, SIG_DFL);
-    std::vector<char*> argv;
-    for (const std::string& a : full) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
+  const pid_t pid = SpawnToFile(full, out);
   std::this_thread::sleep_for(after);
   kill(pid, sig);
   int status = 0;
