@@ -26,6 +26,9 @@ target_link_libraries(samara PRIVATE samara::campaign)
 # HIL power sessions.
 target_sources(samara PRIVATE hil_command.cc)
 target_link_libraries(samara PRIVATE samara::hil samara::replay samara::report)
+# Command keys for external control.
+target_sources(samara PRIVATE key_command.cc)
+target_link_libraries(samara PRIVATE samara::command_auth)
 # Logs.
 target_sources(samara PRIVATE log_commands.cc)
 target_link_libraries(samara PRIVATE samara::logger samara::log_export)

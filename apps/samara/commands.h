@@ -29,5 +29,6 @@ void AddExperimentCommand(CLI::App& app);  // experiment_command.cc: experiment
 void AddRunCommand(CLI::App& app);     // run_command.cc: run
 void AddReplayCommand(CLI::App& app);  // replay_command.cc: replay
 void AddHilCommand(CLI::App& app);     // hil_command.cc: hil
+void AddKeyCommand(CLI::App& app);     // key_command.cc: key new
 
 }  // namespace samara::cli

@@ -26,6 +26,7 @@ struct DriveOptions {
   std::optional<double> duration_s;
   std::optional<double> time_scale;
   bool allow_shared_url = false;
+  bool external_control = false;
   bool quiet = false;
 };
 
@@ -57,6 +58,7 @@ void RunDrive(const DriveOptions& o) {
   options.duration_s = o.duration_s;
   options.time_scale = o.time_scale;
   options.allow_shared_url = o.allow_shared_url;
+  options.external_control = o.external_control;
   options.command = "drive";
   options.log = o.quiet ? nullptr : stderr;
   Result<std::unique_ptr<runtime::Runtime>> rt =
@@ -106,7 +108,10 @@ void AddDriveCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "drive",
       "Start the drivers a rig file names and publish on LCM until a stop signal (INT, TERM, HUP, QUIT), "
-      "--duration, the end of its [experiment] or a device fault; leaves every actuator safe");
+      "--duration, the end of its [experiment] or a device fault; leaves every actuator safe. "
+      "The [experiment] schedule commands the devices; without one the rig is held at rest "
+      "(turntable 0, supply off) unless --external-control lets authenticated commands from the bus "
+      "move it. Commands from the bus are otherwise counted as foreign and change nothing");
   cmd->add_option("rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")->required();
   cmd->add_option("--url", opts->url, "LCM URL (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   cmd->add_option("--duration", opts->duration_s, "Stop after S seconds on the rig clock (simulated for sim:// rigs)");
@@ -114,6 +119,9 @@ void AddDriveCommand(CLI::App& app) {
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); overrides [sim] time_scale");
   cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
                 "Start even when another rig is publishing on the URL (warns, naming it)");
+  cmd->add_flag("--external-control", opts->external_control,
+                "Act on commands from the bus authenticated with the rig file's [control] key_file "
+                "(the rig file must say external = true too); without it they change nothing");
   cmd->add_flag("--quiet", opts->quiet, "No progress lines on stderr");
   cmd->callback([opts] { RunDrive(*opts); });
 }

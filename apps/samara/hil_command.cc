@@ -31,6 +31,7 @@ struct HilOptions {
   std::string plan_path, rig_path, out_dir, json_path;
   std::optional<double> time_scale;
   bool yes = false;
+  bool external_control = false;
   const CommandFiles* files = nullptr;
 };
 
@@ -65,6 +66,7 @@ void RunHil(const HilOptions& o) {
   co.time_scale = o.time_scale;
   co.force = o.files->force();
   co.command = "hil";
+  co.external_control = o.external_control;
   co.log = stderr;
   Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
       std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
@@ -142,6 +144,9 @@ void AddHilCommand(CLI::App& app) {
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible)");
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
   cmd->add_option("--json", opts->json_path, "Write the hil object here too");
+  cmd->add_flag("--external-control", opts->external_control,
+                "Check commands from the bus against the rig file's [control] key_file (the rig file "
+                "must say external = true too); the plan's schedule owns the devices, so none is applied");
   CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});
   opts->files = &files;
   files.Run([opts] { RunHil(*opts); });

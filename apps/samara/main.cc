@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
   samara::cli::AddRunCommand(app);
   samara::cli::AddReplayCommand(app);
   samara::cli::AddHilCommand(app);
+  samara::cli::AddKeyCommand(app);
 
   if (argc <= 1) {
     // A bare `samara` is a request for help, not a mistake.

@@ -34,6 +34,7 @@ struct RunOptions {
   std::optional<std::string> dashboard;  // HOST:PORT of the live page
   std::optional<double> time_scale;
   bool yes = false, resume = false, allow_shared_url = false, no_report = false;
+  bool external_control = false;
   const CommandFiles* files = nullptr;  // --force, and the --json output
 };
 
@@ -88,6 +89,7 @@ void RunCampaign(const RunOptions& o) {
   co.force = o.files->force();
   co.url = o.url;
   co.allow_shared_url = o.allow_shared_url;
+  co.external_control = o.external_control;
   co.log = stderr;
   if (dash) co.sinks.push_back(dash.get());
   Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
@@ -165,6 +167,9 @@ void AddRunCommand(CLI::App& app) {
                 "Continue the campaign in DIR: skip the runs recorded complete");
   cmd->add_option("--url", opts->url,
                   "Also publish on this LCM URL (claimed first: one URL carries one rig)");
+  cmd->add_flag("--external-control", opts->external_control,
+                "Check commands from the bus against the rig file's [control] key_file (the rig file "
+                "must say external = true too); the plan's schedule owns the devices, so none is applied");
   cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
                 "With --url: start even when another rig publishes there");
   cmd->add_option("--json", opts->json_path,

@@ -18,7 +18,7 @@ add_library(samara_driver_runtime
 add_library(samara::driver_runtime ALIAS samara_driver_runtime)
 target_link_libraries(samara_driver_runtime
   PUBLIC samara::common samara::driver_interfaces Threads::Threads samara::sim_bench samara::bus samara::lcmtypes tomlplusplus::tomlplusplus
-         samara::logio samara::campaign samara::reduction
+         samara::logio samara::campaign samara::reduction samara::command_auth
   PRIVATE nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt samara::lcm_schema)
 # The real backends (real_backends.cc); each factory's header and library.

@@ -258,6 +258,7 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
                                 " drives real devices");
   }
   SAMARA_RETURN_IF_ERROR(campaign::CheckPlanAgainstRig(c->plan_, CapabilitiesOf(c->rig_)));
+  SAMARA_RETURN_IF_ERROR(CheckExternalControl(c->rig_, options.external_control));
 
   // Every run's schedule and simulated configuration, built (nothing is
   // configured or moved) so that a problem in the last run is found
@@ -270,6 +271,7 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
     RuntimeOptions ro;
     ro.time_scale = options.time_scale;
     ro.publish_on_bus = false;
+    ro.external_control = options.external_control;  // the key file is checked here too
     Result<std::unique_ptr<Runtime>> rt = Runtime::Create(std::move(*r), registry, &dry, ro);
     if (!rt.ok())
       return Status(rt.status().code(),
@@ -591,6 +593,7 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     if (m.session.reproducible) ro.sim_epoch_utime = epoch_utime;
     ro.url_claimed = true;
     ro.observer = &m;
+    ro.external_control = m.options.external_control;
     ro.settle_judge = [judged = *run_rig->experiment, rig = *run_rig] {
       return MakeSettleJudge(judged, rig, nullptr);
     };

@@ -64,6 +64,10 @@ struct CampaignOptions {
   // a dashboard's state: `samara run --dashboard`), on the control loop's
   // thread; they must not block a real rig's loop.
   std::vector<MessageSink*> sinks;
+  // --external-control (RuntimeOptions::external_control): every run has a
+  // schedule, which owns the devices, so authenticated commands are
+  // checked and counted, never applied.
+  bool external_control = false;
 };
 
 // One entry of campaign.json "runs".

@@ -73,8 +73,13 @@ template <typename Command>
 class CommandWatchdog {
  public:
   // start_host_utime: host time the runtime started (for the start guard).
-  CommandWatchdog(double timeout_s, bool start_command_guard, int64_t start_host_utime)
+  // max_clock_skew_s: how far ahead of the host clock a stamp may be; one
+  // further ahead would otherwise outrank every honest command until the
+  // clock caught up.
+  CommandWatchdog(double timeout_s, bool start_command_guard, int64_t start_host_utime,
+                  double max_clock_skew_s = 0.1)
       : timeout_us_(static_cast<int64_t>(timeout_s * 1e6)),
+        skew_us_(static_cast<int64_t>(max_clock_skew_s * 1e6)),
         start_guard_(start_command_guard),
         start_utime_(start_host_utime) {}
 
@@ -82,9 +87,15 @@ class CommandWatchdog {
   // at host time host_now_utime and runtime time now_utime. Stale commands —
   // issued before start (with the guard), older than the timeout when they
   // arrive, or older than the current one — are rejected with
-  // kDeadlineExceeded and do not replace the latest.
+  // kDeadlineExceeded and do not replace the latest; one stamped ahead of
+  // the host clock by more than the skew is rejected with kOutOfRange.
+  // A rejected command changes nothing but the count.
   Status Offer(const Command& command, int64_t issued_utime, int64_t host_now_utime,
                int64_t now_utime) {
+    if (issued_utime - host_now_utime > skew_us_) {
+      ++rejected_;
+      return OutOfRangeError("command stamped ahead of the host clock by more than max_clock_skew_s");
+    }
     if (start_guard_ && issued_utime < start_utime_) {
       ++rejected_;
       return DeadlineExceededError("command issued before the driver started (start-up guard)");
@@ -123,6 +134,7 @@ class CommandWatchdog {
 
  private:
   int64_t timeout_us_;
+  int64_t skew_us_;
   bool start_guard_;
   int64_t start_utime_;
   std::optional<Command> latest_;

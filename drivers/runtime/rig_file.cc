@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -213,6 +214,31 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
   return e;
 }
 
+// The key file's path is relative to the rig file, so a rig folder moves whole.
+Result<ControlSettings> ParseControl(const toml::table& t, const std::string& source) {
+  SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "control", {"external", "key_file", "max_clock_skew_s"}));
+  SettingsReader r(t, source, "control");
+  ControlSettings c;
+  c.where = WhereIs(&t, source);
+  SAMARA_ASSIGN_OR_RETURN(c.external, r.Bool("external", false));
+  SAMARA_ASSIGN_OR_RETURN(c.key_file, r.String("key_file", ""));
+  SAMARA_ASSIGN_OR_RETURN(c.max_clock_skew_s, r.PositiveDouble("max_clock_skew_s", 0.1));
+  if (c.max_clock_skew_s > 10.0) {
+    return OutOfRangeError(r.Where("max_clock_skew_s") +
+                           fmt::format(": {} s; at most 10 s (synchronise the clocks instead)", c.max_clock_skew_s));
+  }
+  if (c.external && c.key_file.empty()) {
+    return NotFoundError(r.WhereTable() + ": external = true needs key_file = \"PATH\" (make one with `samara key new PATH`)");
+  }
+  if (r.Has("key_file")) {
+    c.key_file_where = WhereIs(t.get("key_file"), source);
+    if (c.key_file.empty()) return InvalidArgumentError(r.Where("key_file") + ": empty path");
+    const std::filesystem::path key(c.key_file);
+    if (key.is_relative()) c.key_file = (std::filesystem::path(source).parent_path() / key).string();
+  }
+  return c;
+}
+
 }  // namespace
 
 Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
@@ -226,7 +252,7 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
   RigFile rig;
   rig.source = source;
   rig.text = std::string(text);
-  SAMARA_RETURN_IF_ERROR(CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment"}));
+  SAMARA_RETURN_IF_ERROR(CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment", "control"}));
 
   const toml::table* t = nullptr;
   SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "rig", source));
@@ -287,6 +313,9 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
     }
     rig.experiment = std::move(e);
   }
+
+  SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "control", source));
+  if (t != nullptr) SAMARA_ASSIGN_OR_RETURN(rig.control, ParseControl(*t, source));
   return rig;
 }
 

@@ -235,6 +235,11 @@ struct Runtime::Impl {
   std::vector<DeviceSnapshot> last_snapshots;
 
   std::unique_ptr<ExperimentRunner> experiment;
+  // With external control: the rig's key, and one authenticator per
+  // command channel (each sender's sequence is judged per channel).
+  std::optional<bus::CommandKey> command_key;
+  std::optional<bus::CommandAuthenticator> turntable_auth;
+  std::optional<bus::CommandAuthenticator> supply_auth;
   bool shutting_down = false;
   // Set when a device fault must end the run (PublishStatus decides).
   bool fault_ends_run = false;
@@ -262,8 +267,8 @@ struct Runtime::Impl {
 
   Impl(const RigFile& r, bus::LcmBus* b, RuntimeOptions o, RuntimeSummary* s)
       : rig(r), bus(b), options(o), summary(s), guard(r.limits),
-        turntable_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0),
-        supply_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0) {}
+        turntable_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0, r.control.max_clock_skew_s),
+        supply_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0, r.control.max_clock_skew_s) {}
 
   ~Impl() {
     StopDevicesIfRunning();
@@ -368,6 +373,14 @@ struct Runtime::Impl {
   void InitSession() {
     session_msg = MakeSessionInfo(options.session, options.command, rig.name, rig.source, rig.text);
     summary->session_id = session_msg.session_id;
+    if (command_key) {
+      bus::CommandAuthSettings a;
+      a.session_id = session_msg.session_id;
+      a.max_clock_skew_s = rig.control.max_clock_skew_s;
+      a.command_timeout_s = rig.limits.command_timeout_s;
+      turntable_auth.emplace(*command_key, a);
+      supply_auth.emplace(*command_key, a);
+    }
   }
 
   // Announces the session: at once when `now`, else when the wall-clock
@@ -414,8 +427,10 @@ struct Runtime::Impl {
     }
     start_host_utime = drivers::HostUtimeNow();
     start_steady_us = SteadyUs();
-    turntable_watchdog = CommandWatchdog<double>(rig.limits.command_timeout_s, rig.limits.start_command_guard, start_host_utime);
-    supply_watchdog = CommandWatchdog<SupplySetpoint>(rig.limits.command_timeout_s, rig.limits.start_command_guard, start_host_utime);
+    turntable_watchdog = CommandWatchdog<double>(rig.limits.command_timeout_s, rig.limits.start_command_guard,
+                                                 start_host_utime, rig.control.max_clock_skew_s);
+    supply_watchdog = CommandWatchdog<SupplySetpoint>(rig.limits.command_timeout_s, rig.limits.start_command_guard,
+                                                      start_host_utime, rig.control.max_clock_skew_s);
     if (ft_pump) ft_pump->Begin(0);
     if (power_pump) power_pump->Begin(0);
     if (tach_pump) tach_pump->Begin(0);
@@ -448,9 +463,56 @@ struct Runtime::Impl {
     subscribers.clear();
   }
 
+  // Whether a command from the bus may reach the devices; counts it either
+  // way. Nothing a refused or foreign command carries changes any state.
+  template <typename Msg>
+  bool AdmitCommand(const Msg& m, std::optional<bus::CommandAuthenticator>& auth, CommandCounts* counts) {
+    if (!options.external_control || !auth) {
+      ++counts->foreign;
+      return false;
+    }
+    if (!auth->Check(m, drivers::HostUtimeNow()).ok()) {
+      for (size_t i = 0; i < bus::kCommandRefusalCount; ++i) {
+        counts->refused[i] = auth->refused(static_cast<bus::CommandRefusal>(i));
+      }
+      return false;
+    }
+    if (experiment) {
+      ++counts->not_applied;
+      return false;
+    }
+    ++counts->accepted;
+    return true;
+  }
+
+  // One line per command channel that heard anything.
+  void ReportCommands() {
+    auto report = [this](const char* channel, const CommandCounts& c) {
+      if (c.foreign > 0) {
+        Log(fmt::format("ignored {} foreign command{} on {} (external control is off)", c.foreign,
+                        c.foreign == 1 ? "" : "s", channel));
+      }
+      const uint64_t refused = c.refused_total();
+      if (c.accepted + c.not_applied + refused == 0) return;
+      std::string why;
+      for (size_t i = 0; i < bus::kCommandRefusalCount; ++i) {
+        if (c.refused[i] == 0) continue;
+        why += fmt::format("{}{} {}", why.empty() ? " (" : ", ", c.refused[i],
+                           bus::CommandRefusalName(static_cast<bus::CommandRefusal>(i)));
+      }
+      if (!why.empty()) why += ")";
+      Log(fmt::format("external control on {}: {} accepted, {} not applied (the schedule owns the devices), "
+                      "{} refused{}",
+                      channel, c.accepted, c.not_applied, refused, why));
+    };
+    report(channels::kTurntableCommand, summary->turntable_commands);
+    report(channels::kSupplyCommand, summary->supply_commands);
+  }
+
   Status Subscribe() {
     SAMARA_RETURN_IF_ERROR(SubscribeTo<samara::turntable_command_t>(
         channels::kTurntableCommand, [this](const samara::turntable_command_t& m) {
+          if (!AdmitCommand(m, turntable_auth, &summary->turntable_commands)) return;
           if (shutting_down || !std::isfinite(m.rate_rad_per_s)) {
             ++summary->commands_rejected;
             return;
@@ -461,6 +523,7 @@ struct Runtime::Impl {
         }));
     SAMARA_RETURN_IF_ERROR(SubscribeTo<samara::supply_command_t>(
         channels::kSupplyCommand, [this](const samara::supply_command_t& m) {
+          if (!AdmitCommand(m, supply_auth, &summary->supply_commands)) return;
           SupplySetpoint sp{m.channel, m.voltage_V, m.current_limit_A, m.output_on != 0};
           const int channels = supply != nullptr ? supply->channel_count() : 0;
           // Switching off is always allowed; anything else is checked whole.
@@ -783,6 +846,26 @@ struct Runtime::Impl {
   }
 };
 
+uint64_t CommandCounts::refused_total() const {
+  uint64_t n = 0;
+  for (uint64_t r : refused) n += r;
+  return n;
+}
+
+Status CheckExternalControl(const RigFile& rig, bool requested) {
+  if (rig.control.external && !requested) {
+    return FailedPreconditionError(rig.control.where +
+                                   "control.external = true, but --external-control was not given; external "
+                                   "control takes both the rig file and the command line");
+  }
+  if (!rig.control.external && requested) {
+    return FailedPreconditionError("--external-control was given, but " + rig.source +
+                                   " has no [control] external = true (with key_file); external control takes "
+                                   "both the rig file and the command line");
+  }
+  return Status::Ok();
+}
+
 Runtime::Runtime(RigFile rig) : rig_(std::move(rig)) {}
 Runtime::~Runtime() = default;
 
@@ -801,6 +884,12 @@ Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegis
   rt->impl_ = std::make_unique<Impl>(rt->rig_, bus, options, &rt->summary_);
   if (!rt->rig_.sim && options.time_scale && *options.time_scale != 1.0) {
     return InvalidArgumentError("--time-scale applies to sim:// rigs only; " + rt->rig_.source + " drives real devices");
+  }
+  SAMARA_RETURN_IF_ERROR(CheckExternalControl(rt->rig_, options.external_control));
+  if (options.external_control) {
+    Result<bus::CommandKey> key = bus::CommandKey::Load(rt->rig_.control.key_file);
+    if (!key.ok()) return Status(key.status().code(), rt->rig_.control.key_file_where + key.status().message());
+    rt->impl_->command_key = std::move(*key);
   }
   SAMARA_RETURN_IF_ERROR(rt->impl_->Build(registry));
   return rt;
@@ -925,6 +1014,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   summary_.wall_s = (SteadyUs() - m.start_steady_us) * 1e-6;
   if (m.options.log_phases) m.Log(fmt::format("stopped after {:.2f} s ({:.2f} s wall), {} messages published, {} commands rejected",
                     summary_.runtime_s, summary_.wall_s, summary_.published, summary_.commands_rejected));
+  m.ReportCommands();
   return Status::Ok();
 }
 

@@ -4,6 +4,13 @@
 // the guards and the watchdog, and on a stop request, a device fault or the
 // end of the schedule leaves every actuator safe.
 //
+// Commands from the bus: by default none is acted on; each is counted as
+// foreign. With external control (rig file [control] external = true and
+// the caller's explicit opt-in, RuntimeOptions::external_control) commands
+// authenticated with the rig's key (lib/bus/command_auth.h) are applied,
+// except while the rig's own schedule runs: the schedule owns the devices
+// then, and authenticated commands are counted as not applied.
+//
 // Sessions: the runtime announces itself on SAMARA_SESSION (session.h)
 // and refuses a URL another rig is publishing on.
 //
@@ -33,6 +40,7 @@
 #include "drivers/runtime/message_sink.h"
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/session.h"
+#include "lib/bus/command_auth.h"
 #include "lib/bus/lcm_bus.h"
 #include "lib/common/status.h"
 #include "samara/run_marker_t.hpp"
@@ -100,6 +108,22 @@ struct RuntimeOptions {
   // Makes the judge of the schedule's SETTLE phases; default: each lasts
   // its settle_s, as a rig file's schedule does.
   std::function<std::unique_ptr<SettleJudge>()> settle_judge;
+  // The operator's opt-in to external control (--external-control); the
+  // rig file must say so too ([control] external = true), or Create fails.
+  bool external_control = false;
+};
+
+// OK when the rig file's [control] external and the command line's
+// --external-control agree; otherwise one message saying what to add.
+Status CheckExternalControl(const RigFile& rig, bool requested);
+
+// What became of the command messages of one channel.
+struct CommandCounts {
+  uint64_t foreign = 0;      // external control off: counted, nothing changed
+  uint64_t accepted = 0;     // authenticated and offered to the devices' watchdog
+  uint64_t not_applied = 0;  // authenticated while the schedule owned the devices
+  std::array<uint64_t, bus::kCommandRefusalCount> refused{};  // by bus::CommandRefusal
+  uint64_t refused_total() const;
 };
 
 // Why Run() ended; the campaign runner branches on it.
@@ -115,7 +139,9 @@ struct RuntimeSummary {
   double runtime_s = 0.0;        // on the runtime clock
   double wall_s = 0.0;
   uint64_t published = 0;        // messages published
-  uint64_t commands_rejected = 0;
+  uint64_t commands_rejected = 0;  // by the watchdog or the limits
+  CommandCounts turntable_commands;  // SAMARA_TURNTABLE_CMD
+  CommandCounts supply_commands;     // SAMARA_SUPPLY_CMD
   bool experiment_done = false;
   std::vector<std::string> faults;  // "device: message"
   EndReason end_reason = EndReason::kStopRequested;
@@ -133,8 +159,8 @@ struct RuntimeSummary {
 
 class Runtime {
  public:
-  // Builds every device (nothing is configured or moved yet). Errors name
-  // the rig-file position.
+  // Builds every device (nothing is configured or moved yet) and, with
+  // external control, loads the key file. Errors name the rig-file position.
   static Result<std::unique_ptr<Runtime>> Create(RigFile rig, const BackendRegistry& registry,
                                                  bus::LcmBus* bus, RuntimeOptions options = {});
   ~Runtime();

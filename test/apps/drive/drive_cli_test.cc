@@ -465,7 +465,7 @@ TEST(DriveCli, UnannouncedPublisherRefusedButCommandersAreNot) {
       samara::turntable_state_t s{};
       samara::turntable_command_t cmd{};
       if (states) other.publish(samara::channels::kTurntableState, &s);
-      cmd.utime = 1;  // long stale: rejected by the watchdog, never obeyed
+      cmd.utime = 1;  // unsigned and long stale: foreign, never obeyed
       other.publish(samara::channels::kTurntableCommand, &cmd);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -493,6 +493,9 @@ TEST(DriveCli, UnannouncedPublisherRefusedButCommandersAreNot) {
   out = ReadFile(c.out_path);
   EXPECT_TRUE(end.exited && end.code == 0) << end << "\n" << out;
   EXPECT_NE(out.find("ended: duration"), std::string::npos) << out;
+  // Commands from the bus are a commander's, not a rig's, and change nothing.
+  EXPECT_NE(out.find("foreign commands on SAMARA_TURNTABLE_CMD (external control is off)"), std::string::npos)
+      << out;
   std::filesystem::remove_all(dir);
 }
 

@@ -3,9 +3,13 @@
 // watchdog, stale and bad commands, and a sensor that stops answering.
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <thread>
@@ -18,6 +22,7 @@
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/runtime.h"
 #include "lcmtypes/channels.h"
+#include "lib/bus/command_auth.h"
 #include "lib/bus/lcm_bus.h"
 #include "samara/device_status_t.hpp"
 #include "samara/force_torque_t.hpp"
@@ -156,6 +161,54 @@ RunResult RunRig(bus::LcmBus& bus, const std::string& text, RuntimeOptions optio
   return {(*rt)->summary(), s};
 }
 
+// An external controller with the rig's key: a key file of its own, the
+// rig-file [control] table naming it, and commands signed for the session
+// the rig announced (the recorder's last session_info_t).
+struct SignedCommander {
+  explicit SignedCommander(const std::string& tag)
+      : path((std::filesystem::temp_directory_path() /
+              ("samara_runtime_key_" + std::to_string(::getpid()) + "_" + tag))
+                 .string()),
+        key(bus::CommandKey::Generate()) {
+    std::ofstream(path) << key.Hex() << "\n";
+    ::chmod(path.c_str(), 0600);
+  }
+  ~SignedCommander() { std::filesystem::remove(path); }
+  std::string Control() const { return "\n[control]\nexternal = true\nkey_file = \"" + path + "\"\n"; }
+  samara::turntable_command_t Turntable(int64_t session, double rate, int64_t utime) {
+    samara::turntable_command_t c{};
+    c.utime = utime;
+    c.rate_rad_per_s = rate;
+    c.session_id = session;
+    c.sender_id = 42;
+    c.sequence = ++sequence;
+    bus::SignCommand(&c, key);
+    return c;
+  }
+  samara::supply_command_t Supply(int64_t session, double volts, double amps, bool on) {
+    samara::supply_command_t p{};
+    p.utime = drivers::HostUtimeNow();
+    p.channel = 1;
+    p.voltage_V = volts;
+    p.current_limit_A = amps;
+    p.output_on = on;
+    p.session_id = session;
+    p.sender_id = 42;
+    p.sequence = ++sequence;
+    bus::SignCommand(&p, key);
+    return p;
+  }
+  std::string path;
+  bus::CommandKey key;
+  int64_t sequence = 0;
+};
+
+RuntimeOptions External() {
+  RuntimeOptions o;
+  o.external_control = true;
+  return o;
+}
+
 TEST(Runtime, PublishesEveryChannelOverMemq) {
   bus::LcmBus bus("memq://");
   ASSERT_TRUE(bus.ok());
@@ -285,34 +338,30 @@ TEST(Runtime, WatchdogExpiryRampsToZeroAndSwitchesTheSupplyOff) {
   rec.Attach(bus.raw());
   std::atomic<bool> stop{false};
   int64_t t0 = 0;
+  SignedCommander commander("watchdog");
   // The commander: fresh commands every turntable state for 2 s of rig time,
   // then silence; stop at 6 s.
   rec.on_turntable = [&](const samara::turntable_state_t& s) {
     if (t0 == 0) t0 = s.utime;
     const double t = (s.utime - t0) * 1e-6;
     if (t < 2.0) {
-      samara::turntable_command_t c;
-      c.utime = drivers::HostUtimeNow();
-      c.receive_utime = 0;
-      c.rate_rad_per_s = 8.0;
+      const int64_t session = rec.sessions.back().session_id;
+      samara::turntable_command_t c = commander.Turntable(session, 8.0, drivers::HostUtimeNow());
       bus.raw().publish(channels::kTurntableCommand, &c);
-      samara::supply_command_t p;
-      p.utime = drivers::HostUtimeNow();
-      p.receive_utime = 0;
-      p.channel = 1;
-      p.voltage_V = 1.5;
-      p.current_limit_A = 3.0;
-      p.output_on = true;
+      samara::supply_command_t p = commander.Supply(session, 1.5, 3.0, true);
       bus.raw().publish(channels::kSupplyCommand, &p);
     }
     if (t > 6.0) stop = true;
   };
   std::atomic<int> stop_signal{SIGTERM};
-  RunResult r = RunRig(bus, RigText("prop", "", ""), {}, &stop, &stop_signal);
+  RunResult r = RunRig(bus, RigText("prop", "", commander.Control()), External(), &stop, &stop_signal);
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kStopRequested);
   EXPECT_EQ(r.summary.stop_signal, SIGTERM);
   EXPECT_EQ(r.summary.planned_steps, 0);
+  EXPECT_GT(r.summary.turntable_commands.accepted, 50u);
+  EXPECT_EQ(r.summary.turntable_commands.refused_total(), 0u);
+  EXPECT_EQ(r.summary.turntable_commands.foreign, 0u);
   double max_cmd = 0.0;
   int64_t t_expired = 0;
   for (const auto& s : rec.turntable) {
@@ -354,32 +403,26 @@ TEST(Runtime, StaleNaNAndOverLimitCommandsAreRejected) {
   rec.Attach(bus.raw());
   std::atomic<bool> stop{false};
   int sent = 0;
+  SignedCommander commander("stale");
   rec.on_turntable = [&](const samara::turntable_state_t& s) {
     if (sent < 50) {
-      samara::turntable_command_t c;
-      c.receive_utime = 0;
-      c.utime = drivers::HostUtimeNow() - 60'000'000;  // issued before the driver started
-      c.rate_rad_per_s = 5.0;
+      const int64_t session = rec.sessions.back().session_id;
+      // Issued before the driver started: too old for the authenticator.
+      samara::turntable_command_t c = commander.Turntable(session, 5.0, drivers::HostUtimeNow() - 60'000'000);
       bus.raw().publish(channels::kTurntableCommand, &c);
-      c.utime = drivers::HostUtimeNow();
-      c.rate_rad_per_s = std::nan("");
+      c = commander.Turntable(session, std::nan(""), drivers::HostUtimeNow());
       bus.raw().publish(channels::kTurntableCommand, &c);
-      samara::supply_command_t p;
-      p.utime = drivers::HostUtimeNow();
-      p.receive_utime = 0;
-      p.channel = 1;
-      p.voltage_V = 3.5;  // over max_supply_voltage_V
-      p.current_limit_A = 1.0;
-      p.output_on = true;
+      samara::supply_command_t p = commander.Supply(session, 3.5, 1.0, true);  // over max_supply_voltage_V
       bus.raw().publish(channels::kSupplyCommand, &p);
       ++sent;
     } else {
       stop = true;
     }
   };
-  RunResult r = RunRig(bus, RigText("prop", "", ""), {}, &stop);
+  RunResult r = RunRig(bus, RigText("prop", "", commander.Control()), External(), &stop);
   ASSERT_TRUE(r.status.ok());
-  EXPECT_EQ(r.summary.commands_rejected, 150u);
+  EXPECT_EQ(r.summary.turntable_commands.refused[static_cast<size_t>(bus::CommandRefusal::kTooOld)], 50u);
+  EXPECT_EQ(r.summary.commands_rejected, 100u);  // NaN and over the limit, though authentic
   for (const auto& s : rec.turntable) {
     EXPECT_EQ(s.commanded_rate_rad_per_s, 0.0);
     EXPECT_EQ(s.fault_flags, 0);  // never commanded, so no watchdog flag either
@@ -393,16 +436,15 @@ TEST(Runtime, OverRateCommandIsClampedAndFlagged) {
   rec.Attach(bus.raw());
   std::atomic<bool> stop{false};
   int64_t t0 = 0;
+  SignedCommander commander("overrate");
   rec.on_turntable = [&](const samara::turntable_state_t& s) {
     if (t0 == 0) t0 = s.utime;
-    samara::turntable_command_t c;
-    c.receive_utime = 0;
-    c.utime = drivers::HostUtimeNow();
-    c.rate_rad_per_s = 100.0;
+    samara::turntable_command_t c =
+        commander.Turntable(rec.sessions.back().session_id, 100.0, drivers::HostUtimeNow());
     bus.raw().publish(channels::kTurntableCommand, &c);
     if (s.utime - t0 > 5'000'000) stop = true;
   };
-  RunResult r = RunRig(bus, RigText("wing", "", ""), {}, &stop);
+  RunResult r = RunRig(bus, RigText("wing", "", commander.Control()), External(), &stop);
   ASSERT_TRUE(r.status.ok());
   double max_cmd = 0.0;
   bool flagged = false;
@@ -413,6 +455,173 @@ TEST(Runtime, OverRateCommandIsClampedAndFlagged) {
   EXPECT_EQ(max_cmd, 40.0);
   EXPECT_TRUE(flagged);
   EXPECT_EQ(rec.turntable.back().commanded_rate_rad_per_s, 0.0);  // ramped down at the stop
+}
+
+// Without external control, whatever arrives on the command channels is
+// counted as foreign and changes nothing, however it is stamped.
+TEST(Runtime, ForeignCommandsChangeNothingByDefault) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  std::atomic<bool> stop{false};
+  int sent = 0;
+  rec.on_turntable = [&](const samara::turntable_state_t& s) {
+    if (sent < 200) {
+      samara::turntable_command_t c{};
+      c.utime = drivers::HostUtimeNow() + (sent % 2 == 0 ? 3'600'000'000 : 0);  // half of them an hour ahead
+      c.rate_rad_per_s = -30.0;
+      c.session_id = rec.sessions.back().session_id;  // it knows the session; it has no key
+      bus.raw().publish(channels::kTurntableCommand, &c);
+      samara::supply_command_t p{};
+      p.utime = drivers::HostUtimeNow();
+      p.channel = 1;
+      p.voltage_V = 2.0;
+      p.current_limit_A = 1.0;
+      p.output_on = true;
+      bus.raw().publish(channels::kSupplyCommand, &p);
+      ++sent;
+    } else {
+      stop = true;
+    }
+  };
+  RunResult r = RunRig(bus, RigText("prop", "", ""), {}, &stop);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_EQ(r.summary.turntable_commands.foreign, 200u);
+  EXPECT_EQ(r.summary.supply_commands.foreign, 200u);
+  EXPECT_EQ(r.summary.turntable_commands.accepted, 0u);
+  ASSERT_FALSE(rec.turntable.empty());
+  for (const auto& s : rec.turntable) {
+    ASSERT_EQ(s.commanded_rate_rad_per_s, 0.0);
+    ASSERT_GE(s.rate_rad_per_s, -0.05);
+  }
+  for (const auto& s : rec.supply) ASSERT_FALSE(s.output_on);
+}
+
+const char* kShortSchedule = R"(
+[experiment]
+config = "c1"
+wing = "w"
+rest_s = 0.5
+end_rest_s = 0.5
+[[experiment.steps]]
+rate_rad_per_s = 6.0
+settle_s = 1.0
+measure_s = 1.0
+)";
+
+// A command stamped an hour ahead used to become "latest" and lock out
+// every older-stamped one, the schedule's own included.
+TEST(Runtime, ScheduleOwnsTheDevicesWhateverTheBusSends) {
+  for (bool external : {false, true}) {
+    SCOPED_TRACE(external ? "external control on" : "external control off");
+    bus::LcmBus bus("memq://");
+    Recorder rec;
+    rec.Attach(bus.raw());
+    SignedCommander commander(external ? "sched_on" : "sched_off");
+    int sent = 0;
+    rec.on_turntable = [&](const samara::turntable_state_t&) {
+      const int64_t session = rec.sessions.back().session_id;
+      const int64_t ahead = drivers::HostUtimeNow() + (sent++ % 2 == 0 ? 3'600'000'000 : 0);
+      samara::turntable_command_t c = commander.Turntable(session, -30.0, ahead);
+      bus.raw().publish(channels::kTurntableCommand, &c);
+      c.sequence += 1'000'000;  // unsigned rewrite
+      bus.raw().publish(channels::kTurntableCommand, &c);
+    };
+    RunResult r = RunRig(bus, RigText("wing", "", std::string(kShortSchedule) + (external ? commander.Control() : "")),
+                         external ? External() : RuntimeOptions{}, nullptr);
+    ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+    EXPECT_EQ(r.summary.end_reason, EndReason::kCompleted);
+    ASSERT_GT(sent, 50);
+    const CommandCounts& n = r.summary.turntable_commands;
+    if (external) {
+      EXPECT_EQ(n.foreign, 0u);
+      EXPECT_GT(n.not_applied, 10u);  // the in-time half, signed: the schedule owns the devices
+      EXPECT_EQ(n.accepted, 0u);
+      EXPECT_GT(n.refused[static_cast<size_t>(bus::CommandRefusal::kAheadOfClock)], 10u);
+      EXPECT_GT(n.refused[static_cast<size_t>(bus::CommandRefusal::kBadMac)], 10u);
+    } else {
+      // The last states' commands arrive after the runtime has unsubscribed.
+      EXPECT_GT(n.foreign, 100u);
+      EXPECT_LE(n.foreign, static_cast<uint64_t>(2 * sent));
+    }
+    double max_cmd = 0.0;
+    for (const auto& s : rec.turntable) {
+      ASSERT_GE(s.commanded_rate_rad_per_s, 0.0);
+      ASSERT_GE(s.rate_rad_per_s, -0.05);
+      max_cmd = std::max(max_cmd, s.commanded_rate_rad_per_s);
+    }
+    EXPECT_EQ(max_cmd, 6.0);
+  }
+}
+
+// A refused command (another key, stamped ahead, replayed) never changes
+// which later commands are accepted.
+TEST(Runtime, OnlyCommandsSignedWithTheRigsKeyMoveIt) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  std::atomic<bool> stop{false};
+  SignedCommander commander("only");
+  SignedCommander intruder("intruder");  // a key of its own, not the rig's
+  int64_t t0 = 0;
+  samara::turntable_command_t last{};
+  rec.on_turntable = [&](const samara::turntable_state_t& s) {
+    if (t0 == 0) t0 = s.utime;
+    const int64_t session = rec.sessions.back().session_id;
+    const int64_t now = drivers::HostUtimeNow();
+    samara::turntable_command_t bad = intruder.Turntable(session, -30.0, now);
+    bus.raw().publish(channels::kTurntableCommand, &bad);
+    samara::turntable_command_t ahead = commander.Turntable(session, -30.0, now + 3'600'000'000);
+    ahead.sequence += 1'000'000;  // it must not raise the sequence the next one needs
+    bus::SignCommand(&ahead, commander.key);
+    bus.raw().publish(channels::kTurntableCommand, &ahead);
+    if (last.sequence != 0) {
+      bus.raw().publish(channels::kTurntableCommand, &last);  // a replay
+    }
+    last = commander.Turntable(session, 5.0, now);
+    bus.raw().publish(channels::kTurntableCommand, &last);
+    samara::supply_command_t sup = intruder.Supply(session, 2.0, 1.0, true);
+    bus.raw().publish(channels::kSupplyCommand, &sup);
+    if (s.utime - t0 > 3'000'000) stop = true;
+  };
+  RunResult r = RunRig(bus, RigText("wing", "", commander.Control()), External(), &stop);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  const CommandCounts& n = r.summary.turntable_commands;
+  EXPECT_GT(n.accepted, 100u);
+  EXPECT_EQ(n.refused[static_cast<size_t>(bus::CommandRefusal::kBadMac)], n.accepted);
+  EXPECT_EQ(n.refused[static_cast<size_t>(bus::CommandRefusal::kAheadOfClock)], n.accepted);
+  EXPECT_EQ(n.refused[static_cast<size_t>(bus::CommandRefusal::kOldSequence)], n.accepted - 1);
+  EXPECT_EQ(r.summary.supply_commands.accepted, 0u);
+  double max_cmd = 0.0;
+  for (const auto& s : rec.turntable) {
+    ASSERT_GE(s.commanded_rate_rad_per_s, 0.0);
+    max_cmd = std::max(max_cmd, s.commanded_rate_rad_per_s);
+  }
+  EXPECT_EQ(max_cmd, 5.0);
+  for (const auto& s : rec.supply) ASSERT_FALSE(s.output_on);
+}
+
+TEST(Runtime, ExternalControlTakesTheRigFileAndTheCallerAndAPrivateKey) {
+  bus::LcmBus bus("memq://");
+  SignedCommander commander("optin");
+  auto create = [&](const std::string& extra, bool external) {
+    Result<RigFile> rig = ParseRigFile(RigText("wing", "", extra), "test.toml");
+    EXPECT_TRUE(rig.ok()) << rig.status().ToString();
+    RuntimeOptions o;
+    o.external_control = external;
+    return Runtime::Create(std::move(*rig), BackendRegistry::Default(), &bus, o).status();
+  };
+  EXPECT_TRUE(create(commander.Control(), true).ok());
+  Status s = create(commander.Control(), false);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("--external-control was not given"), std::string::npos) << s.message();
+  s = create("", true);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no [control] external = true"), std::string::npos) << s.message();
+  ::chmod(commander.path.c_str(), 0644);
+  s = create(commander.Control(), true);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("chmod 600 " + commander.path), std::string::npos) << s.message();
 }
 
 TEST(Runtime, SensorThatStopsAnsweringDuringAScheduleStopsItSafely) {
