@@ -501,9 +501,10 @@ struct Runtime::Impl {
                            bus::CommandRefusalName(static_cast<bus::CommandRefusal>(i)));
       }
       if (!why.empty()) why += ")";
-      Log(fmt::format("external control on {}: {} accepted, {} not applied (the schedule owns the devices), "
-                      "{} refused{}",
-                      channel, c.accepted, c.not_applied, refused, why));
+      const std::string not_applied =
+          c.not_applied == 0 ? "" : fmt::format(", {} authentic but not applied (the schedule owns the devices)", c.not_applied);
+      Log(fmt::format("external control on {}: {} accepted{}, {} refused{}", channel, c.accepted, not_applied,
+                      refused, why));
     };
     report(channels::kTurntableCommand, summary->turntable_commands);
     report(channels::kSupplyCommand, summary->supply_commands);

@@ -107,5 +107,21 @@ TEST(CommandWatchdog, RejectsCommandsStaleOnArrivalAndOutOfOrder) {
   EXPECT_FALSE(w.Current(50).has_value());
 }
 
+// One command stamped far ahead used to become the latest, after which
+// every honest (older-stamped) command was refused.
+TEST(CommandWatchdog, RefusesCommandsStampedAheadOfTheHostClock) {
+  CommandWatchdog<double> w(0.5, false, kStart, /*max_clock_skew_s=*/0.1);
+  EXPECT_EQ(w.Offer(-30.0, kStart + 3'600'000'000, kStart, 0).code(), StatusCode::kOutOfRange);
+  EXPECT_FALSE(w.Current(0).has_value());
+  EXPECT_FALSE(w.ever_commanded());
+  ASSERT_TRUE(w.Offer(2.0, kStart + 10, kStart + 20, 10).ok());
+  EXPECT_EQ(w.Current(20).value(), 2.0);
+  EXPECT_EQ(w.Offer(-30.0, kStart + 200'000, kStart + 30, 30).code(), StatusCode::kOutOfRange);
+  ASSERT_TRUE(w.Offer(3.0, kStart + 40, kStart + 50, 50).ok());
+  EXPECT_EQ(w.Current(60).value(), 3.0);
+  ASSERT_TRUE(w.Offer(4.0, kStart + 90'000, kStart + 60, 60).ok());  // within the skew
+  EXPECT_EQ(w.rejected(), 2u);
+}
+
 }  // namespace
 }  // namespace samara::runtime
