@@ -14,18 +14,28 @@ packages=(
   libcpp-httplib-dev libjs-chart.js libpng-dev chromium
   gnuplot-nox liblzma-dev xz-utils
   iproute2
+  libsodium-dev python3-pip
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if ((${#missing[@]} == 0)); then
-  exit 0
+if ((${#missing[@]} > 0)); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "install-deps: need root to install: ${missing[*]}" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null
 fi
-if [[ $(id -u) -ne 0 ]]; then
-  echo "install-deps: need root to install: ${missing[*]}" >&2
-  exit 1
+# Python's lcm (PyPI; Debian has none) for the external-control tests and
+# examples/python/signed_controller.py, into the python3 CMake finds (the
+# first on PATH). Only when it is not there already.
+python=$(command -v python3)
+if ! "$python" -c 'import lcm' 2>/dev/null; then
+  pip_args=()
+  # Debian's own python3 is externally managed (PEP 668).
+  [[ $python == /usr/bin/python3 ]] && pip_args+=(--break-system-packages)
+  "$python" -m pip install -q "${pip_args[@]}" lcm==1.5.3
 fi
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null

@@ -172,4 +172,9 @@ rc=0; "$samara" drive "$dir/rig.toml" --url "$url" --external-control --duration
 [[ $rc == 1 ]] && grep -q "chmod 600" "$dir/perm.out" || fail "a key others can read: exit $rc"
 rc=0; "$samara" key new "$dir/rig.key" >"$dir/keyagain.out" 2>&1 || rc=$?
 [[ $rc == 1 ]] || fail "samara key new over an existing file: exit $rc"
+[[ $(stat -c %a "$dir/other.key") == 600 ]] || fail "samara key new wrote mode $(stat -c %a "$dir/other.key")"
+[[ $(wc -c <"$dir/other.key") == 65 ]] || fail "samara key new wrote $(wc -c <"$dir/other.key") bytes"
+ln -s "$dir/nowhere" "$dir/link.key"
+rc=0; "$samara" key new "$dir/link.key" >"$dir/keylink.out" 2>&1 || rc=$?
+[[ $rc == 1 && ! -e $dir/nowhere ]] || fail "samara key new through a symlink: exit $rc"
 echo "PASS"

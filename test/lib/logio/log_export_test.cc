@@ -122,13 +122,13 @@ TEST_F(LogExportTest, EverySamaraTypeRoundTripsExactly) {
   Put(channels::kForceTorque, ft2);
   samara::turntable_state_t ts{1, 2, M_PI, -M_E, 0.5, 0x0F};
   Put(channels::kTurntableState, ts);
-  samara::turntable_command_t tc{3, 0, 1.0 / 9.0};
+  samara::turntable_command_t tc{3, 0, 1.0 / 9.0, 0, 0, 0, {}};
   Put(channels::kTurntableCommand, tc);
   samara::power_t pw{4, 5, 6, 12.000000000000002, -0.1};
   Put(channels::kPower, pw);
   samara::supply_state_t ss{7, 8, 2, 24.5, 3.2, 24.499, 0.001, true};
   Put(channels::kSupplyState, ss);
-  samara::supply_command_t sc{9, 0, 1, 12.0, 1.5, false};
+  samara::supply_command_t sc{9, 0, 1, 12.0, 1.5, false, 0, 0, 0, {}};
   Put(channels::kSupplyCommand, sc);
   samara::tachometer_t tach{10, 11, 104.71975511965977};
   Put(channels::kTachometer, tach);
