@@ -1,6 +1,7 @@
 #include "lib/bus/command_auth.h"
 
 #include <fcntl.h>
+#include <sodium.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -8,8 +9,6 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-
-#include <sodium.h>
 
 namespace samara::bus {
 namespace {
@@ -34,13 +33,15 @@ CommandKey::~CommandKey() { sodium_memzero(bytes_.data(), bytes_.size()); }
 
 Result<CommandKey> CommandKey::FromHex(std::string_view hex) {
   if (hex.size() != 2 * kCommandKeyBytes) {
-    return InvalidArgumentError("a command key is 64 hex digits, got " + std::to_string(hex.size()) + " characters");
+    return InvalidArgumentError("a command key is 64 hex digits, got " +
+                                std::to_string(hex.size()) + " characters");
   }
   CommandKey key;
   for (size_t i = 0; i < kCommandKeyBytes; ++i) {
     const int hi = HexDigit(hex[2 * i]), lo = HexDigit(hex[2 * i + 1]);
-    if (hi < 0 || lo < 0) return InvalidArgumentError("a command key is 64 hex digits; character " +
-                                                      std::to_string(2 * i + (hi < 0 ? 1 : 2)) + " is not one");
+    if (hi < 0 || lo < 0)
+      return InvalidArgumentError("a command key is 64 hex digits; character " +
+                                  std::to_string(2 * i + (hi < 0 ? 1 : 2)) + " is not one");
     key.bytes_[i] = static_cast<uint8_t>(hi * 16 + lo);
   }
   return key;
@@ -51,7 +52,8 @@ Result<CommandKey> CommandKey::Load(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     const int err = errno;
-    if (err == ELOOP) return InvalidArgumentError(path + ": key file is a symbolic link; give the file itself");
+    if (err == ELOOP)
+      return InvalidArgumentError(path + ": key file is a symbolic link; give the file itself");
     return NotFoundError(path + ": cannot open key file: " + std::strerror(err) +
                          " (make one with `samara key new " + path + "`)");
   }
@@ -65,7 +67,8 @@ Result<CommandKey> CommandKey::Load(const std::string& path) {
     char mode[8];
     std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
     return FailedPreconditionError(path + ": key file has mode " + mode +
-                                   "; group and others must have no access to it (chmod 600 " + path + ")");
+                                   "; group and others must have no access to it (chmod 600 " +
+                                   path + ")");
   }
   char buf[2 * kCommandKeyBytes + 2];
   size_t got = 0;
@@ -118,18 +121,25 @@ CommandMac ComputeCommandMac(const uint8_t* data, size_t size, const CommandKey&
   return mac;
 }
 
-bool CommandMacMatches(const CommandMac& mac, const uint8_t* data, size_t size, const CommandKey& key) {
+bool CommandMacMatches(const CommandMac& mac, const uint8_t* data, size_t size,
+                       const CommandKey& key) {
   return crypto_auth_hmacsha256_verify(mac.data(), data, size, key.data()) == 0;
 }
 
 const char* CommandRefusalName(CommandRefusal refusal) {
   switch (refusal) {
-    case CommandRefusal::kBadMac: return "bad MAC";
-    case CommandRefusal::kWrongSession: return "wrong session";
-    case CommandRefusal::kAheadOfClock: return "stamped ahead of the host clock";
-    case CommandRefusal::kTooOld: return "too old";
-    case CommandRefusal::kOldSequence: return "old sequence";
-    case CommandRefusal::kTooManySenders: return "too many senders";
+    case CommandRefusal::kBadMac:
+      return "bad MAC";
+    case CommandRefusal::kWrongSession:
+      return "wrong session";
+    case CommandRefusal::kAheadOfClock:
+      return "stamped ahead of the host clock";
+    case CommandRefusal::kTooOld:
+      return "too old";
+    case CommandRefusal::kOldSequence:
+      return "old sequence";
+    case CommandRefusal::kTooManySenders:
+      return "too many senders";
   }
   return "unknown";
 }
@@ -159,15 +169,17 @@ Status CommandAuthenticator::CheckFields(const Fields& f, int64_t host_now_utime
   if (f.session_id != settings_.session_id) return Refuse(CommandRefusal::kWrongSession);
   if (f.utime - host_now_utime > skew_us_) return Refuse(CommandRefusal::kAheadOfClock);
   if (host_now_utime - f.utime > timeout_us_) return Refuse(CommandRefusal::kTooOld);
-  auto it = std::find_if(senders_.begin(), senders_.end(), [&](const Sender& s) { return s.id == f.sender_id; });
+  auto it = std::find_if(senders_.begin(), senders_.end(),
+                         [&](const Sender& s) { return s.id == f.sender_id; });
   if (it != senders_.end()) {
     if (f.sequence <= it->last_sequence) return Refuse(CommandRefusal::kOldSequence);
   } else if (senders_.size() >= settings_.max_senders) {
     // A sender silent for longer than the timeout may give up its place:
     // whatever it had signed before then is too old to be accepted now.
-    auto idle = std::min_element(senders_.begin(), senders_.end(), [](const Sender& a, const Sender& b) {
-      return a.last_accepted_host_utime < b.last_accepted_host_utime;
-    });
+    auto idle =
+        std::min_element(senders_.begin(), senders_.end(), [](const Sender& a, const Sender& b) {
+          return a.last_accepted_host_utime < b.last_accepted_host_utime;
+        });
     if (host_now_utime - idle->last_accepted_host_utime <= timeout_us_) {
       return Refuse(CommandRefusal::kTooManySenders);
     }

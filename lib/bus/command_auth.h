@@ -52,7 +52,8 @@ class CommandKey {
 
 // HMAC-SHA256 of bytes; the check is constant-time.
 CommandMac ComputeCommandMac(const uint8_t* data, size_t size, const CommandKey& key);
-bool CommandMacMatches(const CommandMac& mac, const uint8_t* data, size_t size, const CommandKey& key);
+bool CommandMacMatches(const CommandMac& mac, const uint8_t* data, size_t size,
+                       const CommandKey& key);
 
 template <typename Msg>
 concept AuthenticatedCommand = requires(Msg m) {
@@ -98,9 +99,9 @@ inline constexpr size_t kCommandRefusalCount = 6;
 const char* CommandRefusalName(CommandRefusal refusal);  // "bad MAC", ...
 
 struct CommandAuthSettings {
-  int64_t session_id = 0;         // this rig session (session_info_t.session_id)
-  double max_clock_skew_s = 0.1;  // how far ahead of the host clock a sender's stamp may be
-  double command_timeout_s = 0.5; // how old a command may be when it arrives
+  int64_t session_id = 0;          // this rig session (session_info_t.session_id)
+  double max_clock_skew_s = 0.1;   // how far ahead of the host clock a sender's stamp may be
+  double command_timeout_s = 0.5;  // how old a command may be when it arrives
   size_t max_senders = 16;
 };
 
@@ -118,8 +119,9 @@ class CommandAuthenticator {
     CommandMac mac;
     for (size_t i = 0; i < kCommandMacBytes; ++i) mac[i] = static_cast<uint8_t>(msg.mac[i]);
     const std::vector<uint8_t> bytes = BytesToAuthenticate(msg);
-    return CheckFields({bytes.data(), bytes.size(), mac, msg.session_id, msg.sender_id, msg.sequence, msg.utime},
-                       host_now_utime);
+    return CheckFields(
+        {bytes.data(), bytes.size(), mac, msg.session_id, msg.sender_id, msg.sequence, msg.utime},
+        host_now_utime);
   }
 
   struct Fields {

@@ -68,7 +68,11 @@ if [[ ${SAMARA_LAN_TEST_LOOPBACK:-0} != 1 ]] && command -v ip >/dev/null && unsh
 fi
 
 if [[ $mode == intruder ]]; then
-  cp "$datasets/rigs/sim_wing.toml" "$dir/rig.toml"
+  # Its supply may switch on (the shipped wing rig's limits are 0 V), so
+  # an intruder's supply command that got through would show.
+  sed -e 's/^max_supply_voltage_V = 0.0 .*/max_supply_voltage_V = 3.0/' \
+    -e 's/^max_supply_current_A = 0.0.*/max_supply_current_A = 1.0/' "$datasets/rigs/sim_wing.toml" >"$dir/rig.toml"
+  grep -q "^max_supply_voltage_V = 3.0" "$dir/rig.toml" || fail "cannot raise the supply limits in the rig copy"
   rig_run() {  # in the rig's namespace (or here)
     "$samara" log --out "$dir/rig.lcm" --url "$url" --status-s 0 >"$dir/log.out" 2>"$dir/log.err" &
     local log=$!
@@ -167,6 +171,15 @@ rc=0; "$samara" drive "$dir/rig.toml" --url "$url" --duration 1 >"$dir/half.out"
 [[ $rc == 1 ]] && grep -q -- "--external-control was not given" "$dir/half.out" || fail "rig-file opt-in alone: exit $rc"
 rc=0; "$samara" drive "$datasets/rigs/sim_wing.toml" --url "$url" --external-control --duration 1 >"$dir/half2.out" 2>&1 || rc=$?
 [[ $rc == 1 ]] && grep -q "no \[control\] external = true" "$dir/half2.out" || fail "command-line opt-in alone: exit $rc"
+# The same for a campaign and a HIL session: refused before the output folder exists.
+rc=0; "$samara" run "$datasets/plans/wing_campaign.toml" --rig "$dir/rig.toml" --out "$dir/camp" --yes \
+  --time-scale 0 --no-report >"$dir/run.out" 2>&1 || rc=$?
+[[ $rc == 1 && ! -e $dir/camp ]] && grep -q -- "--external-control was not given" "$dir/run.out" ||
+  fail "samara run with the rig-file opt-in alone: exit $rc"
+rc=0; "$samara" hil "$datasets/plans/hil_session.toml" --rig "$datasets/rigs/sim_hil.toml" --out "$dir/hil" --yes \
+  --time-scale 0 --external-control >"$dir/hil.out" 2>&1 || rc=$?
+[[ $rc == 1 && ! -e $dir/hil ]] && grep -q "no \[control\] external = true" "$dir/hil.out" ||
+  fail "samara hil with the command-line opt-in alone: exit $rc"
 chmod 644 "$dir/rig.key"
 rc=0; "$samara" drive "$dir/rig.toml" --url "$url" --external-control --duration 1 >"$dir/perm.out" 2>&1 || rc=$?
 [[ $rc == 1 ]] && grep -q "chmod 600" "$dir/perm.out" || fail "a key others can read: exit $rc"

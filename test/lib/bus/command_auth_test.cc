@@ -3,6 +3,7 @@
 // check.
 #include "lib/bus/command_auth.h"
 
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -11,8 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "samara/supply_command_t.hpp"
 #include "samara/turntable_command_t.hpp"
@@ -225,7 +224,8 @@ TEST(CommandAuth, MeasuresTheCostOfOneCheck) {
   for (int i = 0; i < kN; ++i) msgs.push_back(Command(i + 1));
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& m : msgs) ASSERT_TRUE(auth.Check(m, kNow).ok());
-  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / kN;
+  const double us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / kN;
   std::printf("one command check (MAC, session, clock, sequence): %.2f us\n", us);
   RecordProperty("check_us", std::to_string(us));
 }
