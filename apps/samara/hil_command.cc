@@ -144,9 +144,10 @@ void AddHilCommand(CLI::App& app) {
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible)");
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
   cmd->add_option("--json", opts->json_path, "Write the hil object here too");
-  cmd->add_flag("--external-control", opts->external_control,
-                "Check commands from the bus against the rig file's [control] key_file (the rig file "
-                "must say external = true too); the plan's schedule owns the devices, so none is applied");
+  cmd->add_flag(
+      "--external-control", opts->external_control,
+      "Check commands from the bus against the rig file's [control] key_file (the rig file "
+      "must say external = true too); the plan's schedule owns the devices, so none is applied");
   CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});
   opts->files = &files;
   files.Run([opts] { RunHil(*opts); });

@@ -167,9 +167,10 @@ void AddRunCommand(CLI::App& app) {
                 "Continue the campaign in DIR: skip the runs recorded complete");
   cmd->add_option("--url", opts->url,
                   "Also publish on this LCM URL (claimed first: one URL carries one rig)");
-  cmd->add_flag("--external-control", opts->external_control,
-                "Check commands from the bus against the rig file's [control] key_file (the rig file "
-                "must say external = true too); the plan's schedule owns the devices, so none is applied");
+  cmd->add_flag(
+      "--external-control", opts->external_control,
+      "Check commands from the bus against the rig file's [control] key_file (the rig file "
+      "must say external = true too); the plan's schedule owns the devices, so none is applied");
   cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
                 "With --url: start even when another rig publishes there");
   cmd->add_option("--json", opts->json_path,

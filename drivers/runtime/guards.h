@@ -94,7 +94,8 @@ class CommandWatchdog {
                int64_t now_utime) {
     if (issued_utime - host_now_utime > skew_us_) {
       ++rejected_;
-      return OutOfRangeError("command stamped ahead of the host clock by more than max_clock_skew_s");
+      return OutOfRangeError(
+          "command stamped ahead of the host clock by more than max_clock_skew_s");
     }
     if (start_guard_ && issued_utime < start_utime_) {
       ++rejected_;

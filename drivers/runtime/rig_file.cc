@@ -216,7 +216,8 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
 
 // The key file's path is relative to the rig file, so a rig folder moves whole.
 Result<ControlSettings> ParseControl(const toml::table& t, const std::string& source) {
-  SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "control", {"external", "key_file", "max_clock_skew_s"}));
+  SAMARA_RETURN_IF_ERROR(
+      CheckKeys(t, source, "control", {"external", "key_file", "max_clock_skew_s"}));
   SettingsReader r(t, source, "control");
   ControlSettings c;
   c.where = WhereIs(&t, source);
@@ -224,17 +225,21 @@ Result<ControlSettings> ParseControl(const toml::table& t, const std::string& so
   SAMARA_ASSIGN_OR_RETURN(c.key_file, r.String("key_file", ""));
   SAMARA_ASSIGN_OR_RETURN(c.max_clock_skew_s, r.PositiveDouble("max_clock_skew_s", 0.1));
   if (c.max_clock_skew_s > 10.0) {
-    return OutOfRangeError(r.Where("max_clock_skew_s") +
-                           fmt::format(": {} s; at most 10 s (synchronise the clocks instead)", c.max_clock_skew_s));
+    return OutOfRangeError(
+        r.Where("max_clock_skew_s") +
+        fmt::format(": {} s; at most 10 s (synchronise the clocks instead)", c.max_clock_skew_s));
   }
   if (c.external && c.key_file.empty()) {
-    return NotFoundError(r.WhereTable() + ": external = true needs key_file = \"PATH\" (make one with `samara key new PATH`)");
+    return NotFoundError(
+        r.WhereTable() +
+        ": external = true needs key_file = \"PATH\" (make one with `samara key new PATH`)");
   }
   if (r.Has("key_file")) {
     c.key_file_where = WhereIs(t.get("key_file"), source);
     if (c.key_file.empty()) return InvalidArgumentError(r.Where("key_file") + ": empty path");
     const std::filesystem::path key(c.key_file);
-    if (key.is_relative()) c.key_file = (std::filesystem::path(source).parent_path() / key).string();
+    if (key.is_relative())
+      c.key_file = (std::filesystem::path(source).parent_path() / key).string();
   }
   return c;
 }
@@ -252,7 +257,8 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
   RigFile rig;
   rig.source = source;
   rig.text = std::string(text);
-  SAMARA_RETURN_IF_ERROR(CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment", "control"}));
+  SAMARA_RETURN_IF_ERROR(
+      CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment", "control"}));
 
   const toml::table* t = nullptr;
   SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "rig", source));

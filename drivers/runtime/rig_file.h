@@ -86,11 +86,11 @@ struct Experiment {
 // [control]: who may command the rig besides its own schedule. Without
 // it (external = false) command messages on the bus change nothing.
 struct ControlSettings {
-  bool external = false;     // authenticated commands from the bus are applied
-  std::string key_file;      // resolved against the rig file's folder
-  std::string key_file_where;  // "rig.toml:L:C: " of the key
+  bool external = false;          // authenticated commands from the bus are applied
+  std::string key_file;           // resolved against the rig file's folder
+  std::string key_file_where;     // "rig.toml:L:C: " of the key
   double max_clock_skew_s = 0.1;  // how far ahead of the host clock a command's stamp may be
-  std::string where;         // "rig.toml:L:C: " of [control], or "" when absent
+  std::string where;              // "rig.toml:L:C: " of [control], or "" when absent
 };
 
 struct RigFile {

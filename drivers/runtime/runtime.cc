@@ -267,8 +267,10 @@ struct Runtime::Impl {
 
   Impl(const RigFile& r, bus::LcmBus* b, RuntimeOptions o, RuntimeSummary* s)
       : rig(r), bus(b), options(o), summary(s), guard(r.limits),
-        turntable_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0, r.control.max_clock_skew_s),
-        supply_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0, r.control.max_clock_skew_s) {}
+        turntable_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0,
+                           r.control.max_clock_skew_s),
+        supply_watchdog(r.limits.command_timeout_s, r.limits.start_command_guard, 0,
+                        r.control.max_clock_skew_s) {}
 
   ~Impl() {
     StopDevicesIfRunning();
@@ -427,10 +429,12 @@ struct Runtime::Impl {
     }
     start_host_utime = drivers::HostUtimeNow();
     start_steady_us = SteadyUs();
-    turntable_watchdog = CommandWatchdog<double>(rig.limits.command_timeout_s, rig.limits.start_command_guard,
-                                                 start_host_utime, rig.control.max_clock_skew_s);
-    supply_watchdog = CommandWatchdog<SupplySetpoint>(rig.limits.command_timeout_s, rig.limits.start_command_guard,
-                                                      start_host_utime, rig.control.max_clock_skew_s);
+    turntable_watchdog =
+        CommandWatchdog<double>(rig.limits.command_timeout_s, rig.limits.start_command_guard,
+                                start_host_utime, rig.control.max_clock_skew_s);
+    supply_watchdog = CommandWatchdog<SupplySetpoint>(
+        rig.limits.command_timeout_s, rig.limits.start_command_guard, start_host_utime,
+        rig.control.max_clock_skew_s);
     if (ft_pump) ft_pump->Begin(0);
     if (power_pump) power_pump->Begin(0);
     if (tach_pump) tach_pump->Begin(0);
@@ -466,7 +470,8 @@ struct Runtime::Impl {
   // Whether a command from the bus may reach the devices; counts it either
   // way. Nothing a refused or foreign command carries changes any state.
   template <typename Msg>
-  bool AdmitCommand(const Msg& m, std::optional<bus::CommandAuthenticator>& auth, CommandCounts* counts) {
+  bool AdmitCommand(const Msg& m, std::optional<bus::CommandAuthenticator>& auth,
+                    CommandCounts* counts) {
     if (!options.external_control || !auth) {
       ++counts->foreign;
       return false;
@@ -502,9 +507,12 @@ struct Runtime::Impl {
       }
       if (!why.empty()) why += ")";
       const std::string not_applied =
-          c.not_applied == 0 ? "" : fmt::format(", {} authentic but not applied (the schedule owns the devices)", c.not_applied);
-      Log(fmt::format("external control on {}: {} accepted{}, {} refused{}", channel, c.accepted, not_applied,
-                      refused, why));
+          c.not_applied == 0
+              ? ""
+              : fmt::format(", {} authentic but not applied (the schedule owns the devices)",
+                            c.not_applied);
+      Log(fmt::format("external control on {}: {} accepted{}, {} refused{}", channel, c.accepted,
+                      not_applied, refused, why));
     };
     report(channels::kTurntableCommand, summary->turntable_commands);
     report(channels::kSupplyCommand, summary->supply_commands);
@@ -855,14 +863,16 @@ uint64_t CommandCounts::refused_total() const {
 
 Status CheckExternalControl(const RigFile& rig, bool requested) {
   if (rig.control.external && !requested) {
-    return FailedPreconditionError(rig.control.where +
-                                   "control.external = true, but --external-control was not given; external "
-                                   "control takes both the rig file and the command line");
+    return FailedPreconditionError(
+        rig.control.where +
+        "control.external = true, but --external-control was not given; external "
+        "control takes both the rig file and the command line");
   }
   if (!rig.control.external && requested) {
-    return FailedPreconditionError("--external-control was given, but " + rig.source +
-                                   " has no [control] external = true (with key_file); external control takes "
-                                   "both the rig file and the command line");
+    return FailedPreconditionError(
+        "--external-control was given, but " + rig.source +
+        " has no [control] external = true (with key_file); external control takes "
+        "both the rig file and the command line");
   }
   return Status::Ok();
 }
@@ -889,7 +899,8 @@ Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegis
   SAMARA_RETURN_IF_ERROR(CheckExternalControl(rt->rig_, options.external_control));
   if (options.external_control) {
     Result<bus::CommandKey> key = bus::CommandKey::Load(rt->rig_.control.key_file);
-    if (!key.ok()) return Status(key.status().code(), rt->rig_.control.key_file_where + key.status().message());
+    if (!key.ok())
+      return Status(key.status().code(), rt->rig_.control.key_file_where + key.status().message());
     rt->impl_->command_key = std::move(*key);
   }
   SAMARA_RETURN_IF_ERROR(rt->impl_->Build(registry));

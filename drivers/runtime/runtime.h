@@ -139,7 +139,7 @@ struct RuntimeSummary {
   double runtime_s = 0.0;        // on the runtime clock
   double wall_s = 0.0;
   uint64_t published = 0;        // messages published
-  uint64_t commands_rejected = 0;  // by the watchdog or the limits
+  uint64_t commands_rejected = 0;    // by the watchdog or the limits
   CommandCounts turntable_commands;  // SAMARA_TURNTABLE_CMD
   CommandCounts supply_commands;     // SAMARA_SUPPLY_CMD
   bool experiment_done = false;

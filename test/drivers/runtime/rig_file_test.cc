@@ -1,15 +1,15 @@
 // Rig files: the shipped ones load, and bad ones fail with the key and its
 // file:line:column before anything is created or moved.
-#include <string>
-
-#include <algorithm>
-#include <cstring>
+#include "drivers/runtime/rig_file.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+#include <string>
+
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/experiment.h"
-#include "drivers/runtime/rig_file.h"
 
 namespace samara::runtime {
 namespace {
@@ -181,23 +181,28 @@ TEST(RigFile, ControlIsOffUnlessAskedAndStrict) {
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->control.external);
   EXPECT_EQ(plain->control.max_clock_skew_s, 0.1);
-  Result<RigFile> on = ParseRigFile(std::string(kMinimal) +
-                                        "[control]\nexternal = true\nkey_file = \"keys/rig.key\"\nmax_clock_skew_s = 0.05\n",
-                                    "benches/rig.toml");
+  Result<RigFile> on = ParseRigFile(
+      std::string(kMinimal) +
+          "[control]\nexternal = true\nkey_file = \"keys/rig.key\"\nmax_clock_skew_s = 0.05\n",
+      "benches/rig.toml");
   ASSERT_TRUE(on.ok()) << on.status().ToString();
   EXPECT_TRUE(on->control.external);
   EXPECT_EQ(on->control.key_file, "benches/keys/rig.key");  // next to the rig file
   EXPECT_EQ(on->control.max_clock_skew_s, 0.05);
-  Result<RigFile> abs = ParseRigFile(std::string(kMinimal) + "[control]\nexternal = true\nkey_file = \"/etc/k\"\n",
-                                     "benches/rig.toml");
+  Result<RigFile> abs =
+      ParseRigFile(std::string(kMinimal) + "[control]\nexternal = true\nkey_file = \"/etc/k\"\n",
+                   "benches/rig.toml");
   ASSERT_TRUE(abs.ok());
   EXPECT_EQ(abs->control.key_file, "/etc/k");
-  const int line = static_cast<int>(std::count(kMinimal, kMinimal + std::strlen(kMinimal), '\n')) + 2;
+  const int line =
+      static_cast<int>(std::count(kMinimal, kMinimal + std::strlen(kMinimal), '\n')) + 2;
   const std::string unknown = std::string(kMinimal) + "[control]\nexternal = true\nkey = \"k\"\n";
   ExpectError(unknown, StatusCode::kInvalidArgument, "control.key: unknown key");
-  EXPECT_EQ(ParseError(unknown).message().rfind("rig.toml:" + std::to_string(line + 1) + ":", 0), 0u)
+  EXPECT_EQ(ParseError(unknown).message().rfind("rig.toml:" + std::to_string(line + 1) + ":", 0),
+            0u)
       << ParseError(unknown).message();
-  ExpectError(std::string(kMinimal) + "[control]\nexternal = true\n", StatusCode::kNotFound, "needs key_file");
+  ExpectError(std::string(kMinimal) + "[control]\nexternal = true\n", StatusCode::kNotFound,
+              "needs key_file");
   ExpectError(std::string(kMinimal) + "[control]\nexternal = \"yes\"\nkey_file = \"k\"\n",
               StatusCode::kInvalidArgument, "control.external");
   ExpectError(std::string(kMinimal) + "[control]\nmax_clock_skew_s = -1\n", StatusCode::kOutOfRange,
