@@ -12,6 +12,11 @@ if(Python3_Interpreter_FOUND)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lan_intruder_test.sh ${mode} $<TARGET_FILE:samara>
                      ${Python3_EXECUTABLE} ${SAMARA_LCM_PYTHON_DIR} ${SAMARA_SOURCE_ROOT}/datasets ${SAMARA_SOURCE_ROOT})
     set_tests_properties(DriveCli.LanExternalControl_${mode} PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+    if(SAMARA_SANITIZE)
+      # As samara_add_test does: the samara processes inherit it.
+      set_tests_properties(DriveCli.LanExternalControl_${mode} PROPERTIES ENVIRONMENT
+        "LSAN_OPTIONS=suppressions=${SAMARA_SOURCE_ROOT}/test/sanitizer/lsan.supp:print_suppressions=0")
+    endif()
   endforeach()
 endif()
 add_dependencies(drive_cli_test samara_lcmtypes_python)

@@ -93,8 +93,13 @@ if [[ $mode == intruder ]]; then
     netns_side intruder veth1 192.0.2.2 192.0.2.1 "$python" "$root/test/apps/drive/lan_intruder.py" \
       --url "udpm://239.255.76.67:7667?ttl=1" >"$dir/intruder.out" 2>&1 &
     intruder=$!
-    pids+=("$intruder")
-    sleep 0.2
+    pids+=("$rig" "$intruder")
+    # Each side must be in its namespace before the link is put there.
+    own=$(readlink /proc/self/ns/net)
+    for _ in $(seq 200); do
+      [[ $(readlink "/proc/$rig/ns/net" 2>/dev/null) != "$own" && $(readlink "/proc/$intruder/ns/net" 2>/dev/null) != "$own" ]] && break
+      sleep 0.05
+    done
     ip link add name veth0 netns "$rig" type veth peer name veth1 netns "$intruder" || fail "cannot make the veth pair"
   else
     echo "no network namespace here: rig and intruder on loopback"
