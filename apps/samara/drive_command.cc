@@ -26,6 +26,7 @@ struct DriveOptions {
   std::optional<double> duration_s;
   std::optional<double> time_scale;
   bool allow_shared_url = false;
+  bool allow_odrive_watchdog_off = false;
   bool quiet = false;
 };
 
@@ -57,6 +58,7 @@ void RunDrive(const DriveOptions& o) {
   options.duration_s = o.duration_s;
   options.time_scale = o.time_scale;
   options.allow_shared_url = o.allow_shared_url;
+  options.allow_odrive_watchdog_off = o.allow_odrive_watchdog_off;
   options.command = "drive";
   options.log = o.quiet ? nullptr : stderr;
   Result<std::unique_ptr<runtime::Runtime>> rt =
@@ -76,17 +78,20 @@ void RunDrive(const DriveOptions& o) {
   for (const std::string& f : sum.faults) std::printf("fault: %s\n", f.c_str());
   std::fflush(stdout);  // a closed stdout fails here quietly: SIGPIPE is ignored
 
+  ThrowIfUnsafe(sum.unconfirmed);
+  // Read back safe, or nothing was started (a stop before the devices).
+  const char* safe = sum.safe_state_confirmed ? "the rig was left safe" : "nothing was started";
   const std::string progress = ScheduleProgress(sum);
   const size_t faults = sum.faults.size();
   switch (sum.end_reason) {
     case runtime::EndReason::kStopRequested: {
       const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
-      throw CommandError{fmt::format("stopped by {}{}{}; the rig was left safe", SignalName(sig),
-                                     sig == SIGPIPE ? " (stdout or stderr closed)" : "", progress),
+      throw CommandError{fmt::format("stopped by {}{}{}; {}", SignalName(sig),
+                                     sig == SIGPIPE ? " (stdout or stderr closed)" : "", progress, safe),
                          ExitForSignal(sig)};
     }
     case runtime::EndReason::kDeviceFault:
-      throw CommandError{fmt::format("device fault: {}{}; the rig was left safe", sum.faults.front(), progress),
+      throw CommandError{fmt::format("device fault: {}{}; {}", sum.faults.front(), progress, safe),
                          kExitDeviceFault};
     case runtime::EndReason::kCompleted:
     case runtime::EndReason::kDuration:
@@ -114,6 +119,8 @@ void AddDriveCommand(CLI::App& app) {
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); overrides [sim] time_scale");
   cmd->add_flag("--allow-shared-url", opts->allow_shared_url,
                 "Start even when another rig is publishing on the URL (warns, naming it)");
+  cmd->add_flag("--allow-odrive-watchdog-off", opts->allow_odrive_watchdog_off,
+                "Run an ODrive turntable whose settings leave its device watchdog off (watchdog_timeout_s = 0, allow_host_watchdog_only): it keeps spinning if this process dies");
   cmd->add_flag("--quiet", opts->quiet, "No progress lines on stderr");
   cmd->callback([opts] { RunDrive(*opts); });
 }

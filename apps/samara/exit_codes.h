@@ -19,6 +19,10 @@ inline constexpr int kExitNotIdentified = 3;
 inline constexpr int kExitDeviceFault = 4;
 // Nothing usable arrived or remains (an empty recording, logs with no run).
 inline constexpr int kExitNoData = 5;
+// After the safe stop an actuator could not be read back safe (the supply's
+// output off, the turntable stopped): someone must make it safe by hand.
+// Wins over every other code of the run, the signal's included.
+inline constexpr int kExitUnsafe = 6;
 // Ended by a signal after the safe stop: 128 + the signal's number, as a
 // shell reports it (130 for Ctrl-C, 129 HUP, 131 QUIT, 143 TERM).
 constexpr int ExitForSignal(int signal_number) { return 128 + signal_number; }

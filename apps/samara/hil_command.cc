@@ -31,6 +31,7 @@ struct HilOptions {
   std::string plan_path, rig_path, out_dir, json_path;
   std::optional<double> time_scale;
   bool yes = false;
+  bool allow_odrive_watchdog_off = false;
   const CommandFiles* files = nullptr;
 };
 
@@ -65,6 +66,7 @@ void RunHil(const HilOptions& o) {
   co.time_scale = o.time_scale;
   co.force = o.files->force();
   co.command = "hil";
+  co.allow_odrive_watchdog_off = o.allow_odrive_watchdog_off;
   co.log = stderr;
   Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
       std::move(*plan), std::move(*rig), runtime::BackendRegistry::Default(), co);
@@ -85,6 +87,7 @@ void RunHil(const HilOptions& o) {
   }
   Result<std::unique_ptr<replay::HilRecording>> rec = replay::ReadHilLogs(paths);
   if (!rec.ok()) {
+    ThrowIfUnsafe(sum.unconfirmed);
     if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
     throw CommandError{rec.status().message(),
@@ -111,6 +114,7 @@ void RunHil(const HilOptions& o) {
               files->figures.size());
   std::fflush(stdout);
 
+  ThrowIfUnsafe(sum.unconfirmed);
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.status != "complete") {
     const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;
@@ -141,6 +145,8 @@ void AddHilCommand(CLI::App& app) {
   cmd->add_option("--time-scale", opts->time_scale,
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible)");
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
+  cmd->add_flag("--allow-odrive-watchdog-off", opts->allow_odrive_watchdog_off,
+                "Run an ODrive turntable whose settings leave its device watchdog off (watchdog_timeout_s = 0, allow_host_watchdog_only): it keeps spinning if this process dies");
   cmd->add_option("--json", opts->json_path, "Write the hil object here too");
   CommandFiles& files = DeclareFiles(cmd, {"plan", "--rig"}, {"--json"}, {"--out"});
   opts->files = &files;

@@ -34,6 +34,7 @@ struct RunOptions {
   std::optional<std::string> dashboard;  // HOST:PORT of the live page
   std::optional<double> time_scale;
   bool yes = false, resume = false, allow_shared_url = false, no_report = false;
+  bool allow_odrive_watchdog_off = false;
   const CommandFiles* files = nullptr;  // --force, and the --json output
 };
 
@@ -88,6 +89,7 @@ void RunCampaign(const RunOptions& o) {
   co.force = o.files->force();
   co.url = o.url;
   co.allow_shared_url = o.allow_shared_url;
+  co.allow_odrive_watchdog_off = o.allow_odrive_watchdog_off;
   co.log = stderr;
   if (dash) co.sinks.push_back(dash.get());
   Result<std::unique_ptr<runtime::CampaignRunner>> runner = runtime::CampaignRunner::Create(
@@ -128,6 +130,7 @@ void RunCampaign(const RunOptions& o) {
     WriteOutputOrThrow(o.json_path, c.CampaignJson() + "\n");
   }
 
+  ThrowIfUnsafe(sum.unconfirmed);
   if (sum.status == "complete") {
     const int code = until_se ? until_se->ReportEnd(sum) : kExitOk;
     if (!o.no_report) WriteCampaignReport(o);
@@ -161,6 +164,8 @@ void AddRunCommand(CLI::App& app) {
                   "Simulated seconds per wall second for sim:// rigs (0 = as fast as possible); "
                   "overrides [sim] time_scale");
   cmd->add_flag("--yes", opts->yes, "Answer every operator prompt (unattended and simulated runs)");
+  cmd->add_flag("--allow-odrive-watchdog-off", opts->allow_odrive_watchdog_off,
+                "Run an ODrive turntable whose settings leave its device watchdog off (watchdog_timeout_s = 0, allow_host_watchdog_only): it keeps spinning if this process dies");
   cmd->add_flag("--resume", opts->resume,
                 "Continue the campaign in DIR: skip the runs recorded complete");
   cmd->add_option("--url", opts->url,

@@ -1,11 +1,15 @@
 #include "apps/samara/stop_signals.h"
 
+#include "apps/samara/commands.h"
+#include "apps/samara/exit_codes.h"
+
 #include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 #include <vector>
@@ -77,7 +81,9 @@ void StopSignals::Install() {
   sa.sa_handler = &OnStopSignal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns early
-  for (int sig : {SIGINT, SIGTERM, SIGQUIT}) sigaction(sig, &sa, nullptr);
+  // The terminal's job-control stops (Ctrl-Z, a background read or write)
+  // are stop requests too: a suspended process would hold the supply on.
+  for (int sig : {SIGINT, SIGTERM, SIGQUIT, SIGTSTP, SIGTTIN, SIGTTOU}) sigaction(sig, &sa, nullptr);
   struct sigaction hup {};
   sigaction(SIGHUP, nullptr, &hup);
   if (hup.sa_handler != SIG_IGN) sigaction(SIGHUP, &sa, nullptr);  // nohup's choice stands
@@ -103,6 +109,12 @@ const std::atomic<int>* StopSignals::signal_number() { return &g_signal; }
 int StopSignals::count() { return g_count.load(); }
 void StopSignals::Request(int signal_number) { Record(signal_number); }
 
+void ThrowIfUnsafe(const std::vector<std::string>& unconfirmed) {
+  if (unconfirmed.empty()) return;
+  for (size_t i = 0; i + 1 < unconfirmed.size(); ++i) std::fprintf(stderr, "samara: UNSAFE: %s\n", unconfirmed[i].c_str());
+  throw CommandError{"UNSAFE: " + unconfirmed.back(), kExitUnsafe};
+}
+
 std::string SignalName(int signal_number) {
   switch (signal_number) {
     case SIGINT: return "SIGINT";
@@ -110,6 +122,9 @@ std::string SignalName(int signal_number) {
     case SIGHUP: return "SIGHUP";
     case SIGQUIT: return "SIGQUIT";
     case SIGPIPE: return "SIGPIPE";
+    case SIGTSTP: return "SIGTSTP";
+    case SIGTTIN: return "SIGTTIN";
+    case SIGTTOU: return "SIGTTOU";
   }
   return "signal " + std::to_string(signal_number);
 }

@@ -3,13 +3,14 @@
 // loop sees a flag, and its safe stop (supply off, turntable ramped to
 // zero, final states published, devices stopped) runs to its end.
 //
-// - SIGINT, SIGTERM, SIGHUP, SIGQUIT: the handler only records the signal
-//   and sets the flag. SIGHUP ignored when the process started (nohup) stays
+// - SIGINT, SIGTERM, SIGHUP, SIGQUIT, and the job-control stops SIGTSTP
+//   (Ctrl-Z), SIGTTIN and SIGTTOU: the handler only records the signal and
+//   sets the flag; the process never suspends with the rig running. SIGHUP ignored when the process started (nohup) stays
 //   ignored: the operator asked the rig to outlive the terminal.
 // - A second signal (any of them) while stopping does not cut the safe stop
 //   short: it is counted and answered with one line on stderr; the safe stop
-//   is bounded (ramp time + 5 s). Only SIGKILL, which nothing can catch,
-//   leaves the rig as it was.
+//   is bounded (ramp time + 5 s). SIGKILL and SIGSTOP cannot be caught:
+//   the GPD-3303S's dead-man supervisor switches its outputs off then.
 // - SIGPIPE is ignored, so writing to a closed pipe never kills the process.
 //   A closed pipe (or socket) on stdout or stderr — the reader (`head`,
 //   `tee`, `less`) went away — is a stop request of its own, reported as
@@ -19,6 +20,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 namespace samara::cli {
 
@@ -39,7 +41,13 @@ class StopSignals {
   static void Request(int signal_number);
 };
 
-// "SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGPIPE", else "signal N".
+// "SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGTSTP", ..., else "signal N".
 std::string SignalName(int signal_number);
+
+// The end of the stop path: with an actuator that could not be read back
+// safe (RuntimeSummary::unconfirmed), one "UNSAFE: ..." line per device on
+// stderr, the last as the command's error, exit kExitUnsafe. Returns when
+// `unconfirmed` is empty.
+void ThrowIfUnsafe(const std::vector<std::string>& unconfirmed);
 
 }  // namespace samara::cli

@@ -24,7 +24,7 @@ Result<Gpd3303Settings> ParseGpd3303Settings(std::string_view uri, const toml::t
   Result<BackendSettings> parsed =
       BackendSettings::Parse(uri, settings,
                              {"baud", "status_bit_order", "verify_setpoints", "reply_timeout_s",
-                              "status_interval_s", "response_time_scale"});
+                              "status_interval_s", "response_time_scale", "deadman_timeout_s"});
   if (!parsed.ok()) return parsed.status();
   const BackendSettings& r = *parsed;
   SAMARA_RETURN_IF_ERROR(r.ExpectScheme({"gpd3303"}));
@@ -50,6 +50,7 @@ Result<Gpd3303Settings> ParseGpd3303Settings(std::string_view uri, const toml::t
                           r.PositiveDouble("status_interval_s", s.status_interval_s));
   SAMARA_ASSIGN_OR_RETURN(s.response_time_scale,
                           r.PositiveDouble("response_time_scale", s.response_time_scale));
+  SAMARA_ASSIGN_OR_RETURN(s.deadman_timeout_s, r.PositiveDouble("deadman_timeout_s", s.deadman_timeout_s));
   if (s.response_time_scale > 1.0) {
     return OutOfRangeError(r.Where("response_time_scale") + ": must be in (0, 1]");
   }
@@ -94,6 +95,7 @@ Status Gpd3303Supply::Send(std::string_view line) {
   WaitUntilReady();
   Status s = port_.WriteAll(line, Seconds(settings_.reply_timeout_s));
   ready_at_ = Clock::now() + ResponseTime(Kind::kSet) + kPacingGuard;
+  Beat();
   if (!s.ok()) return Status(s.code(), Where() + ": " + s.message());
   return Status::Ok();
 }
@@ -112,6 +114,7 @@ Result<std::string> Gpd3303Supply::Query(std::string_view line, Kind kind,
     if (Status f = port_.FlushInput(); !f.ok()) return Status(f.code(), Where() + ": " + f.message());
     Status w = port_.WriteAll(line, Seconds(settings_.reply_timeout_s));
     ready_at_ = Clock::now() + response + kPacingGuard;
+    Beat();
     if (!w.ok()) return Status(w.code(), Where() + ": " + w.message());
     Result<std::string> reply = port_.ReadLine(timeout);
     if (!reply.ok()) {
@@ -191,8 +194,50 @@ std::string Gpd3303Supply::InstrumentError() {
   return e.ok() ? "ERR? reports no error" : e.message();
 }
 
+void Gpd3303Supply::Beat() {
+  if (deadman_ != nullptr) deadman_->Beat(ready_at_);
+}
+
+Status Gpd3303Supply::DeadmanHealthy() const {
+  if (deadman_ == nullptr || !deadman_->armed()) return Status::Ok();
+  return deadman_->Healthy();
+}
+
+Status Gpd3303Supply::StartDeadman() {
+  io::DeadmanOptions d;
+  d.device = fmt::format("{} ({} on {})", name(), model_->model, settings_.device_path);
+  d.off_command = FormatOutput(false);
+  d.confirm_query = std::string(kStatusQuery);
+  // The output is the sixth flag in the manual's order and in the old form
+  // (five digits, X, the output); the reversed order has it third.
+  d.confirm_digit = settings_.status_bit_order == StatusBitOrder::kReversed && !status_.legacy_form ? 2 : 5;
+  d.off_response = std::chrono::ceil<std::chrono::milliseconds>(ResponseTime(Kind::kSet) + kPacingGuard);
+  d.confirm_timeout = std::chrono::ceil<std::chrono::milliseconds>(ResponseTime(Kind::kStatus) + kPacingGuard +
+                                                                   Seconds(settings_.reply_timeout_s));
+  d.attempts = 2;
+  d.beat_timeout = std::chrono::milliseconds(static_cast<int64_t>(std::ceil(settings_.deadman_timeout_s * 1e3)));
+  Result<std::unique_ptr<io::SerialDeadman>> started = io::SerialDeadman::Start(port_.fd(), std::move(d));
+  if (!started.ok()) return started.status();
+  deadman_ = std::move(*started);
+  deadman_->Beat(ready_at_);
+  return Status::Ok();
+}
+
+Status Gpd3303Supply::OnStart() {
+  // From here on the outputs may be on: a lost heartbeat switches them off.
+  if (deadman_ == nullptr) return FailedPreconditionError(Where() + ": no dead-man supervisor (not configured)");
+  SAMARA_RETURN_IF_ERROR(deadman_->Healthy());
+  return deadman_->Arm();
+}
+
 Status Gpd3303Supply::OnConfigure() {
   model_ = nullptr;
+  // A port opened again gets a supervisor of its own; the old one, disarmed
+  // first, leaves without touching the line.
+  if (deadman_ != nullptr) {
+    (void)deadman_->Disarm();
+    deadman_.reset();
+  }
   io::SerialOptions options;
   options.baud = settings_.baud;
   Result<io::SerialPort> port = io::SerialPort::Open(settings_.device_path, options);
@@ -238,10 +283,19 @@ Status Gpd3303Supply::OnConfigure() {
     set_voltage_V_[ch] = *v;
     set_current_A_[ch] = *i;
   }
-  return Status::Ok();
+  return StartDeadman();
 }
 
 Status Gpd3303Supply::OnStop() {
+  Status s = SwitchOffAndCheck();
+  // Only an output read back off stands the supervisor down; otherwise it
+  // tries again itself when this process ends.
+  if (s.ok() && deadman_ != nullptr && confirmed_off_) (void)deadman_->Disarm();
+  return s;
+}
+
+Status Gpd3303Supply::SwitchOffAndCheck() {
+  confirmed_off_ = false;
   if (!port_.is_open()) return Status::Ok();
   Status s = Send(FormatOutput(false));
   if (!s.ok()) return s;
@@ -249,7 +303,10 @@ Status Gpd3303Supply::OnStop() {
   // Without a confirmed identity there is nothing to read back from.
   if (model_ == nullptr || !settings_.verify_setpoints) return Status::Ok();
   Result<SupplyStatus> status = QueryStatus();
-  if (status.ok() && !status->output_on) return Status::Ok();
+  if (status.ok() && !status->output_on) {
+    confirmed_off_ = true;
+    return Status::Ok();
+  }
   // Once more: the outputs must be off.
   SAMARA_RETURN_IF_ERROR(Send(FormatOutput(false)));
   status = QueryStatus();
@@ -257,7 +314,16 @@ Status Gpd3303Supply::OnStop() {
   if (status->output_on) {
     return FailedPreconditionError(Where() + ": outputs still on after OUT0 twice");
   }
+  confirmed_off_ = true;
   return Status::Ok();
+}
+
+Result<bool> Gpd3303Supply::ReadBackOutputsOff() {
+  if (!port_.is_open()) return FailedPreconditionError(Where() + ": the port is not open");
+  if (model_ == nullptr) return FailedPreconditionError(Where() + ": not identified, nothing to read back");
+  Result<SupplyStatus> status = QueryStatus();
+  if (!status.ok()) return status.status();
+  return !status->output_on;
 }
 
 Result<std::string> Gpd3303Supply::Identify() {
@@ -271,6 +337,7 @@ Result<std::string> Gpd3303Supply::Identify() {
 
 Status Gpd3303Supply::SetAndVerify(Reading setpoint, int channel, double value) {
   SAMARA_RETURN_IF_ERROR(CheckUsable(channel));
+  SAMARA_RETURN_IF_ERROR(DeadmanHealthy());
   const bool voltage = setpoint == Reading::kSetVoltage;
   // Range and step come from the device table, before the wire.
   Result<std::string> line = voltage ? FormatSetVoltage(*model_, channel, value)
@@ -308,6 +375,7 @@ Status Gpd3303Supply::SetOutput(bool on) {
     return FailedPreconditionError(fmt::format("{}: output on in state {}", Where(),
                                                LifecycleStateName(state())));
   }
+  if (on) SAMARA_RETURN_IF_ERROR(DeadmanHealthy());
   SAMARA_RETURN_IF_ERROR(Send(FormatOutput(on)));
   status_.output_on = on;
   if (settings_.verify_setpoints) {
@@ -324,6 +392,7 @@ Status Gpd3303Supply::SetOutput(bool on) {
 
 Result<SupplyChannelState> Gpd3303Supply::ReadChannel(int channel) {
   SAMARA_RETURN_IF_ERROR(CheckUsable(channel));
+  SAMARA_RETURN_IF_ERROR(DeadmanHealthy());
   // At most 10 Hz per channel, however often the caller asks.
   const Clock::time_point slot = last_poll_[channel] + std::chrono::duration_cast<Clock::duration>(
                                                            kMinPollInterval * settings_.response_time_scale);

@@ -32,6 +32,17 @@
 //                                          response times (70/80/400 ms); only
 //                                          for emulators: below 1 a real unit
 //                                          drops commands
+//   deadman_timeout_s    float   0.5       the dead-man supervisor switches
+//                                          the outputs off when the driver has
+//                                          not beaten for this long (a hung or
+//                                          stopped process); a dead process it
+//                                          notices at once
+//
+// Dead-man: the GPD-3303S has no watchdog, so configure starts a supervisor
+// process (drivers/io/serial/serial_deadman.h) holding the serial line.
+// Start arms it; from then on, if this process dies or hangs, it sends OUT0
+// and reads STATUS? back. Stop disarms it once the outputs read back off.
+// While it is armed and gone, every setpoint and reading fails (kUnavailable).
 //
 // Configure only asks (*IDN?, STATUS?, VSET?, ISET?): it sets nothing, so
 // `samara doctor` uses it to identify the unit without touching its outputs.
@@ -56,6 +67,7 @@
 
 #include "drivers/gpd3303/protocol.h"
 #include "drivers/interfaces/devices.h"
+#include "drivers/io/serial/serial_deadman.h"
 #include "drivers/io/serial/serial_port.h"
 
 namespace samara::drivers::gpd3303 {
@@ -68,6 +80,7 @@ struct Gpd3303Settings {
   double reply_timeout_s = 0.5;
   double status_interval_s = 2.0;
   double response_time_scale = 1.0;
+  double deadman_timeout_s = 0.5;
 };
 
 /// Parses the URI and settings table; errors name the key and, for rig
@@ -93,16 +106,22 @@ class Gpd3303Supply final : public BenchSupply {
   /// retry), kInvalidArgument / kOutOfRange (a reply that does not parse),
   /// kUnavailable (port gone).
   Result<SupplyChannelState> ReadChannel(int channel) override;
+  /// Asks the instrument now (STATUS?) whether the outputs are off: true
+  /// read back off, false read back on; an error when it does not answer.
+  Result<bool> ReadBackOutputsOff() override;
   int channel_count() const override { return model_ != nullptr ? model_->channels : kGpd3303s.channels; }
   DeviceCounters counters() const override { return counters_; }
 
   const Identity& identity() const { return identity_; }
   /// The last STATUS? decoded.
   const SupplyStatus& status() const { return status_; }
+  /// The dead-man supervisor's process (-1 before configure), for tests.
+  pid_t deadman_pid() const { return deadman_ != nullptr ? deadman_->pid() : -1; }
+  bool deadman_armed() const { return deadman_ != nullptr && deadman_->armed(); }
 
  protected:
   Status OnConfigure() override;
-  Status OnStart() override { return Status::Ok(); }
+  Status OnStart() override;
   Status OnStop() override;
 
  private:
@@ -121,6 +140,12 @@ class Gpd3303Supply final : public BenchSupply {
   std::string Where() const;
   // The instrument's own error text, for a message about an ignored command.
   std::string InstrumentError();
+  Status StartDeadman();
+  Status SwitchOffAndCheck();
+  // The driver is alive and the line is busy until ready_at_.
+  void Beat();
+  // kUnavailable once the armed supervisor is gone.
+  Status DeadmanHealthy() const;
 
   Gpd3303Settings settings_;
   const ModelInfo* model_ = nullptr;
@@ -133,6 +158,9 @@ class Gpd3303Supply final : public BenchSupply {
   std::array<double, 3> set_voltage_V_{};
   std::array<double, 3> set_current_A_{};
   DeviceCounters counters_;
+  bool confirmed_off_ = false;  // the last stop read the outputs back off
+  // Last: destroyed first, while the port is still open.
+  std::unique_ptr<io::SerialDeadman> deadman_;
 };
 
 /// Factory for the runtime's backend registry: `gpd3303://` URIs.

@@ -92,6 +92,12 @@ class BenchSupply : public LifecycleDevice {
   virtual Status SetOutput(bool on) = 0;  // all outputs, as the instrument does
   virtual Result<SupplyChannelState> ReadChannel(int channel) = 0;
   virtual int channel_count() const = 0;
+  // After Stop(): asks the instrument itself whether every output is off
+  // (true), still on (false), or fails when it cannot tell. What the
+  // runtime's safe stop confirms before it calls the rig safe.
+  virtual Result<bool> ReadBackOutputsOff() {
+    return FailedPreconditionError(name() + ": this backend cannot read its outputs back");
+  }
 };
 
 // Voltage/current sensor (power module streaming at ~30 Hz, or simulated).

@@ -492,6 +492,22 @@ Result<TurntableState> OdriveTurntable::ReadState() {
   return s;
 }
 
+std::string DeviceWatchdogOffReason(const OdriveSettings& settings) {
+  if (settings.watchdog_timeout_s == 0.0) {
+    return "watchdog_timeout_s = 0 leaves the ODrive's own watchdog as the board has it, possibly off";
+  }
+  if (settings.allow_host_watchdog_only) {
+    return "allow_host_watchdog_only = true lets it run with no device watchdog (0.4.x firmware)";
+  }
+  return "";
+}
+
+Result<std::string> DeviceWatchdogOffReason(std::string_view uri, const toml::table& settings) {
+  Result<OdriveSettings> s = ParseOdriveSettings(uri, settings);
+  if (!s.ok()) return s.status();
+  return DeviceWatchdogOffReason(*s);
+}
+
 Result<std::unique_ptr<TurntableDriver>> CreateOdriveTurntable(std::string_view uri,
                                                                const toml::table& settings) {
   Result<OdriveSettings> s = ParseOdriveSettings(uri, settings);

@@ -94,6 +94,19 @@ struct OdriveSettings {
 /// name the key and, for rig files, its file:line:column.
 Result<OdriveSettings> ParseOdriveSettings(std::string_view uri, const toml::table& settings);
 
+/// Whether these settings run the turntable without a device watchdog that
+/// the driver arms: watchdog_timeout_s = 0 (the board's setup left as it
+/// is, possibly off) or allow_host_watchdog_only (0.4.x firmware, none over
+/// ASCII). Then the table keeps spinning if the host dies, so `drive`,
+/// `run` and `hil` refuse such a rig without --allow-odrive-watchdog-off,
+/// and `samara doctor` FAILs it. The reason is one phrase naming the key,
+/// empty when the device watchdog is armed.
+std::string DeviceWatchdogOffReason(const OdriveSettings& settings);
+/// The same from a rig file's [devices.NAME] table (settings that do not
+/// parse: the parse error).
+Result<std::string> DeviceWatchdogOffReason(std::string_view uri, const toml::table& settings);
+inline constexpr const char* kAllowWatchdogOffFlag = "--allow-odrive-watchdog-off";
+
 /// What a read-only look at the board finds (`samara doctor`).
 struct OdriveProbe {
   FirmwareVersion firmware;

@@ -270,6 +270,7 @@ Result<std::unique_ptr<CampaignRunner>> CampaignRunner::Create(campaign::Plan pl
     RuntimeOptions ro;
     ro.time_scale = options.time_scale;
     ro.publish_on_bus = false;
+    ro.allow_odrive_watchdog_off = options.allow_odrive_watchdog_off;
     Result<std::unique_ptr<Runtime>> rt = Runtime::Create(std::move(*r), registry, &dry, ro);
     if (!rt.ok())
       return Status(rt.status().code(),
@@ -584,6 +585,7 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     ro.log = m.options.log;
     ro.log_phases = false;  // the console shows the progress
     ro.command = m.options.command;
+    ro.allow_odrive_watchdog_off = m.options.allow_odrive_watchdog_off;
     ro.sinks = {recorder->get()};
     ro.sinks.insert(ro.sinks.end(), m.options.sinks.begin(), m.options.sinks.end());
     ro.publish_on_bus = !m.options.url.empty();
@@ -616,10 +618,15 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       r.steps_unsettled = s.steps_unsettled;
       r.faults = s.faults;
       r.end_reason = EndReasonName(s.end_reason);
+      if (ran.ok() && !s.safe_state_confirmed) {
+        sum.safe_state_confirmed = false;
+        sum.unconfirmed.insert(sum.unconfirmed.end(), s.unconfirmed.begin(), s.unconfirmed.end());
+        r.faults.insert(r.faults.end(), s.unconfirmed.begin(), s.unconfirmed.end());
+      }
       if (!ran.ok()) {
         r.status = "fault";
         r.faults.push_back(ran.message());
-      } else if (s.end_reason == EndReason::kCompleted) {
+      } else if (s.end_reason == EndReason::kCompleted && s.safe_state_confirmed) {
         r.status = "complete";
       } else if (s.end_reason == EndReason::kStopRequested) {
         r.status = "aborted";
@@ -670,15 +677,14 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       }
       continue;
     }
+    const char* safe = sum.safe_state_confirmed ? "the rig was left safe" : "the rig could NOT be confirmed safe";
     if (r.status == "aborted") {
       finish("aborted",
-             fmt::format(
-                 "stopped in run {} of {} ({}), {} of {} steps complete; the rig was left safe",
-                 run.index + 1, n, run.config, r.steps_complete, r.steps_planned));
+             fmt::format("stopped in run {} of {} ({}), {} of {} steps complete; {}", run.index + 1, n,
+                         run.config, r.steps_complete, r.steps_planned, safe));
     } else {
-      finish("fault",
-             fmt::format("run {} of {} ({}): {}; the rig was left safe", run.index + 1, n,
-                         run.config, r.faults.empty() ? "device fault" : r.faults.front()));
+      finish("fault", fmt::format("run {} of {} ({}): {}; {}", run.index + 1, n, run.config,
+                                  r.faults.empty() ? "device fault" : r.faults.front(), safe));
     }
     break;
   }

@@ -58,6 +58,7 @@ struct CampaignOptions {
   bool allow_shared_url = false;
   double presence_window_s = kPresenceWindowS;
   std::string command = "run";  // session_info_t.command
+  bool allow_odrive_watchdog_off = false;  // RuntimeOptions::allow_odrive_watchdog_off
   std::FILE* log = nullptr;     // the runtime's fault lines (e.g. stderr)
   size_t recorder_queue_bytes = size_t{256} << 20;
   // More in-process consumers of every run's messages besides its log (e.g.
@@ -101,6 +102,11 @@ struct CampaignSummary {
   // and the planned runs left unstarted.
   std::string stop_reason;
   int runs_not_started = 0;
+  // Every run that started ended with its actuators read back safe
+  // (RuntimeSummary::safe_state_confirmed); else what to make safe by hand.
+  // A run that cannot confirm it ends the campaign.
+  bool safe_state_confirmed = true;
+  std::vector<std::string> unconfirmed;
 };
 
 // What the runner shows the operator; the app supplies a terminal.

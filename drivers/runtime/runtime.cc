@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "drivers/odrive/odrive_turntable.h"
 #include "drivers/runtime/experiment.h"
 #include "drivers/runtime/guards.h"
 #include "drivers/runtime/lcm_convert.h"
@@ -422,6 +423,36 @@ struct Runtime::Impl {
     return Status::Ok();
   }
 
+  // After StopDevices: each actuator's own read-back, never the driver's
+  // last command, decides whether the rig may be called safe.
+  void ConfirmSafeState() {
+    summary->unconfirmed.clear();
+    if (supply != nullptr) {
+      Result<bool> off = supply->ReadBackOutputsOff();
+      if (!off.ok() || !*off) {
+        summary->unconfirmed.push_back(fmt::format(
+            "could not confirm '{}' ({}) is off: {}. Switch it off by hand.", supply_spec->name, supply_spec->uri,
+            off.ok() ? "its outputs read back ON" : off.status().message()));
+      }
+    }
+    if (turntable != nullptr) {
+      Result<drivers::TurntableState> st = turntable->ReadState();
+      std::string why;
+      if (!st.ok()) {
+        why = st.status().message();
+      } else if (!std::isfinite(st->rate_rad_per_s)) {
+        why = "no rate reading";
+      } else if (std::abs(st->rate_rad_per_s) > kSafeRateRadPerS) {
+        why = fmt::format("it reads {:.3f} rad/s", st->rate_rad_per_s);
+      }
+      if (!why.empty()) {
+        summary->unconfirmed.push_back(fmt::format("could not confirm '{}' ({}) has stopped: {}. Stop it by hand.",
+                                                   turntable_spec->name, turntable_spec->uri, why));
+      }
+    }
+    summary->safe_state_confirmed = summary->unconfirmed.empty();
+  }
+
   void StopDevices() {
     if (ft_pump) ft_pump->StopThread();
     if (power_pump) power_pump->StopThread();
@@ -797,6 +828,7 @@ Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegis
   if (options.time_scale && !(*options.time_scale >= 0.0 && std::isfinite(*options.time_scale))) {
     return OutOfRangeError("time scale must be >= 0 (0 = as fast as possible)");
   }
+  SAMARA_RETURN_IF_ERROR(CheckOdriveWatchdogOptIn(rig, options.allow_odrive_watchdog_off));
   std::unique_ptr<Runtime> rt(new Runtime(std::move(rig)));
   rt->impl_ = std::make_unique<Impl>(rt->rig_, bus, options, &rt->summary_);
   if (!rt->rig_.sim && options.time_scale && *options.time_scale != 1.0) {
@@ -804,6 +836,20 @@ Result<std::unique_ptr<Runtime>> Runtime::Create(RigFile rig, const BackendRegis
   }
   SAMARA_RETURN_IF_ERROR(rt->impl_->Build(registry));
   return rt;
+}
+
+Status CheckOdriveWatchdogOptIn(const RigFile& rig, bool allowed) {
+  for (const DeviceSpec& spec : rig.devices) {
+    if (spec.kind != DeviceKind::kTurntable || spec.scheme != "odrive") continue;
+    Result<std::string> why = drivers::odrive::DeviceWatchdogOffReason(spec.uri, spec.settings);
+    if (!why.ok() || why->empty() || allowed) continue;  // a parse error is the backend's to report
+    return FailedPreconditionError(fmt::format(
+        "{}device '{}' ({}): {}, so the turntable would keep spinning if this process died; "
+        "nothing was moved. Arm the device watchdog (watchdog_timeout_s > 0 on 0.5.x firmware), "
+        "or pass {} to run it on the host watchdog alone",
+        spec.where, spec.name, spec.uri, *why, drivers::odrive::kAllowWatchdogOffFlag));
+  }
+  return Status::Ok();
 }
 
 const char* EndReasonName(EndReason reason) {
@@ -918,6 +964,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   m.ControlSupply(true);
   m.PublishSensors();
   m.StopDevices();
+  m.ConfirmSafeState();
   m.PublishStatus(true);
   m.Unsubscribe();
   summary_.runtime_s = m.now_us * 1e-6;

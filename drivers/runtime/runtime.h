@@ -84,6 +84,10 @@ struct RuntimeOptions {
   bool allow_shared_url = false;
   // session_info_t.command: "drive", "run", "hil".
   std::string command = "drive";
+  // An ODrive whose settings leave its device watchdog off
+  // (odrive::DeviceWatchdogOffReason) is refused at Create unless this is
+  // set (--allow-odrive-watchdog-off).
+  bool allow_odrive_watchdog_off = false;
 
   // In-process consumers of every published message (the run's log), and
   // whether messages go on LCM at all (false: in-process only).
@@ -111,6 +115,11 @@ enum class EndReason {
 };
 const char* EndReasonName(EndReason reason);  // "completed", "duration", ...
 
+// FAILED_PRECONDITION naming the device and --allow-odrive-watchdog-off
+// when an ODrive turntable's settings leave its device watchdog off and
+// `allowed` is false.
+Status CheckOdriveWatchdogOptIn(const RigFile& rig, bool allowed);
+
 struct RuntimeSummary {
   double runtime_s = 0.0;        // on the runtime clock
   double wall_s = 0.0;
@@ -129,7 +138,18 @@ struct RuntimeSummary {
   int32_t steps_unsettled = 0;   // MEASURE windows that began unsettled
   int64_t start_utime = 0;       // runtime clock's utime at start and at the end
   int64_t end_utime = 0;
+  // After the safe stop every actuator was read back safe: the supply's
+  // outputs off (asked of the instrument, not the driver's belief), the
+  // turntable's measured rate within kSafeRateRadPerS of zero. Otherwise
+  // `unconfirmed` says, one sentence per device, what to make safe by hand:
+  // "could not confirm 'supply' (gpd3303:///dev/ttyUSB0) is off: no reply
+  // to 'STATUS?' within 940 ms. Switch it off by hand."
+  bool safe_state_confirmed = false;
+  std::vector<std::string> unconfirmed;
 };
+
+// The turntable counts as stopped below this measured rate (≈ 1 rpm).
+inline constexpr double kSafeRateRadPerS = 0.1;
 
 class Runtime {
  public:

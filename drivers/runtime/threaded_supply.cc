@@ -58,6 +58,12 @@ Result<drivers::SupplyChannelState> ThreadedSupply::ReadChannel(int channel) {
   return it->second;
 }
 
+Result<bool> ThreadedSupply::ReadBackOutputsOff() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (running_ || worker_.joinable()) return FailedPreconditionError(name() + ": read-back while running");
+  return inner_->ReadBackOutputsOff();
+}
+
 drivers::DeviceCounters ThreadedSupply::counters() const {
   std::lock_guard<std::mutex> lock(mu_);
   return inner_->counters();

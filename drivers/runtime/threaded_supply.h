@@ -34,6 +34,8 @@ class ThreadedSupply final : public drivers::BenchSupply {
   // The latest reading of the channel (Start() waits for the first).
   Result<drivers::SupplyChannelState> ReadChannel(int channel) override;
   int channel_count() const override { return inner_->channel_count(); }
+  // The wrapped device's, once stopped (the worker no longer owns the line).
+  Result<bool> ReadBackOutputsOff() override;
   drivers::DeviceCounters counters() const override;
 
   // Setpoints queued and not yet on the wire (for tests).

@@ -310,6 +310,13 @@ class SimSupply final : public drivers::BenchSupply {
   }
   int channel_count() const override { return channels_; }
   drivers::DeviceCounters counters() const override { return counters_; }
+  // A supply that stopped answering cannot confirm its outputs either.
+  Result<bool> ReadBackOutputsOff() override {
+    if (faults_.stop_after_reads > 0 && reads_ > static_cast<uint64_t>(faults_.stop_after_reads)) {
+      return UnavailableError(name() + ": no reply (device stopped answering)");
+    }
+    return !rig_->output_on();
+  }
 
  protected:
   Status OnConfigure() override { return Status::Ok(); }

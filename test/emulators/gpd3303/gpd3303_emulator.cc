@@ -160,6 +160,10 @@ std::string Gpd3303Emulator::Handle(const Command& c, std::chrono::milliseconds*
       channels_[c.channel - 1].iset = std::round(c.value * 1000.0) / 1000.0;
       return "";
     case Command::Kind::kOutput:
+      if (c.mode == 0 && fault_ == Gpd3303Fault::kIgnoresOutputOff && fault_count_ != 0) {
+        if (fault_count_ > 0) --fault_count_;
+        return "";
+      }
       output_ = c.mode == 1;
       return "";
     case Command::Kind::kTracking:
@@ -217,7 +221,8 @@ void Gpd3303Emulator::Reply(const std::string& text, bool is_reading) {
     std::lock_guard lock(mutex_);
     const bool readings_only =
         fault_ == Gpd3303Fault::kNanReading || fault_ == Gpd3303Fault::kOutOfRange;
-    if (fault_count_ != 0 && fault_ != Gpd3303Fault::kSilent && (!readings_only || is_reading)) {
+    const bool reply_fault = fault_ != Gpd3303Fault::kSilent && fault_ != Gpd3303Fault::kIgnoresOutputOff;
+    if (fault_count_ != 0 && reply_fault && (!readings_only || is_reading)) {
       fault = fault_;
       delay = reply_delay_;
       if (fault_count_ > 0) --fault_count_;
@@ -235,6 +240,7 @@ void Gpd3303Emulator::Reply(const std::string& text, bool is_reading) {
   switch (fault) {
     case Gpd3303Fault::kNone:
     case Gpd3303Fault::kSilent:
+    case Gpd3303Fault::kIgnoresOutputOff:
       out = drivers::gpd3303::FrameReply(text, term);
       break;
     case Gpd3303Fault::kGarbage:

@@ -11,7 +11,7 @@
 // Variants: reply terminator CR or CR LF, STATUS? bit order, unit suffix on
 // readings. Faults (per reply, counted down): garbage, silence, NaN and
 // out-of-range readings, partial lines, late replies, and unsolicited stale
-// bytes.
+// bytes; and an output that ignores OUT0 (counted per OUT0).
 #pragma once
 
 #include <array>
@@ -53,6 +53,7 @@ enum class Gpd3303Fault {
   kOutOfRange,  // readings reply "99.999V"
   kPartialLine, // the reply lacks its terminator
   kDelayed,     // the reply comes reply_delay late
+  kIgnoresOutputOff,  // OUT0 is taken and ignored (a stuck output relay); counts OUT0s
 };
 
 class Gpd3303Emulator {

@@ -32,12 +32,15 @@ int main(int argc, char** argv) {
   app.add_option("--time-scale", opts.time_scale, "scales the response times")
       ->check(CLI::Range(0.001, 1.0));
   app.add_flag("!--no-unit-suffix", opts.unit_suffix, "readings without a V/A suffix");
+  bool ignore_output_off = false;
+  app.add_flag("--ignore-output-off", ignore_output_off, "take OUT0 and ignore it (a stuck output relay)");
   CLI11_PARSE(app, argc, argv);
   auto emu = samara::emulators::Gpd3303Emulator::Start(opts);
   if (!emu.ok()) {
     std::fprintf(stderr, "gpd3303_emulator: %s\n", emu.status().ToString().c_str());
     return 1;
   }
+  if (ignore_output_off) (*emu)->InjectFault(samara::emulators::Gpd3303Fault::kIgnoresOutputOff);
   std::printf("uri = \"gpd3303://%s\"\nbaud = %d\nstatus_bit_order = \"%s\"\n", (*emu)->path().c_str(),
               opts.baud, samara::drivers::gpd3303::StatusBitOrderName(opts.status_bit_order));
   std::fflush(stdout);
