@@ -110,7 +110,7 @@ void AddDriveCommand(CLI::App& app) {
   auto opts = std::make_shared<DriveOptions>();
   CLI::App* cmd = app.add_subcommand(
       "drive",
-      "Start the drivers a rig file names and publish on LCM until a stop signal (INT, TERM, HUP, QUIT), "
+      "Start the drivers a rig file names and publish on LCM until a stop signal (INT, TERM, HUP, QUIT, TSTP, TTIN, TTOU), "
       "--duration, the end of its [experiment] or a device fault; leaves every actuator safe");
   cmd->add_option("rig", opts->rig_path, "Rig file (TOML); see datasets/rigs/README.md")->required();
   cmd->add_option("--url", opts->url, "LCM URL (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");

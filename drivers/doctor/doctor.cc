@@ -151,6 +151,22 @@ void CheckOdrive(const DeviceSpec& d, std::vector<Check>* out) {
   }
 }
 
+// From the settings alone: a device watchdog left off lets the table spin
+// on when the host dies, and drive/run/hil refuse it without the opt-in.
+void CheckOdriveWatchdog(const DeviceSpec& d, std::vector<Check>* out) {
+  Result<std::string> off = drivers::odrive::DeviceWatchdogOffReason(d.uri, d.settings);
+  if (!off.ok()) return;  // the settings check reports it
+  if (off->empty()) {
+    out->push_back(Pass(d, "watchdog", "the device watchdog is armed at configure"));
+    return;
+  }
+  out->push_back(Fail(d, "watchdog",
+                      fmt::format("{}: the turntable keeps spinning if the host dies. Fix: set "
+                                  "watchdog_timeout_s > 0 on 0.5.x firmware (drive, run and hil "
+                                  "refuse it otherwise without {})",
+                                  *off, drivers::odrive::kAllowWatchdogOffFlag)));
+}
+
 void CheckGpd(const DeviceSpec& d, std::vector<Check>* out) {
   auto driver = drivers::gpd3303::CreateGpd3303Supply(d.uri, d.settings);
   if (!driver.ok()) {
@@ -225,6 +241,7 @@ void CheckDevice(const DeviceSpec& d, const DoctorOptions& o, std::vector<Check>
     out->push_back(Warn(d, "backend", fmt::format("no checks for {}:// devices", d.scheme)));
     return;
   }
+  if (d.scheme == "odrive") CheckOdriveWatchdog(d, out);
   if (!CheckNode(d, uri->path, o, out)) return;
   if (d.scheme == "odrive") return CheckOdrive(d, out);
   if (d.scheme == "gpd3303") return CheckGpd(d, out);

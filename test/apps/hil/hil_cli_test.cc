@@ -200,8 +200,11 @@ TEST_F(HilCli, SupplyFaultInATrialEndsSafeAndTheTrialIsFailedNotAveraged) {
       RunSamara({"hil", Write("plan.toml", ShortHilPlan(0.034)), "--rig", Write("faulty.toml", rig),
                  "--out", out, "--time-scale", "0", "--yes", "--json", Path("hil.json")},
                 Path("stdout.txt"));
-  EXPECT_EQ(code, 4) << text;
-  EXPECT_NE(text.find("supply"), std::string::npos) << text;
+  // A supply that stopped answering cannot read its output back off: the
+  // rig is not called safe (exit 6, kExitUnsafe, over the fault's 4).
+  EXPECT_EQ(code, 6) << text;
+  EXPECT_NE(text.find("samara: UNSAFE: could not confirm 'supply' (sim://) is off"), std::string::npos) << text;
+  EXPECT_EQ(text.find("the rig was left safe"), std::string::npos) << text;
   const nlohmann::json j = Json(Path("hil.json"));
   ASSERT_EQ(j["trials"].size(), 3u);
   EXPECT_EQ(j["trials"][0]["ok"], true);
