@@ -3,7 +3,8 @@
 // output state:
 // - SIGKILL mid-step with the supply on: the output is off within 1 s (the
 //   dead-man supervisor);
-// - SIGTSTP (Ctrl-Z) is a stop request: safe stop, exit 128 + SIGTSTP;
+// - SIGTSTP (Ctrl-Z), SIGTTIN and SIGTTOU are stop requests: safe stop,
+//   exit 128 + the signal;
 // - a supply whose output ignores OUT0, or that stops answering, is never
 //   called safe: one UNSAFE line naming it, exit kExitUnsafe (6).
 #include <fcntl.h>
@@ -273,6 +274,17 @@ TEST_F(DeadmanCliTest, RunSigttouIsAStopRequestExit150SupplyOff) {
   const std::string out = Slurp(out_);
   EXPECT_TRUE(e.exited && e.code == 128 + SIGTTOU) << "exit " << e.code << " signal " << e.signal << "\n" << out;
   EXPECT_NE(out.find("stopped by SIGTTOU"), std::string::npos) << out;
+  EXPECT_FALSE(emulator_->output_on());
+}
+
+TEST_F(DeadmanCliTest, HilSigttinIsAStopRequestExit149SupplyOff) {
+  Spawn(Hil());
+  WaitForOutputOn(2.53);
+  ASSERT_EQ(kill(pid_, SIGTTIN), 0);
+  const Ending e = WaitEnd(std::chrono::seconds(60));
+  const std::string out = Slurp(out_);
+  EXPECT_TRUE(e.exited && e.code == 128 + SIGTTIN) << "exit " << e.code << " signal " << e.signal << "\n" << out;
+  EXPECT_NE(out.find("stopped by SIGTTIN"), std::string::npos) << out;
   EXPECT_FALSE(emulator_->output_on());
 }
 
