@@ -323,6 +323,9 @@ Result<bool> Gpd3303Supply::ReadBackOutputsOff() {
   if (model_ == nullptr) return FailedPreconditionError(Where() + ": not identified, nothing to read back");
   Result<SupplyStatus> status = QueryStatus();
   if (!status.ok()) return status.status();
+  // Read back off after the stop (verify_setpoints = false skips that
+  // stop's own read-back): the supervisor may stand down.
+  if (!status->output_on && !active() && deadman_ != nullptr) (void)deadman_->Disarm();
   return !status->output_on;
 }
 

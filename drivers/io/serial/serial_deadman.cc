@@ -144,7 +144,9 @@ int QueryOff(const ChildPlan& plan, int fd) {
 // Switches the instrument off, says how it went, and exits.
 [[noreturn]] void Act(const ChildPlan& plan, const std::string& why, int64_t line_free_ns) {
   const int fd = kChildSerialFd;
-  SleepUntilNs(line_free_ns);
+  // The line is never busy for longer than a reply may take; a later time
+  // is not believed.
+  SleepUntilNs(std::min(line_free_ns, MonotonicNs() + plan.confirm_timeout_ns));
   int outcome = -1;
   for (int attempt = 0; attempt < plan.attempts && outcome != 1; ++attempt) {
     DrainInput(fd);
