@@ -964,8 +964,9 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   m.ControlSupply(true);
   m.PublishSensors();
   m.StopDevices();
-  m.ConfirmSafeState();
   m.PublishStatus(true);
+  // After the last status, so that its sample counts are what was published.
+  m.ConfirmSafeState();
   m.Unsubscribe();
   summary_.runtime_s = m.now_us * 1e-6;
   summary_.end_utime = m.NowUtime();
