@@ -40,9 +40,11 @@ void RunDoctorCommand(const DoctorCommandOptions& o) {
   const std::vector<doctor::Check> checks = doctor::RunDoctor(*rig, options);
 
   int counts[3] = {0, 0, 0};
+  int bad_input = 0;
   nlohmann::json list = nlohmann::json::array();
   for (const doctor::Check& c : checks) {
     ++counts[static_cast<int>(c.status)];
+    if (c.status == doctor::Verdict::kFail && c.bad_input) ++bad_input;
     fmt::print("{}  {}: {}: {}\n", doctor::VerdictName(c.status), c.device, c.check, c.message);
     list.push_back({{"device", c.device},
                     {"check", c.check},
@@ -64,7 +66,7 @@ void RunDoctorCommand(const DoctorCommandOptions& o) {
   if (counts[2] > 0) {
     throw CommandError{fmt::format("{} check{} failed: the fix is on each FAIL line", counts[2],
                                    counts[2] == 1 ? "" : "s"),
-                       kExitDeviceFault};
+                       bad_input == counts[2] ? kExitBadInput : kExitDeviceFault};
   }
 }
 

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <pugixml.hpp>
 #include <tuple>
@@ -279,6 +281,25 @@ std::string_view TrimXmlSpace(std::string_view s) {
   while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
   while (!s.empty() && IsSpace(s.back())) s.remove_suffix(1);
   return s;
+}
+
+Result<double> ParseXmlNumber(std::string_view text) {
+  const std::string_view token = TrimXmlSpace(text);
+  std::string_view digits = token;
+  // from_chars takes no '+'; only one, and only before the number itself.
+  if (!digits.empty() && digits.front() == '+') {
+    digits.remove_prefix(1);
+    if (digits.empty() || !(digits.front() == '.' || (digits.front() >= '0' && digits.front() <= '9'))) {
+      return InvalidArgumentError(fmt::format("'{}' is not a finite number", token));
+    }
+  }
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size() ||
+      !std::isfinite(v)) {
+    return InvalidArgumentError(fmt::format("'{}' is not a finite number", token));
+  }
+  return v;
 }
 
 Result<XmlElement> ParseXml(std::string_view text, std::string_view source, int max_depth) {

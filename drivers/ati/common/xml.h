@@ -39,4 +39,11 @@ Result<XmlElement> ParseXml(std::string_view text, std::string_view source, int 
 /// Trims ASCII whitespace at both ends.
 std::string_view TrimXmlSpace(std::string_view s);
 
+/// A decimal number as ATI writes them, read strictly: surrounding XML
+/// space aside, std::from_chars must take the whole token and give a finite
+/// value. One leading '+' is allowed before a digit or '.', so "+0.5" reads
+/// and "+-0.5" (which a strip-the-plus reader turns into -0.5) does not.
+/// kInvalidArgument "'TEXT' is not a finite number" otherwise.
+Result<double> ParseXmlNumber(std::string_view text);
+
 }  // namespace samara::drivers::ati

@@ -27,16 +27,7 @@ class Where {
   std::string_view source_;
 };
 
-Result<double> ParseDouble(std::string_view text) {
-  text = TrimXmlSpace(text);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  double v = 0;
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v)) {
-    return InvalidArgumentError(fmt::format("'{}' is not a finite number", text));
-  }
-  return v;
-}
+Result<double> ParseDouble(std::string_view text) { return ParseXmlNumber(text); }
 
 Result<std::string> RequiredAttribute(const XmlElement& el, std::string_view key, const Where& w) {
   const std::string* v = el.Attribute(key);

@@ -228,13 +228,9 @@ Result<Scaling> ParseNetFtApiXml(std::string_view xml, std::string_view source) 
   auto number_of = [&](std::string_view name) -> Result<double> {
     auto el = text_of(name);
     if (!el.ok()) return el.status();
-    std::string_view t = ati::TrimXmlSpace((*el)->text);
-    double v = 0;
-    auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (t.empty() || ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v)) {
-      return error(**el, fmt::format("'{}' is not a number", t));
-    }
-    return v;
+    auto v = ati::ParseXmlNumber((*el)->text);
+    if (!v.ok()) return error(**el, v.status().message());
+    return *v;
   };
   Scaling s;
   auto cpf = number_of("cfgcpf");

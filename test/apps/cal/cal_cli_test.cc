@@ -209,4 +209,53 @@ TEST_F(CalCliTest, BadInputFailsWithOneClearMessage) {
   EXPECT_NE(r.err.find("missing.cal"), std::string::npos) << r.err;
 }
 
+// A gauge value written "+-0.04925" was read as -0.04925 without a word.
+// Every command that reads the file refuses it, naming file:line, exit 1
+// (doctor: a FAIL naming it).
+TEST_F(CalCliTest, AGaugeValueThatIsNotANumberIsRefusedByEveryCommand) {
+  std::string text = Slurp(cal_);
+  const std::string good = "values=\"  0.04925  -0.02873";
+  ASSERT_NE(text.find(good), std::string::npos);
+  text.replace(text.find(good), good.size(), "values=\"  +-0.04925  -0.02873");
+  const std::string bad = Write("FT99999-plusminus.cal", text);
+  const std::string where = "FT99999-plusminus.cal:11:";
+  CliRun r = Samara(fmt::format("cal '{}'", bad));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'+-0.04925' is not a finite number"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+
+  const std::string rig = Write("rig.toml", fmt::format(R"([rig]
+name = "plusminus"
+
+[limits]
+max_turntable_rate_rad_per_s = 10.0
+max_turntable_accel_rad_per_s2 = 5.0
+max_supply_voltage_V = 3.0
+max_supply_current_A = 3.0
+command_timeout_s = 0.5
+
+[devices.load_cell]
+kind = "force_torque"
+uri = "atidaq+sim://"
+cal_file = "{}"
+)",
+                                                        bad));
+  r = Samara(fmt::format("drive '{}' --url memq:// --duration 1", rig));
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
+  const std::string json = (dir_ / "doctor.json").string();
+  r = Samara(fmt::format("doctor '{}' --url memq:// --json '{}'", rig, json));
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const auto j = nlohmann::json::parse(Slurp(json));
+  bool named = false;
+  for (const auto& c : j["checks"]) {
+    if (c["device"] == "load_cell" && c["check"] == "calibration") {
+      EXPECT_EQ(c["status"], "FAIL") << c.dump();
+      named = c["message"].get<std::string>().find(where) != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(named) << j.dump();
+}
+
 }  // namespace

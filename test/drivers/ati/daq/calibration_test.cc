@@ -1,10 +1,14 @@
 #include "drivers/ati/daq/calibration.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "drivers/ati/common/units.h"
+#include "drivers/ati/common/xml.h"
 
 namespace samara::drivers::ati {
 namespace {
@@ -184,6 +188,72 @@ TEST(CalibrationTest, MalformedFilesNameTheLine) {
             std::string::npos)
       << root.status().message();
   EXPECT_EQ(LoadCalibrationFile("/nonexistent/x.cal").status().code(), StatusCode::kNotFound);
+}
+
+std::string ReadExample() {
+  std::ifstream in(kCalPath);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Axis Fx, gauge 1 of FT99999.cal is written "0.04925" (line 11). Every
+// token a strict reader does not take whole is refused, naming that line;
+// a reader that strips a '+' and goes on reads "+-0.04925" as -0.04925.
+TEST(CalibrationTest, AGaugeValueThatIsNotANumberIsRefusedWithItsLine) {
+  const std::string example = ReadExample();
+  const std::string good = "values=\"  0.04925  -0.02873";
+  ASSERT_NE(example.find(good), std::string::npos);
+  const char* bad_tokens[] = {"+-0.04925", "-+0.04925", "++0.04925", "1.2.3", "1e999", "-1e999",
+                              "nan",       "inf",       "-inf",      "0.04925x", "0.04925,",
+                              "0x1p3",     "+",         "-",          "."};
+  for (const char* token : bad_tokens) {
+    std::string text = example;
+    text.replace(text.find(good), good.size(), fmt::format("values=\"  {}  -0.02873", token));
+    auto cal = ParseCalibration(text, "FT99999-bad.cal");
+    ASSERT_FALSE(cal.ok()) << token << " was read; Fx gauge 1 = " << cal->matrix(0, 0);
+    EXPECT_EQ(cal.status().code(), StatusCode::kInvalidArgument) << token;
+    EXPECT_NE(cal.status().message().find("FT99999-bad.cal:11:"), std::string::npos)
+        << token << " -> " << cal.status().message();
+    EXPECT_NE(cal.status().message().find(fmt::format("'{}' is not a finite number", token)),
+              std::string::npos)
+        << token << " -> " << cal.status().message();
+  }
+  // An empty attribute, and an empty value among the scalars.
+  std::string empty = example;
+  empty.replace(empty.find("scale=\"1.63012\""), 15, "scale=\"\"");
+  auto cal = ParseCalibration(empty, "empty.cal");
+  ASSERT_FALSE(cal.ok());
+  EXPECT_NE(cal.status().message().find("empty.cal:11:"), std::string::npos)
+      << cal.status().message();
+  EXPECT_NE(cal.status().message().find("'' is not a finite number"), std::string::npos)
+      << cal.status().message();
+  std::string thermistor = example;
+  thermistor.replace(thermistor.find("value=\"1.2034\""), 14, "value=\"+-1.2034\"");
+  cal = ParseCalibration(thermistor, "t.cal");
+  ASSERT_FALSE(cal.ok());
+  EXPECT_NE(cal.status().message().find("t.cal:26:"), std::string::npos) << cal.status().message();
+}
+
+TEST(CalibrationTest, WhatAStrictReaderTakesReadsAsBefore) {
+  // A leading '+', exponents and surrounding space read as they always did,
+  // and the example's matrix is unchanged by spelling its numbers so.
+  for (const auto& [text, value] : std::vector<std::pair<std::string, double>>{
+           {"+0.5", 0.5}, {"+.5", 0.5}, {"-0.5", -0.5}, {" 1e-3 ", 1e-3}, {"2E2", 200.0},
+           {"\t7\n", 7.0}, {"-0", 0.0}, {"12.", 12.0}}) {
+    auto v = ParseXmlNumber(text);
+    ASSERT_TRUE(v.ok()) << text << ": " << v.status().ToString();
+    EXPECT_EQ(*v, value) << text;
+  }
+  const std::string example = ReadExample();
+  auto before = ParseCalibration(example, "FT99999.cal");
+  ASSERT_TRUE(before.ok()) << before.status().ToString();
+  std::string respelled = example;
+  respelled.replace(respelled.find("  0.04925  -0.02873"), 19, " +0.04925  -2.873e-2");
+  auto after = ParseCalibration(respelled, "FT99999.cal");
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  EXPECT_EQ(after->matrix, before->matrix);
+  EXPECT_EQ(*after->basic_matrix, *before->basic_matrix);
 }
 
 }  // namespace
