@@ -1,5 +1,6 @@
 #include "drivers/power_module/power_module_sensor.h"
 
+#include <arpa/inet.h>
 #include <fmt/format.h>
 
 #include <charconv>
@@ -7,6 +8,7 @@
 #include <deque>
 
 #include "drivers/common/backend_settings.h"
+#include "drivers/io/net/socket_address.h"
 #include "drivers/io/net/udp_socket.h"
 #include "drivers/io/serial/serial_port.h"
 
@@ -39,13 +41,21 @@ class SerialLineTransport final : public LineTransport {
 };
 
 // One datagram holds one or more lines; the end of a datagram ends a line,
-// so a module may send a line per datagram without a newline.
+// so a module may send a line per datagram without a newline. Only the
+// configured peer's datagrams are read: anyone on the network can send to
+// a bound UDP port, and a forged line would be recorded as a measurement.
+// The socket is not connect()ed to the peer, so that the others are seen
+// and counted rather than dropped unseen by the kernel.
 class UdpLineTransport final : public LineTransport {
  public:
-  UdpLineTransport(std::string host, uint16_t port) : host_(std::move(host)), port_(port) {}
+  UdpLineTransport(std::string host, uint16_t port, io::Endpoint peer)
+      : host_(std::move(host)), port_(port), peer_(std::move(peer)) {}
   Status Open() override {
     socket_.Close();  // a reconfigure binds the same port again
     lines_.clear();
+    Result<io::Endpoint> peer = ResolvePeer();
+    if (!peer.ok()) return peer.status();
+    resolved_peer_ = *peer;
     Result<io::UdpSocket> socket = io::UdpSocket::Bind(host_, port_);
     if (!socket.ok()) return socket.status();
     socket_ = std::move(socket).value();
@@ -54,18 +64,37 @@ class UdpLineTransport final : public LineTransport {
   void Close() override { socket_.Close(); }
   Status Flush() override {
     lines_.clear();
-    std::vector<std::vector<uint8_t>> stale;
-    Result<size_t> n = socket_.DrainPending(&stale, kBuffer);
-    return n.ok() ? Status::Ok() : n.status();
+    // Bounded: a sender that never stops must not hold the start.
+    const auto deadline = std::chrono::steady_clock::now() + kFlushBudget;
+    while (std::chrono::steady_clock::now() < deadline) {
+      Result<size_t> n = socket_.Receive(buffer_, microseconds(0));
+      if (!n.ok()) {
+        return n.status().code() == StatusCode::kDeadlineExceeded ? Status::Ok() : n.status();
+      }
+    }
+    return Status::Ok();
   }
+  // The deadline is fixed on entry: datagrams that give no line (foreign,
+  // empty) never extend it, however fast they come.
   Result<std::string> ReadLine(microseconds timeout) override {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
+    bool first = true;
     while (lines_.empty()) {
-      const auto remaining = std::max(
-          microseconds(0),
-          std::chrono::duration_cast<microseconds>(deadline - std::chrono::steady_clock::now()));
-      Result<size_t> n = socket_.Receive(buffer_, remaining);
+      const auto now = std::chrono::steady_clock::now();
+      if (!first && now >= deadline) {
+        return DeadlineExceededError(
+            fmt::format("udp {}:{}: no line from {} in time", host_, port_, peer_.ToString()));
+      }
+      first = false;
+      const auto remaining =
+          std::max(microseconds(0), std::chrono::duration_cast<microseconds>(deadline - now));
+      io::Endpoint from;
+      Result<size_t> n = socket_.Receive(buffer_, remaining, &from);
       if (!n.ok()) return n.status();
+      if (from.host != resolved_peer_.host || from.port != resolved_peer_.port) {
+        ++foreign_;
+        continue;
+      }
       if (*n > buffer_.size()) {
         return OutOfRangeError(fmt::format("datagram of {} bytes, longer than any line", *n));
       }
@@ -80,9 +109,19 @@ class UdpLineTransport final : public LineTransport {
     return line;
   }
   uint16_t local_port() const override { return socket_.local_port(); }
+  uint64_t foreign_datagrams() const override { return foreign_; }
 
  private:
   static constexpr size_t kBuffer = 2048;
+  static constexpr std::chrono::milliseconds kFlushBudget{100};
+  // The peer as recvfrom reports senders: a dotted quad.
+  Result<io::Endpoint> ResolvePeer() const {
+    Result<sockaddr_in> addr = io::internal::ResolveIpv4(peer_.host, peer_.port);
+    if (!addr.ok()) return addr.status();
+    char ip[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &addr->sin_addr, ip, sizeof(ip));
+    return io::Endpoint{ip, peer_.port};
+  }
   void Split(std::string_view datagram) {
     while (!datagram.empty()) {
       const size_t nl = datagram.find('\n');
@@ -95,6 +134,9 @@ class UdpLineTransport final : public LineTransport {
   }
   std::string host_;
   uint16_t port_;
+  io::Endpoint peer_;
+  io::Endpoint resolved_peer_;
+  uint64_t foreign_ = 0;
   io::UdpSocket socket_;
   std::array<uint8_t, kBuffer> buffer_{};
   std::deque<std::string> lines_;
@@ -231,16 +273,32 @@ bool PowerModuleSensor::Admit(const std::string& text, int64_t receive_utime, Ac
   return true;
 }
 
+std::string PowerModuleSensor::SinceLastSample() const {
+  return last_sample_utime_ == 0
+             ? std::string("no sample since start")
+             : fmt::format("last sample {:.0f} ms ago",
+                           (drivers::HostUtimeNow() - last_sample_utime_) / 1e3);
+}
+
 Status PowerModuleSensor::Pump(microseconds timeout,
                                const std::function<bool(const Accepted&)>& sink) {
   if (!active()) return FailedPreconditionError(name() + ": read while not active");
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   bool any = false;
-  for (;;) {
+  // The deadline is fixed here, once: lines that are refused (garbage,
+  // foreign, late) never extend it, so a flood cannot hold the caller.
+  for (bool first = true;; first = false) {
+    const auto now = std::chrono::steady_clock::now();
+    stats_.foreign = transport_->foreign_datagrams();
+    if (!first && now >= deadline) {
+      if (any) return Status::Ok();
+      ++counters_.timeouts;
+      return DeadlineExceededError(fmt::format("{}: no valid sample within {:.0f} ms ({})",
+                                               name(), timeout.count() / 1e3, SinceLastSample()));
+    }
     const microseconds remaining =
         any ? microseconds(0)
-            : std::max(microseconds(0), std::chrono::duration_cast<microseconds>(
-                                            deadline - std::chrono::steady_clock::now()));
+            : std::max(microseconds(0), std::chrono::duration_cast<microseconds>(deadline - now));
     Result<std::string> text = transport_->ReadLine(remaining);
     if (!text.ok()) {
       if (text.status().code() == StatusCode::kOutOfRange) {
@@ -252,13 +310,8 @@ Status PowerModuleSensor::Pump(microseconds timeout,
       }
       if (any) return Status::Ok();
       ++counters_.timeouts;
-      const std::string since =
-          last_sample_utime_ == 0
-              ? std::string("no sample since start")
-              : fmt::format("last sample {:.0f} ms ago",
-                            (drivers::HostUtimeNow() - last_sample_utime_) / 1e3);
       return DeadlineExceededError(fmt::format("{}: no valid sample within {:.0f} ms ({})", name(),
-                                               timeout.count() / 1e3, since));
+                                               timeout.count() / 1e3, SinceLastSample()));
     }
     Accepted accepted;
     if (!Admit(*text, drivers::HostUtimeNow(), &accepted)) continue;
@@ -350,7 +403,7 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
       {"baud", "time_base", "max_drift_ppm", "max_gap", "reorder_window", "min_voltage_V",
        "max_voltage_V", "max_abs_current_A", "current_offset_A", "adc_full_scale_V", "adc_bits",
        "adc_signed", "divider_ratio", "current_sensitivity_V_per_A", "current_zero_V",
-       "current_range_A"});
+       "current_range_A", "peer"});
   if (!r.ok()) return r.status();
   SAMARA_RETURN_IF_ERROR(r->ExpectScheme({"powermod", "powermod+udp"}));
   const std::string name(uri_text);
@@ -366,6 +419,8 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
       return InvalidArgumentError(
           fmt::format("{}: unsupported baud rate {}", r->Where("baud"), baud));
     }
+    if (r->Has("peer"))
+      return InvalidArgumentError(r->Where("peer") + ": not a setting of powermod://");
     transport = std::make_unique<SerialLineTransport>(path, static_cast<int>(baud));
   } else {
     if (r->Has("baud"))
@@ -385,8 +440,22 @@ Result<std::unique_ptr<PowerModuleSensor>> OpenPowerModuleSensor(std::string_vie
       return InvalidArgumentError(
           fmt::format("{}: expected HOST:PORT with PORT in 0..65535", name));
     }
-    transport =
-        std::make_unique<UdpLineTransport>(path.substr(0, colon), static_cast<uint16_t>(port));
+    if (!r->Has("peer")) {
+      return InvalidArgumentError(fmt::format(
+          "{}: setting 'peer' (the module's \"ADDRESS:PORT\", the port its datagrams come "
+          "from) is required: datagrams from any other sender are dropped",
+          name));
+    }
+    std::string peer_text;
+    SAMARA_ASSIGN_OR_RETURN(peer_text, r->String("peer", ""));
+    Result<io::Endpoint> peer = io::ParseHostPort(peer_text, 0);
+    if (!peer.ok() || peer->port == 0) {
+      return InvalidArgumentError(fmt::format(
+          "{}: '{}' is not ADDRESS:PORT{}", r->Where("peer"), peer_text,
+          peer.ok() ? " (the port is required)" : ": " + peer.status().message()));
+    }
+    transport = std::make_unique<UdpLineTransport>(path.substr(0, colon),
+                                                   static_cast<uint16_t>(port), *peer);
   }
   return std::make_unique<PowerModuleSensor>(name, std::move(transport),
                                              std::move(settings).value());

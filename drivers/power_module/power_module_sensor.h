@@ -36,6 +36,8 @@ class LineTransport {
   virtual Result<std::string> ReadLine(std::chrono::microseconds timeout) = 0;
   /// Local UDP port after Open() (0 for serial).
   virtual uint16_t local_port() const { return 0; }
+  /// UDP: datagrams from a sender other than the configured peer, dropped.
+  virtual uint64_t foreign_datagrams() const { return 0; }
 };
 
 /// Settings keys (all optional), in the device's TOML table:
@@ -50,6 +52,8 @@ class LineTransport {
 ///   divider_ratio = 1.0                battery V / ADC input V ($PWRRAW)
 ///   current_sensitivity_V_per_A = 0.185, current_zero_V = 2.5,
 ///   current_range_A = 5.0              the ACS712 ($PWRRAW)
+/// and for powermod+udp:// (required there):
+///   peer = "ADDRESS:PORT"              the only sender whose datagrams are read
 struct PowerModuleSettings {
   enum class TimeBase { kModuleClock, kReceiveTime };
   TimeBase time_base = TimeBase::kModuleClock;
@@ -70,6 +74,7 @@ struct PowerModuleStats {
   uint64_t late = 0;             // reordered or duplicated lines, discarded
   uint64_t restarts = 0;         // module restarts seen in the sequence
   uint64_t skipped_partial = 0;  // the partial first line after start
+  uint64_t foreign = 0;          // UDP datagrams from another sender than `peer`, dropped
   std::string last_malformed;    // the last rejected line's diagnosis
 };
 
@@ -110,6 +115,7 @@ class PowerModuleSensor final : public drivers::PowerSensor {
   Status OnStop() override;
 
  private:
+  std::string SinceLastSample() const;
   struct Accepted {
     PowerLine line;
     drivers::SampleTime time;

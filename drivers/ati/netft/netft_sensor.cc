@@ -239,7 +239,9 @@ Status NetFtSensor::OnStart() {
   first_datagram_.reset();
   // Forget datagrams of an earlier session (and any ICMP error queued on the
   // socket), so the sequence tracker starts from this stream.
-  for (;;) {
+  // Bounded: a sender that never stops must not hold the start.
+  const auto drain_until = std::chrono::steady_clock::now() + config_.start_timeout;
+  while (std::chrono::steady_clock::now() < drain_until) {
     auto n = socket_.Receive(buffer_, std::chrono::microseconds(0));
     if (!n.ok()) break;
   }
@@ -371,10 +373,18 @@ Status NetFtSensor::Read(std::chrono::microseconds timeout, std::vector<ForceTor
     fault = ProcessDatagram(datagram, first_receive_utime_, out);
   }
   bool waited = false;
-  for (;;) {
-    // A stream arriving faster than it is drained must not hold the caller
-    // past its timeout.
-    if (out->size() > first && std::chrono::steady_clock::now() >= deadline) break;
+  for (bool first_pass = true;; first_pass = false) {
+    // The deadline is fixed above, once: neither a stream arriving faster
+    // than it is drained nor a flood of datagrams that are not records can
+    // hold the caller past its timeout.
+    if (!first_pass && std::chrono::steady_clock::now() >= deadline) {
+      if (out->size() > first) break;
+      ++counters_.timeouts;
+      counters_.dropped = tracker_.dropped();
+      return DeadlineExceededError(
+          fmt::format("{}: no RDT record within {} ms ({} datagrams that were not records)",
+                      name(), timeout.count() / 1000, counters_.malformed));
+    }
     // Block (until the deadline) only while nothing usable has arrived;
     // after that take whatever is already queued and return.
     auto remaining = std::chrono::duration_cast<std::chrono::microseconds>(

@@ -113,6 +113,13 @@ Result<std::string> TcpConnection::ReadToEnd(std::chrono::microseconds timeout, 
       if (out.size() > max_bytes) {
         return OutOfRangeError(fmt::format("tcp read {}: more than {} bytes", peer_, max_bytes));
       }
+      // A peer that trickles bytes must not hold the reader past the
+      // deadline fixed on entry.
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return DeadlineExceededError(fmt::format(
+            "tcp read {}: the reply did not end within {} ms ({} bytes so far)", peer_,
+            std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count(), out.size()));
+      }
       continue;
     }
     if (n == 0) return out;

@@ -10,6 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+
+#include "drivers/io/net/udp_socket.h"
+
 #include "test/emulators/power_module/power_module_emulator.h"
 
 namespace samara::power_module {
@@ -39,17 +43,24 @@ Rig SerialRig(const toml::table& settings = {}) {
   return rig;
 }
 
+toml::table WithPeer(toml::table settings, uint16_t peer_port) {
+  settings.insert_or_assign("peer", "127.0.0.1:" + std::to_string(peer_port));
+  return settings;
+}
+
 Rig UdpRig(const toml::table& settings = {}) {
   Rig rig;
-  auto sensor = OpenPowerModuleSensor("powermod+udp://127.0.0.1:0", settings);
+  auto emulator = PowerModuleEmulator::OpenUdp(0);
+  EXPECT_TRUE(emulator.ok()) << emulator.status().ToString();
+  rig.emulator = std::move(emulator).value();
+  auto sensor = OpenPowerModuleSensor("powermod+udp://127.0.0.1:0",
+                                      WithPeer(settings, rig.emulator->udp_source_port()));
   EXPECT_TRUE(sensor.ok()) << sensor.status().ToString();
   rig.sensor = std::move(sensor).value();
   EXPECT_TRUE(rig.sensor->Configure().ok());
   EXPECT_TRUE(rig.sensor->Start().ok());
   EXPECT_NE(rig.sensor->local_port(), 0);
-  auto emulator = PowerModuleEmulator::OpenUdp(rig.sensor->local_port());
-  EXPECT_TRUE(emulator.ok()) << emulator.status().ToString();
-  rig.emulator = std::move(emulator).value();
+  rig.emulator->set_udp_destination(rig.sensor->local_port());
   return rig;
 }
 
@@ -269,7 +280,8 @@ TEST(PowerModuleSensorTest, UnpluggedPortIsUnavailable) {
 TEST(PowerModuleSensorTest, UdpReconfigureAfterFaultRebindsThePort) {
   Rig rig = UdpRig();
   const uint16_t port = rig.sensor->local_port();
-  auto again = OpenPowerModuleSensor("powermod+udp://127.0.0.1:" + std::to_string(port), {});
+  auto again = OpenPowerModuleSensor("powermod+udp://127.0.0.1:" + std::to_string(port),
+                                     WithPeer({}, rig.emulator->udp_source_port()));
   ASSERT_TRUE(again.ok());
   // The port is taken by the first sensor: configure fails and faults.
   EXPECT_FALSE((*again)->Configure().ok());
@@ -451,14 +463,132 @@ TEST(PowerModuleFactoryTest, RejectsBadUrisAndSettings) {
   EXPECT_TRUE(
       drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1", toml::table{{"baud", 9600}})
           .ok());
-  EXPECT_EQ(code(drivers::CreatePowerModuleSensor("powermod+udp://127.0.0.1:0",
-                                                  toml::table{{"baud", 9600}})),
+  EXPECT_EQ(code(drivers::CreatePowerModuleSensor(
+                "powermod+udp://127.0.0.1:0", toml::table{{"baud", 9600}, {"peer", "127.0.0.1:9"}})),
             StatusCode::kInvalidArgument);
   auto missing = drivers::CreatePowerModuleSensor("powermod:///dev/samara-no-such-tty", none);
   ASSERT_TRUE(missing.ok());
   Status s = (*missing)->Configure();
   EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.ToString();
   EXPECT_EQ((*missing)->state(), drivers::LifecycleState::kFault);
+}
+
+// Another sender on the host (or the LAN) sends well-formed lines to the
+// module's port: they are counted as foreign and never become samples.
+TEST(PowerModuleSensorTest, UdpTakesDatagramsOnlyFromTheConfiguredPeer) {
+  Rig rig = UdpRig();
+  auto intruder = PowerModuleEmulator::OpenUdp(rig.sensor->local_port());
+  ASSERT_TRUE(intruder.ok()) << intruder.status().ToString();
+  ASSERT_NE((*intruder)->udp_source_port(), rig.emulator->udp_source_port());
+  (*intruder)->set_sequence(5000);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE((*intruder)->Emit(48.0, 25.0).ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  ASSERT_TRUE(rig.emulator->Emit(4.0, 0.1).ok());
+  std::vector<drivers::PowerSample> out;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (out.size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    Status s = rig.sensor->Read(milliseconds(200), &out);
+    ASSERT_TRUE(s.ok() || s.code() == StatusCode::kDeadlineExceeded) << s.ToString();
+  }
+  ASSERT_EQ(out.size(), 2u);
+  for (const auto& sample : out) {
+    EXPECT_DOUBLE_EQ(sample.voltage_V, 4.0);
+    EXPECT_LT(sample.sequence, 5000u);
+  }
+  // Whatever else is still queued is read out: nothing of the intruder's.
+  (void)rig.sensor->Read(milliseconds(100), &out);
+  EXPECT_EQ(out.size(), 2u);
+  EXPECT_EQ(rig.sensor->stats().foreign, 5u);
+  EXPECT_EQ(rig.sensor->counters().malformed, 0u);
+}
+
+TEST(PowerModuleSensorTest, UdpNeedsAPeerWithItsPort) {
+  auto code = [](const toml::table& t) {
+    return drivers::CreatePowerModuleSensor("powermod+udp://0.0.0.0:5005", t).status();
+  };
+  Status s = code({});
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("setting 'peer'"), std::string::npos) << s.message();
+  s = code(toml::table{{"peer", "192.168.1.50"}});
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("the port is required"), std::string::npos) << s.message();
+  EXPECT_EQ(code(toml::table{{"peer", "192.168.1.50:x"}}).code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(code(toml::table{{"peer", "192.168.1.50:5006"}}).ok());
+  EXPECT_EQ(drivers::CreatePowerModuleSensor("powermod:///dev/ttyACM1",
+                                             toml::table{{"peer", "192.168.1.50:5006"}})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+}
+
+// Sends one datagram after another, as fast as the kernel takes them, until
+// stopped (or 30 s, so that a reader stuck in the flood still ends).
+class Flooder {
+ public:
+  Flooder(io::UdpSocket socket, uint16_t to_port, std::string payload)
+      : socket_(std::move(socket)), to_{"127.0.0.1", to_port}, payload_(std::move(payload)) {
+    thread_ = std::thread([this] {
+      const auto cap = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      const auto* data = reinterpret_cast<const uint8_t*>(payload_.data());
+      while (!stop_ && std::chrono::steady_clock::now() < cap) {
+        if (socket_.SendTo(std::span<const uint8_t>(data, payload_.size()), to_).ok()) ++sent_;
+      }
+    });
+  }
+  ~Flooder() { Stop(); }
+  void Stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  uint64_t sent() const { return sent_; }
+
+ private:
+  io::UdpSocket socket_;
+  io::Endpoint to_;
+  std::string payload_;
+  std::atomic<bool> stop_{false};
+  std::atomic<uint64_t> sent_{0};
+  std::thread thread_;
+};
+
+// Garbage at full speed, from the peer's own address and port and from a
+// stranger, while the module sends nothing valid: each read still ends at
+// its timeout with kDeadlineExceeded.
+TEST(PowerModuleSensorTest, AFloodOfInvalidDatagramsCannotHoldARead) {
+  auto module = io::UdpSocket::Bind("127.0.0.1", 0);
+  ASSERT_TRUE(module.ok()) << module.status().ToString();
+  auto stranger = io::UdpSocket::Bind("127.0.0.1", 0);
+  ASSERT_TRUE(stranger.ok());
+  auto sensor = OpenPowerModuleSensor("powermod+udp://127.0.0.1:0",
+                                      WithPeer({}, module->local_port()));
+  ASSERT_TRUE(sensor.ok()) << sensor.status().ToString();
+  ASSERT_TRUE((*sensor)->Configure().ok());
+  const uint16_t port = (*sensor)->local_port();
+  Flooder garbage(std::move(*module), port, "%%%% not a line %%%%\n");
+  Flooder foreign(std::move(*stranger), port, "$PWR,1,1000,4.000,0.100*00\n");
+  ASSERT_TRUE((*sensor)->Start().ok());
+  constexpr auto kTimeout = milliseconds(300);
+  double worst_s = 0;
+  for (int i = 0; i < 5; ++i) {
+    std::vector<drivers::PowerSample> out;
+    const auto t0 = std::chrono::steady_clock::now();
+    Status s = (*sensor)->Read(kTimeout, &out);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    worst_s = std::max(worst_s, took);
+    EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded) << s.ToString();
+    EXPECT_TRUE(out.empty());
+    // Generous for a loaded, sanitized machine; the flood itself runs 30 s.
+    EXPECT_LT(took, 0.3 + 5.0) << "read " << i << " was held by the flood";
+  }
+  garbage.Stop();
+  foreign.Stop();
+  EXPECT_GT(garbage.sent(), 0u);
+  EXPECT_GT((*sensor)->stats().foreign, 0u);
+  EXPECT_GT((*sensor)->counters().malformed, 0u);
+  std::printf("flood: %llu + %llu datagrams sent; worst read %.3f s for a %lld ms timeout\n",
+              static_cast<unsigned long long>(garbage.sent()),
+              static_cast<unsigned long long>(foreign.sent()), worst_s,
+              static_cast<long long>(kTimeout.count()));
 }
 
 }  // namespace

@@ -43,6 +43,10 @@ class PowerModuleEmulator {
   static Result<std::unique_ptr<PowerModuleEmulator>> OpenUdp(uint16_t port);
 
   const std::string& slave_path() const { return slave_path_; }
+  /// UDP: the port the datagrams come from (the driver's `peer`), and
+  /// where they go.
+  uint16_t udp_source_port() const { return udp_ ? udp_->local_port() : 0; }
+  void set_udp_destination(uint16_t port) { udp_to_.port = port; }
 
   /// Module clock at the next sample and its period (30 Hz by default).
   void set_module_time_us(uint32_t t) { module_time_us_ = t; }

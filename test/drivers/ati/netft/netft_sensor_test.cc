@@ -1,11 +1,16 @@
 #include "drivers/ati/netft/netft_sensor.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <atomic>
 #include <set>
+#include <thread>
+
+#include "drivers/io/net/udp_socket.h"
 
 #include "drivers/ati/common/units.h"
 #include "test/emulators/netft/netft_emulator.h"
@@ -539,6 +544,62 @@ TEST(NetFtConfigTest, UriAndSettingsAreChecked) {
       ParseNetFtConfig("netft://h", toml::table{{"tool_transform", toml::table{{"dq", 1}}}}).ok());
   EXPECT_FALSE(ParseNetFtConfig("netft://h", toml::table{{"start_attempts", 0}}).ok());
   EXPECT_FALSE(ParseNetFtConfig("netft://h?x=1", empty).ok());
+}
+
+// The box's own address and RDT port send garbage at full speed (what a
+// spoofed or broken sender looks like to a connected socket) and never a
+// record: the start and every read still end within their timeouts.
+TEST(NetFtSensorTest, AFloodOfGarbageFromTheBoxPortCannotHoldARead) {
+  auto box = io::UdpSocket::Bind("127.0.0.1", 0);
+  ASSERT_TRUE(box.ok()) << box.status().ToString();
+  const uint16_t rdt_port = box->local_port();
+  auto created = CreateNetFtSensor(
+      fmt::format("netft://127.0.0.1:{}", rdt_port),
+      toml::table{{"calinfo_source", "settings"}, {"counts_per_force", 1000000},
+                  {"counts_per_torque", 1000000}, {"force_units", "N"}, {"torque_units", "N-m"},
+                  {"timeout_ms", 300}, {"start_timeout_ms", 50}, {"start_attempts", 2}});
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  std::unique_ptr<NetFtSensor> s(static_cast<NetFtSensor*>(created->release()));
+  ASSERT_TRUE(s->Configure().ok());
+  const uint16_t client_port = s->local_port();
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> sent{0};
+  std::thread flood([&] {
+    const uint8_t junk[13] = {'n', 'o', 't', ' ', 'a', ' ', 'r', 'e', 'c', 'o', 'r', 'd', '!'};
+    const io::Endpoint to{"127.0.0.1", client_port};
+    const auto cap = std::chrono::steady_clock::now() + 30s;
+    while (!stop && std::chrono::steady_clock::now() < cap) {
+      if (box->SendTo(junk, to).ok()) ++sent;
+    }
+  });
+  const auto t_start = std::chrono::steady_clock::now();
+  Status started = s->Start();
+  const double start_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  EXPECT_LT(start_s, 5.0) << "the start was held by the flood";
+  double worst_s = 0;
+  if (started.ok()) {
+    for (int i = 0; i < 5; ++i) {
+      std::vector<ForceTorqueSample> out;
+      const auto t0 = std::chrono::steady_clock::now();
+      Status st = s->Read(300ms, &out);
+      const double took =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      worst_s = std::max(worst_s, took);
+      EXPECT_EQ(st.code(), StatusCode::kDeadlineExceeded) << st.ToString();
+      EXPECT_TRUE(out.empty());
+      EXPECT_LT(took, 0.3 + 5.0) << "read " << i << " was held by the flood";
+    }
+    EXPECT_GT(s->counters().malformed, 0u);
+  } else {
+    ADD_FAILURE() << "garbage answered the start, so the start should succeed: "
+                  << started.ToString();
+  }
+  stop = true;
+  flood.join();
+  EXPECT_GT(sent.load(), 0u);
+  std::printf("flood: %llu datagrams; start %.3f s, worst read %.3f s for a 300 ms timeout\n",
+              static_cast<unsigned long long>(sent.load()), start_s, worst_s);
 }
 
 }  // namespace
