@@ -1,18 +1,26 @@
 #include "drivers/doctor/doctor.h"
 
 #include <fmt/format.h>
+#include <arpa/inet.h>
+#include <linux/netlink.h>
+#include <linux/rtnetlink.h>
+#include <net/if.h>
+#include <sys/socket.h>
 #include <sys/timex.h>
 #include <unistd.h>
 
+#include <array>
 #include <charconv>
 #include <cstring>
 #include <random>
 
 #include "drivers/ati/daq/calibration.h"
 #include "drivers/ati/netft/netft_sensor.h"
+#include "drivers/ati/netft/protocol.h"
 #include "drivers/common/device_uri.h"
 #include "drivers/gpd3303/gpd3303_supply.h"
 #include "drivers/io/net/udp_socket.h"
+#include "drivers/io/unique_fd.h"
 #include "drivers/odrive/odrive_turntable.h"
 #include "lib/bus/lcm_bus.h"
 
@@ -46,24 +54,101 @@ bool CheckNode(const DeviceSpec& d, const std::string& path, const DoctorOptions
   return false;
 }
 
+// What the driver streams from: one RDT record asked for on the URI's UDP
+// port (a start with sample_count 1, so the box sends one record and stops
+// on its own). Another client streaming from the box loses its stream to
+// this start, as to any: run doctor before drive, not beside it.
+void CheckRdt(const DeviceSpec& d, const drivers::netft::NetFtConfig& config,
+              const DoctorOptions& o, std::vector<Check>* out) {
+  namespace netft = drivers::netft;
+  const std::string where = fmt::format("{}:{}", config.host, config.rdt_port);
+  auto fail = [&](const std::string& why) {
+    out->push_back(Fail(
+        d, "rdt",
+        fmt::format("no RDT record from UDP port {} ({}): {}. Check the port in the URI "
+                    "(netft://{}:PORT; the box streams on 49152 unless its RDT port was changed "
+                    "on its web page), the box's address and power, and that no firewall drops "
+                    "UDP",
+                    where, config.host, why, config.host)));
+  };
+  auto socket = io::UdpSocket::Bind("0.0.0.0", 0);
+  if (!socket.ok()) return fail(socket.status().message());
+  Status s = socket->Connect(config.host, config.rdt_port);
+  if (!s.ok()) return fail(s.message());
+  const auto request = netft::EncodeRdtRequest({netft::RdtCommand::kStartRealtime, 1});
+  s = socket->Send(request);
+  if (!s.ok()) return fail(s.message());
+  // The deadline is fixed here: datagrams that are not records do not
+  // extend it.
+  const auto deadline = std::chrono::steady_clock::now() + o.timeout;
+  std::array<uint8_t, 1500> buffer{};
+  size_t ignored = 0;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      return fail(fmt::format("nothing within {} ms{}", o.timeout.count(),
+                              ignored == 0 ? std::string()
+                                           : fmt::format(" but {} datagrams that are not RDT "
+                                                         "records",
+                                                         ignored)));
+    }
+    auto n = socket->Receive(buffer, left);
+    if (!n.ok()) {
+      if (n.status().code() == StatusCode::kDeadlineExceeded) continue;
+      return fail(n.status().message());
+    }
+    std::vector<netft::RdtRecord> records;
+    if (*n > buffer.size() ||
+        !netft::DecodeRdtRecords(std::span<const uint8_t>(buffer.data(), *n), &records).ok()) {
+      ++ignored;
+      continue;
+    }
+    const netft::RdtRecord& r = records.front();
+    const std::string message =
+        fmt::format("RDT answers on UDP port {}: record {} (status 0x{:08x})", where,
+                    r.rdt_sequence, r.status);
+    if (r.status != 0) {
+      out->push_back(Warn(d, "rdt", message + ": the box reports a condition (see its web page)"));
+    } else {
+      out->push_back(Pass(d, "rdt", message));
+    }
+    return;
+  }
+}
+
 void CheckNetFt(const DeviceSpec& d, const DoctorOptions& o, std::vector<Check>* out) {
   auto config = drivers::netft::ParseNetFtConfig(d.uri, d.settings);
   if (!config.ok()) {
     out->push_back(Fail(d, "settings", config.status().message()));
     return;
   }
+  CheckRdt(d, *config, o, out);
+  const bool counts_from_xml = config->calinfo_source == drivers::netft::CalInfoSource::kXml;
   if (config->calinfo_source == drivers::netft::CalInfoSource::kSettings) {
     out->push_back(Pass(d, "configuration",
                         "counts and units come from the rig file (calinfo_source = \"settings\")"));
   }
+  // The web page shows which configuration is active; the stream does not
+  // need it, so a box with its web server off is a WARN here, unless the
+  // rig file takes the counts from that page.
   auto active = drivers::netft::ReadActiveConfiguration(config->host, config->http_port, o.timeout);
   if (!active.ok()) {
-    out->push_back(Fail(
+    out->push_back(Warn(
         d, "address",
-        fmt::format("no answer from the Net F/T at {} (HTTP port {}): {}. Check the cable and "
-                    "power, the box's address (its web page or DIP switches) and that this host "
-                    "is on its subnet (ping {})",
+        fmt::format("no answer from the Net F/T's web page at {} (HTTP port {}): {}. The RDT "
+                    "stream does not need it; to see the active configuration, check the "
+                    "box's web server, its address and that this host is on its subnet "
+                    "(ping {})",
                     config->host, config->http_port, active.status().message(), config->host)));
+    if (counts_from_xml) {
+      out->push_back(Fail(
+          d, "configuration",
+          fmt::format("calinfo_source = \"xml\" reads the counts from that web page (HTTP port "
+                      "{}), which does not answer: use calinfo_source = \"tcp\" (the default, "
+                      "TCP port {}) or switch the box's web server on",
+                      config->http_port, config->tcp_port)));
+    }
     return;
   }
   out->push_back(Pass(
@@ -95,6 +180,7 @@ void CheckCalibration(const DeviceSpec& d, std::vector<Check>* out) {
   auto cal = drivers::ati::LoadCalibrationFile(*path);
   if (!cal.ok()) {
     out->push_back(Fail(d, "calibration", cal.status().message()));
+    out->back().bad_input = cal.status().code() == StatusCode::kInvalidArgument;
     return;
   }
   const std::string what = fmt::format(
@@ -258,6 +344,76 @@ const char* VerdictName(Verdict v) {
   return "?";
 }
 
+// Asked of the kernel over rtnetlink (RTM_GETROUTE, as `ip route get`
+// does) rather than read from /proc/net/route or inferred from the source
+// address a connected UDP socket gets: the kernel's own lookup applies the
+// policy rules, route types and metrics, and names the output interface
+// even when that interface has no IPv4 address of its own.
+Result<std::string> RouteInterface(const std::string& ipv4) {
+  in_addr dst{};
+  if (::inet_pton(AF_INET, ipv4.c_str(), &dst) != 1) {
+    return InvalidArgumentError(fmt::format("'{}' is not an IPv4 address", ipv4));
+  }
+  io::UniqueFd fd(::socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE));
+  if (!fd.valid()) return UnavailableError(fmt::format("netlink socket: {}", std::strerror(errno)));
+  const timeval tv{.tv_sec = 2, .tv_usec = 0};
+  (void)::setsockopt(fd.get(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  struct {
+    nlmsghdr header;
+    rtmsg route;
+    char attributes[RTA_SPACE(sizeof(in_addr))];
+  } request{};
+  request.header.nlmsg_len = NLMSG_LENGTH(sizeof(rtmsg));
+  request.header.nlmsg_type = RTM_GETROUTE;
+  request.header.nlmsg_flags = NLM_F_REQUEST;
+  request.header.nlmsg_seq = 1;
+  request.route.rtm_family = AF_INET;
+  request.route.rtm_dst_len = 32;
+  auto* attribute = reinterpret_cast<rtattr*>(reinterpret_cast<char*>(&request) +
+                                              NLMSG_ALIGN(request.header.nlmsg_len));
+  attribute->rta_type = RTA_DST;
+  attribute->rta_len = RTA_LENGTH(sizeof(in_addr));
+  std::memcpy(RTA_DATA(attribute), &dst, sizeof(in_addr));
+  request.header.nlmsg_len = NLMSG_ALIGN(request.header.nlmsg_len) + RTA_LENGTH(sizeof(in_addr));
+  if (::send(fd.get(), &request, request.header.nlmsg_len, 0) < 0) {
+    return UnavailableError(fmt::format("netlink send: {}", std::strerror(errno)));
+  }
+  alignas(nlmsghdr) char reply[8192];
+  const ssize_t n = ::recv(fd.get(), reply, sizeof(reply), 0);
+  if (n < 0) return UnavailableError(fmt::format("netlink recv: {}", std::strerror(errno)));
+  // Walked by hand: the NLMSG_OK/RTA_OK macros compare signed with unsigned.
+  const size_t size = static_cast<size_t>(n);
+  for (size_t at = 0; at + sizeof(nlmsghdr) <= size;) {
+    const auto* h = reinterpret_cast<const nlmsghdr*>(reply + at);
+    if (h->nlmsg_len < sizeof(nlmsghdr) || at + h->nlmsg_len > size) break;
+    if (h->nlmsg_type == NLMSG_ERROR && h->nlmsg_len >= NLMSG_LENGTH(sizeof(nlmsgerr))) {
+      const auto* e = reinterpret_cast<const nlmsgerr*>(NLMSG_DATA(h));
+      if (e->error != 0) {
+        return UnavailableError(fmt::format("no route to {}: {}", ipv4, std::strerror(-e->error)));
+      }
+    } else if (h->nlmsg_type == RTM_NEWROUTE && h->nlmsg_len >= NLMSG_LENGTH(sizeof(rtmsg))) {
+      const char* attributes = reinterpret_cast<const char*>(NLMSG_DATA(h)) + NLMSG_ALIGN(sizeof(rtmsg));
+      const size_t attributes_size = h->nlmsg_len - NLMSG_LENGTH(sizeof(rtmsg));
+      for (size_t a = 0; a + sizeof(rtattr) <= attributes_size;) {
+        const auto* attr = reinterpret_cast<const rtattr*>(attributes + a);
+        if (attr->rta_len < sizeof(rtattr) || a + attr->rta_len > attributes_size) break;
+        if (attr->rta_type == RTA_OIF && attr->rta_len >= RTA_LENGTH(sizeof(int))) {
+          int index = 0;
+          std::memcpy(&index, reinterpret_cast<const char*>(attr) + RTA_LENGTH(0), sizeof(index));
+          char name[IF_NAMESIZE] = {};
+          if (::if_indextoname(static_cast<unsigned>(index), name) == nullptr) {
+            return UnavailableError(fmt::format("interface {}: {}", index, std::strerror(errno)));
+          }
+          return std::string(name);
+        }
+        a += RTA_ALIGN(attr->rta_len);
+      }
+    }
+    at += NLMSG_ALIGN(h->nlmsg_len);
+  }
+  return UnavailableError(fmt::format("the kernel's route to {} names no interface", ipv4));
+}
+
 Result<LcmUrl> ParseLcmUrl(const std::string& url) {
   auto uri = drivers::ParseDeviceUri(url);
   if (!uri.ok()) return InvalidArgumentError(fmt::format("LCM URL '{}' has no 'scheme://'", url));
@@ -309,9 +465,35 @@ std::vector<Check> CheckLcm(const std::string& url, std::chrono::milliseconds ti
                       u->group, route.message())));
       return out;
     }
-    out.push_back(LcmCheck("route", Verdict::kPass, fmt::format("the kernel routes {}", u->group)));
+    // The receive socket joins the group on the interface its route names:
+    // multicast from that interface's network reaches the rig, whatever
+    // the ttl of what the rig itself sends.
+    constexpr const char* kHostOnly =
+        "sudo ip link set lo multicast on && sudo ip route add 224.0.0.0/4 dev lo (LCM's "
+        "single-host setup)";
+    Result<std::string> interface = RouteInterface(u->group);
+    if (!interface.ok()) {
+      out.push_back(LcmCheck(
+          "route", Verdict::kWarn,
+          fmt::format("cannot tell which interface receives {} ({}); for a rig that only this "
+                      "host may command: {}",
+                      u->group, interface.status().message(), kHostOnly)));
+    } else if (*interface == "lo") {
+      out.push_back(LcmCheck("route", Verdict::kPass,
+                             fmt::format("{} is received on lo: only this host's processes can "
+                                         "publish to the rig",
+                                         u->group)));
+    } else {
+      out.push_back(LcmCheck(
+          "route", Verdict::kWarn,
+          fmt::format("{} is received on {}: any host on {}'s network can publish to the rig "
+                      "(ttl limits only what this host sends); to keep the bus on this host: {}",
+                      u->group, *interface, *interface, kHostOnly)));
+    }
     if (u->ttl == 0) {
-      out.push_back(LcmCheck("ttl", Verdict::kPass, "ttl=0: the traffic stays on this host"));
+      out.push_back(LcmCheck("ttl", Verdict::kPass,
+                             "ttl=0: what this host publishes stays on it (what it receives is the "
+                             "route's matter, above)"));
     } else if (u->ttl == 1) {
       out.push_back(LcmCheck("ttl", Verdict::kPass, "ttl=1: hosts of this network hear the rig"));
     } else {

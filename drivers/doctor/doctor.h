@@ -33,6 +33,9 @@ struct Check {
   std::string check;   ///< "node", "identify", "address", "configuration", …
   Verdict status = Verdict::kPass;
   std::string message;  ///< with the fix where there is one
+  /// A FAIL of a file or setting of the rig (a .cal that cannot be read),
+  /// not of a device: `samara doctor` exits 1 when every FAIL is one.
+  bool bad_input = false;
 };
 
 /// The kernel's view of the clock discipline (adjtimex(2)), which chrony,
@@ -68,6 +71,12 @@ struct DoctorOptions {
 /// The checks of every device, then of the LCM URL and the clock, in order.
 std::vector<Check> RunDoctor(const runtime::RigFile& rig, const DoctorOptions& options);
 /// The LCM checks alone: route, TTL, self-test.
+/// The interface the kernel routes an IPv4 address to ("lo", "eth0"), as
+/// `ip route get ADDRESS` shows it. For a multicast group this is where a
+/// socket that joins it without naming an interface (as LCM's does) is
+/// joined, so what arrives there is what the socket receives.
+Result<std::string> RouteInterface(const std::string& ipv4);
+
 std::vector<Check> CheckLcm(const std::string& url, std::chrono::milliseconds timeout);
 
 }  // namespace samara::doctor

@@ -5,6 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <string>
+
 #include "drivers/io/serial/pty.h"
 
 namespace samara::doctor {
@@ -90,15 +93,36 @@ TEST(DoctorLcmTest, UrlsAndTheInProcessSelfTest) {
   EXPECT_EQ(memq[0].status, Verdict::kPass) << memq[0].message;
 }
 
+// The facility is the private namespace scripts/netns-run.sh makes (only
+// a loopback, with the multicast route on it). Where it is missing the test
+// says so; where it is there, every check must pass: a FAIL is a failure.
 TEST(DoctorLcmTest, MulticastSelfTestOnThisHost) {
-  // Needs the multicast route scripts/netns-run.sh sets up.
+  const char* in_netns = std::getenv("SAMARA_IN_NETNS");
+  if (in_netns == nullptr || std::string(in_netns) != "1") {
+    GTEST_SKIP() << "not inside scripts/netns-run.sh's network namespace, so the host's "
+                    "multicast route is unknown";
+  }
   std::vector<Check> udpm =
       CheckLcm("udpm://239.255.76.67:7667?ttl=0", std::chrono::milliseconds(1000));
-  ASSERT_FALSE(udpm.empty());
-  if (udpm[0].status == Verdict::kFail)
-    GTEST_SKIP() << "no multicast route here: " << udpm[0].message;
   ASSERT_EQ(udpm.size(), 3u);
   for (const Check& c : udpm) EXPECT_EQ(c.status, Verdict::kPass) << c.check << ": " << c.message;
+  EXPECT_EQ(udpm[0].check, "route");
+  EXPECT_NE(udpm[0].message.find("received on lo"), std::string::npos) << udpm[0].message;
+}
+
+TEST(DoctorLcmTest, TheRouteLookupNamesTheInterface) {
+  auto lo = RouteInterface("127.0.0.1");
+  ASSERT_TRUE(lo.ok()) << lo.status().ToString();
+  EXPECT_EQ(*lo, "lo");
+  EXPECT_EQ(RouteInterface("not an address").status().code(), StatusCode::kInvalidArgument);
+  const char* in_netns = std::getenv("SAMARA_IN_NETNS");
+  if (in_netns != nullptr && std::string(in_netns) == "1") {
+    // Only loopback here: the group goes to lo, anything else nowhere.
+    auto group = RouteInterface("239.255.76.67");
+    ASSERT_TRUE(group.ok()) << group.status().ToString();
+    EXPECT_EQ(*group, "lo");
+    EXPECT_FALSE(RouteInterface("192.0.2.1").ok());
+  }
 }
 
 }  // namespace

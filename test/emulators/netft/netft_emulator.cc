@@ -44,10 +44,13 @@ Result<std::unique_ptr<NetFtEmulator>> NetFtEmulator::Start(NetFtEmulatorOptions
   auto http = io::TcpListener::Listen("127.0.0.1", 0);
   if (!http.ok()) return http.status();
   e->http_ = std::move(*http);
+  e->http_port_ = e->http_.local_port();
+  // Off: the port was taken and let go, so it is known and nothing answers.
+  if (e->options_.http_off) e->http_ = io::TcpListener();
   e->next_sequence_ = e->options_.first_sequence;
   e->udp_thread_ = std::thread([p = e.get()] { p->UdpLoop(); });
   e->tcp_thread_ = std::thread([p = e.get()] { p->TcpLoop(); });
-  e->http_thread_ = std::thread([p = e.get()] { p->HttpLoop(); });
+  if (!e->options_.http_off) e->http_thread_ = std::thread([p = e.get()] { p->HttpLoop(); });
   return e;
 }
 

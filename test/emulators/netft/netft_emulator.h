@@ -64,6 +64,8 @@ struct NetFtEmulatorOptions {
   /// The applied wrench in the box's units (force units, torque units).
   std::array<double, 6> wrench{1.0, -2.0, 3.0, 0.1, -0.2, 0.3};
   NetFtFaults faults;
+  /// The box's web server switched off: nothing listens on http_port().
+  bool http_off = false;
 };
 
 class NetFtEmulator {
@@ -73,7 +75,7 @@ class NetFtEmulator {
 
   uint16_t rdt_port() const { return udp_.local_port(); }
   uint16_t tcp_port() const { return tcp_.local_port(); }
-  uint16_t http_port() const { return http_.local_port(); }
+  uint16_t http_port() const { return http_port_; }
   std::string rdt_uri() const;
 
   void SetWrench(const std::array<double, 6>& wrench);
@@ -106,6 +108,7 @@ class NetFtEmulator {
   io::UdpSocket udp_;
   io::TcpListener tcp_;
   io::TcpListener http_;
+  uint16_t http_port_ = 0;
   std::atomic<bool> quit_{false};
   std::thread udp_thread_, tcp_thread_, http_thread_;
 
