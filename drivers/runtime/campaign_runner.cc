@@ -16,6 +16,7 @@
 #include "drivers/runtime/log_recorder.h"
 #include "drivers/runtime/settle_judge.h"
 #include "lcmtypes/channels.h"
+#include "lib/campaign/log_name.h"
 #include "lib/common/file_io.h"
 #include "samara/session_info_t.hpp"
 
@@ -69,6 +70,9 @@ Result<RunRecord> RecordFromJson(const nlohmann::json& j, const std::string& whe
                      : std::numeric_limits<double>::quiet_NaN();
     r.kind = j.at("kind").get<std::string>();
     r.log = j.at("log").get<std::string>();
+    if (Status name = campaign::CheckCampaignLogName(r.log); !name.ok()) {
+      return InvalidArgumentError(where + ": " + name.message());
+    }
     r.messages = j.value("messages", uint64_t{0});
     r.lost = j.value("lost", uint64_t{0});
     r.index = j.at("index").get<int>();
@@ -179,8 +183,16 @@ struct CampaignRunner::Impl : RuntimeObserver {
   }
 
   Status WriteJson() const {
-    return WriteFileAtomically((fs::path(options.out_dir) / kCampaignJson).string(),
-                               self->CampaignJson() + "\n");
+    const std::string path = (fs::path(options.out_dir) / kCampaignJson).string();
+    // The file is replaced by rename (its temporary made with O_EXCL); a
+    // link planted in its place would have the link's target replaced.
+    std::error_code ec;
+    if (fs::is_symlink(fs::symlink_status(path, ec))) {
+      return InvalidArgumentError(path +
+                                  ": is a symbolic link; campaign.json is never written through "
+                                  "one (remove it)");
+    }
+    return WriteFileAtomically(path, self->CampaignJson() + "\n");
   }
 };
 

@@ -233,11 +233,35 @@ Result<std::unique_ptr<EventLogWriter>> EventLogWriter::Create(const std::string
   if (std::filesystem::is_directory(path, ec)) {
     return InvalidArgumentError(path + ": is a directory");
   }
-  int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (overwrite ? O_TRUNC : O_EXCL);
+  // Always a new file, never through a symbolic link: a link planted at
+  // the path (or at a temporary name beside it) is refused, not followed.
+  // Replacing removes the old name first, so the new file is still made
+  // with O_EXCL.
+  auto is_link = [&] {
+    struct stat info{};
+    return ::lstat(path.c_str(), &info) == 0 && S_ISLNK(info.st_mode);
+  };
+  auto link_refused = [&] {
+    return InvalidArgumentError(
+        path + ": is a symbolic link; a log is never written through one (remove it, or name "
+               "the file it points to)");
+  };
+  if (is_link()) return link_refused();
+  if (struct stat info{}; overwrite && ::lstat(path.c_str(), &info) == 0) {
+    if (!S_ISREG(info.st_mode)) {
+      return InvalidArgumentError(path + ": exists and is not a regular file; not replaced");
+    }
+    if (::unlink(path.c_str()) != 0 && errno != ENOENT) {
+      return InvalidArgumentError(
+          fmt::format("{}: cannot replace: {}", path, std::strerror(errno)));
+    }
+  }
+  const int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
   int fd = ::open(path.c_str(), flags, 0644);
   if (fd < 0) {
     int err = errno;
-    if (err == EEXIST) {
+    if (err == EEXIST || err == ELOOP) {
+      if (is_link()) return link_refused();
       return FailedPreconditionError(path + ": exists; pass --force to replace it");
     }
     if (err == ENOENT) return NotFoundError(path + ": directory does not exist");

@@ -23,6 +23,19 @@
 namespace samara::logio {
 namespace {
 
+// A symbolic link at the output is refused, not followed, --force or not:
+// one planted there would have the log written over what it points to. A
+// link to a stream (/dev/stdout, a FIFO) is written as the stream it is.
+Status RefuseLinkToFile(const std::string& path) {
+  struct stat link {};
+  if (::lstat(path.c_str(), &link) != 0 || !S_ISLNK(link.st_mode)) return Status::Ok();
+  const std::optional<FileIdentity> target = IdentifyFile(path);
+  if (target && !target->regular && !target->directory) return Status::Ok();
+  return InvalidArgumentError(path +
+                              ": is a symbolic link; a log is never written through one (remove "
+                              "it, or name the file it points to)");
+}
+
 int64_t NowUtime() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -183,6 +196,7 @@ Result<std::unique_ptr<Logger>> Logger::Start(const LoggerOptions& options) {
   if (std::optional<FileIdentity> id = IdentifyFile(out); id && id->directory) {
     return InvalidArgumentError(out + ": is a directory");
   }
+  SAMARA_RETURN_IF_ERROR(RefuseLinkToFile(out));
   if (!options.overwrite && NameExists(out)) return ExistsError(out);
   const std::string dir = DirectoryOf(out);
   if (std::optional<FileIdentity> d = IdentifyFile(dir); !d || !d->directory) {
@@ -296,6 +310,8 @@ Status Logger::CreateOutput() {
     fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd < 0)
       return InvalidArgumentError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  } else if (Status link = RefuseLinkToFile(path); !link.ok()) {
+    return link;
   } else if (options_.overwrite && NameExists(path)) {
     Result<PendingFile> pending = PendingFile::Create(path);
     if (!pending.ok()) return pending.status();
@@ -303,7 +319,7 @@ Status Logger::CreateOutput() {
     if (fd < 0) return InternalError(fmt::format("{}: dup failed: {}", path, std::strerror(errno)));
     pending_file_ = std::make_unique<PendingFile>(std::move(pending).value());
   } else {
-    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd < 0) {
       const int err = errno;
       if (err == EEXIST) return ExistsError(path);

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "lib/campaign/plan.h"
+#include "lib/campaign/log_name.h"
 #include "lib/common/file_io.h"
 #include "lib/common/progress_line.h"
 #include "lib/models/revolving_wing.h"
@@ -72,8 +73,13 @@ Result<std::vector<ReplayInput>> ListReplayInputs(const std::vector<std::string>
       if (!r.is_object() || !r.contains("log") || !r["log"].is_string()) {
         return InvalidArgumentError(fmt::format("{}: runs[{}] has no \"log\"", json_path, i));
       }
+      const std::string name = r["log"].get<std::string>();
+      if (Status plain = campaign::CheckCampaignLogName(name); !plain.ok()) {
+        return InvalidArgumentError(
+            fmt::format("{}: runs[{}]: {}; refusing the campaign", json_path, i, plain.message()));
+      }
       ReplayInput in;
-      in.path = (fs::path(arg) / r["log"].get<std::string>()).string();
+      in.path = (fs::path(arg) / name).string();
       // A shipped campaign keeps its logs xz-compressed beside campaign.json.
       if (!fs::exists(in.path, ec) && fs::exists(in.path + ".xz", ec)) in.path += ".xz";
       if (r.contains("lost") && r["lost"].is_number_unsigned()) in.recorder_lost = r["lost"];

@@ -877,15 +877,13 @@ Result<RecordedLog> ReadRecordedLog(logio::EventLogReader* reader) {
   return collector.Finish(reader->name(), reader->stats());
 }
 
-namespace {
-
-// The whole of an xz-compressed file, decompressed (the recorded campaigns
-// of datasets/campaigns/ ship as NAME.lcm.xz).
-Result<std::string> ReadXz(const std::string& path) {
+Result<std::string> ReadXzFile(const std::string& path, uint64_t memory_limit) {
   Result<std::string> packed = ReadFileToString(path);
   if (!packed.ok()) return packed.status();
   lzma_stream z = LZMA_STREAM_INIT;
-  if (lzma_stream_decoder(&z, UINT64_MAX, LZMA_CONCATENATED) != LZMA_OK)
+  // The cap is on what the decoder allocates, which the file's header sets
+  // (its dictionary size): a crafted header cannot make it allocate more.
+  if (lzma_stream_decoder(&z, memory_limit, LZMA_CONCATENATED) != LZMA_OK)
     return InternalError(path + ": cannot start the xz decoder");
   std::string out;
   z.next_in = reinterpret_cast<const uint8_t*>(packed->data());
@@ -899,7 +897,14 @@ Result<std::string> ReadXz(const std::string& path) {
     ret = lzma_code(&z, z.avail_in == 0 ? LZMA_FINISH : LZMA_RUN);
     out.resize(out.size() - z.avail_out);
   }
+  const uint64_t needed = ret == LZMA_MEMLIMIT_ERROR ? lzma_memusage(&z) : 0;
   lzma_end(&z);
+  if (ret == LZMA_MEMLIMIT_ERROR) {
+    return InvalidArgumentError(fmt::format(
+        "{}: refused: decompressing it needs {} MiB of memory, more than the {} MiB cap (xz "
+        "files written by samara and by xz's presets need at most 65 MiB)",
+        path, (needed + (1u << 20) - 1) >> 20, memory_limit >> 20));
+  }
   if (ret != LZMA_STREAM_END) {
     return InvalidArgumentError(fmt::format(
         "{}: not a complete xz stream ({}); decompress what is there with `xz -dc` and replay "
@@ -909,11 +914,9 @@ Result<std::string> ReadXz(const std::string& path) {
   return out;
 }
 
-}  // namespace
-
 Result<RecordedLog> ReadRecordedLog(const std::string& path) {
   if (path.size() > 3 && path.compare(path.size() - 3, 3, ".xz") == 0) {
-    Result<std::string> data = ReadXz(path);
+    Result<std::string> data = ReadXzFile(path);
     if (!data.ok()) return data.status();
     if (!data->empty() && (data->size() < 4 || static_cast<uint8_t>((*data)[0]) != 0xED ||
                            static_cast<uint8_t>((*data)[1]) != 0xA1 ||

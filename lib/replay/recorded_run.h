@@ -109,6 +109,16 @@ struct RecordedLog {
 // log; kFailedPrecondition: two sources (see above); kDataLoss: a read
 // error. An empty file reads as a log with no events.
 Result<RecordedLog> ReadRecordedLog(const std::string& path);
+
+/// What the xz decoder may allocate for a NAME.lcm.xz (ReadRecordedLog's
+/// cap): 4x what xz's largest preset (-9, 64 MiB dictionary) needs.
+inline constexpr uint64_t kXzMemoryLimitBytes = uint64_t{256} << 20;
+/// The whole of an xz-compressed file, decompressed (the recorded campaigns
+/// of datasets/campaigns/ ship as NAME.lcm.xz). A file whose header asks
+/// the decoder for more than `memory_limit` is refused (kInvalidArgument,
+/// naming what it needs and the cap) before anything is decompressed.
+Result<std::string> ReadXzFile(const std::string& path,
+                               uint64_t memory_limit = kXzMemoryLimitBytes);
 // The same from an open reader (a stream, e.g. fmemopen in the fuzzer).
 Result<RecordedLog> ReadRecordedLog(logio::EventLogReader* reader);
 

@@ -21,9 +21,12 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "drivers/runtime/log_recorder.h"
 #include "lcmtypes/channels.h"
 #include "lib/campaign/plan.h"
+#include "lib/common/file_io.h"
 #include "lib/logio/event_log.h"
 #include "lib/models/propeller.h"
 #include "lib/models/revolving_wing.h"
@@ -816,6 +819,69 @@ TEST(CampaignRunner, OutputFolderGuards) {
   // --resume without a campaign there.
   Outcome none = RunCampaign(kTarePlan, RigText("prop"), TempDir("guards_none"), resume);
   EXPECT_EQ(none.create.code(), StatusCode::kNotFound);
+}
+
+// campaign.json is read back by --resume from a folder that may have come
+// from anyone: a log name that reaches outside the folder is refused with
+// one message, and nothing is opened by it.
+TEST(CampaignRunner, AHostileCampaignJsonIsRefusedOnResume) {
+  const std::string dir = TempDir("hostile_json");
+  ASSERT_EQ(RunCampaign(kTarePlan, RigText("prop"), dir).summary.status, "complete");
+  const std::string json_path = dir + "/campaign.json";
+  const nlohmann::json good = CampaignJsonOf(dir);
+  for (const std::string bad : {"../outside.lcm", "/tmp/absolute.lcm", "sub/dir.lcm", "..", ".",
+                                ""}) {
+    nlohmann::json j = good;
+    j["runs"][0]["log"] = bad;
+    ASSERT_TRUE(WriteFileAtomically(json_path, j.dump()).ok());
+    CampaignOptions resume;
+    resume.resume = true;
+    Outcome o = RunCampaign(kTarePlan, RigText("prop"), dir, resume);
+    EXPECT_EQ(o.create.code(), StatusCode::kInvalidArgument) << bad << ": " << o.create.ToString();
+    EXPECT_NE(o.create.message().find("runs[0]"), std::string::npos) << o.create.message();
+    EXPECT_NE(o.create.message().find("is not a plain file name inside the campaign folder"),
+              std::string::npos)
+        << o.create.message();
+  }
+}
+
+// A link planted where the recorder writes (the log, or the temporary
+// name beside it that --force writes first) is refused, not followed: the
+// file it points to is never touched.
+TEST(CampaignRunner, ALinkPlantedAtALogPathIsRefusedNotFollowed) {
+  const std::string dir = TempDir("planted_link");
+  ASSERT_EQ(RunCampaign(kTarePlan, RigText("prop"), dir).summary.status, "complete");
+  const std::string log = CampaignJsonOf(dir)["runs"][0]["log"].get<std::string>();
+  const std::string victim = TempDir("planted_link_victim") + "/precious.txt";
+  fs::create_directories(fs::path(victim).parent_path());
+  ASSERT_TRUE(WriteFileAtomically(victim, "precious").ok());
+  // --force writes LOG.tmp-PID first (this process's pid: the runner runs
+  // in it) and renames it over LOG.
+  const std::string temp = fmt::format("{}/{}.tmp-{}", dir, log, ::getpid());
+  ASSERT_EQ(::symlink(victim.c_str(), temp.c_str()), 0);
+  CampaignOptions force;
+  force.force = true;
+  Outcome o = RunCampaign(kTarePlan, RigText("prop"), dir, force);
+  EXPECT_EQ(o.summary.status, "fault");
+  ASSERT_FALSE(o.summary.faults.empty());
+  EXPECT_NE(o.summary.faults[0].find("is a symbolic link"), std::string::npos)
+      << o.summary.faults[0];
+  EXPECT_EQ(*ReadFileToString(victim), "precious");
+  fs::remove(temp);
+  // A dangling link at the log's own name, --force or not.
+  fs::remove(dir + "/" + log);
+  const std::string target = fs::path(victim).parent_path() / "created_through_link.lcm";
+  ASSERT_EQ(::symlink(target.c_str(), (dir + "/" + log).c_str()), 0);
+  o = RunCampaign(kTarePlan, RigText("prop"), dir, force);
+  EXPECT_EQ(o.summary.status, "fault");
+  EXPECT_FALSE(fs::exists(target));
+  // campaign.json itself.
+  fs::remove(dir + "/" + log);
+  fs::remove(dir + "/campaign.json");
+  ASSERT_EQ(::symlink(victim.c_str(), (dir + "/campaign.json").c_str()), 0);
+  o = RunCampaign(kTarePlan, RigText("prop"), dir, force);
+  EXPECT_FALSE(o.run.ok() && o.summary.status == "complete");
+  EXPECT_EQ(*ReadFileToString(victim), "precious");
 }
 
 TEST(CampaignRunner, EveryRunIsValidatedBeforeAnythingMoves) {

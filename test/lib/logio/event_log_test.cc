@@ -7,6 +7,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "lib/bus/lcm_bus.h"
 #include "test/lib/logio/test_util.h"
@@ -97,6 +98,39 @@ TEST_F(EventLogTest, RoundTrip) {
   EXPECT_FALSE(stats.truncated_tail);
   EXPECT_TRUE(stats.warnings.empty());
   EXPECT_TRUE(LooksLikeEventLog((dir_ / "a.log").string()));
+}
+
+// Temporary and log files are new files made with O_EXCL|O_NOFOLLOW: a
+// link planted at the path is refused whether or not the caller replaces,
+// and the file it points to is never written.
+TEST_F(EventLogTest, ALinkPlantedAtThePathIsRefusedNotFollowed) {
+  WriteAll(dir_ / "precious", {1, 2, 3});
+  fs::create_symlink(dir_ / "precious", dir_ / "out.lcm.tmp-1");
+  fs::create_symlink(dir_ / "nowhere", dir_ / "dangling.lcm");
+  for (bool overwrite : {false, true}) {
+    for (const char* name : {"out.lcm.tmp-1", "dangling.lcm"}) {
+      auto w = EventLogWriter::Create((dir_ / name).string(), overwrite);
+      ASSERT_FALSE(w.ok()) << name;
+      EXPECT_EQ(w.status().code(), StatusCode::kInvalidArgument) << w.status().ToString();
+      EXPECT_NE(w.status().message().find("is a symbolic link"), std::string::npos)
+          << w.status().message();
+    }
+  }
+  EXPECT_EQ(ReadAll(dir_ / "precious"), (std::vector<uint8_t>{1, 2, 3}));
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+  // Replacing a regular file still works (a new file under the old name),
+  // and a name that is not a regular file is not replaced.
+  WriteAll(dir_ / "old.lcm", {9});
+  auto w = EventLogWriter::Create((dir_ / "old.lcm").string(), true);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  ASSERT_TRUE((*w)->Close().ok());
+  EXPECT_TRUE(ReadAll(dir_ / "old.lcm").empty());
+  EXPECT_EQ(EventLogWriter::Create((dir_ / "old.lcm").string(), false).status().code(),
+            StatusCode::kFailedPrecondition);
+  ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
+  EXPECT_EQ(EventLogWriter::Create((dir_ / "fifo").string(), true).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_TRUE(fs::is_fifo(dir_ / "fifo"));
 }
 
 TEST_F(EventLogTest, EmptyFileHasNoEvents) {

@@ -272,6 +272,29 @@ TEST_F(LoggerTest, RefusesAnExistingFileAndBadOptions) {
   EXPECT_EQ(Logger::Start(o).status().code(), StatusCode::kNotFound);
 }
 
+// A link planted at the output path is refused, not followed, --force or
+// not: the file it points to keeps its bytes.
+TEST_F(LoggerTest, ALinkPlantedAtTheOutputIsRefused) {
+  testing::WriteAll(dir_ / "precious", {7, 7, 7});
+  std::filesystem::create_symlink(dir_ / "precious", dir_ / "linked.log");
+  std::filesystem::create_symlink(dir_ / "nowhere", dir_ / "dangling.log");
+  for (bool overwrite : {false, true}) {
+    for (const char* name : {"linked.log", "dangling.log"}) {
+      LoggerOptions o;
+      o.out_path = (dir_ / name).string();
+      o.url = Url(7697);
+      o.overwrite = overwrite;
+      auto l = Logger::Start(o);
+      ASSERT_FALSE(l.ok()) << name << (overwrite ? " --force" : "");
+      EXPECT_EQ(l.status().code(), StatusCode::kInvalidArgument) << l.status().ToString();
+      EXPECT_NE(l.status().message().find("is a symbolic link"), std::string::npos)
+          << l.status().message();
+    }
+  }
+  EXPECT_EQ(testing::ReadAll(dir_ / "precious"), (std::vector<uint8_t>{7, 7, 7}));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "nowhere"));
+}
+
 // Waits until the logger has written `n` messages (or 10 s).
 void WaitForMessages(Logger& logger, uint64_t n) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);

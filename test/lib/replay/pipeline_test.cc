@@ -8,7 +8,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
 
+#include <unistd.h>
+
+#include "lib/replay/recorded_run.h"
 #include "lib/replay/replay_files.h"
 
 namespace samara::replay {
@@ -48,6 +53,85 @@ TEST(ListReplayInputs, CampaignFolderListsItsCompressedLogsInRunOrder) {
   EXPECT_NE((*in)[0].listed_by.find("campaign.json"), std::string::npos);
   EXPECT_EQ(ListReplayInputs({Datasets("campaigns/nope")}).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(ListReplayInputs({Datasets("rigs")}).status().code(), StatusCode::kInvalidArgument);
+}
+
+std::string SlurpFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path ScratchDir(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) /
+                     ("pipeline_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A campaign folder may come from anyone: a campaign.json whose log names
+// reach outside the folder is refused whole, naming the run.
+TEST(ListReplayInputs, AHostileCampaignJsonIsRefused) {
+  const std::string shipped = SlurpFile(Datasets("campaigns/tare_prop/campaign.json"));
+  ASSERT_NE(shipped.find("\"002_static.lcm\""), std::string::npos);
+  for (const std::string bad : {"../../../../etc/passwd", "/etc/passwd", "sub/002_static.lcm",
+                                "..", ""}) {
+    const fs::path dir = ScratchDir("hostile");
+    std::string text = shipped;
+    text.replace(text.find("\"002_static.lcm\""), 16, "\"" + bad + "\"");
+    std::ofstream(dir / "campaign.json") << text;
+    auto in = ListReplayInputs({dir.string()});
+    ASSERT_FALSE(in.ok()) << bad;
+    EXPECT_EQ(in.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(in.status().message().find("campaign.json: runs[1]: log \"" + bad +
+                                         "\" is not a plain file name inside the campaign folder"),
+              std::string::npos)
+        << in.status().message();
+    fs::remove_all(dir);
+  }
+}
+
+uint32_t Crc32(const std::string& bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char c : bytes) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+// The shipped log with its block header claiming a 1 GiB dictionary (the
+// header's CRC mended, so only the claim differs): the decoder would
+// allocate that much, and is refused instead.
+TEST(ReadRecordedLog, AnXzFileBeyondTheMemoryCapIsRefused) {
+  std::string xz = SlurpFile(Datasets("campaigns/tare_prop/001_tare.lcm.xz"));
+  ASSERT_GT(xz.size(), 32u);
+  const size_t block = 12;  // after the stream header
+  const size_t header_size = (static_cast<uint8_t>(xz[block]) + 1u) * 4u;
+  const uint8_t flags = static_cast<uint8_t>(xz[block + 1]);
+  ASSERT_EQ(flags & 0xC3, 0) << "one filter, no sizes in the header (as xz writes it)";
+  ASSERT_EQ(static_cast<uint8_t>(xz[block + 2]), 0x21) << "LZMA2";
+  ASSERT_EQ(static_cast<uint8_t>(xz[block + 3]), 0x01);
+  xz[block + 4] = static_cast<char>(36);  // dictionary 2 << (36 / 2 + 11) = 1 GiB
+  const uint32_t crc = Crc32(xz.substr(block, header_size - 4));
+  for (int k = 0; k < 4; ++k) xz[block + header_size - 4 + k] = static_cast<char>(crc >> (8 * k));
+  const fs::path dir = ScratchDir("xz_cap");
+  const std::string path = (dir / "001_tare.lcm.xz").string();
+  std::ofstream(path, std::ios::binary) << xz;
+  auto log = ReadRecordedLog(path);
+  ASSERT_FALSE(log.ok());
+  EXPECT_EQ(log.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(log.status().message().find("more than the 256 MiB cap"), std::string::npos)
+      << log.status().message();
+  EXPECT_NE(log.status().message().find(path), std::string::npos) << log.status().message();
+  // The shipped file itself is within the cap, and a lower cap refuses it.
+  EXPECT_TRUE(ReadXzFile(Datasets("campaigns/tare_prop/001_tare.lcm.xz")).ok());
+  auto low = ReadXzFile(Datasets("campaigns/tare_prop/001_tare.lcm.xz"), uint64_t{16} << 20);
+  ASSERT_FALSE(low.ok());
+  EXPECT_NE(low.status().message().find("more than the 16 MiB cap"), std::string::npos)
+      << low.status().message();
+  fs::remove_all(dir);
 }
 
 TEST(Replay, PropellerRunsUseTheirCampaignsTareAndTruthIsBesideEachEstimate) {
