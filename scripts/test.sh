@@ -20,9 +20,23 @@ case "$mode" in
 esac
 scripts/install-deps.sh
 jobs=${CTEST_JOBS:-$((2 * $(nproc)))}
+# Every skip is counted and named after the run (scripts/skip-summary.py):
+# ctest's JUnit report has the tests it did not run or that GTEST_SKIPped,
+# and GTEST_OUTPUT makes each gtest binary write its own report, which names
+# a skip inside a test that ctest counted as passed.
+reports=$(mktemp -d)
+trap 'rm -rf "$reports"' EXIT
+run_ctest() {
+  local dir=$1 rc=0
+  shift
+  GTEST_OUTPUT="json:$reports/gtest/" scripts/netns-run.sh ctest --test-dir "$dir" \
+    --output-on-failure -j "$jobs" --timeout 300 --output-junit "$reports/junit.xml" "$@" || rc=$?
+  python3 scripts/skip-summary.py "$reports/junit.xml" "$reports/gtest" || true
+  return "$rc"
+}
 if [[ "$mode" == --release ]]; then
   scripts/build.sh release
-  scripts/netns-run.sh ctest --test-dir build --output-on-failure -j "$jobs" --timeout 300
+  run_ctest build
   exit
 fi
 scripts/build.sh --sanitize
@@ -31,5 +45,5 @@ scripts/build.sh --sanitize
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/test/sanitizer/lsan.supp:print_suppressions=0}
-scripts/netns-run.sh ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 300
+run_ctest build-asan
 FUZZ_SECONDS=${FUZZ_SECONDS:-15} scripts/fuzz-smoke.sh --no-build
