@@ -1,5 +1,6 @@
 #include "drivers/io/net/tcp.h"
 
+#include <atomic>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -57,6 +58,35 @@ TEST(TcpTest, SilentPeerGivesDeadlineExceeded) {
   EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded);
   EXPECT_NE(s.message().find("got 2 of 4"), std::string::npos) << s.message();
   EXPECT_EQ(listener->Accept(10ms).status().code(), StatusCode::kDeadlineExceeded);
+}
+
+// A peer that never stops sending (an HTTP reply that never ends) cannot
+// hold ReadToEnd past its timeout, however much it sends and however large
+// the size cap.
+TEST(TcpTest, AReplyThatNeverEndsIsCutAtTheDeadline) {
+  auto listener = TcpListener::Listen("127.0.0.1", 0);
+  ASSERT_TRUE(listener.ok()) << listener.status().ToString();
+  std::atomic<bool> stop{false};
+  std::thread server([&] {
+    auto conn = listener->Accept(5s);
+    if (!conn.ok()) return;
+    const std::string chunk(512, 'x');
+    const auto cap = std::chrono::steady_clock::now() + 30s;
+    while (!stop && std::chrono::steady_clock::now() < cap) {
+      if (!conn->WriteAll(chunk, 1s).ok()) break;
+    }
+  });
+  auto client = TcpConnection::Connect("127.0.0.1", listener->local_port(), 2s);
+  ASSERT_TRUE(client.ok()) << client.status().ToString();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto reply = client->ReadToEnd(200ms, size_t{1} << 30);
+  const auto took = std::chrono::steady_clock::now() - t0;
+  stop = true;
+  client->Close();
+  server.join();
+  ASSERT_FALSE(reply.ok());
+  EXPECT_EQ(reply.status().code(), StatusCode::kDeadlineExceeded) << reply.status().ToString();
+  EXPECT_LT(took, 5s);
 }
 
 TEST(TcpTest, HttpGetReturnsBodyAndMapsStatuses) {
