@@ -22,6 +22,7 @@
 #include "drivers/io/net/udp_socket.h"
 #include "drivers/io/unique_fd.h"
 #include "drivers/odrive/odrive_turntable.h"
+#include "drivers/power_module/power_module_sensor.h"
 #include "lib/bus/lcm_bus.h"
 
 namespace samara::doctor {
@@ -304,7 +305,16 @@ void CheckDevice(const DeviceSpec& d, const DoctorOptions& o, std::vector<Check>
     return CheckCalibration(d, out);
   }
   if (d.scheme == "atidaq+sim") return CheckCalibration(d, out);
-  if (d.scheme == "powermod+udp") return CheckUdpPort(d, uri->path, out);
+  if (d.scheme == "powermod+udp") {
+    // The settings first: without its peer the driver refuses the device.
+    auto sensor = drivers::CreatePowerModuleSensor(d.uri, d.settings);
+    if (!sensor.ok()) {
+      out->push_back(Fail(d, "settings", sensor.status().message()));
+      out->back().bad_input = true;
+      return;
+    }
+    return CheckUdpPort(d, uri->path, out);
+  }
   const bool serial = d.scheme == "odrive" || d.scheme == "gpd3303" || d.scheme == "powermod" ||
                       d.scheme == "ut372" || d.scheme == "ut372+serial" || d.scheme == "tachline";
   if (!serial) {

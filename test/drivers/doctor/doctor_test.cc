@@ -60,6 +60,34 @@ TEST(DeviceNodeTest, MissingNodesAndFilesAreNamed) {
   EXPECT_EQ(io::Credentials::ForUser("samara-no-such-user").status().code(), StatusCode::kNotFound);
 }
 
+TEST(DoctorDeviceTest, APowerModuleOverUdpWithoutItsPeerFailsItsSettings) {
+  auto rig = runtime::ParseRigFile(R"([rig]
+name = "udp power"
+
+[limits]
+max_turntable_rate_rad_per_s = 10.0
+max_turntable_accel_rad_per_s2 = 5.0
+max_supply_voltage_V = 3.0
+max_supply_current_A = 3.0
+command_timeout_s = 0.5
+
+[devices.power]
+kind = "power"
+uri = "powermod+udp://127.0.0.1:0"
+)",
+                                   "udp.toml");
+  ASSERT_TRUE(rig.ok()) << rig.status().ToString();
+  DoctorOptions o;
+  o.lcm_url = "memq://";
+  const std::vector<Check> checks = RunDoctor(*rig, o);
+  ASSERT_FALSE(checks.empty());
+  EXPECT_EQ(checks[0].device, "power");
+  EXPECT_EQ(checks[0].check, "settings");
+  EXPECT_EQ(checks[0].status, Verdict::kFail);
+  EXPECT_TRUE(checks[0].bad_input);
+  EXPECT_NE(checks[0].message.find("setting 'peer'"), std::string::npos) << checks[0].message;
+}
+
 TEST(DoctorClockTest, SynchronizationMattersWhereHostsAreMerged) {
   const ClockState synced{
       .synchronized = true, .offset_s = 12e-6, .est_error_s = 40e-6, .max_error_s = 1e-3};
