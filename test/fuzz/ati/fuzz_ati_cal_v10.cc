@@ -43,7 +43,8 @@ std::string Number(FuzzedDataProvider& in) {
   static const char* const kHostile[] = {
       "nan",      "NaN",    "inf", "-inf", "1e308", "-1e308", "1e309",
       "4.9e-324", "1e-320", "0",   "-0",   "+2.5",  "",       " ",
-      "1.5.2",    "0x10",   "1,5", "1e",   "--1",   "1e-300", "2.2250738585072014e-308"};
+      "1.5.2",    "0x10",   "1,5", "1e",   "--1",   "1e-300", "2.2250738585072014e-308",
+      "+-0.30752", "-+1",   "++1", "+",    "+.5"};
   switch (in.ConsumeIntegralInRange<int>(0, 7)) {
     case 0:
       return kHostile[in.ConsumeIntegralInRange<size_t>(0, std::size(kHostile) - 1)];
@@ -97,8 +98,9 @@ std::string Escape(const std::string& s) {
   return out;
 }
 
-// The numbers of a whitespace-separated list as the file states them, read
-// as strtod would (a leading '+' allowed); nullopt when not six finite ones.
+// The numbers of a whitespace-separated list as the file states them, each
+// taken whole by from_chars (one leading '+' allowed, before a digit or
+// '.': "+-0.3" is not a number); nullopt when not six finite ones.
 std::optional<std::array<double, 6>> SixOf(const std::string& list) {
   std::array<double, 6> out{};
   size_t n = 0, at = 0;
@@ -112,7 +114,11 @@ std::optional<std::array<double, 6>> SixOf(const std::string& list) {
            list[end] != '\r')
       ++end;
     std::string_view token(list.data() + at, end - at);
-    if (token.front() == '+') token.remove_prefix(1);
+    if (token.front() == '+') {
+      token.remove_prefix(1);
+      if (token.empty() || !(token.front() == '.' || (token.front() >= '0' && token.front() <= '9')))
+        return std::nullopt;
+    }
     double v = 0;
     const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
     if (n == 6 || ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v)) {
