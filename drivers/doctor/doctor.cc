@@ -469,9 +469,9 @@ std::vector<Check> CheckLcm(const std::string& url, std::chrono::milliseconds ti
     if (!route.ok()) {
       out.push_back(LcmCheck(
           "route", Verdict::kFail,
-          fmt::format("no route to the multicast group {} ({}): on one host, sudo ip route add "
-                      "224.0.0.0/4 dev lo; across hosts, add it on the rig's network interface "
-                      "(e.g. dev eth0)",
+          fmt::format("no route to the multicast group {} ({}): on one host, sudo ip link set "
+                      "lo multicast on && sudo ip route add 224.0.0.0/4 dev lo; across hosts, "
+                      "add it on the rig's network interface (e.g. dev eth0)",
                       u->group, route.message())));
       return out;
     }
