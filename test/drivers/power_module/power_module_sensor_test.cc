@@ -10,7 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <functional>
 
 #include "drivers/io/net/udp_socket.h"
 
@@ -521,24 +526,29 @@ TEST(PowerModuleSensorTest, UdpNeedsAPeerWithItsPort) {
             StatusCode::kInvalidArgument);
 }
 
-// Sends one datagram after another, as fast as the kernel takes them, until
-// stopped (or 30 s, so that a reader stuck in the flood still ends).
+// Sends one datagram after another from `threads` threads, as fast as the
+// kernel takes them, until stopped (or 30 s, so that a reader stuck in the
+// flood still ends).
 class Flooder {
  public:
-  Flooder(io::UdpSocket socket, uint16_t to_port, std::string payload)
+  Flooder(io::UdpSocket socket, uint16_t to_port, std::string payload, int threads = 2)
       : socket_(std::move(socket)), to_{"127.0.0.1", to_port}, payload_(std::move(payload)) {
-    thread_ = std::thread([this] {
-      const auto cap = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-      const auto* data = reinterpret_cast<const uint8_t*>(payload_.data());
-      while (!stop_ && std::chrono::steady_clock::now() < cap) {
-        if (socket_.SendTo(std::span<const uint8_t>(data, payload_.size()), to_).ok()) ++sent_;
-      }
-    });
+    for (int i = 0; i < threads; ++i) {
+      threads_.emplace_back([this] {
+        const auto cap = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        const auto* data = reinterpret_cast<const uint8_t*>(payload_.data());
+        while (!stop_ && std::chrono::steady_clock::now() < cap) {
+          if (socket_.SendTo(std::span<const uint8_t>(data, payload_.size()), to_).ok()) ++sent_;
+        }
+      });
+    }
   }
   ~Flooder() { Stop(); }
   void Stop() {
     stop_ = true;
-    if (thread_.joinable()) thread_.join();
+    for (std::thread& t : threads_) {
+      if (t.joinable()) t.join();
+    }
   }
   uint64_t sent() const { return sent_; }
 
@@ -548,8 +558,59 @@ class Flooder {
   std::string payload_;
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> sent_{0};
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
+
+// A line source that never runs dry: garbage lines as fast as they are
+// asked for, for 20 s (so that a reader stuck in it still ends). Whatever
+// the scheduling, only the sensor's own deadline can end a read here.
+class EndlessGarbage final : public LineTransport {
+ public:
+  Status Open() override { return Status::Ok(); }
+  void Close() override {}
+  Status Flush() override { return Status::Ok(); }
+  Result<std::string> ReadLine(microseconds) override {
+    if (std::chrono::steady_clock::now() > until_) return DeadlineExceededError("dry");
+    ++lines_;
+    return std::string("%%%% not a line %%%%");
+  }
+  uint64_t lines() const { return lines_; }
+
+ private:
+  const std::chrono::steady_clock::time_point until_ =
+      std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  uint64_t lines_ = 0;
+};
+
+TEST(PowerModuleSensorTest, ALineSourceThatNeverRunsDryCannotHoldARead) {
+  auto transport = std::make_unique<EndlessGarbage>();
+  EndlessGarbage* garbage = transport.get();
+  PowerModuleSensor sensor("endless", std::move(transport), {});
+  ASSERT_TRUE(sensor.Configure().ok());
+  ASSERT_TRUE(sensor.Start().ok());
+  for (int i = 0; i < 3; ++i) {
+    std::vector<drivers::PowerSample> out;
+    const auto t0 = std::chrono::steady_clock::now();
+    Status s = sensor.Read(milliseconds(200), &out);
+    const auto took = std::chrono::steady_clock::now() - t0;
+    EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded) << s.ToString();
+    EXPECT_LT(took, std::chrono::seconds(5)) << "read " << i << " was held by the garbage";
+  }
+  EXPECT_GT(garbage->lines(), 0u);
+  EXPECT_EQ(sensor.counters().timeouts, 3u);
+}
+
+// Runs `reads` on a thread of its own at the lowest priority (nice 19), as
+// on a host loaded by the flood itself: the flood then arrives faster than
+// the reader drains it, so the socket's queue never runs dry and only the
+// reader's own deadline can end a read.
+void OnAStarvedThread(const std::function<void()>& reads) {
+  std::thread t([&] {
+    (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
+    reads();
+  });
+  t.join();
+}
 
 // Garbage at full speed, from the peer's own address and port and from a
 // stranger, while the module sends nothing valid: each read still ends at
@@ -566,29 +627,38 @@ TEST(PowerModuleSensorTest, AFloodOfInvalidDatagramsCannotHoldARead) {
   const uint16_t port = (*sensor)->local_port();
   Flooder garbage(std::move(*module), port, "%%%% not a line %%%%\n");
   Flooder foreign(std::move(*stranger), port, "$PWR,1,1000,4.000,0.100*00\n");
-  ASSERT_TRUE((*sensor)->Start().ok());
   constexpr auto kTimeout = milliseconds(300);
-  double worst_s = 0;
-  for (int i = 0; i < 5; ++i) {
-    std::vector<drivers::PowerSample> out;
-    const auto t0 = std::chrono::steady_clock::now();
-    Status s = (*sensor)->Read(kTimeout, &out);
-    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    worst_s = std::max(worst_s, took);
-    EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded) << s.ToString();
-    EXPECT_TRUE(out.empty());
-    // Generous for a loaded, sanitized machine; the flood itself runs 30 s.
-    EXPECT_LT(took, 0.3 + 5.0) << "read " << i << " was held by the flood";
-  }
+  double worst_s = 0, start_s = 0;
+  OnAStarvedThread([&] {
+    const auto t_start = std::chrono::steady_clock::now();
+    Status started = (*sensor)->Start();
+    start_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    EXPECT_TRUE(started.ok()) << started.ToString();
+    EXPECT_LT(start_s, 5.0) << "the start was held by the flood";
+    if (!started.ok()) return;
+    for (int i = 0; i < 5; ++i) {
+      std::vector<drivers::PowerSample> out;
+      const auto t0 = std::chrono::steady_clock::now();
+      Status s = (*sensor)->Read(kTimeout, &out);
+      const double took =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      worst_s = std::max(worst_s, took);
+      EXPECT_EQ(s.code(), StatusCode::kDeadlineExceeded) << s.ToString();
+      EXPECT_TRUE(out.empty());
+      // Generous for a loaded, sanitized machine; the flood itself runs 30 s.
+      EXPECT_LT(took, 0.3 + 5.0) << "read " << i << " was held by the flood";
+    }
+  });
   garbage.Stop();
   foreign.Stop();
   EXPECT_GT(garbage.sent(), 0u);
   EXPECT_GT((*sensor)->stats().foreign, 0u);
   EXPECT_GT((*sensor)->counters().malformed, 0u);
-  std::printf("flood: %llu + %llu datagrams sent; worst read %.3f s for a %lld ms timeout\n",
-              static_cast<unsigned long long>(garbage.sent()),
-              static_cast<unsigned long long>(foreign.sent()), worst_s,
-              static_cast<long long>(kTimeout.count()));
+  std::printf(
+      "flood: %llu + %llu datagrams sent; start %.3f s, worst read %.3f s for a %lld ms timeout\n",
+      static_cast<unsigned long long>(garbage.sent()),
+      static_cast<unsigned long long>(foreign.sent()), start_s, worst_s,
+      static_cast<long long>(kTimeout.count()));
 }
 
 }  // namespace

@@ -6,6 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <set>
 #include <thread>
@@ -557,28 +561,51 @@ TEST(NetFtSensorTest, AFloodOfGarbageFromTheBoxPortCannotHoldARead) {
       fmt::format("netft://127.0.0.1:{}", rdt_port),
       toml::table{{"calinfo_source", "settings"}, {"counts_per_force", 1000000},
                   {"counts_per_torque", 1000000}, {"force_units", "N"}, {"torque_units", "N-m"},
-                  {"timeout_ms", 300}, {"start_timeout_ms", 50}, {"start_attempts", 2}});
+                  {"timeout_ms", 300}, {"start_timeout_ms", 50}, {"start_attempts", 2},
+                  // A deep queue (as far as net.core.rmem_max allows), kept
+                  // full by the flood: it never runs dry while the reader
+                  // drains it.
+                  {"receive_buffer_bytes", 8 << 20}});
   ASSERT_TRUE(created.ok()) << created.status().ToString();
   std::unique_ptr<NetFtSensor> s(static_cast<NetFtSensor*>(created->release()));
   ASSERT_TRUE(s->Configure().ok());
   const uint16_t client_port = s->local_port();
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> sent{0};
-  std::thread flood([&] {
-    const uint8_t junk[13] = {'n', 'o', 't', ' ', 'a', ' ', 'r', 'e', 'c', 'o', 'r', 'd', '!'};
-    const io::Endpoint to{"127.0.0.1", client_port};
-    const auto cap = std::chrono::steady_clock::now() + 30s;
-    while (!stop && std::chrono::steady_clock::now() < cap) {
-      if (box->SendTo(junk, to).ok()) ++sent;
+  std::vector<std::thread> flood;
+  for (int i = 0; i < 3; ++i) {
+    flood.emplace_back([&] {
+      const uint8_t junk[13] = {'n', 'o', 't', ' ', 'a', ' ', 'r', 'e', 'c', 'o', 'r', 'd', '!'};
+      const io::Endpoint to{"127.0.0.1", client_port};
+      const auto cap = std::chrono::steady_clock::now() + 45s;
+      while (!stop && std::chrono::steady_clock::now() < cap) {
+        if (box->SendTo(junk, to).ok()) ++sent;
+      }
+    });
+  }
+  // The flood is under way before the start, so that the start's drain of
+  // stale datagrams meets it too.
+  const auto flooding_by = std::chrono::steady_clock::now() + 5s;
+  while (sent < 1000 && std::chrono::steady_clock::now() < flooding_by) {
+    std::this_thread::sleep_for(1ms);
+  }
+  double start_s = 0, worst_s = 0;
+  // At the lowest priority, as on a host loaded by the flood itself: the
+  // flood outpaces the reader, so the queue never runs dry and only the
+  // reader's own deadline can end a read.
+  std::thread reader([&] {
+    (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
+    const auto t_start = std::chrono::steady_clock::now();
+    Status started = s->Start();
+    start_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    // Generous: the reader runs at nice 19 among full-speed flooders, on a
+    // machine that may be loaded by other tests too; the flood runs 45 s.
+    EXPECT_LT(start_s, 10.0) << "the start was held by the flood";
+    if (!started.ok()) {
+      ADD_FAILURE() << "garbage answered the start, so the start should succeed: "
+                    << started.ToString();
+      return;
     }
-  });
-  const auto t_start = std::chrono::steady_clock::now();
-  Status started = s->Start();
-  const double start_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  EXPECT_LT(start_s, 5.0) << "the start was held by the flood";
-  double worst_s = 0;
-  if (started.ok()) {
     for (int i = 0; i < 5; ++i) {
       std::vector<ForceTorqueSample> out;
       const auto t0 = std::chrono::steady_clock::now();
@@ -588,15 +615,13 @@ TEST(NetFtSensorTest, AFloodOfGarbageFromTheBoxPortCannotHoldARead) {
       worst_s = std::max(worst_s, took);
       EXPECT_EQ(st.code(), StatusCode::kDeadlineExceeded) << st.ToString();
       EXPECT_TRUE(out.empty());
-      EXPECT_LT(took, 0.3 + 5.0) << "read " << i << " was held by the flood";
+      EXPECT_LT(took, 0.3 + 10.0) << "read " << i << " was held by the flood";
     }
     EXPECT_GT(s->counters().malformed, 0u);
-  } else {
-    ADD_FAILURE() << "garbage answered the start, so the start should succeed: "
-                  << started.ToString();
-  }
+  });
+  reader.join();
   stop = true;
-  flood.join();
+  for (std::thread& t : flood) t.join();
   EXPECT_GT(sent.load(), 0u);
   std::printf("flood: %llu datagrams; start %.3f s, worst read %.3f s for a 300 ms timeout\n",
               static_cast<unsigned long long>(sent.load()), start_s, worst_s);
