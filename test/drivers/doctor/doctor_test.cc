@@ -5,6 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <string>
+
 #include "drivers/io/serial/pty.h"
 
 namespace samara::doctor {
@@ -57,6 +60,34 @@ TEST(DeviceNodeTest, MissingNodesAndFilesAreNamed) {
   EXPECT_EQ(io::Credentials::ForUser("samara-no-such-user").status().code(), StatusCode::kNotFound);
 }
 
+TEST(DoctorDeviceTest, APowerModuleOverUdpWithoutItsPeerFailsItsSettings) {
+  auto rig = runtime::ParseRigFile(R"([rig]
+name = "udp power"
+
+[limits]
+max_turntable_rate_rad_per_s = 10.0
+max_turntable_accel_rad_per_s2 = 5.0
+max_supply_voltage_V = 3.0
+max_supply_current_A = 3.0
+command_timeout_s = 0.5
+
+[devices.power]
+kind = "power"
+uri = "powermod+udp://127.0.0.1:0"
+)",
+                                   "udp.toml");
+  ASSERT_TRUE(rig.ok()) << rig.status().ToString();
+  DoctorOptions o;
+  o.lcm_url = "memq://";
+  const std::vector<Check> checks = RunDoctor(*rig, o);
+  ASSERT_FALSE(checks.empty());
+  EXPECT_EQ(checks[0].device, "power");
+  EXPECT_EQ(checks[0].check, "settings");
+  EXPECT_EQ(checks[0].status, Verdict::kFail);
+  EXPECT_TRUE(checks[0].bad_input);
+  EXPECT_NE(checks[0].message.find("setting 'peer'"), std::string::npos) << checks[0].message;
+}
+
 TEST(DoctorClockTest, SynchronizationMattersWhereHostsAreMerged) {
   const ClockState synced{
       .synchronized = true, .offset_s = 12e-6, .est_error_s = 40e-6, .max_error_s = 1e-3};
@@ -90,15 +121,36 @@ TEST(DoctorLcmTest, UrlsAndTheInProcessSelfTest) {
   EXPECT_EQ(memq[0].status, Verdict::kPass) << memq[0].message;
 }
 
+// The facility is the private namespace scripts/netns-run.sh makes (only
+// a loopback, with the multicast route on it). Where it is missing the test
+// says so; where it is there, every check must pass: a FAIL is a failure.
 TEST(DoctorLcmTest, MulticastSelfTestOnThisHost) {
-  // Needs the multicast route scripts/netns-run.sh sets up.
+  const char* in_netns = std::getenv("SAMARA_IN_NETNS");
+  if (in_netns == nullptr || std::string(in_netns) != "1") {
+    GTEST_SKIP() << "not inside scripts/netns-run.sh's network namespace, so the host's "
+                    "multicast route is unknown";
+  }
   std::vector<Check> udpm =
       CheckLcm("udpm://239.255.76.67:7667?ttl=0", std::chrono::milliseconds(1000));
-  ASSERT_FALSE(udpm.empty());
-  if (udpm[0].status == Verdict::kFail)
-    GTEST_SKIP() << "no multicast route here: " << udpm[0].message;
   ASSERT_EQ(udpm.size(), 3u);
   for (const Check& c : udpm) EXPECT_EQ(c.status, Verdict::kPass) << c.check << ": " << c.message;
+  EXPECT_EQ(udpm[0].check, "route");
+  EXPECT_NE(udpm[0].message.find("received on lo"), std::string::npos) << udpm[0].message;
+}
+
+TEST(DoctorLcmTest, TheRouteLookupNamesTheInterface) {
+  auto lo = RouteInterface("127.0.0.1");
+  ASSERT_TRUE(lo.ok()) << lo.status().ToString();
+  EXPECT_EQ(*lo, "lo");
+  EXPECT_EQ(RouteInterface("not an address").status().code(), StatusCode::kInvalidArgument);
+  const char* in_netns = std::getenv("SAMARA_IN_NETNS");
+  if (in_netns != nullptr && std::string(in_netns) == "1") {
+    // Only loopback here: the group goes to lo, anything else nowhere.
+    auto group = RouteInterface("239.255.76.67");
+    ASSERT_TRUE(group.ok()) << group.status().ToString();
+    EXPECT_EQ(*group, "lo");
+    EXPECT_FALSE(RouteInterface("192.0.2.1").ok());
+  }
 }
 
 }  // namespace
