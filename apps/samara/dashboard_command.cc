@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -26,6 +27,7 @@ struct DashboardCliOptions {
   std::string url;
   std::string listen = "127.0.0.1:8080";
   double status_s = 10.0;
+  std::vector<std::string> allow_hosts;
 };
 
 void RunDashboard(const DashboardCliOptions& o) {
@@ -45,6 +47,7 @@ void RunDashboard(const DashboardCliOptions& o) {
   dashboard::ServerOptions so;
   so.host = host;
   so.port = port;
+  so.allowed_hosts = o.allow_hosts;
   auto server = dashboard::DashboardServer::Start(&state, so);
   if (!server.ok()) throw CommandError{server.status().message(), kExitBadInput};
 
@@ -105,6 +108,10 @@ void AddDashboardCommand(CLI::App& app) {
             return a.ok() ? std::string() : a.status().message();
           },
           "HOST:PORT"));
+  cmd->add_option("--allow-host", opt->allow_hosts,
+                  "a Host name the page answers to besides the listen address and localhost "
+                  "(e.g. the rig PC's name when listening on 0.0.0.0); repeatable")
+      ->type_name("NAME");
   cmd->add_option("--status-s", opt->status_s, "status line period on stderr [s], 0 = none")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

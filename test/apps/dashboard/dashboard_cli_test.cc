@@ -228,7 +228,8 @@ TEST(DashboardCli, TheHttpContractOfTheShippedCommand) {
   for (const char* path : {"/assets/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd"}) {
     const std::string res = RawRequest(
         "127.0.0.1", dash.port(),
-        std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+        std::string("GET ") + path + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(dash.port()) +
+            "\r\nConnection: close\r\n\r\n");
     EXPECT_TRUE(res.rfind("HTTP/1.1 400", 0) == 0 || res.rfind("HTTP/1.1 404", 0) == 0)
         << res.substr(0, 60);
     EXPECT_EQ(res.find("root:"), std::string::npos);
@@ -253,11 +254,11 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
     EXPECT_EQ(dash.host(), "127.0.0.1");
     EXPECT_EQ(dash.err().find("warning"), std::string::npos) << dash.err();
     EXPECT_NE(RawRequest("127.0.0.1", 8080,
-                         "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+                         "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: close\r\n\r\n")
                   .rfind("HTTP/1.1 200", 0),
               std::string::npos);
     // Bound to 127.0.0.1 only: another address of the host is not served.
-    EXPECT_EQ(RawRequest("127.0.0.2", 8080, "GET / HTTP/1.1\r\nHost: x\r\n\r\n"), "");
+    EXPECT_EQ(RawRequest("127.0.0.2", 8080, "GET / HTTP/1.1\r\nHost: 127.0.0.2:8080\r\n\r\n"), "");
     EXPECT_EQ(dash.Stop(), 0);
   }
   {
@@ -265,11 +266,34 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
     DashboardProcess wide(dir, "wide", {"--url", "memq://", "--listen", "0.0.0.0:0"});
     ASSERT_GT(wide.port(), 0) << wide.err();
     EXPECT_NE(wide.err().find("warning: listening on 0.0.0.0"), std::string::npos) << wide.err();
+    // Answered to the names it listens as; a Host it was not told of is 421
+    // (a page on another origin rebinding its name to this address).
     EXPECT_EQ(RawRequest("127.0.0.2", wide.port(),
-                         "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+                         "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:" +
+                             std::to_string(wide.port()) + "\r\nConnection: close\r\n\r\n")
                   .rfind("HTTP/1.1 200", 0),
               0u);
+    EXPECT_EQ(RawRequest("127.0.0.2", wide.port(),
+                         "GET /api/state HTTP/1.1\r\nHost: rig-pc:" +
+                             std::to_string(wide.port()) + "\r\nConnection: close\r\n\r\n")
+                  .rfind("HTTP/1.1 421", 0),
+              0u);
     EXPECT_EQ(wide.Stop(), 0);
+  }
+  {
+    // --allow-host adds a name (the rig PC's, for a page read over the LAN).
+    DashboardProcess named(dir, "named",
+                           {"--url", "memq://", "--listen", "0.0.0.0:0", "--allow-host", "rig-pc"});
+    ASSERT_GT(named.port(), 0) << named.err();
+    const auto get = [&](const std::string& host) {
+      return RawRequest("127.0.0.2", named.port(),
+                        "GET /api/state HTTP/1.1\r\nHost: " + host + ":" +
+                            std::to_string(named.port()) + "\r\nConnection: close\r\n\r\n");
+    };
+    EXPECT_EQ(get("rig-pc").rfind("HTTP/1.1 200", 0), 0u);
+    EXPECT_EQ(get("RIG-PC").rfind("HTTP/1.1 200", 0), 0u);
+    EXPECT_EQ(get("evil.example").rfind("HTTP/1.1 421", 0), 0u);
+    EXPECT_EQ(named.Stop(), 0);
   }
   fs::remove_all(dir);
 }

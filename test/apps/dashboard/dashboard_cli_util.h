@@ -212,7 +212,8 @@ inline int StalledStreamClient(int port) {
     close(fd);
     return -1;
   }
-  const std::string req = "GET /api/stream HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string req =
+      "GET /api/stream HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n\r\n";
   (void)!write(fd, req.data(), req.size());
   return fd;
 }

@@ -6,6 +6,7 @@
 #include "lib/dashboard/dashboard_server.h"
 
 #include <arpa/inet.h>
+#include <errno.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -58,6 +59,9 @@ struct Fixture {
   DashboardState state;
   std::unique_ptr<DashboardServer> server;
 };
+
+// The Host header a browser on this machine sends.
+std::string HostHeader(int port) { return "Host: 127.0.0.1:" + std::to_string(port) + "\r\n"; }
 
 // One request written byte for byte (no client-side path normalization).
 std::string Raw(int port, const std::string& request) {
@@ -192,7 +196,8 @@ TEST(DashboardServer, OnlyGetIsAnswered) {
     }
   }
   const std::string trace =
-      Raw(f.server->port(), "TRACE / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+      Raw(f.server->port(), "TRACE / HTTP/1.1\r\n" + HostHeader(f.server->port()) +
+                                "Connection: close\r\n\r\n");
   EXPECT_EQ(trace.rfind("HTTP/1.1 405", 0), 0u) << trace;
 }
 
@@ -218,7 +223,8 @@ TEST(DashboardServer, PathTraversalIsRefused) {
         "/assets/chart.umd.min.js%00.html"}) {
     const std::string r =
         Raw(f.server->port(),
-            std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+            std::string("GET ") + path + " HTTP/1.1\r\n" + HostHeader(f.server->port()) +
+                "Connection: close\r\n\r\n");
     ASSERT_FALSE(r.empty()) << path;
     const bool refused = r.rfind("HTTP/1.1 400", 0) == 0 || r.rfind("HTTP/1.1 404", 0) == 0;
     EXPECT_TRUE(refused) << path << ": " << r.substr(0, 80);
@@ -331,7 +337,8 @@ TEST(DashboardServer, AClientThatStopsReadingStallsNeitherTheOthersNorTheFeed) {
     a.sin_port = htons(static_cast<uint16_t>(f.server->port()));
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    const std::string req = "GET /api/stream HTTP/1.1\r\nHost: x\r\n\r\n";
+    const std::string req =
+        "GET /api/stream HTTP/1.1\r\n" + HostHeader(f.server->port()) + "\r\n";
     ASSERT_EQ(write(fd, req.data(), req.size()), static_cast<ssize_t>(req.size()));
     stalled.push_back(fd);
   }
@@ -388,6 +395,133 @@ TEST(DashboardServer, StopRightAfterStartReturns) {
     }
     ASSERT_LT(std::chrono::steady_clock::now() - t0, 10s) << "try " << k;
   }
+}
+
+// DNS rebinding: a page on evil.example whose name now resolves to
+// 127.0.0.1 sends "Host: evil.example:PORT". Only the names the server
+// listens as are answered.
+TEST(DashboardServer, AHostOutsideTheAllowListIs421) {
+  Fixture f;
+  const int port = f.server->port();
+  const auto get = [&](const std::string& host_line) {
+    return Raw(port, "GET /api/state HTTP/1.1\r\n" + host_line + "Connection: close\r\n\r\n");
+  };
+  for (const std::string host : {"127.0.0.1", "localhost", "LocalHost", "[::1]"}) {
+    EXPECT_EQ(get("Host: " + host + ":" + std::to_string(port) + "\r\n").rfind("HTTP/1.1 200", 0),
+              0u)
+        << host;
+  }
+  for (const std::string& line :
+       {"Host: evil.example:" + std::to_string(port) + "\r\n", std::string("Host: evil.example\r\n"),
+        "Host: 127.0.0.1:" + std::to_string(port + 1) + "\r\n", std::string("Host: 127.0.0.1\r\n"),
+        "Host: 127.0.0.1.evil.example:" + std::to_string(port) + "\r\n", std::string()}) {
+    const std::string r = get(line);
+    EXPECT_EQ(r.rfind("HTTP/1.1 421", 0), 0u) << line << ": " << r.substr(0, 60);
+    EXPECT_EQ(r.find("\"channels\""), std::string::npos) << line;
+  }
+  // The stream and the page are refused alike.
+  const std::string stream =
+      Raw(port, "GET /api/stream HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(stream.rfind("HTTP/1.1 421", 0), 0u) << stream.substr(0, 60);
+  EXPECT_EQ(f.server->stats().hosts_refused, 7u);
+  EXPECT_EQ(f.server->stats().streams_opened, 0u);
+
+  ServerOptions o;
+  o.allowed_hosts = {"rig-pc", "::2"};
+  Fixture named(o);
+  const int named_port = named.server->port();
+  for (const std::string host : {"rig-pc", "[::2]"}) {
+    EXPECT_EQ(Raw(named_port, "GET /api/state HTTP/1.1\r\nHost: " + host + ":" +
+                                  std::to_string(named_port) + "\r\nConnection: close\r\n\r\n")
+                  .rfind("HTTP/1.1 200", 0),
+              0u)
+        << host;
+  }
+  EXPECT_EQ(AllowedHostHeaders("Rig-PC", 80, {}),
+            (std::vector<std::string>{"127.0.0.1", "127.0.0.1:80", "[::1]", "[::1]:80", "localhost",
+                                      "localhost:80", "rig-pc", "rig-pc:80"}));
+}
+
+int ConnectLoopback(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Slowloris: clients that send a request a byte at a time (each byte well
+// within any per-read timeout) or nothing at all. Every one is dropped
+// within the request deadline or refused at once beyond the queue, and a
+// well-behaved client is served meanwhile.
+TEST(DashboardServer, SlowClientsAreDroppedAndAWellBehavedOneIsServed) {
+  ServerOptions o;
+  o.max_streams = 4;
+  o.max_connections = 8;
+  o.max_pending = 8;
+  o.request_timeout_s = 1.0;
+  Fixture f(o);
+  const int port = f.server->port();
+  constexpr int kSlow = 60;
+  std::vector<int> fds;
+  for (int k = 0; k < kSlow; ++k) {
+    const int fd = ConnectLoopback(port);
+    ASSERT_GE(fd, 0) << k;
+    fds.push_back(fd);
+  }
+  const std::string request = "GET /api/state HTTP/1.1\r\n" + HostHeader(port) + "\r\n";
+  std::vector<bool> closed(kSlow, false);
+  std::vector<size_t> sent(kSlow, 0);
+  int open = kSlow;
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (open > 0 && std::chrono::steady_clock::now() < end) {
+    for (int k = 0; k < kSlow; ++k) {
+      if (closed[k]) continue;
+      char buf[512];
+      const ssize_t got = recv(fds[k], buf, sizeof buf, MSG_DONTWAIT);
+      const bool gone = got == 0 || (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
+      // Half of them trickle their request (never its end), half stay silent.
+      if (!gone && k % 2 == 0 && sent[k] + 1 < request.size()) {
+        if (send(fds[k], request.data() + sent[k], 1, MSG_NOSIGNAL | MSG_DONTWAIT) == 1) ++sent[k];
+      }
+      if (gone || got > 0) {
+        closed[k] = true;
+        --open;
+      }
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(open, 0) << "slow clients the server kept";
+  for (int fd : fds) close(fd);
+  const ServerStats s = f.server->stats();
+  EXPECT_GE(s.requests_timed_out, 1u);
+  EXPECT_GE(s.connections_refused, 1u);
+  EXPECT_EQ(s.requests_timed_out + s.connections_refused, static_cast<uint64_t>(kSlow));
+  auto r = f.Client().Get("/api/state");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
+TEST(DashboardServer, LimitsThatCannotWorkAreRefused) {
+  DashboardState state;
+  ServerOptions o;
+  o.port = 0;
+  o.max_streams = 32;
+  o.max_connections = 32;
+  EXPECT_FALSE(DashboardServer::Start(&state, o).ok());
+  o.max_connections = 64;
+  o.request_timeout_s = 0;
+  EXPECT_FALSE(DashboardServer::Start(&state, o).ok());
+  o.request_timeout_s = 5;
+  o.listen_backlog = 0;
+  EXPECT_FALSE(DashboardServer::Start(&state, o).ok());
 }
 
 TEST(DashboardServer, ListenAddresses) {
