@@ -15,5 +15,7 @@ inline constexpr char kRunMarker[] = "SAMARA_RUN_MARKER";
 inline constexpr char kLogInfo[] = "SAMARA_LOG_INFO";
 inline constexpr char kDeviceStatus[] = "SAMARA_DEVICE_STATUS";
 inline constexpr char kSession[] = "SAMARA_SESSION";
+// logger_status_t: a `samara log` beside the rig whose recording failed.
+inline constexpr char kLoggerStatus[] = "SAMARA_LOGGER_STATUS";
 
 }  // namespace samara::channels

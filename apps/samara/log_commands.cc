@@ -18,6 +18,7 @@
 #include "apps/samara/commands.h"
 #include "apps/samara/exit_codes.h"
 #include "apps/samara/sysid_cli_support.h"
+#include "lcmtypes/channels.h"
 #include "lib/common/text.h"
 #include "lib/bus/lcm_bus.h"
 #include "lib/common/file_io.h"
@@ -87,6 +88,16 @@ void RunLog(const LogOptions& o) {
     if (o.status_s > 0 && std::chrono::steady_clock::now() >= next_status) {
       std::fprintf(stderr, "%s\n", (*logger)->StatusLine().c_str());
       next_status += std::chrono::duration<double>(o.status_s);
+    }
+  }
+  if (!(*logger)->health().ok()) {
+    // The rig being recorded stops on this (a `drive` or `run` beside us);
+    // a few times over half a second, as UDP may lose one.
+    std::fprintf(stderr, "samara log: recording failed: %s; telling the rig on %s\n",
+                 (*logger)->health().message().c_str(), channels::kLoggerStatus);
+    for (int k = 0; k < 5; ++k) {
+      (void)(*logger)->AnnounceFailure();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
   const double elapsed_s = (*logger)->elapsed_s();

@@ -636,9 +636,10 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       r.faults.push_back("log: " + closed.message());
     }
     if (r.status == "aborted" && r.messages == 0) {
-      // Stopped before the devices started: nothing ran, nothing to keep.
+      // Stopped before the devices started: nothing ran, nothing to keep;
+      // an earlier log that --force was to replace stays.
       std::error_code rm;
-      fs::remove(fs::path(m.options.out_dir) / r.log, rm);
+      if ((*recorder)->holds_log()) fs::remove(fs::path(m.options.out_dir) / r.log, rm);
       sum.runs.pop_back();
       sum.stop_signal = stop_signal != nullptr ? stop_signal->load() : 0;
       finish("aborted",

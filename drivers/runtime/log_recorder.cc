@@ -19,16 +19,33 @@ Result<std::unique_ptr<LogRecorder>> LogRecorder::Open(const LogRecorderOptions&
   if (exists && options.replace) {
     if (std::filesystem::is_directory(options.path, ec))
       return InvalidArgumentError(options.path + ": is a directory");
-    r->write_path_ = fmt::format("{}.tmp-{}", options.path, ::getpid());
+    // A new file of its own (O_EXCL): never one that is there already.
+    static std::atomic<uint32_t> serial{0};
+    r->write_path_ = fmt::format("{}.tmp-{}-{}", options.path, ::getpid(), ++serial);
   }
   Result<std::unique_ptr<logio::EventLogWriter>> w =
-      logio::EventLogWriter::Create(r->write_path_, r->write_path_ != options.path);
+      logio::EventLogWriter::Create(r->write_path_, /*overwrite=*/false);
   if (!w.ok()) return w.status();
   r->writer_ = std::move(*w);
+  r->Begin();
+  return r;
+}
+
+Result<std::unique_ptr<LogRecorder>> LogRecorder::Attach(
+    const LogRecorderOptions& options, std::unique_ptr<logio::EventLogWriter> writer) {
+  if (writer == nullptr) return InvalidArgumentError("no writer");
+  std::unique_ptr<LogRecorder> r(new LogRecorder(options));
+  r->write_path_ = options.path;
+  r->writer_ = std::move(writer);
+  r->Begin();
+  return r;
+}
+
+void LogRecorder::Begin() {
+  LogRecorder* r = this;
   r->pending_.bytes.reserve(size_t{1} << 20);
   r->pending_.records.reserve(8192);
-  r->thread_ = std::thread([p = r.get()] { p->WriteLoop(); });
-  return r;
+  r->thread_ = std::thread([r] { r->WriteLoop(); });
 }
 
 LogRecorder::~LogRecorder() { (void)Close(); }
@@ -113,7 +130,10 @@ void LogRecorder::WriteLoop() {
         counts_[i].bytes += bytes[i];
         messages_ += failed.ok() ? written[i] : 0;
       }
-      if (!failed.ok() && error_.ok()) error_ = failed;
+      if (!failed.ok() && error_.ok()) {
+        error_ = failed;
+        failed_ = true;
+      }
       writing_bytes_ = 0;
       local.bytes.clear();
       local.records.clear();
@@ -138,15 +158,33 @@ Status LogRecorder::Close() {
   Status s = writer_->Close();
   std::lock_guard<std::mutex> lock(mu_);
   if (!s.ok() && error_.ok()) error_ = s;
+  holds_log_ = write_path_ == options_.path;
   if (write_path_ != options_.path) {
     std::error_code ec;
-    std::filesystem::rename(write_path_, options_.path, ec);
-    if (ec && error_.ok()) {
-      error_ = DataLossError(fmt::format("{}: cannot rename {} into place: {}", options_.path,
-                                         write_path_, ec.message()));
+    if (!error_.ok()) {
+      // The earlier log is complete; this one is not: both are kept, apart.
+      error_ = Status(error_.code(),
+                      fmt::format("{}; {} was kept as it was, this run's log is {}",
+                                  error_.message(), options_.path, write_path_));
+    } else if (messages_ == 0) {
+      std::filesystem::remove(write_path_, ec);  // nothing recorded: the earlier log stays
+    } else {
+      std::filesystem::rename(write_path_, options_.path, ec);
+      holds_log_ = !ec;
+      if (ec) {
+        error_ = DataLossError(fmt::format("{}: cannot rename {} into place: {}", options_.path,
+                                           write_path_, ec.message()));
+      }
     }
   }
+  if (!error_.ok()) failed_ = true;
   return error_;
+}
+
+std::optional<std::string> LogRecorder::failure() const {
+  if (!failed_.load(std::memory_order_relaxed)) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mu_);
+  return "recording " + options_.path + " failed: " + error_.message();
 }
 
 Status LogRecorder::health() const {

@@ -11,6 +11,13 @@
 // Durability: the writer flushes (fflush + fdatasync) every flush_ms, so a
 // crash loses at most that interval and leaves a readable log (a cut last
 // event is skipped by every reader).
+//
+// A write that fails (disk full, I/O error) ends the recording: failure()
+// says so at once, and the runtime that feeds the recorder treats it as a
+// fault at its next tick (a run whose log is lost must not go on).
+// Replacing an existing log (--force) writes beside it and renames over it
+// only when the new log is whole and holds something: a failed or empty
+// recording never takes a complete log's place.
 #pragma once
 
 #include <atomic>
@@ -18,6 +25,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -31,8 +39,9 @@ namespace samara::runtime {
 
 struct LogRecorderOptions {
   std::string path;
-  // Replace an existing file: written beside it and renamed over it when
-  // closed, so the old log stays whole until the new one is.
+  // Replace an existing file: written beside it (a new file, O_EXCL) and
+  // renamed over it when closed without error and with at least one
+  // message, so the old log stays whole unless the new one is.
   bool replace = false;
   bool block_when_full = false;  // back-pressure (sim) instead of counting losses (real rig)
   size_t max_queue_bytes = size_t{256} << 20;
@@ -50,6 +59,10 @@ class LogRecorder final : public MessageSink {
  public:
   // FailedPrecondition when the file exists and !replace; the directory must exist.
   static Result<std::unique_ptr<LogRecorder>> Open(const LogRecorderOptions& options);
+  // Records through a writer made elsewhere (a descriptor the caller
+  // opened); options.path names the log, options.replace is ignored.
+  static Result<std::unique_ptr<LogRecorder>> Attach(const LogRecorderOptions& options,
+                                                     std::unique_ptr<logio::EventLogWriter> writer);
   ~LogRecorder() override;
   LogRecorder(const LogRecorder&) = delete;
   LogRecorder& operator=(const LogRecorder&) = delete;
@@ -57,9 +70,15 @@ class LogRecorder final : public MessageSink {
   void Write(const std::string& channel, int64_t utime, const uint8_t* data, size_t size) override;
 
   // Writes everything queued, flushes, closes (and renames into place when
-  // replacing). The first write error wins; the file keeps what was written.
+  // replacing, unless it failed or holds nothing). The first write error
+  // wins, naming the file and the system's reason; the file keeps what was
+  // written, and an earlier log it was to replace stays as it was.
   Status Close();
   Status health() const;
+  std::optional<std::string> failure() const override;
+  // After Close(): path() holds this recorder's log (false when replacing
+  // and the earlier log was kept).
+  bool holds_log() const { return holds_log_; }
 
   const std::string& path() const { return options_.path; }
   uint64_t messages() const;  // written so far
@@ -79,6 +98,7 @@ class LogRecorder final : public MessageSink {
   };
 
   explicit LogRecorder(const LogRecorderOptions& options);
+  void Begin();  // starts the writer thread
   uint32_t ChannelIndex(const std::string& channel);  // producer side
   void WriteLoop();
 
@@ -103,6 +123,8 @@ class LogRecorder final : public MessageSink {
   Status error_;
   bool stopping_ = false;
   bool closed_ = false;
+  bool holds_log_ = false;
+  std::atomic<bool> failed_{false};  // error_ is set: read on the control loop without the lock
   std::thread thread_;
 };
 

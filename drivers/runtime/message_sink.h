@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace samara::runtime {
@@ -18,6 +19,10 @@ class MessageSink {
   // would block the loop of a real rig must not (see LogRecorder).
   virtual void Write(const std::string& channel, int64_t utime, const uint8_t* data,
                      size_t size) = 0;
+  // Why the sink can no longer do its job (the run's log could not be
+  // written), or nothing. A runtime feeding a sink that failed ends its run
+  // as a fault at the next tick. Cheap: called once per message.
+  virtual std::optional<std::string> failure() const { return std::nullopt; }
 };
 
 }  // namespace samara::runtime

@@ -18,6 +18,7 @@
 #include "drivers/runtime/guards.h"
 #include "drivers/runtime/lcm_convert.h"
 #include "lcmtypes/channels.h"
+#include "samara/logger_status_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
 #include "samara/supply_command_t.hpp"
@@ -292,9 +293,27 @@ struct Runtime::Impl {
     if (!options.sinks.empty()) {
       const int64_t utime = NowUtime();
       for (MessageSink* sink : options.sinks) sink->Write(channel, utime, bytes->first, static_cast<size_t>(bytes->second));
+      CheckSinks();
     }
     if (delivered) ++summary->published;
   }
+
+  // A sink that failed (the run's log cannot be written) ends the run as a
+  // fault: the loop sees fault_ends_run at its next tick and stops the rig
+  // safely.
+  void CheckSinks() {
+    if (sink_failed) return;
+    for (MessageSink* sink : options.sinks) {
+      if (std::optional<std::string> why = sink->failure()) {
+        sink_failed = true;
+        summary->faults.push_back(*why);
+        Log(*why);
+        if (!shutting_down) fault_ends_run = true;
+        return;
+      }
+    }
+  }
+  bool sink_failed = false;
 
   Status Build(const BackendRegistry& registry) {
     if (rig.sim) {
@@ -474,6 +493,27 @@ struct Runtime::Impl {
         }));
     return Status::Ok();
   }
+
+  // A `samara log` recording this rig whose recording failed: the run's
+  // data are no longer kept, so the run ends as a fault at the next tick
+  // and the rig is stopped safely. The message is not authenticated, and
+  // need not be: all a forged one can do is stop the rig, the safe
+  // direction. One naming another session (another rig's logger) is not
+  // ours to act on; 0 is a logger that had not heard a session yet.
+  Status SubscribeLoggerStatus() {
+    return SubscribeTo<samara::logger_status_t>(
+        channels::kLoggerStatus, [this](const samara::logger_status_t& m) {
+          if (logger_failed || shutting_down) return;
+          if (m.session_id != 0 && m.session_id != session_msg.session_id) return;
+          logger_failed = true;
+          const std::string why = fmt::format("logger on {} (pid {}): recording {} failed: {}",
+                                              m.hostname, m.pid, m.file, m.error);
+          summary->faults.push_back(why);
+          Log(why);
+          fault_ends_run = true;
+        });
+  }
+  bool logger_failed = false;
 
   void RunExperiment() {
     if (!experiment || shutting_down) return;
@@ -847,6 +887,7 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
     return Status::Ok();
   }
   SAMARA_RETURN_IF_ERROR(m.Subscribe());
+  SAMARA_RETURN_IF_ERROR(m.SubscribeLoggerStatus());
   m.PublishSession(true);  // a rig that is starting is already there
   SAMARA_RETURN_IF_ERROR(m.StartDevices());
   if (m.options.log_phases) m.Log(fmt::format("rig '{}' running ({} devices{}), session {:016x}", rig_.name, m.slots.size(),

@@ -179,6 +179,13 @@ void PendingFile::Discard() {
   temp_.clear();
 }
 
+std::string PendingFile::KeepAsTemporary() {
+  std::string kept = temp_;
+  if (!published_) temp_.clear();  // Discard() then unlinks nothing
+  Discard();
+  return kept;
+}
+
 std::FILE* PendingFile::stream() {
   if (stream_ == nullptr && fd_ >= 0) stream_ = ::fdopen(fd_, "wb");
   return stream_;

@@ -85,6 +85,10 @@ class PendingFile {
   Status Publish(ExistingOutput existing);
   /// Closes and removes the temporary file (nothing is named).
   void Discard();
+  /// Closes the temporary file and leaves it where it is, unnamed (what a
+  /// failed recording wrote, kept apart from the file it was to replace);
+  /// returns its path.
+  std::string KeepAsTemporary();
   bool published() const { return published_; }
 
  private:

@@ -18,6 +18,8 @@
 #include "lib/logio/lcm_decode.h"
 #include "lib/logio/lcm_schema.h"
 #include "samara/log_info_t.hpp"
+#include "samara/logger_status_t.hpp"
+#include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
 
 namespace samara::logio {
@@ -381,8 +383,18 @@ void Logger::OnSession(const void* rbuf_void, const char*, void* self_void) {
       return;
     }
   }
+  if (self->sessions_.size() >= kMaxSessions) {
+    if (self->foreign_.sessions_not_listed++ == 0) {
+      self->warnings_.push_back(fmt::format(
+          "more than {} sessions publish on {}: the ones after are counted, not listed",
+          kMaxSessions, self->url_));
+    }
+    ++self->foreign_.other_sessions;
+    return;
+  }
   SessionSeen seen{m.session_id, m.hostname, m.pid, m.command, m.rig_name, 1};
   if (!self->sessions_.empty()) {
+    ++self->foreign_.other_sessions;
     self->warnings_.push_back(
         fmt::format("{} sessions publish on {}: {} is new beside {}; the log mixes their messages",
                     self->sessions_.size() + 1, self->url_, DescribeSession(seen),
@@ -423,15 +435,6 @@ void Logger::WriteBatch(const Batch& batch) {
       return;
     }
   }
-  if (pending_file_ != nullptr && !pending_file_->published()) {
-    // The first message: the new log takes the old file's name.
-    Status s = pending_file_->Publish(ExistingOutput::kReplace);
-    if (!s.ok()) {
-      SetError(
-          Status(s.code(), s.message() + "; the log so far is in " + pending_file_->temp_path()));
-      return;
-    }
-  }
   std::lock_guard<std::mutex> lock(stats_mutex_);
   for (const Record& r : batch.records) {
     std::string_view channel(reinterpret_cast<const char*>(batch.bytes.data() + r.channel_offset),
@@ -443,6 +446,7 @@ void Logger::WriteBatch(const Batch& batch) {
       it->second.stats.first_utime = r.receive_utime;
     }
     ChannelState& c = it->second;
+    FlagForeign(channel, batch.bytes.data() + r.data_offset, r.data_size);
     ++c.stats.messages;
     c.stats.bytes += r.data_size;
     c.stats.last_utime = r.receive_utime;
@@ -466,6 +470,27 @@ void Logger::WriteBatch(const Batch& batch) {
       c.stats.sequence_restarts = c.sequence.restarts();
     }
   }
+}
+
+void Logger::FlagForeign(std::string_view channel, const uint8_t* data, size_t size) {
+  constexpr std::string_view kCommandSuffix = "_CMD";
+  if (channel.size() > kCommandSuffix.size() &&
+      channel.substr(channel.size() - kCommandSuffix.size()) == kCommandSuffix) {
+    auto it = foreign_.commands.find(channel);
+    if (it == foreign_.commands.end()) {
+      // Bounded like the sessions: channel names are the sender's to choose.
+      if (foreign_.commands.size() >= kMaxSessions) return;
+      it = foreign_.commands.emplace(std::string(channel), 0).first;
+    }
+    ++it->second;
+    return;
+  }
+  if (channel != channels::kRunMarker || sessions_.empty()) return;
+  samara::run_marker_t m;
+  // A few per run: decoding costs nothing. Markers without a session id
+  // (older publishers) name no one.
+  if (DecodeLcm(m, data, size) < 0 || m.session_id == 0) return;
+  if (m.session_id != sessions_.front().session_id) ++foreign_.markers;
 }
 
 void Logger::WriteLoop() {
@@ -527,7 +552,24 @@ Status Logger::Stop() {
     if (!s.ok()) SetError(s);
   }
   if (!options_.keep_empty_log && messages_logged() == 0) RemoveEmptyLog();
+  ReplaceOnlyIfWhole();
   return health();
+}
+
+// With overwrite of an existing file: the new log takes its name only now,
+// whole; a recording that failed never replaces a complete log.
+void Logger::ReplaceOnlyIfWhole() {
+  if (pending_file_ == nullptr || pending_file_->published()) return;
+  const Status h = health();
+  if (!h.ok()) {
+    const std::string kept = pending_file_->KeepAsTemporary();
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    error_ = Status(error_.code(), fmt::format("{}; {} was kept as it was, this recording is in {}",
+                                               error_.message(), options_.out_path, kept));
+  } else if (Status s = pending_file_->Commit(ExistingOutput::kReplace); !s.ok()) {
+    SetError(s);
+  }
+  pending_file_.reset();
 }
 
 uint64_t Logger::messages_logged() const {
@@ -551,6 +593,29 @@ std::vector<std::string> Logger::TakeWarnings() {
 std::vector<SessionSeen> Logger::Sessions() const {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   return sessions_;
+}
+
+ForeignSeen Logger::Foreign() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  return foreign_;
+}
+
+Status Logger::AnnounceFailure() {
+  const Status h = health();
+  if (h.ok() || bus_ == nullptr) return Status::Ok();
+  samara::logger_status_t m;
+  m.utime = NowUtime();
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    m.session_id = sessions_.empty() ? 0 : sessions_.front().session_id;
+  }
+  m.file = options_.out_path;
+  m.error = h.message();
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  m.hostname = host;
+  m.pid = static_cast<int32_t>(::getpid());
+  return bus_->Publish(channels::kLoggerStatus, m);
 }
 
 std::vector<ChannelStats> Logger::Snapshot() const {
@@ -616,10 +681,28 @@ std::string Logger::SummaryTable() const {
         restarts, restarts == 1 ? "" : "s");
   }
   const std::vector<SessionSeen> sessions = Sessions();
-  if (sessions.size() > 1) {
-    out += fmt::format("warning: {} sessions published on {}; the log mixes their messages:\n",
-                       sessions.size(), url_);
-    for (const SessionSeen& s : sessions) out += "  " + DescribeSession(s) + "\n";
+  const ForeignSeen foreign = Foreign();
+  if (!sessions.empty()) out += "rig session: " + DescribeSession(sessions.front()) + "\n";
+  if (foreign.other_sessions > 0) {
+    out += fmt::format(
+        "foreign: {} other session{} published on {}; their messages are in the log beside the "
+        "rig's (sample types name no session: replay refuses a log whose sessions interleave):\n",
+        foreign.other_sessions, foreign.other_sessions == 1 ? "" : "s", url_);
+    for (size_t k = 1; k < sessions.size(); ++k) out += "  " + DescribeSession(sessions[k]) + "\n";
+    if (foreign.sessions_not_listed > 0)
+      out += fmt::format("  and {} more, not listed\n", foreign.sessions_not_listed);
+  }
+  if (foreign.markers > 0) {
+    out += fmt::format(
+        "foreign: {} run marker{} of another session, recorded and flagged; replay and the "
+        "dashboard follow only the rig session's markers\n",
+        foreign.markers, foreign.markers == 1 ? "" : "s");
+  }
+  for (const auto& [channel, n] : foreign.commands) {
+    out += fmt::format(
+        "commands: {} on {}, recorded; the rig acts on none unless external control is on and "
+        "the command is authenticated\n",
+        n, channel);
   }
   return out;
 }

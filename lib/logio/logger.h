@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -29,10 +30,12 @@ namespace samara::logio {
 
 struct LoggerOptions {
   std::string out_path;
-  // Replace an existing out_path. The old file stays as it was until the
-  // first message arrives; then the new log takes its name by an atomic
-  // rename. Without it an existing file is refused and the log is created
-  // exclusively (O_EXCL), so it can never replace a file.
+  // Replace an existing out_path. The new log is written beside it (a new
+  // file, O_EXCL) and takes its name by an atomic rename when Stop() ends a
+  // recording that holds messages and had no error; a failed one is kept
+  // under its temporary name and the old file stays as it was. Without it
+  // an existing file is refused and the log is created exclusively
+  // (O_EXCL), so it can never replace a file.
   bool overwrite = false;
   // A log that received nothing (not one message besides its own
   // SAMARA_LOG_INFO header) is removed by Stop() unless this is set, so the
@@ -114,6 +117,18 @@ struct SessionSeen {
   uint64_t announcements = 0;
 };
 
+// What the logger heard besides the rig's own session (the first session
+// announced on SAMARA_SESSION): LCM carries no sender identity and the
+// sample types no session id, so what names a source is flagged here.
+struct ForeignSeen {
+  uint64_t other_sessions = 0;  // sessions announced after the rig's (listed up to kMaxSessions)
+  uint64_t sessions_not_listed = 0;  // announced beyond kMaxSessions: counted only
+  uint64_t markers = 0;  // run markers naming a session other than the rig's
+  // Command messages (channels ending "_CMD", per channel): the rig acts on
+  // none unless external control is on and the command authenticated.
+  std::map<std::string, uint64_t, std::less<>> commands;
+};
+
 // Appends recv_buf_size (8 MiB) to a udpm:// URL that does not set it.
 std::string WithReceiveBuffer(const std::string& url);
 
@@ -147,8 +162,16 @@ class Logger {
   // Warnings since the last call, one line each (e.g. a second session
   // publishing on the URL).
   std::vector<std::string> TakeWarnings();
-  // Every session seen on SAMARA_SESSION, in order of first appearance.
+  // Sessions seen on SAMARA_SESSION, in order of first appearance (the
+  // rig's first), at most kMaxSessions: a flood of made-up session ids is
+  // counted in Foreign().sessions_not_listed, not kept.
   std::vector<SessionSeen> Sessions() const;
+  static constexpr size_t kMaxSessions = 64;
+  ForeignSeen Foreign() const;
+  // Publishes logger_status_t on SAMARA_LOGGER_STATUS once the recording
+  // has failed (health() not OK), so the rig being recorded stops; nothing
+  // while healthy.
+  Status AnnounceFailure();
 
   const std::string& url() const { return url_; }
   const std::string& path() const { return options_.out_path; }
@@ -185,6 +208,8 @@ class Logger {
   static void OnSession(const void* rbuf, const char* channel, void* self);
   Status CreateOutput();
   void RemoveEmptyLog();
+  void ReplaceOnlyIfWhole();
+  void FlagForeign(std::string_view channel, const uint8_t* data, size_t size);  // stats_mutex_ held
   void ReceiveLoop();
   void WriteLoop();
   void WriteBatch(const Batch& batch);
@@ -197,7 +222,7 @@ class Logger {
   void* session_subscription_ = nullptr;
   std::unique_ptr<EventLogWriter> writer_;
   // With overwrite of an existing file: the log under a temporary name
-  // until its first message, then renamed over the old file.
+  // until Stop(), then renamed over the old file if whole.
   std::unique_ptr<PendingFile> pending_file_;
   bool created_exclusively_ = false;  // out_path was made by this logger (O_EXCL)
   FileIdentity created_identity_;
@@ -218,6 +243,7 @@ class Logger {
   mutable std::mutex stats_mutex_;  // guards channels_, error_, sessions_, warnings_
   std::map<std::string, ChannelState, std::less<>> channels_;
   std::vector<SessionSeen> sessions_;
+  ForeignSeen foreign_;
   std::vector<std::string> warnings_;
   Status error_;
   int64_t last_status_utime_ = 0;

@@ -1,10 +1,14 @@
 // Runs the samara binary as a user would: record over host-only multicast,
 // stop with SIGINT, export, and the error paths.
+#include <fcntl.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <thread>
 
@@ -55,6 +59,135 @@ size_t CountEvents(const fs::path& p, const std::string& channel, logio::ReadSta
   }
   *stats = (*r)->stats();
   return n;
+}
+
+// A child with a file-size limit (its log "fills the disk" past `bytes`),
+// SIGXFSZ ignored so a write past it fails with EFBIG instead of killing it.
+pid_t SpawnWithFileSizeLimit(const std::vector<std::string>& argv, rlim_t bytes,
+                             const std::string& out, const std::string& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(o, 1);
+    dup2(e, 2);
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit r{};
+    getrlimit(RLIMIT_FSIZE, &r);
+    r.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &r);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int WaitPid(pid_t pid, double seconds, bool* timed_out) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      *timed_out = false;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  *timed_out = true;
+  return -1;
+}
+
+// `samara log` beside a separate `samara drive`: the logger's disk fills
+// mid-run. The logger ends naming the file and the system's reason and
+// says so on SAMARA_LOGGER_STATUS; drive hears it, ends the run as a fault
+// (exit 4) long before its schedule would, and stops the rig safely.
+TEST_F(LogCliTest, ARecordingFailureStopsTheDriveBesideIt) {
+  const std::string url = "udpm://239.255.76.67:7719?ttl=0";
+  const fs::path log = dir_ / "full.lcm";
+  const pid_t logger = SpawnWithFileSizeLimit(
+      {SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0"}, 300'000,
+      (dir_ / "log_out.txt").string(), (dir_ / "log_err.txt").string());
+  ASSERT_GT(logger, 0);
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (ReadText(dir_ / "log_err.txt").find("recording") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Child drive({SAMARA_CLI_PATH, "drive", std::string(SAMARA_DATASETS_DIR) + "/rigs/sim_wing.toml",
+               "--url", url, "--time-scale", "10"},
+              (dir_ / "drive_out.txt").string(), (dir_ / "drive_err.txt").string());
+  ASSERT_TRUE(drive.started());
+  bool logger_hung = true;
+  const int logger_code = WaitPid(logger, 120, &logger_hung);
+  const int drive_code = drive.Wait();
+  const double drive_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string log_err = ReadText(dir_ / "log_err.txt");
+  const std::string drive_text = ReadText(dir_ / "drive_out.txt") + ReadText(dir_ / "drive_err.txt");
+  ASSERT_FALSE(logger_hung) << log_err;
+  EXPECT_EQ(logger_code, cli::kExitBadInput) << log_err;
+  EXPECT_NE(log_err.find(log.string()), std::string::npos) << log_err;
+  EXPECT_NE(log_err.find("File too large"), std::string::npos) << log_err;
+  EXPECT_NE(log_err.find("SAMARA_LOGGER_STATUS"), std::string::npos) << log_err;
+  EXPECT_EQ(drive_code, cli::kExitDeviceFault) << drive_text;
+  EXPECT_NE(drive_text.find("recording " + log.string() + " failed"), std::string::npos)
+      << drive_text;
+  EXPECT_NE(drive_text.find("File too large"), std::string::npos) << drive_text;
+  EXPECT_NE(drive_text.find("device fault"), std::string::npos) << drive_text;
+  // sim_wing's schedule takes well over a minute of wall time at 10x.
+  EXPECT_LT(drive_s, 60.0) << drive_text;
+  // What the logger wrote before the failure stays readable.
+  logio::ReadStats stats;
+  EXPECT_GT(CountEvents(log, channels::kForceTorque, &stats), 100u);
+  EXPECT_EQ(stats.corrupt_events, 0u);
+}
+
+// --force over a complete log: a recording that fails leaves the complete
+// log as it was, byte for byte.
+TEST_F(LogCliTest, ForceNeverReplacesACompleteLogWithAFailedOne) {
+  const std::string url = "udpm://239.255.76.67:7720?ttl=0";
+  const fs::path log = dir_ / "complete.lcm";
+  {
+    std::ofstream(log, std::ios::binary) << std::string(5000, 'c');
+  }
+  const pid_t logger = SpawnWithFileSizeLimit(
+      {SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0", "--force"},
+      100'000, (dir_ / "log_out.txt").string(), (dir_ / "log_err.txt").string());
+  ASSERT_GT(logger, 0);
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (ReadText(dir_ / "log_err.txt").find("recording") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  bus::LcmBus bus(url);
+  ASSERT_TRUE(bus.ok());
+  samara::turntable_state_t ts{};
+  bool hung = true;
+  int code = -1;
+  for (int i = 0; i < 200000; ++i) {
+    ts.utime = i;
+    ASSERT_TRUE(bus.Publish(channels::kTurntableState, ts).ok());
+    if (i % 100 == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      int status = 0;
+      if (waitpid(logger, &status, WNOHANG) == logger) {
+        hung = false;
+        code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+    }
+  }
+  if (hung) code = WaitPid(logger, 30, &hung);
+  const std::string err = ReadText(dir_ / "log_err.txt");
+  ASSERT_FALSE(hung) << err;
+  EXPECT_EQ(code, cli::kExitBadInput) << err;
+  EXPECT_NE(err.find("File too large"), std::string::npos) << err;
+  EXPECT_NE(err.find(log.string() + " was kept as it was"), std::string::npos) << err;
+  EXPECT_EQ(ReadText(log), std::string(5000, 'c'));
 }
 
 TEST_F(LogCliTest, SigintLeavesAReadableLogAndPrintsTheTable) {

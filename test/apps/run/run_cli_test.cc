@@ -17,6 +17,7 @@
 #include <netinet/in.h>
 #include <pty.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -908,6 +909,219 @@ TEST_F(RunCli, DashboardWithAStreamClientStillStopsSafelyOnSignal) {
   for (const auto& t : ReadLog(out + "/002_fast.lcm").turntable)
     fastest = std::max(fastest, std::abs(t.rate_rad_per_s));
   EXPECT_GT(fastest, 1.0);
+}
+
+// The log's disk "fills" mid-run (a file-size limit on the process, so
+// campaign.json, far smaller, can still be written; SIGXFSZ ignored, so the
+// write fails with EFBIG): the run ends as a fault at the next tick, the rig
+// stopped safely, exit 4, the run marked failed with the file and the
+// system's reason.
+TEST_F(RunCli, ARecordingFailureMidRunIsAFaultExit4) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int o = open(Path("stdout.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(o, 1);
+    dup2(o, 2);
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit r{};
+    getrlimit(RLIMIT_FSIZE, &r);
+    r.rlim_cur = 100'000;
+    setrlimit(RLIMIT_FSIZE, &r);
+    // At 2x (not as fast as possible, where the simulation outruns the
+    // writer thread and the whole run is queued before the first write).
+    execl(SAMARA_CLI_PATH, SAMARA_CLI_PATH, "run", plan.c_str(), "--rig",
+          Datasets("rigs/sim_prop.toml").c_str(), "--out", out.c_str(), "--time-scale", "2",
+          "--yes", "--no-report", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const Ending e = WaitEnd(pid, std::chrono::seconds(120));
+  const std::string text = ReadFile(Path("stdout.txt"));
+  ASSERT_TRUE(e.exited) << text;
+  EXPECT_EQ(e.code, 4) << text;
+  const nlohmann::json j = Json(out + "/campaign.json");
+  EXPECT_EQ(j["status"], "fault");
+  ASSERT_EQ(j["runs"].size(), 1u) << j.dump(1);
+  const nlohmann::json& r = j["runs"][0];
+  EXPECT_EQ(r["status"], "fault");
+  const std::string log = out + "/001_slow.lcm";
+  const std::string faults = r["faults"].dump();
+  EXPECT_NE(faults.find("recording " + log + " failed"), std::string::npos) << faults;
+  EXPECT_NE(faults.find("File too large"), std::string::npos) << faults;
+  EXPECT_NE(text.find("File too large"), std::string::npos) << text;
+  // Ended within a flush interval of the failure (≈ 2 s of rig time in),
+  // not at the end of its 10 s schedule.
+  EXPECT_LT(r["rig_time_s"].get<double>(), 8.0) << r.dump(1);
+  EXPECT_LT(r["steps_complete"].get<int>(), r["steps_planned"].get<int>());
+  // What was written before the failure is a readable log.
+  const LogView v = ReadLog(log);
+  EXPECT_GT(v.events, 100u);
+  EXPECT_EQ(v.read.corrupt_events, 0u);
+}
+
+// "Threads:" and "VmRSS:" (kB) of a live process.
+std::pair<int, long> ThreadsAndRssKb(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  int threads = -1;
+  long rss = -1;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Threads:", 0) == 0) threads = std::stoi(line.substr(8));
+    if (line.rfind("VmRSS:", 0) == 0) rss = std::stol(line.substr(6));
+  }
+  return {threads, rss};
+}
+
+std::string RawLoopback(int port, const std::string& request) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
+          static_cast<ssize_t>(request.size())) {
+    char buf[4096];
+    for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;) out.append(buf, static_cast<size_t>(n));
+  }
+  close(fd);
+  return out;
+}
+
+// 200 hostile clients on the campaign's dashboard: half send a request a
+// byte every half second (each byte within any per-read timeout, the
+// request never ended), half connect and send nothing. The control
+// process's threads stay as many as before, every slow client is dropped,
+// a well-behaved client still reads /api/state, a rebinding page's Host is
+// refused, and the campaign completes.
+TEST_F(RunCli, DashboardUnder200SlowClientsKeepsTheCampaignAndItsThreadsBounded) {
+  const std::string plan = Write("plan.toml", kPlan);
+  const std::string out = Path("out");
+  const int port = FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  // At 2× the three runs take ≈ 23 s of wall time.
+  const pid_t pid =
+      Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", out,
+             "--time-scale", "2", "--yes", "--no-report", "--dashboard",
+             fmt::format("127.0.0.1:{}", port)},
+            Path("stdout.txt"));
+  httplib::Client client("127.0.0.1", port);
+  client.set_connection_timeout(std::chrono::seconds(2));
+  client.set_read_timeout(std::chrono::seconds(10));
+  bool up = false;
+  for (auto end = Clock::now() + std::chrono::seconds(60); !up && Clock::now() < end;) {
+    auto r = client.Get("/api/state");
+    up = r && r->status == 200;
+    if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(up) << ReadFile(Path("stdout.txt"));
+  // Threads before the attack, over a second of the first run.
+  int threads_before = 0;
+  long rss_before = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto [t, rss] = ThreadsAndRssKb(pid);
+    threads_before = std::max(threads_before, t);
+    rss_before = std::max(rss_before, rss);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_GT(threads_before, 0);
+
+  constexpr int kSlow = 200;
+  const std::string request =
+      fmt::format("GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n", port);
+  std::vector<int> fds;
+  for (int k = 0; k < kSlow; ++k) {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    timeval tv{10, 0};
+    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0) << k;
+    fds.push_back(fd);
+  }
+  const auto attack_start = Clock::now();
+  std::atomic<int> slow_open{kSlow};
+  std::atomic<bool> attack{true};
+  std::thread slowloris([&] {
+    std::vector<size_t> sent(kSlow, 0);
+    std::vector<bool> gone(kSlow, false);
+    while (attack && slow_open > 0) {
+      for (int k = 0; k < kSlow; ++k) {
+        if (gone[k]) continue;
+        char buf[512];
+        const ssize_t got = recv(fds[k], buf, sizeof buf, MSG_DONTWAIT);
+        if (got >= 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+          gone[k] = true;  // answered (503, 408/400) or closed: the server let it go
+          --slow_open;
+          continue;
+        }
+        if (k % 2 == 0 && sent[k] + 1 < request.size() &&
+            send(fds[k], request.data() + sent[k], 1, MSG_NOSIGNAL | MSG_DONTWAIT) == 1)
+          ++sent[k];
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+  });
+
+  int threads_max = 0;
+  long rss_max = 0;
+  // The first /api/state answered after the attack began; each slow client
+  // holds a worker at most the server's request deadline (5 s).
+  double good_after_s = -1;
+  std::string evil;
+  int status = 0;
+  bool exited = false;
+  for (auto end = Clock::now() + std::chrono::seconds(240); Clock::now() < end;) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    const auto [t, rss] = ThreadsAndRssKb(pid);
+    threads_max = std::max(threads_max, t);
+    rss_max = std::max(rss_max, rss);
+    if (good_after_s < 0) {
+      if (auto r = client.Get("/api/state");
+          r && r->status == 200 && nlohmann::json::parse(r->body, nullptr, false).is_object())
+        good_after_s = std::chrono::duration<double>(Clock::now() - attack_start).count();
+    }
+    // Until it is answered other than 503 (every worker busy).
+    if (evil.empty() || evil.rfind("HTTP/1.1 503", 0) == 0) {
+      evil = RawLoopback(
+          port, "GET /api/state HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n\r\n");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  attack = false;
+  slowloris.join();
+  const int slow_kept = slow_open;
+  for (int fd : fds) close(fd);
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+  const std::string text = ReadFile(Path("stdout.txt"));
+  std::printf(
+      "[ measured ] threads before %d, at most %d under %d slow clients; VmRSS before %ld kB, "
+      "at most %ld kB; /api/state answered %.1f s into the attack\n",
+      threads_before, threads_max, kSlow, rss_before, rss_max, good_after_s);
+  ASSERT_TRUE(exited) << text;
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  EXPECT_EQ(Json(out + "/campaign.json")["status"], "complete");
+  // No thread per client: the server's pool is made at start.
+  EXPECT_LE(threads_max, threads_before + 4);
+  EXPECT_LT(rss_max, rss_before + 64 * 1024) << "kB";
+  EXPECT_EQ(slow_kept, 0) << "slow clients still held when the campaign ended";
+  EXPECT_GE(good_after_s, 0.0) << "no /api/state answered while the campaign ran";
+  EXPECT_LT(good_after_s, 30.0);
+  EXPECT_EQ(evil.rfind("HTTP/1.1 421", 0), 0u) << evil.substr(0, 80);
+  EXPECT_EQ(evil.find("\"channels\""), std::string::npos);
 }
 
 }  // namespace

@@ -9,6 +9,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -17,6 +21,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <thread>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -875,6 +881,123 @@ TEST(LogRecorder, BackPressureLosesNothingAndAFullQueueCountsLosses) {
   LogRecorderOptions o;
   o.path = TempDir("rec_block") + ".lcm";
   EXPECT_EQ(LogRecorder::Open(o).status().code(), StatusCode::kFailedPrecondition);
+}
+
+// --force over a finished campaign, stopped as run 2 starts (before its
+// devices): run 2's earlier log is still there, byte for byte.
+TEST(CampaignRunner, AStopBeforeTheDevicesStartNeverDeletesAnEarlierLog) {
+  const std::string dir = TempDir("stop_keeps_earlier");
+  ASSERT_EQ(RunCampaign(kFaultPlan, RigText("prop"), dir).summary.status, "complete");
+  const std::string earlier = ReadText(dir + "/002_spin.lcm");
+  ASSERT_FALSE(earlier.empty());
+  std::atomic<bool> stop{false};
+  std::atomic<int> sig{0};
+  TestConsole console;
+  console.stop = &stop;
+  console.stop_signal = &sig;
+  console.stop_before_run = 2;
+  CampaignOptions force;
+  force.force = true;
+  Outcome o = RunCampaign(kFaultPlan, RigText("prop"), dir, force, &console, &stop, &sig);
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  EXPECT_EQ(o.summary.status, "aborted");
+  EXPECT_EQ(ReadText(dir + "/002_spin.lcm"), earlier);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// Replacing a complete log (--force): a recording that fails, or that
+// records nothing, never takes its place; one that ends well does.
+TEST(LogRecorder, AFailedOrEmptyRecordingNeverReplacesAnEarlierLog) {
+  const std::string dir = TempDir("rec_replace");
+  fs::create_directories(dir);
+  const std::string path = dir + "/001_run.lcm";
+  const std::string earlier(4096, 'e');
+  std::ofstream(path, std::ios::binary) << earlier;
+  const std::vector<uint8_t> msg(100, 0x5a);
+  LogRecorderOptions o;
+  o.path = path;
+  o.replace = true;
+  o.block_when_full = true;
+  {
+    // Nothing recorded (stopped before the devices started).
+    auto r = LogRecorder::Open(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_TRUE((*r)->Close().ok());
+    EXPECT_FALSE((*r)->holds_log());
+    EXPECT_EQ(ReadText(path), earlier);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  }
+  {
+    // The disk fills mid-recording.
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit old{};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    auto r = LogRecorder::Open(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    rlimit small = old;
+    small.rlim_cur = 50'000;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    for (int i = 0; i < 5000 && !(*r)->failure(); ++i) {
+      (*r)->Write("TEST_BYTES", i, msg.data(), msg.size());
+      if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!(*r)->failure() && std::chrono::steady_clock::now() < deadline) {
+      (*r)->Write("TEST_BYTES", 0, msg.data(), msg.size());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    const std::optional<std::string> why = (*r)->failure();
+    const Status closed = (*r)->Close();
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
+    ASSERT_TRUE(why.has_value());
+    EXPECT_NE(why->find("recording " + path + " failed"), std::string::npos) << *why;
+    EXPECT_NE(why->find("File too large"), std::string::npos) << *why;
+    ASSERT_FALSE(closed.ok());
+    EXPECT_NE(closed.message().find(path + " was kept as it was"), std::string::npos)
+        << closed.message();
+    EXPECT_FALSE((*r)->holds_log());
+    EXPECT_EQ(ReadText(path), earlier);
+    // The failed recording is kept apart, beside it.
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  }
+  {
+    // A whole recording replaces it.
+    o.path = dir + "/002_run.lcm";
+    std::ofstream(o.path, std::ios::binary) << earlier;
+    auto r = LogRecorder::Open(o);
+    ASSERT_TRUE(r.ok());
+    for (int i = 0; i < 10; ++i) (*r)->Write("TEST_BYTES", i, msg.data(), msg.size());
+    EXPECT_TRUE((*r)->Close().ok());
+    EXPECT_TRUE((*r)->holds_log());
+    EXPECT_EQ(ReadLog(o.path).events, 10u);
+  }
+}
+
+// An I/O error on the device the log is written to (/dev/full: ENOSPC on
+// every write): failure() says so, naming the log and the reason, so the
+// runtime can end the run at its next tick.
+TEST(LogRecorder, AnIoErrorIsAFailureNamingTheFileAndTheReason) {
+  const int fd = ::open("/dev/full", O_WRONLY | O_CLOEXEC);
+  if (fd < 0) GTEST_SKIP() << "/dev/full is missing on this machine";
+  auto w = logio::EventLogWriter::FromFd(fd, "/dev/full");
+  ASSERT_TRUE(w.ok());
+  LogRecorderOptions o;
+  o.path = "/dev/full";
+  o.flush_ms = 1;
+  auto r = LogRecorder::Attach(o, std::move(*w));
+  ASSERT_TRUE(r.ok());
+  const std::vector<uint8_t> msg(100, 0x5a);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!(*r)->failure() && std::chrono::steady_clock::now() < deadline) {
+    for (int i = 0; i < 200; ++i) (*r)->Write("TEST_BYTES", i, msg.data(), msg.size());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const std::optional<std::string> why = (*r)->failure();
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("/dev/full"), std::string::npos) << *why;
+  EXPECT_NE(why->find("No space left on device"), std::string::npos) << *why;
+  EXPECT_FALSE((*r)->Close().ok());
 }
 
 }  // namespace

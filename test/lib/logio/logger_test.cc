@@ -8,12 +8,17 @@
 #include <random>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 #include <lcm/lcm.h>
 
 #include "lcmtypes/channels.h"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
+#include "samara/logger_status_t.hpp"
+#include "samara/run_marker_t.hpp"
+#include "samara/turntable_command_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/session_info_t.hpp"
 #include "samara/tachometer_t.hpp"
@@ -378,7 +383,7 @@ TEST_F(LoggerTest, AFailedStartLeavesNoFile) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
 
-TEST_F(LoggerTest, OverwriteKeepsTheOldFileUntilTheFirstMessage) {
+TEST_F(LoggerTest, OverwriteKeepsTheOldFileUntilTheNewLogIsWhole) {
   const fs::path path = dir_ / "old.log";
   testing::WriteAll(path, {'o', 'l', 'd'});
   LoggerOptions o;
@@ -401,13 +406,12 @@ TEST_F(LoggerTest, OverwriteKeepsTheOldFileUntilTheFirstMessage) {
   samara::tachometer_t t{1, 2, 3.0};
   ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
   WaitForMessages(**logger, 1);
-  // Renamed over the old file with the first message, still being written.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (testing::ReadAll(path).size() == 3 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
   ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
   WaitForMessages(**logger, 2);
+  // Messages are written, beside the old file: it is replaced only by a
+  // whole log, when the recording ends well.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(testing::ReadAll(path), (std::vector<uint8_t>{'o', 'l', 'd'}));
   ASSERT_TRUE((*logger)->Stop().ok());
   const std::vector<LogEvent> events = ReadLog(path);
   ASSERT_EQ(events.size(), 3u);
@@ -462,7 +466,9 @@ TEST_F(LoggerTest, TwoSessionsOnOneUrlAreReported) {
   EXPECT_EQ(snap[0].sequence_gaps, 0u);
   EXPECT_EQ(snap[0].sequence_restarts, 1u);
   const std::string table = (*logger)->SummaryTable();
-  EXPECT_NE(table.find("warning: 2 sessions published"), std::string::npos) << table;
+  EXPECT_NE(table.find("rig session: session 0000000000001111"), std::string::npos) << table;
+  EXPECT_NE(table.find("foreign: 1 other session published"), std::string::npos) << table;
+  EXPECT_EQ((*logger)->Foreign().other_sessions, 1u);
   EXPECT_NE(table.find("restarts: 1 sequence jump"), std::string::npos) << table;
 }
 
@@ -500,6 +506,191 @@ TEST_F(LoggerTest, WriteFailureIsReportedAndKeepsWhatWasWritten) {
   EXPECT_GT(events.size(), 100u);
   EXPECT_EQ(events[0].channel, channels::kLogInfo);
   EXPECT_EQ(rs.corrupt_events, 0u);
+}
+
+// --force over a complete log, and the disk fills mid-recording: the
+// complete log stays byte for byte; what the failed recording wrote is kept
+// apart, named in the error.
+TEST_F(LoggerTest, AFailedRecordingNeverReplacesACompleteLog) {
+  std::signal(SIGXFSZ, SIG_IGN);
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  const fs::path path = dir_ / "complete.log";
+  const std::vector<uint8_t> complete(1000, 0x42);
+  testing::WriteAll(path, complete);
+  LoggerOptions o;
+  o.out_path = path.string();
+  o.overwrite = true;
+  o.url = Url(7711);
+  o.flush_ms = 5;
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok()) << logger.status().ToString();
+  rlimit small = old;
+  small.rlim_cur = 100'000;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  bus::LcmBus bus(Url(7711));
+  samara::force_torque_t ft{};
+  ft.num_gauges = 6;
+  ft.gauge_volts.assign(6, 1.0);
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (int i = 0; (*logger)->health().ok() && std::chrono::steady_clock::now() < deadline; ++i) {
+    ft.sequence = i;
+    ASSERT_TRUE(bus.Publish(channels::kForceTorque, ft).ok());
+    if (i % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  Status s = (*logger)->Stop();
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("File too large"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(path.string() + " was kept as it was"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(testing::ReadAll(path), complete);
+  // The failed recording, under its temporary name beside it.
+  std::vector<fs::path> others;
+  for (const auto& e : fs::directory_iterator(dir_))
+    if (e.path() != path) others.push_back(e.path());
+  ASSERT_EQ(others.size(), 1u);
+  EXPECT_NE(s.message().find(others[0].string()), std::string::npos) << s.message();
+  EXPECT_GT(ReadLog(others[0]).size(), 100u);
+}
+
+// A flood of made-up session ids: the list stops at kMaxSessions, the rest
+// are counted; the rig's session (the first) stays first.
+TEST_F(LoggerTest, TheSessionListIsBounded) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "flood.log").string();
+  o.url = Url(7712);
+  o.channel_regex = "SAMARA_TACH";
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  bus::LcmBus bus(Url(7712));
+  constexpr int kIds = 2000;
+  for (int i = 0; i < kIds; ++i) {
+    samara::session_info_t si{};
+    si.utime = kT0;
+    si.session_id = 0x1000 + i;
+    si.hostname = "h";
+    si.command = "drive";
+    si.rig_name = i == 0 ? "the_rig" : "forged";
+    ASSERT_TRUE(bus.Publish(channels::kSession, si).ok());
+    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (i % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  samara::tachometer_t t{1, 2, 3.0};
+  ASSERT_TRUE(bus.Publish(channels::kTachometer, t).ok());
+  WaitForMessages(**logger, 1);
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((*logger)->Foreign().other_sessions < kIds - 1 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE((*logger)->Stop().ok());
+  const std::vector<SessionSeen> sessions = (*logger)->Sessions();
+  ASSERT_EQ(sessions.size(), Logger::kMaxSessions);
+  EXPECT_EQ(sessions.front().rig_name, "the_rig");
+  const ForeignSeen f = (*logger)->Foreign();
+  EXPECT_EQ(f.other_sessions, static_cast<uint64_t>(kIds - 1));
+  EXPECT_EQ(f.sessions_not_listed, static_cast<uint64_t>(kIds) - Logger::kMaxSessions);
+  const std::string table = (*logger)->SummaryTable();
+  EXPECT_NE(table.find(fmt::format("and {} more, not listed", kIds - Logger::kMaxSessions)),
+            std::string::npos)
+      << table.substr(0, 2000);
+  EXPECT_LT(table.size(), 20000u);
+  // One warning per new session up to the cap, one for the rest.
+  EXPECT_LE((*logger)->TakeWarnings().size(), Logger::kMaxSessions);
+}
+
+// A foreign publisher beside the rig: run markers of another session and
+// command messages are recorded, flagged in the table and counted.
+TEST_F(LoggerTest, ForeignMarkersAndCommandsAreFlagged) {
+  LoggerOptions o;
+  o.out_path = (dir_ / "foreign.log").string();
+  o.url = Url(7713);
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  bus::LcmBus bus(Url(7713));
+  samara::session_info_t si{};
+  si.utime = kT0;
+  si.session_id = 0xaaaa;
+  si.command = "drive";
+  si.rig_name = "sim_wing";
+  ASSERT_TRUE(bus.Publish(channels::kSession, si).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  auto marker = [](int64_t session, int step) {
+    samara::run_marker_t m{};
+    m.utime = kT0 + step;
+    m.step = step;
+    m.kind = "wing";
+    m.config = "c";
+    m.phase = samara::run_marker_t::PHASE_SETTLE;
+    m.session_id = session;
+    return m;
+  };
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xaaaa, i)).ok());
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xbbbb, i)).ok());
+  samara::turntable_command_t cmd{};
+  cmd.rate_rad_per_s = -30.0;
+  for (int i = 0; i < 7; ++i) ASSERT_TRUE(bus.Publish(channels::kTurntableCommand, cmd).ok());
+  WaitForMessages(**logger, 16);
+  ASSERT_TRUE((*logger)->Stop().ok());
+  const ForeignSeen f = (*logger)->Foreign();
+  EXPECT_EQ(f.markers, 5u);
+  EXPECT_EQ(f.other_sessions, 0u);
+  ASSERT_EQ(f.commands.size(), 1u);
+  EXPECT_EQ(f.commands.at(channels::kTurntableCommand), 7u);
+  const std::string table = (*logger)->SummaryTable();
+  EXPECT_NE(table.find("foreign: 5 run markers of another session"), std::string::npos) << table;
+  EXPECT_NE(table.find("commands: 7 on SAMARA_TURNTABLE_CMD"), std::string::npos) << table;
+  EXPECT_EQ(ReadLog(dir_ / "foreign.log").size(), 1u + 1u + 8u + 7u);  // recorded, flagged
+}
+
+// A recording that failed says so on the bus, naming the file, the error
+// and the rig session it recorded.
+TEST_F(LoggerTest, AFailedRecordingIsAnnouncedOnTheBus) {
+  std::signal(SIGXFSZ, SIG_IGN);
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  LoggerOptions o;
+  o.out_path = (dir_ / "announce.log").string();
+  o.url = Url(7714);
+  o.flush_ms = 5;
+  auto logger = Logger::Start(o);
+  ASSERT_TRUE(logger.ok());
+  EXPECT_TRUE((*logger)->AnnounceFailure().ok());  // healthy: nothing said
+  lcm::LCM listener(Url(7714));
+  std::vector<samara::logger_status_t> heard;
+  struct Sink {
+    std::vector<samara::logger_status_t>* out;
+    void On(const lcm::ReceiveBuffer*, const std::string&, const samara::logger_status_t* m) {
+      out->push_back(*m);
+    }
+  } sink{&heard};
+  listener.subscribe(channels::kLoggerStatus, &Sink::On, &sink);
+  bus::LcmBus bus(Url(7714));
+  samara::session_info_t si{};
+  si.session_id = 0x5151;
+  ASSERT_TRUE(bus.Publish(channels::kSession, si).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  rlimit small = old;
+  small.rlim_cur = 50'000;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  samara::force_torque_t ft{};
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (int i = 0; (*logger)->health().ok() && std::chrono::steady_clock::now() < deadline; ++i) {
+    ft.sequence = i;
+    ASSERT_TRUE(bus.Publish(channels::kForceTorque, ft).ok());
+    if (i % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
+  ASSERT_FALSE((*logger)->health().ok());
+  ASSERT_TRUE((*logger)->AnnounceFailure().ok());
+  EXPECT_EQ(listener.handleTimeout(2000), 1);
+  (void)(*logger)->Stop();
+  ASSERT_EQ(heard.size(), 1u);
+  EXPECT_EQ(heard[0].session_id, 0x5151);
+  EXPECT_EQ(heard[0].file, o.out_path);
+  EXPECT_NE(heard[0].error.find("File too large"), std::string::npos) << heard[0].error;
+  EXPECT_EQ(heard[0].pid, static_cast<int32_t>(getpid()));
 }
 
 }  // namespace
