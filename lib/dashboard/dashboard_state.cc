@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <string>
 #include <utility>
 
 #include <fmt/format.h>
@@ -136,6 +138,14 @@ struct Session {
   bool text_truncated = false;
   uint64_t text_version = 0;
 };
+
+struct ForeignSources {
+  uint64_t sessions = 0;  // distinct sessions other than the rig's
+  uint64_t session_messages = 0;
+  uint64_t markers = 0;  // run markers naming another session: ignored
+  std::string last;      // the latest foreign session, described
+};
+constexpr size_t kMaxForeignIds = 64;
 
 struct Device {
   int64_t utime = 0, receive = 0;
@@ -289,6 +299,14 @@ struct DashboardState::Impl {
   int first_step = 0;
   int64_t first_step_utime = 0, step_start_utime = 0;
   Session session;
+  // The rig's session is the one announcing on SAMARA_SESSION; another
+  // takes its place only once it has been silent for kSessionQuietUs (the
+  // rig restarted). Any other session heard meanwhile, and run markers
+  // naming one, are foreign: counted, shown, never followed.
+  static constexpr int64_t kSessionQuietUs = 5'000'000;
+  int64_t session_heard_rx = 0;
+  ForeignSources foreign;
+  std::set<int64_t> foreign_ids;  // at most kMaxForeignIds; more are counted
   std::map<std::string, Device, std::less<>> devices;
   std::array<SupplyChannel, 8> supply{};
   std::vector<Bin> bins;
@@ -532,6 +550,12 @@ struct DashboardState::Impl {
       ++c.malformed;
       return;
     }
+    if (m.session_id != 0 && session.source == channels::kSession &&
+        m.session_id != session.session_id) {
+      ++foreign.markers;  // another session's schedule: not the rig's progress
+      return;
+    }
+    if (m.session_id != 0 && m.session_id == session.session_id) session_heard_rx = rx;
     SeeUtime(m.utime);
     if (marker && marker->utime == m.utime && marker->phase == m.phase && marker->step == m.step &&
         marker->config == m.config) {
@@ -623,6 +647,19 @@ struct DashboardState::Impl {
 
   void Ingest(std::string_view ch, const samara::session_info_t& m, size_t bytes, int64_t rx) {
     Count(ch, Source::kSession, bytes, rx, m.utime);
+    const bool rig_quiet = rx - session_heard_rx > kSessionQuietUs;
+    if (session.source == channels::kSession && m.session_id != session.session_id && !rig_quiet) {
+      ++foreign.session_messages;
+      if (!foreign_ids.count(m.session_id)) {
+        ++foreign.sessions;
+        if (foreign_ids.size() < kMaxForeignIds) foreign_ids.insert(m.session_id);
+      }
+      foreign.last = fmt::format("session {:016x} (samara {} of rig '{}' on host {}, pid {})",
+                                 static_cast<uint64_t>(m.session_id), m.command, m.rig_name,
+                                 m.hostname, m.pid);
+      return;
+    }
+    session_heard_rx = rx;
     SeeUtime(m.utime);
     session.source = channels::kSession;
     session.session_id = m.session_id;
@@ -719,6 +756,7 @@ struct DashboardState::Impl {
     int first_step = 0;
     int64_t first_step_utime = 0, step_start_utime = 0;
     Session session;  // rig_text only when it changed
+    ForeignSources foreign;
     std::vector<std::pair<std::string, Device>> devices;
     std::array<SupplyChannel, 8> supply{};
     std::vector<Bin> new_bins;
@@ -740,6 +778,7 @@ struct DashboardState::Impl {
     c.first_step_utime = first_step_utime;
     c.step_start_utime = step_start_utime;
     // Every field but the rig text, which is copied only when it changed.
+    c.foreign = foreign;
     c.session.source = session.source;
     c.session.session_id = session.session_id;
     c.session.command = session.command;
@@ -1024,6 +1063,16 @@ struct DashboardState::Impl {
                          {"torque_sign", geometry->torque_sign}};
     }
     j["rig"] = std::move(rig);
+    uint64_t commands = 0;
+    for (const auto& [name, ch] : c.channels) {
+      if (name == channels::kTurntableCommand || name == channels::kSupplyCommand)
+        commands += ch.count;
+    }
+    j["foreign"] = {{"sessions", c.foreign.sessions},
+                    {"session_messages", c.foreign.session_messages},
+                    {"markers_ignored", c.foreign.markers},
+                    {"last_session", c.foreign.last.empty() ? json(nullptr) : json(c.foreign.last)},
+                    {"commands", commands}};
 
     // The current run's: none yet when a new configuration has started and
     // its first window has not completed (the last one's is in `campaign`).

@@ -631,6 +631,7 @@ class Collector {
     return s;
   }
 
+  void DropForeignMarkers();
   Status CheckSessionsDoNotInterleave(const std::string& name) const;
   Status SplitRuns(const std::string& name, std::vector<std::vector<const MarkerAt*>>* runs);
 
@@ -647,6 +648,53 @@ class Collector {
 };
 
 std::string Hex(int64_t id) { return fmt::format("{:016x}", static_cast<uint64_t>(id)); }
+
+// Run markers naming a session that never announced itself on
+// SAMARA_SESSION, inside an announced session's span: a foreign publisher's
+// (LCM names no sender; a rig always announces its session), never the
+// rig's schedule. They are left out and said so; the samples, which carry
+// no session, stay the rig's. A second announced session is another rig:
+// CheckSessionsDoNotInterleave refuses the log.
+void Collector::DropForeignMarkers() {
+  std::vector<const SessionInfo*> announced;
+  for (const SessionInfo& s : log_.sessions)
+    if (s.announced) announced.push_back(&s);
+  if (announced.empty()) return;
+  std::map<int64_t, uint64_t> dropped;
+  auto inside = [&](uint64_t event) {
+    for (const SessionInfo* s : announced)
+      if (event >= s->first_event && event <= s->last_event) return true;
+    return false;
+  };
+  for (const SessionInfo& s : log_.sessions) {
+    if (s.announced) continue;
+    if (inside(s.first_event) || inside(s.last_event)) dropped[s.session_id] = 0;
+  }
+  if (dropped.empty()) return;
+  std::vector<MarkerAt> kept;
+  for (MarkerAt& m : markers_) {
+    auto it = dropped.find(m.marker.session_id);
+    if (it != dropped.end()) {
+      ++it->second;
+      continue;
+    }
+    kept.push_back(std::move(m));
+  }
+  markers_ = std::move(kept);
+  std::vector<SessionInfo> sessions;
+  for (SessionInfo& s : log_.sessions)
+    if (!dropped.count(s.session_id)) sessions.push_back(std::move(s));
+  log_.sessions = std::move(sessions);
+  session_index_.clear();
+  for (size_t i = 0; i < log_.sessions.size(); ++i)
+    session_index_[log_.sessions[i].session_id] = i;
+  for (const auto& [id, n] : dropped) {
+    log_.notes.push_back(fmt::format(
+        "{} run marker{} of session {}, which never announced itself, ignored: a foreign "
+        "publisher's, inside the rig session's span",
+        n, n == 1 ? "" : "s", Hex(id)));
+  }
+}
 
 Status Collector::CheckSessionsDoNotInterleave(const std::string& name) const {
   std::vector<const SessionInfo*> by_start;
@@ -738,6 +786,7 @@ std::vector<Sample> Slice(std::vector<Sample>* all, size_t from, size_t to, bool
 Result<RecordedLog> Collector::Finish(const std::string& name, const logio::ReadStats& stats) {
   log_.path = name;
   log_.read = stats;
+  DropForeignMarkers();
   SAMARA_RETURN_IF_ERROR(CheckSessionsDoNotInterleave(name));
   std::vector<std::vector<const MarkerAt*>> groups;
   SAMARA_RETURN_IF_ERROR(SplitRuns(name, &groups));

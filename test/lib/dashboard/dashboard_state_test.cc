@@ -300,6 +300,51 @@ TEST(DashboardState, TablesAreCapped) {
   EXPECT_EQ(s.MemoryBoundBytes(), bound);
 }
 
+// A foreign publisher beside the rig: its session announcements do not
+// replace the rig's, its run markers move neither the phase nor the step,
+// and the page says they were there. Once the rig has been silent for
+// seconds (it restarted), a new session is the rig.
+TEST(DashboardState, AForeignSessionAndItsMarkersAreShownNeverFollowed) {
+  DashboardState s;
+  SyntheticRun run;  // session 42
+  auto rig = Session("");
+  s.OnMessage("SAMARA_SESSION", rig, kT0);
+  for (const auto& e : run.Events()) {
+    if (e.utime > kT0 + 6'500'000) break;  // step 1, in MEASURE
+    testing::Feed(s, e);
+  }
+  s.OnMessage("SAMARA_SESSION", rig, kT0 + 5'900'000);  // the rig announces itself each second
+  auto intruder = Session("");
+  intruder.session_id = 0x666;
+  intruder.rig_name = "forged";
+  intruder.hostname = "lan-pc";
+  samara::run_marker_t fake{};
+  fake.utime = kT0 + 6'400'000;
+  fake.step = 9;
+  fake.kind = "wing";
+  fake.config = "evil";
+  fake.phase = samara::run_marker_t::PHASE_DONE;
+  fake.session_id = 0x666;
+  for (int k = 0; k < 3; ++k) {
+    s.OnMessage("SAMARA_SESSION", intruder, kT0 + 6'000'000 + k);
+    s.OnMessage("SAMARA_RUN_MARKER", fake, kT0 + 6'000'000 + k);
+  }
+  json j = State(s, kT0 + 6'500'000);
+  EXPECT_EQ(j["rig"]["name"], "sim_wing");
+  EXPECT_EQ(j["rig"]["session_id"], 42);
+  EXPECT_EQ(j["phase"], "measure");
+  EXPECT_EQ(j["step"], 1);
+  EXPECT_EQ(j["config"], "w3_b20");
+  EXPECT_EQ(j["foreign"]["sessions"], 1);
+  EXPECT_EQ(j["foreign"]["session_messages"], 3);
+  EXPECT_EQ(j["foreign"]["markers_ignored"], 3);
+  EXPECT_NE(j["foreign"]["last_session"].get<std::string>().find("lan-pc"), std::string::npos);
+  // The rig silent for 10 s: the next session announced is the rig.
+  s.OnMessage("SAMARA_SESSION", intruder, kT0 + 16'000'000);
+  j = State(s, kT0 + 16'000'000);
+  EXPECT_EQ(j["rig"]["session_id"], 0x666);
+}
+
 TEST(DashboardState, ProgressAndEta) {
   DashboardState s;
   SyntheticRun run;  // rest 2 s, then 3 × (settle 1 s + measure 2 s)

@@ -150,6 +150,34 @@ TEST_F(RecordedRunTest, TwoSessionsInterleavedAreRefusedNamingBoth) {
   EXPECT_NE(m.find("'sim_hil' on host bench2, pid 200"), std::string::npos) << m;
 }
 
+// A foreign publisher injects run markers of a session it never announces,
+// inside the rig's session: they are left out, said so in the notes, and
+// the rig's run reads as it was recorded.
+TEST_F(RecordedRunTest, ForeignMarkersOfAnUnannouncedSessionAreLeftOutAndNoted) {
+  Spec a = AllStreams(1), b = AllStreams(2);
+  a.session_id = 0x0a0a;
+  b.session_id = 0x0bad;
+  b.config = "forged";
+  auto ra = MakeRun(a), rb = MakeRun(b);
+  reduction::RunSeries markers_only;
+  markers_only.markers = rb.series.markers;
+  for (auto& m : markers_only.markers) m.utime += 1500;
+  auto sa = testing::Session(a.session_id, "sim_wing", testing::SimRig("sim_wing"), "bench1", 100);
+  WriteLog(Path("injected.lcm"), Merge(EventsOf(ra.series, {&sa}), EventsOf(markers_only)));
+  auto log = ReadRecordedLog(Path("injected.lcm"));
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  ASSERT_EQ(log->runs.size(), 1u);
+  EXPECT_EQ(log->runs[0].series.markers.size(), ra.series.markers.size());
+  for (const auto& m : log->runs[0].series.markers) EXPECT_NE(m.config, "forged");
+  ASSERT_EQ(log->sessions.size(), 1u);
+  EXPECT_EQ(log->sessions[0].session_id, 0x0a0a);
+  bool noted = false;
+  for (const std::string& n : log->notes)
+    noted = noted || (n.find("0000000000000bad") != std::string::npos &&
+                      n.find("foreign") != std::string::npos);
+  EXPECT_TRUE(noted);
+}
+
 // Markers that carry no session (an older drive): the same steps twice.
 TEST_F(RecordedRunTest, IdenticalStepsFromAnUnknownSecondSourceAreRefused) {
   auto ra = MakeRun(AllStreams(1));
