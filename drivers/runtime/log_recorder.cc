@@ -163,9 +163,8 @@ Status LogRecorder::Close() {
     std::error_code ec;
     if (!error_.ok()) {
       // The earlier log is complete; this one is not: both are kept, apart.
-      error_ = Status(error_.code(),
-                      fmt::format("{}; {} was kept as it was, this run's log is {}",
-                                  error_.message(), options_.path, write_path_));
+      error_ = Status(error_.code(), fmt::format("{}; {} was kept as it was, this run's log is {}",
+                                                 error_.message(), options_.path, write_path_));
     } else if (messages_ == 0) {
       std::filesystem::remove(write_path_, ec);  // nothing recorded: the earlier log stays
     } else {

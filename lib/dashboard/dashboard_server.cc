@@ -9,8 +9,8 @@
 #include <cctype>
 #include <cerrno>
 #include <charconv>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
@@ -191,8 +191,8 @@ class DeadlineStream : public httplib::Stream {
     }
   }
   int RemainingReadMs() const {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        read_deadline_ - SteadyClock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(read_deadline_ - SteadyClock::now());
     return static_cast<int>(std::max<int64_t>(0, left.count()));
   }
   int Wait(short events, int ms) const {
@@ -296,8 +296,8 @@ class LimitedHttpServer : public httplib::Server {
           t_ticket.accepted + std::chrono::duration_cast<SteadyClock::duration>(
                                   std::chrono::duration<double>(options_.request_timeout_s));
       DeadlineStream stream(sock, deadline,
-                            std::chrono::milliseconds(static_cast<int64_t>(
-                                std::ceil(options_.write_timeout_s * 1000.0))),
+                            std::chrono::milliseconds(
+                                static_cast<int64_t>(std::ceil(options_.write_timeout_s * 1000.0))),
                             stopping_);
       bool closed = false;
       ok = process_request(stream, /*close_connection=*/true, closed, {});

@@ -57,9 +57,9 @@ struct ServerStats {
   uint64_t streams_dropped = 0;  // a write failed: the client left or stopped reading
   uint64_t events_sent = 0;
   int streams_active = 0;
-  uint64_t connections_refused = 0;   // 503 on accept: every worker busy and the queue full
-  uint64_t requests_timed_out = 0;    // dropped: the request did not arrive within request_timeout_s
-  uint64_t hosts_refused = 0;         // 421: Host not in the allow-list
+  uint64_t connections_refused = 0;  // 503 on accept: every worker busy and the queue full
+  uint64_t requests_timed_out = 0;   // dropped: the request did not arrive within request_timeout_s
+  uint64_t hosts_refused = 0;        // 421: Host not in the allow-list
 };
 
 // "HOST:PORT" (IPv4, a name, or [IPv6]) → host and port; port 0..65535.

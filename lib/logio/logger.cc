@@ -385,9 +385,9 @@ void Logger::OnSession(const void* rbuf_void, const char*, void* self_void) {
   }
   if (self->sessions_.size() >= kMaxSessions) {
     if (self->foreign_.sessions_not_listed++ == 0) {
-      self->warnings_.push_back(fmt::format(
-          "more than {} sessions publish on {}: the ones after are counted, not listed",
-          kMaxSessions, self->url_));
+      self->warnings_.push_back(
+          fmt::format("more than {} sessions publish on {}: the ones after are counted, not listed",
+                      kMaxSessions, self->url_));
     }
     ++self->foreign_.other_sessions;
     return;

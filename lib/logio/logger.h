@@ -209,7 +209,8 @@ class Logger {
   Status CreateOutput();
   void RemoveEmptyLog();
   void ReplaceOnlyIfWhole();
-  void FlagForeign(std::string_view channel, const uint8_t* data, size_t size);  // stats_mutex_ held
+  // Called with stats_mutex_ held.
+  void FlagForeign(std::string_view channel, const uint8_t* data, size_t size);
   void ReceiveLoop();
   void WriteLoop();
   void WriteBatch(const Batch& batch);

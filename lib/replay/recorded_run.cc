@@ -686,8 +686,7 @@ void Collector::DropForeignMarkers() {
     if (!dropped.count(s.session_id)) sessions.push_back(std::move(s));
   log_.sessions = std::move(sessions);
   session_index_.clear();
-  for (size_t i = 0; i < log_.sessions.size(); ++i)
-    session_index_[log_.sessions[i].session_id] = i;
+  for (size_t i = 0; i < log_.sessions.size(); ++i) session_index_[log_.sessions[i].session_id] = i;
   for (const auto& [id, n] : dropped) {
     log_.notes.push_back(fmt::format(
         "{} run marker{} of session {}, which never announced itself, ignored: a foreign "

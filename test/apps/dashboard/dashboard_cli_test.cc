@@ -253,10 +253,11 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
     ASSERT_EQ(dash.port(), 8080) << dash.err();
     EXPECT_EQ(dash.host(), "127.0.0.1");
     EXPECT_EQ(dash.err().find("warning"), std::string::npos) << dash.err();
-    EXPECT_NE(RawRequest("127.0.0.1", 8080,
-                         "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: close\r\n\r\n")
-                  .rfind("HTTP/1.1 200", 0),
-              std::string::npos);
+    EXPECT_NE(
+        RawRequest("127.0.0.1", 8080,
+                   "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: close\r\n\r\n")
+            .rfind("HTTP/1.1 200", 0),
+        std::string::npos);
     // Bound to 127.0.0.1 only: another address of the host is not served.
     EXPECT_EQ(RawRequest("127.0.0.2", 8080, "GET / HTTP/1.1\r\nHost: 127.0.0.2:8080\r\n\r\n"), "");
     EXPECT_EQ(dash.Stop(), 0);
@@ -274,8 +275,8 @@ TEST(DashboardCli, ListensOnLoopback8080UnlessTold) {
                   .rfind("HTTP/1.1 200", 0),
               0u);
     EXPECT_EQ(RawRequest("127.0.0.2", wide.port(),
-                         "GET /api/state HTTP/1.1\r\nHost: rig-pc:" +
-                             std::to_string(wide.port()) + "\r\nConnection: close\r\n\r\n")
+                         "GET /api/state HTTP/1.1\r\nHost: rig-pc:" + std::to_string(wide.port()) +
+                             "\r\nConnection: close\r\n\r\n")
                   .rfind("HTTP/1.1 421", 0),
               0u);
     EXPECT_EQ(wide.Stop(), 0);

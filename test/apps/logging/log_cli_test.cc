@@ -125,9 +125,11 @@ TEST_F(LogCliTest, ARecordingFailureStopsTheDriveBesideIt) {
   bool logger_hung = true;
   const int logger_code = WaitPid(logger, 120, &logger_hung);
   const int drive_code = drive.Wait();
-  const double drive_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double drive_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string log_err = ReadText(dir_ / "log_err.txt");
-  const std::string drive_text = ReadText(dir_ / "drive_out.txt") + ReadText(dir_ / "drive_err.txt");
+  const std::string drive_text =
+      ReadText(dir_ / "drive_out.txt") + ReadText(dir_ / "drive_err.txt");
   ASSERT_FALSE(logger_hung) << log_err;
   EXPECT_EQ(logger_code, cli::kExitBadInput) << log_err;
   EXPECT_NE(log_err.find(log.string()), std::string::npos) << log_err;
@@ -151,9 +153,7 @@ TEST_F(LogCliTest, ARecordingFailureStopsTheDriveBesideIt) {
 TEST_F(LogCliTest, ForceNeverReplacesACompleteLogWithAFailedOne) {
   const std::string url = "udpm://239.255.76.67:7720?ttl=0";
   const fs::path log = dir_ / "complete.lcm";
-  {
-    std::ofstream(log, std::ios::binary) << std::string(5000, 'c');
-  }
+  { std::ofstream(log, std::ios::binary) << std::string(5000, 'c'); }
   const pid_t logger = SpawnWithFileSizeLimit(
       {SAMARA_CLI_PATH, "log", "--out", log.string(), "--url", url, "--status-s", "0", "--force"},
       100'000, (dir_ / "log_out.txt").string(), (dir_ / "log_err.txt").string());

@@ -1004,11 +1004,10 @@ TEST_F(RunCli, DashboardUnder200SlowClientsKeepsTheCampaignAndItsThreadsBounded)
   const int port = FreeLoopbackPort();
   ASSERT_GT(port, 0);
   // At 2× the three runs take ≈ 23 s of wall time.
-  const pid_t pid =
-      Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"), "--out", out,
-             "--time-scale", "2", "--yes", "--no-report", "--dashboard",
-             fmt::format("127.0.0.1:{}", port)},
-            Path("stdout.txt"));
+  const pid_t pid = Spawn({SAMARA_CLI_PATH, "run", plan, "--rig", Datasets("rigs/sim_prop.toml"),
+                           "--out", out, "--time-scale", "2", "--yes", "--no-report", "--dashboard",
+                           fmt::format("127.0.0.1:{}", port)},
+                          Path("stdout.txt"));
   httplib::Client client("127.0.0.1", port);
   client.set_connection_timeout(std::chrono::seconds(2));
   client.set_read_timeout(std::chrono::seconds(10));

@@ -119,7 +119,8 @@ void BM_SignAt10kPerSecond(benchmark::State& state) {
       }
       std::this_thread::sleep_until(t0 + std::chrono::milliseconds(ms + 1));
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = ThreadCpuS() - cpu0;
     state.SetIterationTime(wall);
     state.counters["msgs_per_s"] = signed_n / wall;

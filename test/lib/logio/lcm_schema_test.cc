@@ -9,6 +9,7 @@
 #include "samara/device_status_t.hpp"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
+#include "samara/logger_status_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
@@ -41,11 +42,12 @@ std::vector<uint8_t> Encode(const Msg& m) {
 
 TEST(LcmSchemaTest, FingerprintsMatchLcmGenForEverySamaraType) {
   const LcmTypeRegistry& t = SamaraTypes();
-  EXPECT_EQ(t.TypeNames().size(), 11u);
+  EXPECT_EQ(t.TypeNames().size(), 12u);
   auto fp = [&](const char* n) { return static_cast<int64_t>(t.Fingerprint(n)); };
   EXPECT_EQ(fp("samara.device_status_t"), samara::device_status_t::getHash());
   EXPECT_EQ(fp("samara.force_torque_t"), samara::force_torque_t::getHash());
   EXPECT_EQ(fp("samara.log_info_t"), samara::log_info_t::getHash());
+  EXPECT_EQ(fp("samara.logger_status_t"), samara::logger_status_t::getHash());
   EXPECT_EQ(fp("samara.power_t"), samara::power_t::getHash());
   EXPECT_EQ(fp("samara.run_marker_t"), samara::run_marker_t::getHash());
   EXPECT_EQ(fp("samara.session_info_t"), samara::session_info_t::getHash());

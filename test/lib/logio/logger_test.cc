@@ -626,8 +626,10 @@ TEST_F(LoggerTest, ForeignMarkersAndCommandsAreFlagged) {
     m.session_id = session;
     return m;
   };
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xaaaa, i)).ok());
-  for (int i = 0; i < 5; ++i) ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xbbbb, i)).ok());
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xaaaa, i)).ok());
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(bus.Publish(channels::kRunMarker, marker(0xbbbb, i)).ok());
   samara::turntable_command_t cmd{};
   cmd.rate_rad_per_s = -30.0;
   for (int i = 0; i < 7; ++i) ASSERT_TRUE(bus.Publish(channels::kTurntableCommand, cmd).ok());
