@@ -67,7 +67,11 @@ void RunDrive(const DriveOptions& o) {
   Status claimed = drive.ClaimUrl(StopSignals::requested());
   if (!claimed.ok()) throw CommandError{claimed.message(), kExitBadInput};
   Status s = drive.Run(StopSignals::requested(), StopSignals::signal_number());
-  if (!s.ok()) throw CommandError{s.message() + "; nothing was moved", kExitDeviceFault};
+  if (!s.ok()) {
+    // A plan beyond an instrument is bad input; a device that failed to start is a fault.
+    throw CommandError{s.message() + "; nothing was moved",
+                       drive.summary().preflight_refused ? kExitBadInput : kExitDeviceFault};
+  }
 
   const runtime::RuntimeSummary& sum = drive.summary();
   std::printf("rig %s: %.2f s on the rig clock (%.2f s wall), %llu messages on %s, ended: %s%s\n",

@@ -85,7 +85,8 @@ void RunHil(const HilOptions& o) {
   }
   Result<std::unique_ptr<replay::HilRecording>> rec = replay::ReadHilLogs(paths);
   if (!rec.ok()) {
-    if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
+    if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
+  if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
     throw CommandError{rec.status().message(),
                        rec.status().code() == StatusCode::kNotFound ? kExitNoData : kExitBadInput};
@@ -111,6 +112,7 @@ void RunHil(const HilOptions& o) {
               files->figures.size());
   std::fflush(stdout);
 
+  if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.status != "complete") {
     const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;

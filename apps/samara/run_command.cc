@@ -136,6 +136,7 @@ void RunCampaign(const RunOptions& o) {
     }
     return;
   }
+  if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.stopped_at_prompt) throw CommandError{sum.message, kExitInterrupted};
   const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;

@@ -269,12 +269,25 @@ Result<std::string> Gpd3303Supply::Identify() {
   return std::string(*UnframeReply(*reply));
 }
 
+std::optional<SupplyChannelRange> Gpd3303Supply::ChannelRange(int channel) const {
+  if (model_ == nullptr || channel < 1 || channel > model_->channels) return std::nullopt;
+  const ChannelLimits l = LimitsInMode(*model_, status_.tracking, channel);
+  return SupplyChannelRange{model_->model, TrackingModeName(status_.tracking), l.max_voltage_V,
+                            l.max_current_A, l.programmable};
+}
+
 Status Gpd3303Supply::SetAndVerify(Reading setpoint, int channel, double value) {
   SAMARA_RETURN_IF_ERROR(CheckUsable(channel));
   const bool voltage = setpoint == Reading::kSetVoltage;
-  // Range and step come from the device table, before the wire.
-  Result<std::string> line = voltage ? FormatSetVoltage(*model_, channel, value)
-                                     : FormatSetCurrent(*model_, channel, value);
+  if (!LimitsInMode(*model_, status_.tracking, channel).programmable) {
+    return FailedPreconditionError(fmt::format("{}: channel {} follows channel 1 in {} tracking and takes no setpoint",
+                                               Where(), channel, TrackingModeName(status_.tracking)));
+  }
+  // Range and step come from the device table in the unit's tracking
+  // mode, before the wire.
+  const ModelInfo in_mode = ModelInMode(*model_, status_.tracking);
+  Result<std::string> line = voltage ? FormatSetVoltage(in_mode, channel, value)
+                                     : FormatSetCurrent(in_mode, channel, value);
   if (!line.ok()) return Status(line.status().code(), Where() + ": " + line.status().message());
   const double step = voltage ? model_->voltage_step_V : model_->current_step_A;
   const double rounded = RoundToStep(value, step) + 0.0;

@@ -49,6 +49,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -95,6 +96,10 @@ class Gpd3303Supply final : public BenchSupply {
   Result<SupplyChannelState> ReadChannel(int channel) override;
   int channel_count() const override { return model_ != nullptr ? model_->channels : kGpd3303s.channels; }
   DeviceCounters counters() const override { return counters_; }
+  /// The model's row (DEVICES.md: 0–32 V, 0–3.2 A a channel) in the tracking
+  /// mode STATUS? reported at configure: in parallel CH1 delivers 0–6.4 A,
+  /// in series 0–64 V, and CH2 follows CH1. nullopt before configure.
+  std::optional<SupplyChannelRange> ChannelRange(int channel) const override;
 
   const Identity& identity() const { return identity_; }
   /// The last STATUS? decoded.

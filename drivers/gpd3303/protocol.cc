@@ -132,6 +132,32 @@ Result<std::string> FormatQuery(const ModelInfo& model, Reading reading, int cha
 
 std::string FormatOutput(bool on) { return on ? "OUT1\n" : "OUT0\n"; }
 
+const char* TrackingModeName(TrackingMode mode) {
+  switch (mode) {
+    case TrackingMode::kIndependent: return "independent";
+    case TrackingMode::kSeries: return "series";
+    case TrackingMode::kParallel: return "parallel";
+  }
+  return "unknown";
+}
+
+ChannelLimits LimitsInMode(const ModelInfo& model, TrackingMode mode, int channel) {
+  ChannelLimits l{model.max_voltage_V, model.max_current_A, true};
+  if (mode == TrackingMode::kIndependent) return l;
+  if (channel != 1) return {0.0, 0.0, false};
+  if (mode == TrackingMode::kSeries) l.max_voltage_V *= 2.0;
+  if (mode == TrackingMode::kParallel) l.max_current_A *= 2.0;
+  return l;
+}
+
+ModelInfo ModelInMode(const ModelInfo& model, TrackingMode mode) {
+  ModelInfo m = model;
+  const ChannelLimits l = LimitsInMode(model, mode, 1);
+  m.max_voltage_V = l.max_voltage_V;
+  m.max_current_A = l.max_current_A;
+  return m;
+}
+
 std::string FormatTracking(TrackingMode mode) {
   return fmt::format("TRACK{}\n", static_cast<int>(mode));
 }

@@ -50,6 +50,20 @@ enum class Reading {
 };
 
 enum class TrackingMode { kIndependent = 0, kSeries = 1, kParallel = 2 };
+const char* TrackingModeName(TrackingMode mode);  // "independent", "series", "parallel"
+
+/// What a channel delivers in a tracking mode. In the tracking modes CH1 is
+/// the master and CH2 follows it (a setpoint on CH2 is "Command not
+/// allowed"): in series the voltage doubles on CH1, in parallel the current.
+struct ChannelLimits {
+  double max_voltage_V = 0.0;
+  double max_current_A = 0.0;
+  bool programmable = true;
+};
+ChannelLimits LimitsInMode(const ModelInfo& model, TrackingMode mode, int channel);
+/// The model's row with CH1's ranges in `mode`, for formatting and parsing
+/// the setpoints the instrument takes in that mode.
+ModelInfo ModelInMode(const ModelInfo& model, TrackingMode mode);
 
 // ---------------------------------------------------------------------------
 // Commands (host → instrument). Each returns the full line including LF.

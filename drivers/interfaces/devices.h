@@ -9,8 +9,10 @@
 // block at most for their timeout.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +72,10 @@ class ForceTorqueSensor : public LifecycleDevice {
                       std::vector<ForceTorqueSample>* out) = 0;
   // Software bias: zero the reading at rest.
   virtual Status Bias() = 0;
+  // The cell's rated range per axis (Fx Fy Fz in N, Tx Ty Tz in N·m), from
+  // its calibration; nullopt when the backend does not know it (then no
+  // check or trip can be made against it). Known after configure.
+  virtual std::optional<std::array<double, 6>> RatedRange() const { return std::nullopt; }
 };
 
 // Servo turntable (revolving platform) with encoder and speed loop.
@@ -80,6 +86,24 @@ class TurntableDriver : public LifecycleDevice {
   // backend by drivers/runtime, so every backend gets them.
   virtual Status CommandRate(double rate_rad_per_s) = 0;
   virtual Result<TurntableState> ReadState() = 0;
+  // The device's own speed limit (the ODrive's vel_limit read back), in
+  // platform rad/s; nullopt when unknown. Known after configure.
+  virtual std::optional<double> MaxRateRadPerS() const { return std::nullopt; }
+  // Asks the device to enforce this acceleration limit itself, so that a
+  // stop ramps even when the host no longer commands it (the ODrive's
+  // velocity-ramp input mode). Called before Configure; a device without
+  // such a mode ignores it and the runtime's ramp is all there is.
+  virtual void SetDeviceRampLimit(double /*rad_per_s2*/) {}
+};
+
+// What one supply channel can deliver, as the instrument is set up now.
+struct SupplyChannelRange {
+  std::string model;  // "GPD-3303S"
+  std::string mode;   // the channels' coupling: "independent", "series", "parallel"
+  double max_voltage_V = 0.0;
+  double max_current_A = 0.0;
+  // false: a tracking slave that follows channel 1 and refuses setpoints.
+  bool programmable = true;
 };
 
 // Bench supply driving the motors (GW Instek GPD-3303S or simulated).
@@ -92,6 +116,9 @@ class BenchSupply : public LifecycleDevice {
   virtual Status SetOutput(bool on) = 0;  // all outputs, as the instrument does
   virtual Result<SupplyChannelState> ReadChannel(int channel) = 0;
   virtual int channel_count() const = 0;
+  // The channel's range; nullopt when unknown (before configure, for a
+  // real instrument whose model and coupling are read from it).
+  virtual std::optional<SupplyChannelRange> ChannelRange(int /*channel*/) const { return std::nullopt; }
 };
 
 // Voltage/current sensor (power module streaming at ~30 Hz, or simulated).

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -326,6 +327,7 @@ Status OdriveTurntable::OnConfigure() {
   unwrapped_position_turns_ = 0.0;
   commanded_rate_rad_per_s_ = 0.0;
   device_flags_ = kTurntableFaultNone;
+  fault_stop_sent_ = false;
   // Whatever the board printed before we opened the port is not a reply.
   resync_needed_ = true;
   unanswered_ = 0;
@@ -384,7 +386,37 @@ Status OdriveTurntable::OnConfigure() {
   }
   SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "controller.config.control_mode"),
                                       int64_t{kControlModeVelocity}));
+  SAMARA_RETURN_IF_ERROR(ConfigureSpeedLimits());
   return SendVelocity(0.0);
+}
+
+Status OdriveTurntable::ConfigureSpeedLimits() {
+  max_rate_rad_per_s_.reset();
+  device_ramps_ = false;
+  Result<double> vel_limit = ReadFloat(AxisProperty(settings_.axis, "controller.config.vel_limit"));
+  if (vel_limit.ok()) {
+    max_rate_rad_per_s_ = std::abs(*vel_limit / units_per_turn() * rad_per_motor_turn());
+  } else if (vel_limit.status().code() == StatusCode::kFailedPrecondition) {
+    // A refusal (0.4.x cannot print a large counts/s value): the limit
+    // stays unknown and nothing is checked against it.
+    spdlog::warn("{}: vel_limit not readable ({}): the rig's rate limit is not checked against it", Where(),
+                 vel_limit.status().message());
+  } else {
+    return vel_limit.status();
+  }
+  if (device_ramp_rad_per_s2_ <= 0.0) return Status::Ok();
+  if (firmware_.uses_encoder_counts()) {
+    spdlog::warn("{}: firmware {} has no velocity-ramp input mode: only the host ramps the turntable, and a "
+                 "stop after the host died is not ramped",
+                 Where(), firmware_.ToString());
+    return Status::Ok();
+  }
+  const double turns_per_s2 = device_ramp_rad_per_s2_ / std::abs(rad_per_motor_turn());
+  SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "controller.config.vel_ramp_rate"), turns_per_s2));
+  SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "controller.config.input_mode"),
+                                      int64_t{kInputModeVelRamp}));
+  device_ramps_ = true;
+  return Status::Ok();
 }
 
 Status OdriveTurntable::OnStart() {
@@ -405,14 +437,33 @@ Status OdriveTurntable::OnStart() {
 
 Status OdriveTurntable::OnStop() {
   if (!port_.is_open()) return Status::Ok();
+  const double was_rad_per_s = commanded_rate_rad_per_s_;
   commanded_rate_rad_per_s_ = 0.0;
   const Status zero = SendVelocity(0.0);
-  // Idle lets the platform coast, so first let the speed loop brake it.
-  const Clock::time_point deadline = Clock::now() + Seconds(settings_.stop_settle_timeout_s);
+  // A fault's stop: the board ramps `v 0` down itself while the runtime
+  // keeps reading it; waiting here would hold up the supply's switch-off.
+  if (state() == LifecycleState::kFault && device_ramps_ && !fault_stop_sent_) {
+    fault_stop_sent_ = true;
+    return zero;
+  }
+  fault_stop_sent_ = false;
+  // Idle lets the platform coast, so first let the speed loop brake it: in
+  // ramp mode that takes the ramp's time from the speed it is at, and the
+  // watchdog is fed meanwhile so that it does not idle the axis mid-ramp.
+  const double ramp_s = device_ramps_ ? std::abs(was_rad_per_s) / device_ramp_rad_per_s2_ : 0.0;
+  Clock::time_point deadline = Clock::now() + Seconds(settings_.stop_settle_timeout_s + ramp_s);
+  bool first = true;
   while (zero.ok() && Clock::now() < deadline) {
     Result<Feedback> f = ReadFeedback();
     if (!f.ok()) break;
-    if (std::abs(f->velocity * rad_per_motor_turn()) < kSettledRateRadPerS) break;
+    const double rate = std::abs(f->velocity * rad_per_motor_turn());
+    if (rate < kSettledRateRadPerS) break;
+    if (first && device_ramps_) {
+      deadline = std::max(deadline, Clock::now() + Seconds(settings_.stop_settle_timeout_s +
+                                                           rate / device_ramp_rad_per_s2_));
+    }
+    first = false;
+    if (device_ramps_ && !FeedWatchdog().ok()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const Status idle = Send(FormatWrite(AxisProperty(settings_.axis, "requested_state"),
@@ -470,6 +521,11 @@ Result<TurntableState> OdriveTurntable::ReadState() {
     s.fault_flags |= kTurntableFaultNoFeedback;
   }
 
+  // The board ramps a fault's stop down: while the host still reads it,
+  // the watchdog must not idle the axis (and let it coast) mid-ramp.
+  if (state() == LifecycleState::kFault && fault_stop_sent_) {
+    if (Status fed = FeedWatchdog(); fed.code() == StatusCode::kUnavailable) return fed;
+  }
   if (active() && Clock::now() >= next_state_check_) {
     next_state_check_ = Clock::now() + Seconds(settings_.state_check_interval_s);
     Result<int64_t> axis_state = ReadInteger(AxisProperty(settings_.axis, "current_state"));
@@ -481,6 +537,11 @@ Result<TurntableState> OdriveTurntable::ReadState() {
         if (error.ok() && (static_cast<uint64_t>(*error) & kAxisErrorWatchdogExpired)) {
           device_flags_ |= kTurntableFaultWatchdog;
         }
+        // The turntable no longer obeys: a fault, not only a flag.
+        Fault(FailedPreconditionError(fmt::format(
+            "{}: the axis left closed loop: state {} ({}), axis.error = {}", Where(), *axis_state,
+            AxisStateName(static_cast<int>(*axis_state)),
+            error.ok() ? fmt::format("0x{:x}", *error) : error.status().message())));
       }
     } else if (axis_state.status().code() == StatusCode::kUnavailable) {
       return axis_state.status();

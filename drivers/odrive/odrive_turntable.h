@@ -54,7 +54,10 @@
 // verified by reading current_state; CommandRate sends `v` (which feeds
 // the device watchdog: the runtime must command at least every
 // watchdog_timeout_s); stop sends `v <axis> 0`, waits for the platform to
-// brake, then requests idle (state 1). Limits and ramps are enforced above
+// brake, then requests idle (state 1); a fault's stop only sends `v 0`,
+// which the board ramps down in velocity-ramp input mode while the runtime
+// watches, and the final stop idles it. An axis found out of closed loop
+// while active faults the device, naming the state and axis.error. Limits and ramps are enforced above
 // this backend by drivers/runtime; this backend only refuses NaN/inf and
 // speeds over the device table's absolute maximum.
 #pragma once
@@ -120,6 +123,13 @@ class OdriveTurntable final : public TurntableDriver {
   /// port is gone.
   Result<TurntableState> ReadState() override;
   DeviceCounters counters() const override { return counters_; }
+  /// controller.config.vel_limit read back at configure, in platform rad/s.
+  std::optional<double> MaxRateRadPerS() const override { return max_rate_rad_per_s_; }
+  /// Configure then sets controller.config.input_mode = INPUT_MODE_VEL_RAMP
+  /// and vel_ramp_rate to this (in motor turns/s², read back), so the board
+  /// ramps every speed change, a fault stop's `v 0` included, even if the
+  /// host stops sending. 0.4.x has no input modes: configure warns.
+  void SetDeviceRampLimit(double rad_per_s2) override { device_ramp_rad_per_s2_ = rad_per_s2; }
 
   /// Opens the port and reads the firmware version, the axis state and
   /// error and the bus voltage: `r` only, nothing written, nothing moves.
@@ -160,6 +170,8 @@ class OdriveTurntable final : public TurntableDriver {
   Status SendVelocity(double motor_turns_per_s);
   Result<Feedback> ReadFeedback();  // in motor turns
   Status WaitForState(AxisState state, double timeout_s);
+  // Reads vel_limit; sets the velocity-ramp input mode when asked.
+  Status ConfigureSpeedLimits();
   std::string Where() const;
   LineOptions line_options() const { return {.checksum = settings_.use_checksum, .comment = {}}; }
   double units_per_turn() const;
@@ -182,6 +194,10 @@ class OdriveTurntable final : public TurntableDriver {
   uint64_t refusals_ = 0;
   std::chrono::steady_clock::time_point next_state_check_{};
   uint32_t device_flags_ = kTurntableFaultNone;
+  std::optional<double> max_rate_rad_per_s_;
+  double device_ramp_rad_per_s2_ = 0.0;
+  bool device_ramps_ = false;  // the board is in velocity-ramp input mode
+  bool fault_stop_sent_ = false;  // a fault's `v 0` went out; the next stop idles
 };
 
 /// Factory for the runtime's backend registry: `odrive://` URIs.

@@ -66,6 +66,8 @@ const char* AxisStateName(int state);
 /// (CONTROL_MODE_VELOCITY_CONTROL in 0.5.x, CTRL_MODE_VELOCITY_CONTROL in
 /// 0.4.x; both 2).
 inline constexpr int kControlModeVelocity = 2;
+/// controller.config.input_mode: the setpoint ramps at vel_ramp_rate (0.5.x).
+inline constexpr int kInputModeVelRamp = 2;
 /// `axis.error` bit set when the watchdog expired (AXIS_ERROR_WATCHDOG_TIMER_EXPIRED).
 inline constexpr uint32_t kAxisErrorWatchdogExpired = 0x800;
 

@@ -616,7 +616,11 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       r.steps_unsettled = s.steps_unsettled;
       r.faults = s.faults;
       r.end_reason = EndReasonName(s.end_reason);
-      if (!ran.ok()) {
+      if (!ran.ok() && s.preflight_refused) {
+        r.status = "refused";
+        r.faults.push_back(ran.message());
+        sum.preflight_refused = true;
+      } else if (!ran.ok()) {
         r.status = "fault";
         r.faults.push_back(ran.message());
       } else if (s.end_reason == EndReason::kCompleted) {
@@ -675,6 +679,9 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
              fmt::format(
                  "stopped in run {} of {} ({}), {} of {} steps complete; the rig was left safe",
                  run.index + 1, n, run.config, r.steps_complete, r.steps_planned));
+    } else if (r.status == "refused") {
+      finish("refused", fmt::format("run {} of {} ({}): {}; nothing was moved", run.index + 1, n,
+                                    run.config, r.faults.front()));
     } else {
       finish("fault",
              fmt::format("run {} of {} ({}): {}; the rig was left safe", run.index + 1, n,

@@ -85,7 +85,10 @@ struct RunRecord {
 };
 
 struct CampaignSummary {
-  std::string status = "aborted";  // "complete", "aborted", "fault"
+  std::string status = "aborted";  // "complete", "aborted", "fault", "refused"
+  // A run's instruments could not carry out the plan (RuntimeSummary::
+  // preflight_refused): refused before anything moved, status "refused".
+  bool preflight_refused = false;
   bool in_progress = true;
   double rig_time_s = 0.0;   // every attempt, on the rig clock
   double wall_time_s = 0.0;  // this invocation and the ones it resumed

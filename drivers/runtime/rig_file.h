@@ -83,6 +83,20 @@ struct Experiment {
   double DurationS() const;
 };
 
+// Trips on measured values ([trips], datasets/rigs/README.md): a reading
+// beyond its trip is a safe stop that ends the run as a device fault. Unset
+// trips are not checked.
+struct Trips {
+  std::optional<double> supply_current_A;   // a supply channel's measured current
+  std::optional<double> supply_voltage_V;   // a supply channel's measured voltage
+  std::optional<double> force_fraction;     // |F| per axis over the cell's rated range
+  std::optional<double> torque_fraction;    // |T| per axis over the cell's rated range
+  std::optional<double> turntable_rate_error_rad_per_s;  // |measured − ramped command|
+  double turntable_rate_error_s = 0.5;      // ... for longer than this
+  std::optional<double> power_current_A;    // the power sensor's current
+  std::string where;  // "rig.toml:L:C: " of [trips]
+};
+
 struct RigFile {
   std::string source;  // file name for messages
   std::string text;    // the file's full text (for the log)
@@ -92,6 +106,7 @@ struct RigFile {
   std::vector<DeviceSpec> devices;
   std::optional<sim::SimParams> sim;
   std::optional<Experiment> experiment;
+  Trips trips;
 
   const DeviceSpec* Find(DeviceKind kind) const;
 };

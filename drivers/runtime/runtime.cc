@@ -211,6 +211,12 @@ struct Runtime::Impl {
   drivers::Tachometer* tach = nullptr;
   const DeviceSpec* turntable_spec = nullptr;
   const DeviceSpec* supply_spec = nullptr;
+  const DeviceSpec* ft_spec = nullptr;
+  const DeviceSpec* power_spec = nullptr;
+  ThreadedSupply* threaded_supply = nullptr;  // the supply, when a worker drives it
+  // Measured-value trips: when the speed began to depart from the command.
+  int64_t rate_departed_since_us = -1;
+  bool tripped = false;
   std::unique_ptr<SensorPump<drivers::ForceTorqueSensor, drivers::ForceTorqueSample>> ft_pump;
   std::unique_ptr<SensorPump<drivers::PowerSensor, drivers::PowerSample>> power_pump;
   std::unique_ptr<SensorPump<drivers::Tachometer, drivers::TachometerSample>> tach_pump;
@@ -317,11 +323,14 @@ struct Runtime::Impl {
       switch (slot.spec.kind) {
         case DeviceKind::kForceTorque:
           ft = static_cast<drivers::ForceTorqueSensor*>(d);
+          ft_spec = &slot.spec;
           ft_pump = std::make_unique<SensorPump<drivers::ForceTorqueSensor, drivers::ForceTorqueSample>>(ft, slot.spec, threaded);
           break;
         case DeviceKind::kTurntable:
           turntable = static_cast<drivers::TurntableDriver*>(d);
           turntable_spec = &slot.spec;
+          // A stop the device ramps itself, should the host stop commanding.
+          turntable->SetDeviceRampLimit(rig.limits.max_turntable_accel_rad_per_s2);
           break;
         case DeviceKind::kSupply:
           if (threaded) {
@@ -330,12 +339,14 @@ struct Runtime::Impl {
             slot.device = std::make_unique<ThreadedSupply>(std::unique_ptr<drivers::BenchSupply>(
                 static_cast<drivers::BenchSupply*>(slot.device.release())));
             d = slot.device.get();
+            threaded_supply = static_cast<ThreadedSupply*>(d);
           }
           supply = static_cast<drivers::BenchSupply*>(d);
           supply_spec = &slot.spec;
           break;
         case DeviceKind::kPower:
           power = static_cast<drivers::PowerSensor*>(d);
+          power_spec = &slot.spec;
           power_pump = std::make_unique<SensorPump<drivers::PowerSensor, drivers::PowerSample>>(power, slot.spec, threaded);
           break;
         case DeviceKind::kTachometer:
@@ -362,7 +373,151 @@ struct Runtime::Impl {
     tick_us = static_cast<int64_t>(std::llround(1e6 / options.control_rate_Hz));
     last_snapshots.resize(slots.size());
     InitSession();
+    // What the rig file alone shows (simulated instruments, calibration
+    // files) is checked now, before anything is opened.
+    return Preflight(/*configured=*/false);
+  }
+
+  // The checks before anything moves: the rig's limits, the schedule's
+  // setpoints and the trips against what each instrument can do. Before
+  // configure only what is known without asking the device is checked;
+  // after configure the read-back facts too (the supply's tracking mode,
+  // the ODrive's vel_limit).
+  Status Preflight(bool configured) {
+    const SafetyLimits& l = rig.limits;
+    if (supply != nullptr) {
+      const Experiment* e = experiment ? &experiment->experiment() : nullptr;
+      const bool powers = e != nullptr && std::any_of(e->steps.begin(), e->steps.end(), [](const ExperimentStep& s) {
+        return s.voltage_V.has_value();
+      });
+      for (int ch = 1; ch <= supply->channel_count(); ++ch) {
+        std::optional<drivers::SupplyChannelRange> r = supply->ChannelRange(ch);
+        if (!r) continue;
+        const std::string who = fmt::format("supply '{}' ({}{})", supply_spec->name, r->model,
+                                            r->mode.empty() ? "" : ", " + r->mode);
+        if (!r->programmable) {
+          if (powers && e->supply_channel == ch) {
+            return FailedPreconditionError(fmt::format(
+                "{}experiment.supply_channel: {}: channel {} follows channel 1 in {} mode and takes no setpoint",
+                e->supply_channel_where, who, ch, r->mode));
+          }
+          continue;
+        }
+        if (l.max_supply_current_A > r->max_current_A + 1e-9) {
+          return OutOfRangeError(fmt::format("{}: max_supply_current_A = {} A is beyond the instrument's 0–{} A range on channel {}",
+                                             who, l.max_supply_current_A, r->max_current_A, ch));
+        }
+        if (l.max_supply_voltage_V > r->max_voltage_V + 1e-9) {
+          return OutOfRangeError(fmt::format("{}: max_supply_voltage_V = {} V is beyond the instrument's 0–{} V range on channel {}",
+                                             who, l.max_supply_voltage_V, r->max_voltage_V, ch));
+        }
+        if (powers && e->supply_channel == ch) {
+          if (e->current_limit_A > r->max_current_A + 1e-9) {
+            return OutOfRangeError(fmt::format("{}: experiment.current_limit_A = {} A is beyond the instrument's 0–{} A range on channel {}",
+                                               who, e->current_limit_A, r->max_current_A, ch));
+          }
+          for (const ExperimentStep& s : e->steps) {
+            if (s.voltage_V && *s.voltage_V > r->max_voltage_V + 1e-9) {
+              return OutOfRangeError(fmt::format("{}voltage_V: {}: {} V is beyond the instrument's 0–{} V range on channel {}",
+                                                 s.where, who, *s.voltage_V, r->max_voltage_V, ch));
+            }
+          }
+        }
+      }
+    }
+    if (turntable != nullptr) {
+      if (std::optional<double> vmax = turntable->MaxRateRadPerS()) {
+        if (l.max_turntable_rate_rad_per_s > *vmax + 1e-9) {
+          return OutOfRangeError(fmt::format(
+              "turntable '{}' ({}): max_turntable_rate_rad_per_s = {} rad/s is beyond the instrument's velocity limit "
+              "of {:.3f} rad/s (vel_limit read back)",
+              turntable_spec->name, turntable_spec->uri, l.max_turntable_rate_rad_per_s, *vmax));
+        }
+      }
+    }
+    const Trips& t = rig.trips;
+    if (ft != nullptr && (t.force_fraction || t.torque_fraction)) {
+      std::optional<std::array<double, 6>> rated = ft->RatedRange();
+      if (!rated && configured) {
+        return FailedPreconditionError(fmt::format(
+            "{}trips.load_cell_{}_fraction: load cell '{}' ({}) does not report a rated range (its calibration or "
+            "max_force_N / max_torque_Nm settings)",
+            t.where, t.force_fraction ? "force" : "torque", ft_spec->name, ft_spec->uri));
+      }
+      if (rated && std::any_of(rated->begin(), rated->end(), [](double v) { return !(v > 0.0); })) {
+        return FailedPreconditionError(fmt::format("load cell '{}' ({}): its rated range has an axis of 0",
+                                                   ft_spec->name, ft_spec->uri));
+      }
+    }
     return Status::Ok();
+  }
+
+  // A reading beyond its trip: the run ends as a device fault, with the
+  // reading, its value and the trip named.
+  void Trip(const std::string& device, const std::string& what) {
+    if (shutting_down || tripped) return;
+    tripped = true;
+    const std::string message = device + ": trip: " + what;
+    summary->faults.push_back(message);
+    Log(message);
+    fault_ends_run = true;
+  }
+
+  void CheckSupplyTrips(const drivers::SupplyChannelState& st) {
+    const Trips& t = rig.trips;
+    if (t.supply_current_A && std::abs(st.measured_current_A) > *t.supply_current_A) {
+      Trip(supply_spec->name, fmt::format("channel {} current {:.3f} A is beyond trips.supply_current_A = {} A",
+                                          st.channel, st.measured_current_A, *t.supply_current_A));
+    }
+    if (t.supply_voltage_V && std::abs(st.measured_voltage_V) > *t.supply_voltage_V) {
+      Trip(supply_spec->name, fmt::format("channel {} voltage {:.3f} V is beyond trips.supply_voltage_V = {} V",
+                                          st.channel, st.measured_voltage_V, *t.supply_voltage_V));
+    }
+  }
+
+  void CheckCellTrips(const drivers::ForceTorqueSample& s) {
+    const Trips& t = rig.trips;
+    if (!t.force_fraction && !t.torque_fraction) return;
+    std::optional<std::array<double, 6>> rated = ft->RatedRange();
+    if (!rated) return;
+    static const char* kAxes[] = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
+    for (int i = 0; i < 6; ++i) {
+      const std::optional<double>& fraction = i < 3 ? t.force_fraction : t.torque_fraction;
+      const double v = i < 3 ? s.force_N[i] : s.torque_Nm[i - 3];
+      if (fraction && std::abs(v) > *fraction * (*rated)[i]) {
+        Trip(ft_spec->name, fmt::format("{} = {:.4g} {} is beyond trips.load_cell_{}_fraction = {} of the rated {} {}",
+                                        kAxes[i], v, i < 3 ? "N" : "N·m", i < 3 ? "force" : "torque", *fraction,
+                                        (*rated)[i], i < 3 ? "N" : "N·m"));
+        return;
+      }
+    }
+  }
+
+  void CheckRateTrip(double measured, double commanded) {
+    const Trips& t = rig.trips;
+    if (!t.turntable_rate_error_rad_per_s || shutting_down) return;
+    const double error = measured - commanded;
+    if (std::abs(error) <= *t.turntable_rate_error_rad_per_s) {
+      rate_departed_since_us = -1;
+      return;
+    }
+    if (rate_departed_since_us < 0) rate_departed_since_us = now_us;
+    const double for_s = (now_us - rate_departed_since_us) * 1e-6;
+    if (for_s > t.turntable_rate_error_s) {
+      Trip(turntable_spec->name,
+           fmt::format("speed {:.3f} rad/s departs from the command {:.3f} rad/s by {:.3f} rad/s for {:.2f} s, "
+                       "beyond trips.turntable_rate_error_rad_per_s = {} rad/s for {} s",
+                       measured, commanded, std::abs(error), for_s, *t.turntable_rate_error_rad_per_s,
+                       t.turntable_rate_error_s));
+    }
+  }
+
+  void CheckPowerTrip(const drivers::PowerSample& s) {
+    const Trips& t = rig.trips;
+    if (t.power_current_A && std::abs(s.current_A) > *t.power_current_A) {
+      Trip(power_spec->name, fmt::format("current {:.3f} A is beyond trips.power_current_A = {} A", s.current_A,
+                                         *t.power_current_A));
+    }
   }
 
   void InitSession() {
@@ -396,9 +551,22 @@ struct Runtime::Impl {
                          DeviceKind::kPower, DeviceKind::kTachometer}) {
       for (DeviceSlot& s : slots) if (s.spec.kind == k) order.push_back(&s);
     }
+    // Every device configured, then checked against the plan, then started:
+    // nothing moves before the read-back facts say the plan is possible.
     for (DeviceSlot* s : order) {
       Status st = s->device->Configure();
-      if (st.ok()) st = s->device->Start();
+      if (!st.ok()) {
+        StopDevices();
+        return Status(st.code(), fmt::format("device '{}' ({}) did not start: {}", s->spec.name, s->spec.uri, st.message()));
+      }
+    }
+    if (Status pre = Preflight(/*configured=*/true); !pre.ok()) {
+      StopDevices();
+      summary->preflight_refused = true;
+      return pre;
+    }
+    for (DeviceSlot* s : order) {
+      Status st = s->device->Start();
       if (!st.ok()) {
         StopDevices();
         return Status(st.code(), fmt::format("device '{}' ({}) did not start: {}", s->spec.name, s->spec.uri, st.message()));
@@ -571,6 +739,12 @@ struct Runtime::Impl {
     }
     turntable_feedback_failures = 0;
     drivers::TurntableState state = *st;
+    if ((state.fault_flags & drivers::kTurntableFaultDevice) && turntable->state() == LifecycleState::kActive) {
+      // The servo says it no longer obeys: a fault, not only a flag.
+      turntable->Fault(FailedPreconditionError(turntable_spec->name + ": the drive reports a device fault"));
+      Log(fmt::format("{}: fault: {}", turntable_spec->name, turntable->last_fault().message()));
+    }
+    if (turntable->state() == LifecycleState::kActive) CheckRateTrip(state.rate_rad_per_s, wire);
     last_measured_rate = state.rate_rad_per_s;
     live.rate_rad_per_s = state.rate_rad_per_s;
     if (experiment && experiment->judging()) experiment->judge()->AddRate(now_us, state.rate_rad_per_s);
@@ -594,6 +768,13 @@ struct Runtime::Impl {
 
   void ControlSupply(bool force_publish) {
     if (supply == nullptr) return;
+    if (threaded_supply != nullptr && supply->state() == LifecycleState::kActive) {
+      // A setpoint the worker could not apply faults the supply this tick.
+      if (Status h = threaded_supply->health(); !h.ok()) {
+        supply->Fault(h);
+        Log(fmt::format("{}: fault: {}", supply_spec->name, h.message()));
+      }
+    }
     std::optional<SupplySetpoint> want = shutting_down ? std::nullopt : supply_watchdog.Current(NowUtime());
     if (!want || !want->output_on) {
       if (!supply_output_known_off) SupplyOff();
@@ -630,6 +811,7 @@ struct Runtime::Impl {
       }
       ToLcm(*st, &supply_msg);
       Publish(ch_supply, supply_msg);
+      CheckSupplyTrips(*st);
       if (power_pump == nullptr && experiment != nullptr && ch == experiment->experiment().supply_channel) {
         live.voltage_V = st->measured_voltage_V;
         live.current_A = st->measured_current_A;
@@ -651,6 +833,7 @@ struct Runtime::Impl {
       for (const drivers::ForceTorqueSample& s : batch) {
         ToLcm(s, &ft_msg);
         Publish(ch_ft, ft_msg);
+        CheckCellTrips(s);
         if (judge != nullptr) {
           judge->AddWrench(RuntimeUs(s.time.sample_utime), {s.force_N[0], s.force_N[1], s.force_N[2], s.torque_Nm[0],
                                                             s.torque_Nm[1], s.torque_Nm[2]});
@@ -668,6 +851,7 @@ struct Runtime::Impl {
       for (const drivers::PowerSample& s : power_pump->Collect(now_us)) {
         ToLcm(s, &power_msg);
         Publish(ch_power, power_msg);
+        CheckPowerTrip(s);
         live.voltage_V = s.voltage_V;
         live.current_A = s.current_A;
         live.power_W = s.voltage_V * s.current_A;
@@ -904,7 +1088,12 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
   while (m.turntable != nullptr && m.now_us < give_up_us) {
     const bool ramped = m.guard.wire_rad_per_s() == 0.0;
     if (ramped && std::abs(m.last_measured_rate) < 0.05) break;
-    if (m.turntable->state() != LifecycleState::kActive) break;
+    // A faulted turntable that still answers is watched while its own ramp
+    // (SetDeviceRampLimit) brings it down.
+    if (m.turntable->state() != LifecycleState::kActive &&
+        (m.turntable->state() != LifecycleState::kFault || m.turntable_feedback_failures > 0)) {
+      break;
+    }
     m.AdvanceClock();
     m.ControlTurntable(m.last_dt_s);
     m.ControlSupply(false);

@@ -129,6 +129,9 @@ struct RuntimeSummary {
   int32_t steps_unsettled = 0;   // MEASURE windows that began unsettled
   int64_t start_utime = 0;       // runtime clock's utime at start and at the end
   int64_t end_utime = 0;
+  // Run() refused the rig before anything moved because a limit, setpoint
+  // or trip is beyond what an instrument can do (bad input, not a fault).
+  bool preflight_refused = false;
 };
 
 class Runtime {

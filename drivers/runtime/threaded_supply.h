@@ -35,6 +35,13 @@ class ThreadedSupply final : public drivers::BenchSupply {
   Result<drivers::SupplyChannelState> ReadChannel(int channel) override;
   int channel_count() const override { return inner_->channel_count(); }
   drivers::DeviceCounters counters() const override;
+  std::optional<drivers::SupplyChannelRange> ChannelRange(int channel) const override {
+    return inner_->ChannelRange(channel);
+  }
+  // The worker's first error (a refused setpoint, a lost port), OK while it
+  // runs clean: the control loop asks every tick, so a refusal ends the run
+  // at once rather than at the next reading.
+  Status health() const { return WorkerError(); }
 
   // Setpoints queued and not yet on the wire (for tests).
   bool idle() const;

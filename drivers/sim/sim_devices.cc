@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "drivers/common/toml_settings.h"
@@ -23,6 +25,15 @@ struct FaultSettings {
   int64_t stop_after_reads = 0;
   int64_t nan_every = 0;
   int64_t dropout_every = 0;
+  // From fault_at_s on the simulated clock, the device misbehaves as its
+  // kind's keys say (fault_current_A, fault_force_N, fault_torque_Nm,
+  // fault_stall); never without fault_at_s.
+  std::optional<double> at_s;
+  std::optional<double> current_A;
+  double force_N = 0.0;
+  double torque_Nm = 0.0;
+  bool stall = false;
+  bool Due(const SimRig& rig) const { return at_s && rig.now_s() >= *at_s; }
 };
 
 Result<FaultSettings> ReadFaults(const SettingsReader& s) {
@@ -35,7 +46,28 @@ Result<FaultSettings> ReadFaults(const SettingsReader& s) {
     if (!v.ok()) return v.status();
     *out = *v;
   }
+  SAMARA_ASSIGN_OR_RETURN(f.at_s, s.OptionalDouble("fault_at_s"));
+  if (f.at_s && !(*f.at_s >= 0.0)) return OutOfRangeError(s.Where("fault_at_s") + ": must be >= 0 s");
   return f;
+}
+
+// The injected misbehaviour a kind understands: `keys` of fault_current_A,
+// fault_force_N, fault_torque_Nm, fault_stall. Each needs fault_at_s.
+Status ReadInjectedFaults(const SettingsReader& s, std::initializer_list<std::string_view> keys, FaultSettings* f) {
+  for (std::string_view key : keys) {
+    if (!s.Has(key)) continue;
+    if (!f->at_s) return InvalidArgumentError(s.Where(key) + ": needs fault_at_s (when it begins, simulated s)");
+    if (key == "fault_current_A") {
+      SAMARA_ASSIGN_OR_RETURN(f->current_A, s.OptionalDouble(key));
+    } else if (key == "fault_force_N") {
+      SAMARA_ASSIGN_OR_RETURN(f->force_N, s.Double(key, 0.0));
+    } else if (key == "fault_torque_Nm") {
+      SAMARA_ASSIGN_OR_RETURN(f->torque_Nm, s.Double(key, 0.0));
+    } else if (key == "fault_stall") {
+      SAMARA_ASSIGN_OR_RETURN(f->stall, s.Bool(key, false));
+    }
+  }
+  return Status::Ok();
 }
 
 Result<double> ReadRate(const SettingsReader& s, double fallback, double max_Hz) {
@@ -144,6 +176,8 @@ class SimStreamingSensor : public Base, protected SimStream {
 class SimForceTorque final : public SimStreamingSensor<drivers::ForceTorqueSensor, ForceTorqueSample> {
  public:
   using SimStreamingSensor::SimStreamingSensor;
+  void set_rated_range(const std::array<double, 6>& r) { rated_ = r; }
+  std::optional<std::array<double, 6>> RatedRange() const override { return rated_; }
   Status Bias() override {
     if (this->state() == drivers::LifecycleState::kFault) return FailedPreconditionError(name() + ": bias in fault");
     rig_->BiasCell();
@@ -163,8 +197,13 @@ class SimForceTorque final : public SimStreamingSensor<drivers::ForceTorqueSenso
     const bool nan = NanThis(k);
     for (int i = 0; i < 3; ++i) s.force_N[i] = nan ? kNaN : w[i] + Gauss(p.force_noise_N);
     for (int i = 0; i < 3; ++i) s.torque_Nm[i] = nan ? kNaN : w[3 + i] + Gauss(p.torque_noise_Nm);
+    if (faults_.Due(*rig_)) {  // a load spike on the cell's z axis
+      s.force_N[2] += faults_.force_N;
+      s.torque_Nm[2] += faults_.torque_Nm;
+    }
     Push(s);
   }
+  std::array<double, 6> rated_{};
 };
 
 class SimPower final : public SimStreamingSensor<drivers::PowerSensor, PowerSample> {
@@ -184,6 +223,7 @@ class SimPower final : public SimStreamingSensor<drivers::PowerSensor, PowerSamp
     const bool nan = NanThis(k);
     s.voltage_V = nan ? kNaN : v + Gauss(p.power_voltage_noise_V);
     s.current_A = nan ? kNaN : i + Gauss(p.power_current_noise_rel * std::abs(i) + p.power_current_noise_A);
+    if (faults_.Due(*rig_) && faults_.current_A) s.current_A = *faults_.current_A;
     Push(s);
   }
 };
@@ -216,6 +256,8 @@ class SimTurntable final : public drivers::TurntableDriver {
     rig_->CommandTurntable(rate_rad_per_s);
     return Status::Ok();
   }
+  // The servo's own ramp, used when its stop comes from a fault.
+  void SetDeviceRampLimit(double rad_per_s2) override { ramp_rad_per_s2_ = rad_per_s2; }
   Result<drivers::TurntableState> ReadState() override {
     if (state() == drivers::LifecycleState::kUnconfigured) return FailedPreconditionError(name() + ": not configured");
     ++reads_;
@@ -223,6 +265,7 @@ class SimTurntable final : public drivers::TurntableDriver {
       ++counters_.timeouts;
       return UnavailableError(name() + ": no feedback (device stopped answering)");
     }
+    if (faults_.Due(*rig_) && faults_.stall) rig_->StallTurntable();
     const SimTurntableTruth& t = rig_->turntable();
     drivers::TurntableState s;
     s.time.sample_utime = s.time.receive_utime = rig_->NowUtime();
@@ -242,15 +285,21 @@ class SimTurntable final : public drivers::TurntableDriver {
     rig_->CommandTurntable(0.0);
     return Status::Ok();
   }
-  // The servo's own stop: zero setpoint, its speed loop brings it down.
+  // The servo's own stop: zero setpoint, its speed loop brings it down; a
+  // fault's stop ramps the setpoint at the device ramp limit, when set.
   Status OnStop() override {
-    rig_->CommandTurntable(0.0);
+    if (state() == drivers::LifecycleState::kFault && ramp_rad_per_s2_ > 0.0) {
+      rig_->RampTurntableTo(0.0, ramp_rad_per_s2_);
+    } else {
+      rig_->CommandTurntable(0.0);
+    }
     return Status::Ok();
   }
 
  private:
   SimRig* rig_;
   FaultSettings faults_;
+  double ramp_rad_per_s2_ = 0.0;
   std::mt19937_64 gen_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   DeviceCounters counters_;
@@ -304,12 +353,18 @@ class SimSupply final : public drivers::BenchSupply {
     s.set_current_A = rig_->supply(channel).set_current_A;
     s.measured_voltage_V = std::round(rig_->OutputVoltage(channel) * 1000.0) / 1000.0;
     s.measured_current_A = std::round(rig_->OutputCurrent(channel) * 1000.0) / 1000.0;
+    if (faults_.Due(*rig_) && faults_.current_A && rig_->output_on()) s.measured_current_A = *faults_.current_A;
     s.output_on = rig_->output_on();
     ++counters_.samples;
     return s;
   }
   int channel_count() const override { return channels_; }
   drivers::DeviceCounters counters() const override { return counters_; }
+  std::optional<drivers::SupplyChannelRange> ChannelRange(int channel) const override {
+    if (channel < 1 || channel > channels_) return std::nullopt;
+    return drivers::SupplyChannelRange{"GPD-3303S (sim)", max_current_A_ > kMaxCurrentA ? "parallel" : "independent",
+                                       kMaxVoltageV, max_current_A_, true};
+  }
 
  protected:
   Status OnConfigure() override { return Status::Ok(); }
@@ -339,7 +394,8 @@ class SimSupply final : public drivers::BenchSupply {
 template <typename Iface, typename Impl>
 Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, const toml::table& settings,
                                              const std::string& source, double default_rate,
-                                             double max_rate, int64_t default_capacity) {
+                                             double max_rate, int64_t default_capacity,
+                                             std::initializer_list<std::string_view> injected) {
   SettingsReader s(settings, source, "devices." + name);
   Result<double> rate = ReadRate(s, default_rate, max_rate);
   if (!rate.ok()) return rate.status();
@@ -347,7 +403,21 @@ Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, cons
   if (!cap.ok()) return cap.status();
   Result<FaultSettings> faults = ReadFaults(s);
   if (!faults.ok()) return faults.status();
-  return std::unique_ptr<Iface>(std::make_unique<Impl>(rig, std::move(name), *rate, static_cast<size_t>(*cap), *faults));
+  SAMARA_RETURN_IF_ERROR(ReadInjectedFaults(s, injected, &*faults));
+  auto device = std::make_unique<Impl>(rig, std::move(name), *rate, static_cast<size_t>(*cap), *faults);
+  if constexpr (std::is_same_v<Impl, SimForceTorque>) {
+    // An ATI Nano25 (SI-125-3) unless the rig says otherwise.
+    std::optional<double> fxy, fz, t;
+    SAMARA_ASSIGN_OR_RETURN(fxy, s.OptionalDouble("rated_fxy_N"));
+    SAMARA_ASSIGN_OR_RETURN(fz, s.OptionalDouble("rated_fz_N"));
+    SAMARA_ASSIGN_OR_RETURN(t, s.OptionalDouble("rated_torque_Nm"));
+    for (auto [key, v] : {std::pair{"rated_fxy_N", fxy}, {"rated_fz_N", fz}, {"rated_torque_Nm", t}}) {
+      if (v && !(*v > 0.0)) return OutOfRangeError(s.Where(key) + ": must be > 0");
+    }
+    device->set_rated_range({fxy.value_or(125.0), fxy.value_or(125.0), fz.value_or(500.0), t.value_or(3.0),
+                             t.value_or(3.0), t.value_or(3.0)});
+  }
+  return std::unique_ptr<Iface>(std::move(device));
 }
 
 }  // namespace
@@ -355,17 +425,19 @@ Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, cons
 Result<std::unique_ptr<drivers::ForceTorqueSensor>> CreateSimForceTorqueSensor(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
   return MakeStreaming<drivers::ForceTorqueSensor, SimForceTorque>(rig, std::move(name), settings, source,
-                                                                   1000.0, 7000.0, 16384);
+                                                                   1000.0, 7000.0, 16384,
+                                                                   {"fault_force_N", "fault_torque_Nm"});
 }
 
 Result<std::unique_ptr<drivers::PowerSensor>> CreateSimPowerSensor(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
-  return MakeStreaming<drivers::PowerSensor, SimPower>(rig, std::move(name), settings, source, 30.0, 1000.0, 1024);
+  return MakeStreaming<drivers::PowerSensor, SimPower>(rig, std::move(name), settings, source, 30.0, 1000.0, 1024,
+                                                       {"fault_current_A"});
 }
 
 Result<std::unique_ptr<drivers::Tachometer>> CreateSimTachometer(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
-  return MakeStreaming<drivers::Tachometer, SimTach>(rig, std::move(name), settings, source, 2.0, 100.0, 256);
+  return MakeStreaming<drivers::Tachometer, SimTach>(rig, std::move(name), settings, source, 2.0, 100.0, 256, {});
 }
 
 Result<std::unique_ptr<drivers::TurntableDriver>> CreateSimTurntable(
@@ -373,6 +445,7 @@ Result<std::unique_ptr<drivers::TurntableDriver>> CreateSimTurntable(
   SettingsReader s(settings, source, "devices." + name);
   Result<FaultSettings> faults = ReadFaults(s);
   if (!faults.ok()) return faults.status();
+  SAMARA_RETURN_IF_ERROR(ReadInjectedFaults(s, {"fault_stall"}, &*faults));
   return std::unique_ptr<drivers::TurntableDriver>(std::make_unique<SimTurntable>(rig, std::move(name), *faults));
 }
 
@@ -381,6 +454,7 @@ Result<std::unique_ptr<drivers::BenchSupply>> CreateSimSupply(
   SettingsReader s(settings, source, "devices." + name);
   Result<FaultSettings> faults = ReadFaults(s);
   if (!faults.ok()) return faults.status();
+  SAMARA_RETURN_IF_ERROR(ReadInjectedFaults(s, {"fault_current_A"}, &*faults));
   Result<int64_t> channels = s.Int("channels", 2, 1, SimRig::kSupplyChannels);
   if (!channels.ok()) return channels.status();
   Result<double> max_current = s.PositiveDouble("max_current_A", SimSupply::kMaxCurrentA);

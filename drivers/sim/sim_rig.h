@@ -71,7 +71,19 @@ class SimRig {
   void RemoveStream(SimStream* stream);
 
   // Turntable.
-  void CommandTurntable(double rate_rad_per_s) { turntable_.commanded_rate_rad_per_s = rate_rad_per_s; }
+  void CommandTurntable(double rate_rad_per_s) {
+    turntable_.commanded_rate_rad_per_s = rate_rad_per_s;
+    ramp_rad_per_s2_ = 0.0;
+  }
+  // The servo's own ramp: the setpoint moves to `rate_rad_per_s` at
+  // `rad_per_s2` on the simulated clock, with nobody commanding it.
+  void RampTurntableTo(double rate_rad_per_s, double rad_per_s2) {
+    ramp_target_rad_per_s_ = rate_rad_per_s;
+    ramp_rad_per_s2_ = rad_per_s2;
+  }
+  // Injected fault: the platform jams and its speed decays to zero
+  // whatever is commanded.
+  void StallTurntable() { turntable_stalled_ = true; }
   const SimTurntableTruth& turntable() const { return turntable_; }
 
   // Supply (channels 1..2); outputs switch together, as on the GPD-3303.
@@ -115,6 +127,9 @@ class SimRig {
   int64_t now_us_ = 0;
   int64_t last_motor_update_us_ = -1;
   SimTurntableTruth turntable_;
+  double ramp_target_rad_per_s_ = 0.0;
+  double ramp_rad_per_s2_ = 0.0;
+  bool turntable_stalled_ = false;
   std::array<SimSupplyChannel, kSupplyChannels> supply_{};
   bool output_on_ = false;
   double motor_omega_rad_per_s_ = 0.0;

@@ -63,6 +63,8 @@ class DaqForceTorqueSensor : public ForceTorqueSensor {
   /// not lost: the next Read returns them, zeroed with the new bias.
   Status Bias() override;
   DeviceCounters counters() const override { return counters_; }
+  /// The .cal file's rated load per axis (Axis max, else UserAxis max), SI.
+  std::optional<std::array<double, 6>> RatedRange() const override { return calibration_.max_si; }
 
   const Calibration& calibration() const { return calibration_; }
   const Vector6d& bias_V() const { return bias_V_; }

@@ -121,6 +121,12 @@ class NetFtSensor : public ForceTorqueSensor {
   Status Bias() override;
   DeviceCounters counters() const override;
   NetFtCounters netft_counters() const;
+  /// The rating in the configuration (max_force_N, max_torque_Nm), when set.
+  std::optional<std::array<double, 6>> RatedRange() const override {
+    if (!config_.max_force_N || !config_.max_torque_Nm) return std::nullopt;
+    const double f = *config_.max_force_N, t = *config_.max_torque_Nm;
+    return std::array<double, 6>{f, f, f, t, t, t};
+  }
 
   /// The scaling in use after Configure().
   const Scaling& scaling() const { return scaling_; }

@@ -35,6 +35,7 @@
 #include "samara/supply_state_t.hpp"
 #include "samara/turntable_command_t.hpp"
 #include "samara/turntable_state_t.hpp"
+#include "test/emulators/gpd3303/gpd3303_emulator.h"
 
 namespace {
 
@@ -579,6 +580,37 @@ TEST(DriveCli, DeviceFaultDuringTheScheduleStopsItSafelyExit4) {
   EXPECT_NE(out.find("samara: device fault: load_cell"), std::string::npos) << out;
   EXPECT_NE(out.find("schedule stopped in step 1 of 5 (settle), 0 of 5 steps complete"), std::string::npos) << out;
   EXPECT_EQ(out.find("experiment complete"), std::string::npos) << out;
+}
+
+std::string SimPropText() { return ReadFile(RigPath("sim_prop.toml")); }
+
+TEST(DriveCli, SupplyLimitBeyondTheGpdIsRefusedBeforeAnythingMovesExit1) {
+  auto emu = samara::emulators::Gpd3303Emulator::Start();
+  ASSERT_TRUE(emu.ok()) << emu.status().ToString();
+  // sim_prop.toml's 4.5 A limit on a GPD-3303S whose channels are independent.
+  std::string t = SimPropText();
+  const std::string sim_supply = "uri = \"sim://\"\npublish_rate_Hz = 5\nmax_current_A = 6.4     # channels in parallel";
+  ASSERT_NE(t.find(sim_supply), std::string::npos);
+  t.replace(t.find(sim_supply), sim_supply.size(), "uri = \"gpd3303://" + (*emu)->path() + "\"\npublish_rate_Hz = 5");
+  auto [code, out] = DriveRig(t);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("supply 'supply' (GPD-3303S, independent): max_supply_current_A = 4.5 A is beyond the "
+                     "instrument's 0–3.2 A range on channel 1; nothing was moved"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("running"), std::string::npos) << out;
+  EXPECT_FALSE((*emu)->output_on());
+}
+
+TEST(DriveCli, TripOnAMeasuredValueStopsSafelyExit4) {
+  std::string t = SimPropText();
+  t.replace(t.find("rate_Hz = 1000"), 14, "rate_Hz = 1000\nfault_at_s = 8.0\nfault_force_N = 400.0");
+  t += "\n[trips]\nload_cell_force_fraction = 0.5\n";
+  auto [code, out] = DriveRig(t, {"--time-scale", "0"});
+  EXPECT_EQ(code, 4) << out;
+  EXPECT_NE(out.find("samara: device fault: load_cell: trip: Fz = 4"), std::string::npos) << out;
+  EXPECT_NE(out.find("is beyond trips.load_cell_force_fraction = 0.5 of the rated 500 N"), std::string::npos) << out;
+  EXPECT_NE(out.find("schedule stopped in step 1 of 12"), std::string::npos) << out;
 }
 
 TEST(DriveCli, HelpAndBadOptions) {

@@ -141,8 +141,16 @@ TEST_F(OdriveTurntableTest, DeviceWatchdogExpiresWhenCommandsStop) {
   ASSERT_TRUE(s.ok());
   EXPECT_NE(s->fault_flags & kTurntableFaultDevice, 0u);
   EXPECT_NE(s->fault_flags & kTurntableFaultWatchdog, 0u);
-  // A restart clears the error and closes the loop again.
+  // An axis out of closed loop is a device fault, naming its error.
+  EXPECT_EQ(driver_->state(), LifecycleState::kFault);
+  EXPECT_NE(driver_->last_fault().message().find("the axis left closed loop: state 1 (idle), axis.error = 0x800"),
+            std::string::npos)
+      << driver_->last_fault().message();
+  // After the operator's reset, configure and start clear the error and
+  // close the loop again.
   ASSERT_TRUE(driver_->Stop().ok());
+  ASSERT_TRUE(driver_->Reset().ok());
+  ASSERT_TRUE(driver_->Configure().ok());
   ASSERT_TRUE(driver_->Start().ok());
   EXPECT_EQ(emulator_->axis_state(0), static_cast<int>(AxisState::kClosedLoopControl));
   s = driver_->ReadState();

@@ -7,3 +7,6 @@ samara_add_test(threaded_supply_test SOURCES threaded_supply_test.cc LIBS samara
 
 samara_add_test(campaign_runner_test SOURCES campaign_runner_test.cc
   LIBS samara::driver_runtime samara::campaign samara::logio samara::models nlohmann_json::nlohmann_json fmt::fmt)
+
+samara_add_test(runtime_faults_test SOURCES runtime_faults_test.cc
+  LIBS samara::driver_runtime samara::gpd3303_emulator samara::odrive_emulator)

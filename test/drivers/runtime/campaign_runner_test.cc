@@ -637,6 +637,45 @@ TEST(CampaignRunner, TurntableFaultEndsSafe) {
   EXPECT_FALSE(v.supply[v.supply.size() - 2].output_on);
 }
 
+TEST(CampaignRunner, TripEndsTheRunAsAFaultInCampaignJson) {
+  const std::string dir = TempDir("trip");
+  // The supply reads 3.5 A from 4 s into any run with its output on: the
+  // tare spin (supply off) completes, the powered run trips.
+  std::string rig = RigText("prop") + "[trips]\nsupply_current_A = 2.9\n";
+  const std::string table = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n";
+  rig.replace(rig.find(table), table.size(), table + "fault_at_s = 4.0\nfault_current_A = 3.5\n");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_TRUE(o.create.ok()) << o.create.ToString();
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  EXPECT_EQ(o.summary.status, "fault");
+  ASSERT_EQ(o.summary.runs.size(), 2u);
+  EXPECT_EQ(o.summary.runs[0].status, "complete");
+  EXPECT_EQ(o.summary.runs[1].status, "fault");
+  EXPECT_EQ(o.summary.runs[1].end_reason, "device fault");
+  ASSERT_FALSE(o.summary.runs[1].faults.empty());
+  EXPECT_EQ(o.summary.runs[1].faults[0],
+            "supply: trip: channel 1 current 3.500 A is beyond trips.supply_current_A = 2.9 A");
+  // Found at 4 s, not at the end of the 17 s schedule (the safe stop's
+  // ramp and settling follow).
+  EXPECT_LT(o.summary.runs[1].rig_time_s, 7.0);
+  const nlohmann::json j = CampaignJsonOf(dir);
+  EXPECT_EQ(j["status"], "fault");
+  EXPECT_EQ(j["runs"][1]["status"], "fault");
+}
+
+TEST(CampaignRunner, LimitBeyondTheSupplyIsRefusedBeforeTheFirstRun) {
+  const std::string dir = TempDir("beyond");
+  std::string rig = RigText("prop");
+  rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_FALSE(o.create.ok());
+  EXPECT_NE(o.create.message().find("max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
+                                    "channel 1"),
+            std::string::npos)
+      << o.create.message();
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "001_tare.lcm"));
+}
+
 TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {
   const std::string dir = TempDir("stop");
   std::atomic<bool> stop{false};

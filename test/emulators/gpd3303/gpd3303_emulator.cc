@@ -31,7 +31,9 @@ Result<std::unique_ptr<Gpd3303Emulator>> Gpd3303Emulator::Start(Gpd3303EmulatorO
 
 Gpd3303Emulator::Gpd3303Emulator(io::PtyPair pty, Gpd3303EmulatorOptions options)
     : pty_(std::move(pty)), path_(pty_.slave_path()), options_(std::move(options)),
-      rng_(options_.seed) {}
+      rng_(options_.seed) {
+  tracking_ = options_.tracking;
+}
 
 Gpd3303Emulator::~Gpd3303Emulator() {
   thread_.request_stop();
@@ -134,11 +136,34 @@ void Gpd3303Emulator::Serve(std::stop_token stop) {
     std::chrono::milliseconds busy = kGpd3303s.set_response;
     std::string reply;
     bool is_reading = false;
-    Result<Command> command = drivers::gpd3303::ParseCommandLine(kGpd3303s, *line);
+    int tracking = 0;
+    {
+      std::lock_guard lock(mutex_);
+      tracking = tracking_;
+    }
+    // In the tracking modes CH1 takes the doubled range and CH2 no setpoint.
+    const drivers::gpd3303::ModelInfo in_mode = drivers::gpd3303::ModelInMode(
+        kGpd3303s, static_cast<drivers::gpd3303::TrackingMode>(tracking));
+    Result<Command> command = drivers::gpd3303::ParseCommandLine(in_mode, *line);
+    const bool setpoint = command.ok() && (command->kind == Command::Kind::kSetVoltage ||
+                                           command->kind == Command::Kind::kSetCurrent);
+    if (setpoint && tracking != 0 && command->channel == 2) {
+      command = FailedPreconditionError("Command not allowed");
+    }
+    if (setpoint) {
+      std::lock_guard lock(mutex_);
+      if (fault_ == Gpd3303Fault::kRefuseSetpoints && fault_count_ != 0) {
+        if (fault_count_ > 0) --fault_count_;
+        command = OutOfRangeError("Data out of range");
+      }
+    }
     if (!command.ok()) {
       ++rejected_;
       std::lock_guard lock(mutex_);
-      last_error_ = "Command Error";
+      // The manual's error messages for these two; anything else is generic.
+      last_error_ = command.status().code() == StatusCode::kOutOfRange           ? "Data out of range"
+                    : command.status().code() == StatusCode::kFailedPrecondition ? "Command not allowed"
+                                                                                 : "Command Error";
     } else {
       is_reading = command->kind == Command::Kind::kQuery;
       std::lock_guard lock(mutex_);
@@ -217,7 +242,8 @@ void Gpd3303Emulator::Reply(const std::string& text, bool is_reading) {
     std::lock_guard lock(mutex_);
     const bool readings_only =
         fault_ == Gpd3303Fault::kNanReading || fault_ == Gpd3303Fault::kOutOfRange;
-    if (fault_count_ != 0 && fault_ != Gpd3303Fault::kSilent && (!readings_only || is_reading)) {
+    if (fault_count_ != 0 && fault_ != Gpd3303Fault::kSilent &&
+        fault_ != Gpd3303Fault::kRefuseSetpoints && (!readings_only || is_reading)) {
       fault = fault_;
       delay = reply_delay_;
       if (fault_count_ > 0) --fault_count_;
@@ -235,6 +261,7 @@ void Gpd3303Emulator::Reply(const std::string& text, bool is_reading) {
   switch (fault) {
     case Gpd3303Fault::kNone:
     case Gpd3303Fault::kSilent:
+    case Gpd3303Fault::kRefuseSetpoints:
       out = drivers::gpd3303::FrameReply(text, term);
       break;
     case Gpd3303Fault::kGarbage:

@@ -40,6 +40,7 @@ struct Gpd3303EmulatorOptions {
   bool legacy_status = false;
   bool unit_suffix = true;  // "5.000V" rather than "5.000"
   int baud = 9600;          // reported in STATUS?
+  int tracking = 0;         // TRACK at power-up: 0 independent, 1 series, 2 parallel
   double time_scale = 1.0;  // multiplies the instrument's busy times
   std::array<double, 2> load_ohm = {10.0, 10.0};
   uint64_t seed = 1;        // garbage bytes
@@ -53,6 +54,7 @@ enum class Gpd3303Fault {
   kOutOfRange,  // readings reply "99.999V"
   kPartialLine, // the reply lacks its terminator
   kDelayed,     // the reply comes reply_delay late
+  kRefuseSetpoints,  // VSET/ISET are refused ("Data out of range"); counts setpoints
 };
 
 class Gpd3303Emulator {

@@ -1,5 +1,6 @@
 #include "test/emulators/odrive/odrive_emulator.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -56,7 +57,10 @@ Result<std::unique_ptr<OdriveEmulator>> OdriveEmulator::Start(OdriveEmulatorOpti
 OdriveEmulator::OdriveEmulator(io::PtyPair pty, OdriveEmulatorOptions options)
     : pty_(std::move(pty)), path_(pty_.slave_path()), options_(options), rng_(options.seed) {
   last_advance_ = Clock::now();
-  for (Axis& a : axes_) a.pos = options_.initial_position_turns;
+  for (Axis& a : axes_) {
+    a.pos = options_.initial_position_turns;
+    a.vel_limit = options_.vel_limit_turns_per_s;
+  }
 }
 
 OdriveEmulator::~OdriveEmulator() {
@@ -91,6 +95,22 @@ double OdriveEmulator::position_turns(int axis) const {
   std::lock_guard lock(mutex_);
   return axes_[axis].pos;
 }
+std::pair<Clock::time_point, double> OdriveEmulator::velocity_sample(int axis) const {
+  std::lock_guard lock(mutex_);
+  return {last_advance_, axes_[axis].vel};
+}
+int OdriveEmulator::input_mode(int axis) const {
+  std::lock_guard lock(mutex_);
+  return axes_[axis].input_mode;
+}
+double OdriveEmulator::vel_ramp_rate_turns_per_s2(int axis) const {
+  std::lock_guard lock(mutex_);
+  return axes_[axis].vel_ramp_rate;
+}
+double OdriveEmulator::vel_setpoint_turns_per_s(int axis) const {
+  std::lock_guard lock(mutex_);
+  return axes_[axis].vel_setpoint;
+}
 bool OdriveEmulator::watchdog_enabled(int axis) const {
   std::lock_guard lock(mutex_);
   return axes_[axis].enable_watchdog;
@@ -116,11 +136,34 @@ double OdriveEmulator::units() const {
 
 void OdriveEmulator::Advance(Clock::time_point now) {
   const double tau = options_.velocity_time_constant_s;
-  auto integrate = [tau](Axis& a, double target, double dt) {
-    if (dt <= 0.0) return;
+  auto follow = [tau](Axis& a, double target, double dt) {
     const double decay = std::exp(-dt / tau);
     a.pos += target * dt + (a.vel - target) * tau * (1.0 - decay);
     a.vel = target + (a.vel - target) * decay;
+  };
+  // Closed loop: the setpoint is the (clamped) input, in ramp mode moved
+  // towards it at vel_ramp_rate, in steps short enough that the speed
+  // follows a ramp rather than a staircase. Idle: the motor coasts.
+  auto integrate = [&follow](Axis& a, double input, double dt) {
+    if (dt <= 0.0) return;
+    if (a.state != kClosedLoop) {
+      a.vel_setpoint = 0.0;
+      follow(a, 0.0, dt);
+      return;
+    }
+    const double wanted = std::clamp(input, -a.vel_limit, a.vel_limit);
+    if (a.input_mode != 2) {
+      a.vel_setpoint = wanted;
+      follow(a, wanted, dt);
+      return;
+    }
+    constexpr double kStepS = 0.0005;
+    for (double left = dt; left > 0.0; left -= kStepS) {
+      const double h = std::min(kStepS, left);
+      const double max_change = a.vel_ramp_rate * h;
+      a.vel_setpoint += std::clamp(wanted - a.vel_setpoint, -max_change, max_change);
+      follow(a, a.vel_setpoint, h);
+    }
   };
   for (Axis& a : axes_) {
     Clock::time_point t = last_advance_;
@@ -137,8 +180,7 @@ void OdriveEmulator::Advance(Clock::time_point now) {
         ++watchdog_expiries_;
       }
     }
-    const double target = a.state == kClosedLoop ? a.input_vel : 0.0;
-    integrate(a, target, std::chrono::duration<double>(now - t).count());
+    integrate(a, a.input_vel, std::chrono::duration<double>(now - t).count());
   }
   last_advance_ = now;
 }
@@ -282,6 +324,11 @@ std::string OdriveEmulator::ReadProperty(const std::string& name) {
   if (p == "config.watchdog_timeout") return fmt::format("{:.6f}", a.watchdog_timeout);
   if (p == "config.enable_watchdog" && !legacy) return a.enable_watchdog ? "1" : "0";
   if (p == "controller.config.control_mode") return fmt::format("{}", a.control_mode);
+  if (p == "controller.config.vel_limit") return fmt::format("{:.6f}", a.vel_limit * units());
+  if (p == "controller.config.input_mode" && !legacy) return fmt::format("{}", a.input_mode);
+  if (p == "controller.config.vel_ramp_rate" && !legacy) {
+    return fmt::format("{:.6f}", a.vel_ramp_rate * units());
+  }
   if (p == (legacy ? "controller.vel_setpoint" : "controller.input_vel")) {
     return fmt::format("{:.6f}", a.input_vel * units());
   }
@@ -326,6 +373,24 @@ std::string OdriveEmulator::WriteProperty(const std::string& name, const std::st
     if (!b) return "not implemented";
     a.enable_watchdog = *b;
     a.last_feed = Clock::now();
+    return "";
+  }
+  if (p == "controller.config.input_mode" && !legacy) {
+    std::optional<int64_t> m = ToInt(value);
+    if (!m || *m < 0 || *m > 9) return "not implemented";
+    a.input_mode = static_cast<int>(*m);
+    return "";
+  }
+  if (p == "controller.config.vel_ramp_rate" && !legacy) {
+    std::optional<double> r = ToDouble(value);
+    if (!r || !(*r >= 0.0)) return "not implemented";
+    a.vel_ramp_rate = static_cast<float>(*r / units());
+    return "";
+  }
+  if (p == "controller.config.vel_limit") {
+    std::optional<double> r = ToDouble(value);
+    if (!r || !(*r > 0.0)) return "not implemented";
+    a.vel_limit = static_cast<float>(*r / units());
     return "";
   }
   if (p == "controller.config.control_mode") {

@@ -12,6 +12,12 @@
 // real boards. As the firmware's line reader does, '!' ends a line like CR
 // and LF; a refused `w` value is answered "not implemented".
 //
+// Input modes: passthrough (1), where `v` sets the speed loop's setpoint at
+// once, and velocity ramp (2, INPUT_MODE_VEL_RAMP), where the setpoint
+// moves towards the commanded input_vel at controller.config.vel_ramp_rate
+// turns/s² whatever the host sends or stops sending, as the firmware's
+// input filter does; the speed follows the setpoint with the time constant.
+//
 // Faults are injected per reply (see OdriveFault) and counted down, so a
 // test can say "the next two replies are garbage".
 #pragma once
@@ -23,6 +29,7 @@
 #include <mutex>
 #include <random>
 #include <string>
+#include <utility>
 #include <thread>
 
 #include "drivers/io/serial/pty.h"
@@ -45,6 +52,9 @@ struct OdriveEmulatorOptions {
   // implemented", as firmware formatting into a small response buffer
   // (ascii_protocol.cpp: char response[10]) does.
   size_t max_property_chars = 0;
+  // controller.config.vel_limit at power-up, turns/s: the speed loop clamps
+  // its setpoint to it, as the firmware does.
+  double vel_limit_turns_per_s = 10.0;
 };
 
 enum class OdriveFault {
@@ -85,6 +95,14 @@ class OdriveEmulator {
   double velocity_turns_per_s(int axis) const;
   double position_turns(int axis) const;
   bool watchdog_enabled(int axis) const;
+  int input_mode(int axis) const;
+  double vel_ramp_rate_turns_per_s2(int axis) const;
+  /// The speed and the model time it holds for, read together: a speed
+  /// sampled from another thread is exact at that time, whenever this
+  /// thread last ran.
+  std::pair<std::chrono::steady_clock::time_point, double> velocity_sample(int axis) const;
+  /// The speed loop's setpoint (after the ramp), turns/s.
+  double vel_setpoint_turns_per_s(int axis) const;
   double watchdog_timeout_s(int axis) const;
   /// Sets a position (e.g. to test unwrapping near a wrap boundary).
   void set_position_turns(int axis, double turns);
@@ -108,6 +126,10 @@ class OdriveEmulator {
     uint32_t error = 0;
     int control_mode = 2;
     double input_vel = 0.0;    // turns/s
+    int input_mode = 1;        // passthrough
+    double vel_ramp_rate = 1.0;  // turns/s², the firmware's default
+    double vel_limit = 10.0;     // turns/s
+    double vel_setpoint = 0.0;   // turns/s, after the input filter
     double input_torque = 0.0;
     double vel = 0.0;          // turns/s
     double pos = 0.0;          // turns
