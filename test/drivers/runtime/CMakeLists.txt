@@ -9,4 +9,4 @@ samara_add_test(campaign_runner_test SOURCES campaign_runner_test.cc
   LIBS samara::driver_runtime samara::campaign samara::logio samara::models nlohmann_json::nlohmann_json fmt::fmt)
 
 samara_add_test(runtime_faults_test SOURCES runtime_faults_test.cc
-  LIBS samara::driver_runtime samara::gpd3303_emulator samara::odrive_emulator)
+  LIBS samara::driver_runtime samara::gpd3303_emulator samara::odrive_emulator fmt::fmt)

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "drivers/runtime/backend_registry.h"
@@ -106,7 +107,8 @@ struct Outcome {
   Status create = Status::Ok();
 };
 
-Outcome RunText(const std::string& text, RuntimeOptions o = {}) {
+Outcome RunText(const std::string& text, RuntimeOptions o = {},
+                const BackendRegistry& registry = BackendRegistry::Default()) {
   bus::LcmBus bus("memq://");
   Outcome out;
   Result<RigFile> rig = ParseRigFile(text, "faults.toml");
@@ -117,7 +119,7 @@ Outcome RunText(const std::string& text, RuntimeOptions o = {}) {
   o.presence_window_s = 0.0;
   o.log = stderr;
   o.log_phases = false;
-  auto rt = Runtime::Create(std::move(*rig), BackendRegistry::Default(), &bus, o);
+  auto rt = Runtime::Create(std::move(*rig), registry, &bus, o);
   if (!rt.ok()) {
     out.create = rt.status();
     return out;
@@ -144,7 +146,7 @@ std::string WithGpd(const std::string& path) {
 
 // --- Before anything moves ---------------------------------------------------
 
-TEST(Preflight, GpdCurrentLimitBeyondTheInstrumentIsRefusedBeforeAnythingMoves) {
+TEST(RuntimePreflight, GpdCurrentLimitBeyondTheInstrumentIsRefusedBeforeAnythingMoves) {
   auto emu = Gpd3303Emulator::Start();
   ASSERT_TRUE(emu.ok()) << emu.status().ToString();
   std::string limits = kLimits;
@@ -163,7 +165,7 @@ TEST(Preflight, GpdCurrentLimitBeyondTheInstrumentIsRefusedBeforeAnythingMoves) 
   EXPECT_EQ(r.summary.start_utime, 0);
 }
 
-TEST(Preflight, GpdInParallelTrackingCarriesTwiceTheCurrentOnChannel1) {
+TEST(RuntimePreflight, GpdInParallelTrackingCarriesTwiceTheCurrentOnChannel1) {
   Gpd3303EmulatorOptions eo;
   eo.tracking = 2;
   auto emu = Gpd3303Emulator::Start(eo);
@@ -179,7 +181,7 @@ TEST(Preflight, GpdInParallelTrackingCarriesTwiceTheCurrentOnChannel1) {
   EXPECT_EQ(r.summary.end_reason, EndReason::kDuration);
 }
 
-TEST(Preflight, SimSupplyRangeIsCheckedFromTheRigFileAlone) {
+TEST(RuntimePreflight, SimSupplyRangeIsCheckedFromTheRigFileAlone) {
   std::string limits = kLimits;
   limits.replace(limits.find("max_supply_current_A = 3.2"), 26, "max_supply_current_A = 4.5");
   Outcome r = RunText(Rig(limits, SimDevices(), ""));
@@ -205,7 +207,7 @@ std::string WithOdrive(const std::string& path, const std::string& extra = "") {
   return d;
 }
 
-TEST(Preflight, OdriveVelocityLimitReadBackBoundsTheRigsRateLimit) {
+TEST(RuntimePreflight, OdriveVelocityLimitReadBackBoundsTheRigsRateLimit) {
   OdriveEmulatorOptions eo;
   eo.vel_limit_turns_per_s = 2.0;  // 12.566 rad/s at gear ratio 1
   auto emu = OdriveEmulator::Start(eo);
@@ -222,7 +224,7 @@ TEST(Preflight, OdriveVelocityLimitReadBackBoundsTheRigsRateLimit) {
   EXPECT_NE((*emu)->axis_state(0), 8);                         // never in closed loop
 }
 
-TEST(Preflight, ForceTripNeedsTheCellsRatedRangeAndAFractionOfIt) {
+TEST(RuntimePreflight, ForceTripNeedsTheCellsRatedRangeAndAFractionOfIt) {
   Result<RigFile> over = ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nload_cell_force_fraction = 1.5\n"), "r.toml");
   ASSERT_FALSE(over.ok());
   EXPECT_TRUE(Contains(over.status().message(), "r.toml:")) << over.status().message();
@@ -238,7 +240,7 @@ TEST(Preflight, ForceTripNeedsTheCellsRatedRangeAndAFractionOfIt) {
 
 // --- A device fault ends the run at once ----------------------------------------
 
-TEST(DeviceFault, RefusedSetpointOnTheGpdEndsTheRunAtOnce) {
+TEST(RuntimeDeviceFault, RefusedSetpointOnTheGpdEndsTheRunAtOnce) {
   auto emu = Gpd3303Emulator::Start();
   ASSERT_TRUE(emu.ok()) << emu.status().ToString();
   (*emu)->InjectFault(Gpd3303Fault::kRefuseSetpoints);
@@ -260,7 +262,64 @@ TEST(DeviceFault, RefusedSetpointOnTheGpdEndsTheRunAtOnce) {
   EXPECT_FALSE((*emu)->output_on());
 }
 
-TEST(DeviceFault, OdriveAxisErrorMidRunEndsTheRunWithinATickOfItsDetection) {
+// A real supply (driven by the runtime's worker thread) that refuses a
+// current beyond its range before the wire, as the GPD-3303S driver does,
+// and cannot tell its range beforehand.
+class RangelessSupply final : public drivers::BenchSupply {
+ public:
+  RangelessSupply() : BenchSupply("rangeless") {}
+  Result<std::string> Identify() override { return std::string("rangeless"); }
+  Status SetVoltage(int, double) override { return Status::Ok(); }
+  Status SetCurrentLimit(int channel, double current_A) override {
+    if (current_A > 3.2) {
+      return OutOfRangeError(fmt::format("rangeless: ISET{} setpoint {} A outside 0..3.2 A", channel, current_A));
+    }
+    return Status::Ok();
+  }
+  Status SetOutput(bool) override { return Status::Ok(); }
+  Result<drivers::SupplyChannelState> ReadChannel(int channel) override {
+    drivers::SupplyChannelState s;
+    s.channel = channel;
+    s.time.sample_utime = s.time.receive_utime = drivers::HostUtimeNow();
+    return s;
+  }
+  int channel_count() const override { return 2; }
+
+ protected:
+  Status OnConfigure() override { return Status::Ok(); }
+  Status OnStart() override { return Status::Ok(); }
+  Status OnStop() override { return Status::Ok(); }
+};
+
+TEST(RuntimeDeviceFault, SetpointRefusedAsOutOfRangeEndsTheRunNotSilently) {
+  BackendRegistry registry = BackendRegistry::Default();
+  registry.Register("rangeless", DeviceKind::kSupply,
+                    [](const DeviceSpec&, BackendContext&) -> Result<std::unique_ptr<drivers::LifecycleDevice>> {
+                      return std::unique_ptr<drivers::LifecycleDevice>(std::make_unique<RangelessSupply>());
+                    });
+  std::string limits = kLimits;
+  limits.replace(limits.find("max_supply_current_A = 3.2"), 26, "max_supply_current_A = 4.5");
+  std::string devices = SimDevices();
+  devices.replace(devices.find("uri = \"sim://\"\npublish_rate_Hz = 10"), 35,
+                  "uri = \"rangeless://\"\npublish_rate_Hz = 5");
+  TickCounter ticks;
+  RuntimeOptions o;
+  o.observer = &ticks;
+  // In real time: the worker that applies the setpoint runs on the host's clock.
+  Outcome r = RunText(Rig(limits, devices, Schedule(0.0, 2.0, 4.5), 1.0), o, registry);
+  ASSERT_TRUE(r.create.ok()) << r.create.ToString();
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault) << EndReasonName(r.summary.end_reason) << " after "
+                                                           << r.summary.runtime_s << " s";
+  ASSERT_FALSE(r.summary.faults.empty());
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "supply: rangeless: ISET1 setpoint 4.5 A outside 0..3.2 A"))
+      << r.summary.faults.front();
+  // The step began at 1 s; the schedule would have run on to 10 s.
+  EXPECT_LT(ticks.stop_s, 3.0);
+  EXPECT_EQ(r.summary.steps_complete, 0);
+}
+
+TEST(RuntimeDeviceFault, OdriveAxisErrorMidRunEndsTheRunWithinATickOfItsDetection) {
   auto emu = OdriveEmulator::Start();
   ASSERT_TRUE(emu.ok()) << emu.status().ToString();
   TickCounter ticks;
@@ -293,7 +352,7 @@ TEST(DeviceFault, OdriveAxisErrorMidRunEndsTheRunWithinATickOfItsDetection) {
 
 // --- A fault stop ramps ----------------------------------------------------------
 
-TEST(FaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
+TEST(RuntimeFaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
   OdriveEmulatorOptions eo;
   eo.velocity_time_constant_s = 0.02;
   auto emu = OdriveEmulator::Start(eo);
@@ -370,7 +429,7 @@ TEST(FaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
 
 // --- Trips on measured values ------------------------------------------------------
 
-TEST(Trips, SupplyOvercurrentStopsTheRun) {
+TEST(RuntimeTrips, SupplyOvercurrentStopsTheRun) {
   const std::string devices = SimDevices("", "", "fault_at_s = 2.0\nfault_current_A = 3.5\n");
   Outcome r = RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\nsupply_current_A = 3.0\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
@@ -382,7 +441,7 @@ TEST(Trips, SupplyOvercurrentStopsTheRun) {
   EXPECT_NEAR(r.summary.runtime_s, 2.0, 0.25);
 }
 
-TEST(Trips, SupplyVoltageReadBackBeyondTheTripStopsTheRun) {
+TEST(RuntimeTrips, SupplyVoltageReadBackBeyondTheTripStopsTheRun) {
   Outcome r = RunText(Rig(kLimits, SimDevices(), Schedule(0.0, 2.0) + "[trips]\nsupply_voltage_V = 1.5\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
@@ -393,7 +452,7 @@ TEST(Trips, SupplyVoltageReadBackBeyondTheTripStopsTheRun) {
   EXPECT_LT(r.summary.runtime_s, 1.5);
 }
 
-TEST(Trips, LoadCellForceSpikeAsAFractionOfTheRatedRangeStopsTheRun) {
+TEST(RuntimeTrips, LoadCellForceSpikeAsAFractionOfTheRatedRangeStopsTheRun) {
   const std::string devices = SimDevices("fault_at_s = 2.0\nfault_force_N = 300\n");
   TickCounter ticks;
   RuntimeOptions o;
@@ -408,7 +467,7 @@ TEST(Trips, LoadCellForceSpikeAsAFractionOfTheRatedRangeStopsTheRun) {
   EXPECT_NEAR(ticks.stop_s, 2.0, 0.03);  // the tick after the spike's first sample
 }
 
-TEST(Trips, LoadCellTorqueTripUsesTheConfiguredRatedRange) {
+TEST(RuntimeTrips, LoadCellTorqueTripUsesTheConfiguredRatedRange) {
   const std::string devices = SimDevices("rated_torque_Nm = 1.0\nfault_at_s = 1.5\nfault_torque_Nm = 0.6\n");
   Outcome r = RunText(Rig(kLimits, devices, Schedule(5.0, 1.0) + "[trips]\nload_cell_torque_fraction = 0.5\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
@@ -418,7 +477,7 @@ TEST(Trips, LoadCellTorqueTripUsesTheConfiguredRatedRange) {
   EXPECT_TRUE(Contains(r.summary.faults.front(), "of the rated 1 N·m")) << r.summary.faults.front();
 }
 
-TEST(Trips, StalledTurntableDepartingFromTheCommandStopsTheRun) {
+TEST(RuntimeTrips, StalledTurntableDepartingFromTheCommandStopsTheRun) {
   const std::string devices = SimDevices("", "fault_at_s = 4.0\nfault_stall = true\n");
   TickCounter ticks;
   RuntimeOptions o;
@@ -440,7 +499,7 @@ TEST(Trips, StalledTurntableDepartingFromTheCommandStopsTheRun) {
   EXPECT_LT(ticks.stop_s, 5.0);
 }
 
-TEST(Trips, PowerModuleOvercurrentStopsTheRun) {
+TEST(RuntimeTrips, PowerModuleOvercurrentStopsTheRun) {
   const std::string devices = SimDevices("", "", "", "fault_at_s = 2.5\nfault_current_A = 5.0\n");
   Outcome r = RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\npower_current_A = 4.0\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
@@ -450,7 +509,7 @@ TEST(Trips, PowerModuleOvercurrentStopsTheRun) {
   EXPECT_NEAR(r.summary.runtime_s, 2.5, 0.1);
 }
 
-TEST(Trips, EveryTripSetOnAHealthyRunLetsItComplete) {
+TEST(RuntimeTrips, EveryTripSetOnAHealthyRunLetsItComplete) {
   const std::string trips = R"([trips]
 supply_current_A = 3.1
 supply_voltage_V = 2.5
