@@ -86,7 +86,7 @@ void RunHil(const HilOptions& o) {
   Result<std::unique_ptr<replay::HilRecording>> rec = replay::ReadHilLogs(paths);
   if (!rec.ok()) {
     if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
-  if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
+    if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
     throw CommandError{rec.status().message(),
                        rec.status().code() == StatusCode::kNotFound ? kExitNoData : kExitBadInput};

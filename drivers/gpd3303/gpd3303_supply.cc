@@ -280,8 +280,9 @@ Status Gpd3303Supply::SetAndVerify(Reading setpoint, int channel, double value) 
   SAMARA_RETURN_IF_ERROR(CheckUsable(channel));
   const bool voltage = setpoint == Reading::kSetVoltage;
   if (!LimitsInMode(*model_, status_.tracking, channel).programmable) {
-    return FailedPreconditionError(fmt::format("{}: channel {} follows channel 1 in {} tracking and takes no setpoint",
-                                               Where(), channel, TrackingModeName(status_.tracking)));
+    return FailedPreconditionError(
+        fmt::format("{}: channel {} follows channel 1 in {} tracking and takes no setpoint",
+                    Where(), channel, TrackingModeName(status_.tracking)));
   }
   // Range and step come from the device table in the unit's tracking
   // mode, before the wire.

@@ -45,6 +45,8 @@
 // and the two lines are read and set aside.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <array>
 #include <chrono>
 #include <functional>
@@ -52,8 +54,6 @@
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <toml++/toml.h>
 
 #include "drivers/gpd3303/protocol.h"
 #include "drivers/interfaces/devices.h"

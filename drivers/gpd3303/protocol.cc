@@ -134,9 +134,12 @@ std::string FormatOutput(bool on) { return on ? "OUT1\n" : "OUT0\n"; }
 
 const char* TrackingModeName(TrackingMode mode) {
   switch (mode) {
-    case TrackingMode::kIndependent: return "independent";
-    case TrackingMode::kSeries: return "series";
-    case TrackingMode::kParallel: return "parallel";
+    case TrackingMode::kIndependent:
+      return "independent";
+    case TrackingMode::kSeries:
+      return "series";
+    case TrackingMode::kParallel:
+      return "parallel";
   }
   return "unknown";
 }

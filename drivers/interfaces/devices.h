@@ -118,7 +118,9 @@ class BenchSupply : public LifecycleDevice {
   virtual int channel_count() const = 0;
   // The channel's range; nullopt when unknown (before configure, for a
   // real instrument whose model and coupling are read from it).
-  virtual std::optional<SupplyChannelRange> ChannelRange(int /*channel*/) const { return std::nullopt; }
+  virtual std::optional<SupplyChannelRange> ChannelRange(int /*channel*/) const {
+    return std::nullopt;
+  }
 };
 
 // Voltage/current sensor (power module streaming at ~30 Hz, or simulated).

@@ -399,20 +399,22 @@ Status OdriveTurntable::ConfigureSpeedLimits() {
   } else if (vel_limit.status().code() == StatusCode::kFailedPrecondition) {
     // A refusal (0.4.x cannot print a large counts/s value): the limit
     // stays unknown and nothing is checked against it.
-    spdlog::warn("{}: vel_limit not readable ({}): the rig's rate limit is not checked against it", Where(),
-                 vel_limit.status().message());
+    spdlog::warn("{}: vel_limit not readable ({}): the rig's rate limit is not checked against it",
+                 Where(), vel_limit.status().message());
   } else {
     return vel_limit.status();
   }
   if (device_ramp_rad_per_s2_ <= 0.0) return Status::Ok();
   if (firmware_.uses_encoder_counts()) {
-    spdlog::warn("{}: firmware {} has no velocity-ramp input mode: only the host ramps the turntable, and a "
-                 "stop after the host died is not ramped",
-                 Where(), firmware_.ToString());
+    spdlog::warn(
+        "{}: firmware {} has no velocity-ramp input mode: only the host ramps the turntable, and a "
+        "stop after the host died is not ramped",
+        Where(), firmware_.ToString());
     return Status::Ok();
   }
   const double turns_per_s2 = device_ramp_rad_per_s2_ / std::abs(rad_per_motor_turn());
-  SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "controller.config.vel_ramp_rate"), turns_per_s2));
+  SAMARA_RETURN_IF_ERROR(
+      WriteChecked(AxisProperty(settings_.axis, "controller.config.vel_ramp_rate"), turns_per_s2));
   SAMARA_RETURN_IF_ERROR(WriteChecked(AxisProperty(settings_.axis, "controller.config.input_mode"),
                                       int64_t{kInputModeVelRamp}));
   device_ramps_ = true;
@@ -538,10 +540,10 @@ Result<TurntableState> OdriveTurntable::ReadState() {
           device_flags_ |= kTurntableFaultWatchdog;
         }
         // The turntable no longer obeys: a fault, not only a flag.
-        Fault(FailedPreconditionError(fmt::format(
-            "{}: the axis left closed loop: state {} ({}), axis.error = {}", Where(), *axis_state,
-            AxisStateName(static_cast<int>(*axis_state)),
-            error.ok() ? fmt::format("0x{:x}", *error) : error.status().message())));
+        Fault(FailedPreconditionError(
+            fmt::format("{}: the axis left closed loop: state {} ({}), axis.error = {}", Where(),
+                        *axis_state, AxisStateName(static_cast<int>(*axis_state)),
+                        error.ok() ? fmt::format("0x{:x}", *error) : error.status().message())));
       }
     } else if (axis_state.status().code() == StatusCode::kUnavailable) {
       return axis_state.status();

@@ -57,9 +57,9 @@
 // brake, then requests idle (state 1); a fault's stop only sends `v 0`,
 // which the board ramps down in velocity-ramp input mode while the runtime
 // watches, and the final stop idles it. An axis found out of closed loop
-// while active faults the device, naming the state and axis.error. Limits and ramps are enforced above
-// this backend by drivers/runtime; this backend only refuses NaN/inf and
-// speeds over the device table's absolute maximum.
+// while active faults the device, naming the state and axis.error. Limits and ramps are enforced
+// above this backend by drivers/runtime; this backend only refuses NaN/inf and speeds over the
+// device table's absolute maximum.
 #pragma once
 
 #include <chrono>
@@ -196,7 +196,7 @@ class OdriveTurntable final : public TurntableDriver {
   uint32_t device_flags_ = kTurntableFaultNone;
   std::optional<double> max_rate_rad_per_s_;
   double device_ramp_rad_per_s2_ = 0.0;
-  bool device_ramps_ = false;  // the board is in velocity-ramp input mode
+  bool device_ramps_ = false;     // the board is in velocity-ramp input mode
   bool fault_stop_sent_ = false;  // a fault's `v 0` went out; the next stop idles
 };
 

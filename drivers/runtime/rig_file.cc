@@ -72,10 +72,11 @@ Result<SafetyLimits> ParseLimits(const toml::table& t, const std::string& source
 }
 
 Result<Trips> ParseTrips(const toml::table& t, const std::string& source) {
-  SAMARA_RETURN_IF_ERROR(CheckKeys(t, source, "trips",
-                                   {"supply_current_A", "supply_voltage_V", "load_cell_force_fraction",
-                                    "load_cell_torque_fraction", "turntable_rate_error_rad_per_s",
-                                    "turntable_rate_error_s", "power_current_A"}));
+  SAMARA_RETURN_IF_ERROR(
+      CheckKeys(t, source, "trips",
+                {"supply_current_A", "supply_voltage_V", "load_cell_force_fraction",
+                 "load_cell_torque_fraction", "turntable_rate_error_rad_per_s",
+                 "turntable_rate_error_s", "power_current_A"}));
   SettingsReader r(t, source, "trips");
   Trips trips;
   trips.where = WhereIs(&t, source);
@@ -90,19 +91,25 @@ Result<Trips> ParseTrips(const toml::table& t, const std::string& source) {
   SAMARA_RETURN_IF_ERROR(positive("supply_voltage_V", &trips.supply_voltage_V));
   SAMARA_RETURN_IF_ERROR(positive("load_cell_force_fraction", &trips.force_fraction));
   SAMARA_RETURN_IF_ERROR(positive("load_cell_torque_fraction", &trips.torque_fraction));
-  SAMARA_RETURN_IF_ERROR(positive("turntable_rate_error_rad_per_s", &trips.turntable_rate_error_rad_per_s));
+  SAMARA_RETURN_IF_ERROR(
+      positive("turntable_rate_error_rad_per_s", &trips.turntable_rate_error_rad_per_s));
   SAMARA_RETURN_IF_ERROR(positive("power_current_A", &trips.power_current_A));
   for (std::string_view key : {"load_cell_force_fraction", "load_cell_torque_fraction"}) {
-    std::optional<double> v = key == "load_cell_force_fraction" ? trips.force_fraction : trips.torque_fraction;
+    std::optional<double> v =
+        key == "load_cell_force_fraction" ? trips.force_fraction : trips.torque_fraction;
     if (v && *v > 1.0) {
-      return OutOfRangeError(r.Where(key) + fmt::format(": {} is beyond the cell's rated range (a fraction in (0, 1])", *v));
+      return OutOfRangeError(
+          r.Where(key) +
+          fmt::format(": {} is beyond the cell's rated range (a fraction in (0, 1])", *v));
     }
   }
   if (r.Has("turntable_rate_error_s")) {
     if (!trips.turntable_rate_error_rad_per_s) {
-      return InvalidArgumentError(r.Where("turntable_rate_error_s") + ": needs turntable_rate_error_rad_per_s");
+      return InvalidArgumentError(r.Where("turntable_rate_error_s") +
+                                  ": needs turntable_rate_error_rad_per_s");
     }
-    SAMARA_ASSIGN_OR_RETURN(trips.turntable_rate_error_s, r.PositiveDouble("turntable_rate_error_s", 0.5, true));
+    SAMARA_ASSIGN_OR_RETURN(trips.turntable_rate_error_s,
+                            r.PositiveDouble("turntable_rate_error_s", 0.5, true));
   }
   return trips;
 }
@@ -262,7 +269,8 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
   RigFile rig;
   rig.source = source;
   rig.text = std::string(text);
-  SAMARA_RETURN_IF_ERROR(CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment", "trips"}));
+  SAMARA_RETURN_IF_ERROR(
+      CheckKeys(root, source, "", {"rig", "limits", "devices", "sim", "experiment", "trips"}));
 
   const toml::table* t = nullptr;
   SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "rig", source));
@@ -310,17 +318,23 @@ Result<RigFile> ParseRigFile(std::string_view text, const std::string& source) {
     const Trips& tr = rig.trips;
     auto needs = [&](bool set, DeviceKind kind, std::string_view key) -> Status {
       if (set && rig.Find(kind) == nullptr) {
-        return FailedPreconditionError(tr.where + fmt::format("trips.{}: the rig has no {} device", key, DeviceKindName(kind)));
+        return FailedPreconditionError(tr.where + fmt::format("trips.{}: the rig has no {} device",
+                                                              key, DeviceKindName(kind)));
       }
       return Status::Ok();
     };
-    SAMARA_RETURN_IF_ERROR(needs(tr.supply_current_A.has_value(), DeviceKind::kSupply, "supply_current_A"));
-    SAMARA_RETURN_IF_ERROR(needs(tr.supply_voltage_V.has_value(), DeviceKind::kSupply, "supply_voltage_V"));
-    SAMARA_RETURN_IF_ERROR(needs(tr.force_fraction.has_value(), DeviceKind::kForceTorque, "load_cell_force_fraction"));
-    SAMARA_RETURN_IF_ERROR(needs(tr.torque_fraction.has_value(), DeviceKind::kForceTorque, "load_cell_torque_fraction"));
-    SAMARA_RETURN_IF_ERROR(needs(tr.turntable_rate_error_rad_per_s.has_value(), DeviceKind::kTurntable,
-                                 "turntable_rate_error_rad_per_s"));
-    SAMARA_RETURN_IF_ERROR(needs(tr.power_current_A.has_value(), DeviceKind::kPower, "power_current_A"));
+    SAMARA_RETURN_IF_ERROR(
+        needs(tr.supply_current_A.has_value(), DeviceKind::kSupply, "supply_current_A"));
+    SAMARA_RETURN_IF_ERROR(
+        needs(tr.supply_voltage_V.has_value(), DeviceKind::kSupply, "supply_voltage_V"));
+    SAMARA_RETURN_IF_ERROR(
+        needs(tr.force_fraction.has_value(), DeviceKind::kForceTorque, "load_cell_force_fraction"));
+    SAMARA_RETURN_IF_ERROR(needs(tr.torque_fraction.has_value(), DeviceKind::kForceTorque,
+                                 "load_cell_torque_fraction"));
+    SAMARA_RETURN_IF_ERROR(needs(tr.turntable_rate_error_rad_per_s.has_value(),
+                                 DeviceKind::kTurntable, "turntable_rate_error_rad_per_s"));
+    SAMARA_RETURN_IF_ERROR(
+        needs(tr.power_current_A.has_value(), DeviceKind::kPower, "power_current_A"));
   }
 
   SAMARA_ASSIGN_OR_RETURN(t, OptionalTable(root, "experiment", source));

@@ -87,14 +87,14 @@ struct Experiment {
 // beyond its trip is a safe stop that ends the run as a device fault. Unset
 // trips are not checked.
 struct Trips {
-  std::optional<double> supply_current_A;   // a supply channel's measured current
-  std::optional<double> supply_voltage_V;   // a supply channel's measured voltage
-  std::optional<double> force_fraction;     // |F| per axis over the cell's rated range
-  std::optional<double> torque_fraction;    // |T| per axis over the cell's rated range
+  std::optional<double> supply_current_A;                // a supply channel's measured current
+  std::optional<double> supply_voltage_V;                // a supply channel's measured voltage
+  std::optional<double> force_fraction;                  // |F| per axis over the cell's rated range
+  std::optional<double> torque_fraction;                 // |T| per axis over the cell's rated range
   std::optional<double> turntable_rate_error_rad_per_s;  // |measured − ramped command|
-  double turntable_rate_error_s = 0.5;      // ... for longer than this
-  std::optional<double> power_current_A;    // the power sensor's current
-  std::string where;  // "rig.toml:L:C: " of [trips]
+  double turntable_rate_error_s = 0.5;                   // ... for longer than this
+  std::optional<double> power_current_A;                 // the power sensor's current
+  std::string where;                                     // "rig.toml:L:C: " of [trips]
 };
 
 struct RigFile {

@@ -387,9 +387,10 @@ struct Runtime::Impl {
     const SafetyLimits& l = rig.limits;
     if (supply != nullptr) {
       const Experiment* e = experiment ? &experiment->experiment() : nullptr;
-      const bool powers = e != nullptr && std::any_of(e->steps.begin(), e->steps.end(), [](const ExperimentStep& s) {
-        return s.voltage_V.has_value();
-      });
+      const bool powers = e != nullptr && std::any_of(e->steps.begin(), e->steps.end(),
+                                                      [](const ExperimentStep& s) {
+                                                        return s.voltage_V.has_value();
+                                                      });
       for (int ch = 1; ch <= supply->channel_count(); ++ch) {
         std::optional<drivers::SupplyChannelRange> r = supply->ChannelRange(ch);
         if (!r) continue;
@@ -397,29 +398,37 @@ struct Runtime::Impl {
                                             r->mode.empty() ? "" : ", " + r->mode);
         if (!r->programmable) {
           if (powers && e->supply_channel == ch) {
-            return FailedPreconditionError(fmt::format(
-                "{}experiment.supply_channel: {}: channel {} follows channel 1 in {} mode and takes no setpoint",
-                e->supply_channel_where, who, ch, r->mode));
+            return FailedPreconditionError(
+                fmt::format("{}experiment.supply_channel: {}: channel {} follows channel 1 in {} "
+                            "mode and takes no setpoint",
+                            e->supply_channel_where, who, ch, r->mode));
           }
           continue;
         }
         if (l.max_supply_current_A > r->max_current_A + 1e-9) {
-          return OutOfRangeError(fmt::format("{}: max_supply_current_A = {} A is beyond the instrument's 0–{} A range on channel {}",
-                                             who, l.max_supply_current_A, r->max_current_A, ch));
+          return OutOfRangeError(
+              fmt::format("{}: max_supply_current_A = {} A is beyond the instrument's 0–{} A range "
+                          "on channel {}",
+                          who, l.max_supply_current_A, r->max_current_A, ch));
         }
         if (l.max_supply_voltage_V > r->max_voltage_V + 1e-9) {
-          return OutOfRangeError(fmt::format("{}: max_supply_voltage_V = {} V is beyond the instrument's 0–{} V range on channel {}",
-                                             who, l.max_supply_voltage_V, r->max_voltage_V, ch));
+          return OutOfRangeError(
+              fmt::format("{}: max_supply_voltage_V = {} V is beyond the instrument's 0–{} V range "
+                          "on channel {}",
+                          who, l.max_supply_voltage_V, r->max_voltage_V, ch));
         }
         if (powers && e->supply_channel == ch) {
           if (e->current_limit_A > r->max_current_A + 1e-9) {
-            return OutOfRangeError(fmt::format("{}: experiment.current_limit_A = {} A is beyond the instrument's 0–{} A range on channel {}",
-                                               who, e->current_limit_A, r->max_current_A, ch));
+            return OutOfRangeError(
+                fmt::format("{}: experiment.current_limit_A = {} A is beyond the instrument's 0–{} "
+                            "A range on channel {}",
+                            who, e->current_limit_A, r->max_current_A, ch));
           }
           for (const ExperimentStep& s : e->steps) {
             if (s.voltage_V && *s.voltage_V > r->max_voltage_V + 1e-9) {
-              return OutOfRangeError(fmt::format("{}voltage_V: {}: {} V is beyond the instrument's 0–{} V range on channel {}",
-                                                 s.where, who, *s.voltage_V, r->max_voltage_V, ch));
+              return OutOfRangeError(fmt::format(
+                  "{}voltage_V: {}: {} V is beyond the instrument's 0–{} V range on channel {}",
+                  s.where, who, *s.voltage_V, r->max_voltage_V, ch));
             }
           }
         }
@@ -429,7 +438,8 @@ struct Runtime::Impl {
       if (std::optional<double> vmax = turntable->MaxRateRadPerS()) {
         if (l.max_turntable_rate_rad_per_s > *vmax + 1e-9) {
           return OutOfRangeError(fmt::format(
-              "turntable '{}' ({}): max_turntable_rate_rad_per_s = {} rad/s is beyond the instrument's velocity limit "
+              "turntable '{}' ({}): max_turntable_rate_rad_per_s = {} rad/s is beyond the "
+              "instrument's velocity limit "
               "of {:.3f} rad/s (vel_limit read back)",
               turntable_spec->name, turntable_spec->uri, l.max_turntable_rate_rad_per_s, *vmax));
         }
@@ -440,13 +450,14 @@ struct Runtime::Impl {
       std::optional<std::array<double, 6>> rated = ft->RatedRange();
       if (!rated && configured) {
         return FailedPreconditionError(fmt::format(
-            "{}trips.load_cell_{}_fraction: load cell '{}' ({}) does not report a rated range (its calibration or "
+            "{}trips.load_cell_{}_fraction: load cell '{}' ({}) does not report a rated range (its "
+            "calibration or "
             "max_force_N / max_torque_Nm settings)",
             t.where, t.force_fraction ? "force" : "torque", ft_spec->name, ft_spec->uri));
       }
       if (rated && std::any_of(rated->begin(), rated->end(), [](double v) { return !(v > 0.0); })) {
-        return FailedPreconditionError(fmt::format("load cell '{}' ({}): its rated range has an axis of 0",
-                                                   ft_spec->name, ft_spec->uri));
+        return FailedPreconditionError(fmt::format(
+            "load cell '{}' ({}): its rated range has an axis of 0", ft_spec->name, ft_spec->uri));
       }
     }
     return Status::Ok();
@@ -466,12 +477,14 @@ struct Runtime::Impl {
   void CheckSupplyTrips(const drivers::SupplyChannelState& st) {
     const Trips& t = rig.trips;
     if (t.supply_current_A && std::abs(st.measured_current_A) > *t.supply_current_A) {
-      Trip(supply_spec->name, fmt::format("channel {} current {:.3f} A is beyond trips.supply_current_A = {} A",
-                                          st.channel, st.measured_current_A, *t.supply_current_A));
+      Trip(supply_spec->name,
+           fmt::format("channel {} current {:.3f} A is beyond trips.supply_current_A = {} A",
+                       st.channel, st.measured_current_A, *t.supply_current_A));
     }
     if (t.supply_voltage_V && std::abs(st.measured_voltage_V) > *t.supply_voltage_V) {
-      Trip(supply_spec->name, fmt::format("channel {} voltage {:.3f} V is beyond trips.supply_voltage_V = {} V",
-                                          st.channel, st.measured_voltage_V, *t.supply_voltage_V));
+      Trip(supply_spec->name,
+           fmt::format("channel {} voltage {:.3f} V is beyond trips.supply_voltage_V = {} V",
+                       st.channel, st.measured_voltage_V, *t.supply_voltage_V));
     }
   }
 
@@ -485,9 +498,11 @@ struct Runtime::Impl {
       const std::optional<double>& fraction = i < 3 ? t.force_fraction : t.torque_fraction;
       const double v = i < 3 ? s.force_N[i] : s.torque_Nm[i - 3];
       if (fraction && std::abs(v) > *fraction * (*rated)[i]) {
-        Trip(ft_spec->name, fmt::format("{} = {:.4g} {} is beyond trips.load_cell_{}_fraction = {} of the rated {} {}",
-                                        kAxes[i], v, i < 3 ? "N" : "N·m", i < 3 ? "force" : "torque", *fraction,
-                                        (*rated)[i], i < 3 ? "N" : "N·m"));
+        Trip(ft_spec->name,
+             fmt::format(
+                 "{} = {:.4g} {} is beyond trips.load_cell_{}_fraction = {} of the rated {} {}",
+                 kAxes[i], v, i < 3 ? "N" : "N·m", i < 3 ? "force" : "torque", *fraction,
+                 (*rated)[i], i < 3 ? "N" : "N·m"));
         return;
       }
     }
@@ -505,18 +520,19 @@ struct Runtime::Impl {
     const double for_s = (now_us - rate_departed_since_us) * 1e-6;
     if (for_s > t.turntable_rate_error_s) {
       Trip(turntable_spec->name,
-           fmt::format("speed {:.3f} rad/s departs from the command {:.3f} rad/s by {:.3f} rad/s for {:.2f} s, "
+           fmt::format("speed {:.3f} rad/s departs from the command {:.3f} rad/s by {:.3f} rad/s "
+                       "for {:.2f} s, "
                        "beyond trips.turntable_rate_error_rad_per_s = {} rad/s for {} s",
-                       measured, commanded, std::abs(error), for_s, *t.turntable_rate_error_rad_per_s,
-                       t.turntable_rate_error_s));
+                       measured, commanded, std::abs(error), for_s,
+                       *t.turntable_rate_error_rad_per_s, t.turntable_rate_error_s));
     }
   }
 
   void CheckPowerTrip(const drivers::PowerSample& s) {
     const Trips& t = rig.trips;
     if (t.power_current_A && std::abs(s.current_A) > *t.power_current_A) {
-      Trip(power_spec->name, fmt::format("current {:.3f} A is beyond trips.power_current_A = {} A", s.current_A,
-                                         *t.power_current_A));
+      Trip(power_spec->name, fmt::format("current {:.3f} A is beyond trips.power_current_A = {} A",
+                                         s.current_A, *t.power_current_A));
     }
   }
 
@@ -557,7 +573,8 @@ struct Runtime::Impl {
       Status st = s->device->Configure();
       if (!st.ok()) {
         StopDevices();
-        return Status(st.code(), fmt::format("device '{}' ({}) did not start: {}", s->spec.name, s->spec.uri, st.message()));
+        return Status(st.code(), fmt::format("device '{}' ({}) did not start: {}", s->spec.name,
+                                             s->spec.uri, st.message()));
       }
     }
     if (Status pre = Preflight(/*configured=*/true); !pre.ok()) {
@@ -739,9 +756,11 @@ struct Runtime::Impl {
     }
     turntable_feedback_failures = 0;
     drivers::TurntableState state = *st;
-    if ((state.fault_flags & drivers::kTurntableFaultDevice) && turntable->state() == LifecycleState::kActive) {
+    if ((state.fault_flags & drivers::kTurntableFaultDevice) &&
+        turntable->state() == LifecycleState::kActive) {
       // The servo says it no longer obeys: a fault, not only a flag.
-      turntable->Fault(FailedPreconditionError(turntable_spec->name + ": the drive reports a device fault"));
+      turntable->Fault(
+          FailedPreconditionError(turntable_spec->name + ": the drive reports a device fault"));
       Log(fmt::format("{}: fault: {}", turntable_spec->name, turntable->last_fault().message()));
     }
     if (turntable->state() == LifecycleState::kActive) CheckRateTrip(state.rate_rad_per_s, wire);

@@ -47,16 +47,20 @@ Result<FaultSettings> ReadFaults(const SettingsReader& s) {
     *out = *v;
   }
   SAMARA_ASSIGN_OR_RETURN(f.at_s, s.OptionalDouble("fault_at_s"));
-  if (f.at_s && !(*f.at_s >= 0.0)) return OutOfRangeError(s.Where("fault_at_s") + ": must be >= 0 s");
+  if (f.at_s && !(*f.at_s >= 0.0))
+    return OutOfRangeError(s.Where("fault_at_s") + ": must be >= 0 s");
   return f;
 }
 
 // The injected misbehaviour a kind understands: `keys` of fault_current_A,
 // fault_force_N, fault_torque_Nm, fault_stall. Each needs fault_at_s.
-Status ReadInjectedFaults(const SettingsReader& s, std::initializer_list<std::string_view> keys, FaultSettings* f) {
+Status ReadInjectedFaults(const SettingsReader& s, std::initializer_list<std::string_view> keys,
+                          FaultSettings* f) {
   for (std::string_view key : keys) {
     if (!s.Has(key)) continue;
-    if (!f->at_s) return InvalidArgumentError(s.Where(key) + ": needs fault_at_s (when it begins, simulated s)");
+    if (!f->at_s)
+      return InvalidArgumentError(s.Where(key) +
+                                  ": needs fault_at_s (when it begins, simulated s)");
     if (key == "fault_current_A") {
       SAMARA_ASSIGN_OR_RETURN(f->current_A, s.OptionalDouble(key));
     } else if (key == "fault_force_N") {
@@ -353,7 +357,8 @@ class SimSupply final : public drivers::BenchSupply {
     s.set_current_A = rig_->supply(channel).set_current_A;
     s.measured_voltage_V = std::round(rig_->OutputVoltage(channel) * 1000.0) / 1000.0;
     s.measured_current_A = std::round(rig_->OutputCurrent(channel) * 1000.0) / 1000.0;
-    if (faults_.Due(*rig_) && faults_.current_A && rig_->output_on()) s.measured_current_A = *faults_.current_A;
+    if (faults_.Due(*rig_) && faults_.current_A && rig_->output_on())
+      s.measured_current_A = *faults_.current_A;
     s.output_on = rig_->output_on();
     ++counters_.samples;
     return s;
@@ -362,7 +367,8 @@ class SimSupply final : public drivers::BenchSupply {
   drivers::DeviceCounters counters() const override { return counters_; }
   std::optional<drivers::SupplyChannelRange> ChannelRange(int channel) const override {
     if (channel < 1 || channel > channels_) return std::nullopt;
-    return drivers::SupplyChannelRange{"GPD-3303S (sim)", max_current_A_ > kMaxCurrentA ? "parallel" : "independent",
+    return drivers::SupplyChannelRange{"GPD-3303S (sim)",
+                                       max_current_A_ > kMaxCurrentA ? "parallel" : "independent",
                                        kMaxVoltageV, max_current_A_, true};
   }
 
@@ -392,9 +398,10 @@ class SimSupply final : public drivers::BenchSupply {
 };
 
 template <typename Iface, typename Impl>
-Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, const toml::table& settings,
-                                             const std::string& source, double default_rate,
-                                             double max_rate, int64_t default_capacity,
+Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name,
+                                             const toml::table& settings, const std::string& source,
+                                             double default_rate, double max_rate,
+                                             int64_t default_capacity,
                                              std::initializer_list<std::string_view> injected) {
   SettingsReader s(settings, source, "devices." + name);
   Result<double> rate = ReadRate(s, default_rate, max_rate);
@@ -404,18 +411,20 @@ Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, cons
   Result<FaultSettings> faults = ReadFaults(s);
   if (!faults.ok()) return faults.status();
   SAMARA_RETURN_IF_ERROR(ReadInjectedFaults(s, injected, &*faults));
-  auto device = std::make_unique<Impl>(rig, std::move(name), *rate, static_cast<size_t>(*cap), *faults);
+  auto device =
+      std::make_unique<Impl>(rig, std::move(name), *rate, static_cast<size_t>(*cap), *faults);
   if constexpr (std::is_same_v<Impl, SimForceTorque>) {
     // An ATI Nano25 (SI-125-3) unless the rig says otherwise.
     std::optional<double> fxy, fz, t;
     SAMARA_ASSIGN_OR_RETURN(fxy, s.OptionalDouble("rated_fxy_N"));
     SAMARA_ASSIGN_OR_RETURN(fz, s.OptionalDouble("rated_fz_N"));
     SAMARA_ASSIGN_OR_RETURN(t, s.OptionalDouble("rated_torque_Nm"));
-    for (auto [key, v] : {std::pair{"rated_fxy_N", fxy}, {"rated_fz_N", fz}, {"rated_torque_Nm", t}}) {
+    for (auto [key, v] :
+         {std::pair{"rated_fxy_N", fxy}, {"rated_fz_N", fz}, {"rated_torque_Nm", t}}) {
       if (v && !(*v > 0.0)) return OutOfRangeError(s.Where(key) + ": must be > 0");
     }
-    device->set_rated_range({fxy.value_or(125.0), fxy.value_or(125.0), fz.value_or(500.0), t.value_or(3.0),
-                             t.value_or(3.0), t.value_or(3.0)});
+    device->set_rated_range({fxy.value_or(125.0), fxy.value_or(125.0), fz.value_or(500.0),
+                             t.value_or(3.0), t.value_or(3.0), t.value_or(3.0)});
   }
   return std::unique_ptr<Iface>(std::move(device));
 }
@@ -424,20 +433,21 @@ Result<std::unique_ptr<Iface>> MakeStreaming(SimRig* rig, std::string name, cons
 
 Result<std::unique_ptr<drivers::ForceTorqueSensor>> CreateSimForceTorqueSensor(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
-  return MakeStreaming<drivers::ForceTorqueSensor, SimForceTorque>(rig, std::move(name), settings, source,
-                                                                   1000.0, 7000.0, 16384,
-                                                                   {"fault_force_N", "fault_torque_Nm"});
+  return MakeStreaming<drivers::ForceTorqueSensor, SimForceTorque>(
+      rig, std::move(name), settings, source, 1000.0, 7000.0, 16384,
+      {"fault_force_N", "fault_torque_Nm"});
 }
 
 Result<std::unique_ptr<drivers::PowerSensor>> CreateSimPowerSensor(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
-  return MakeStreaming<drivers::PowerSensor, SimPower>(rig, std::move(name), settings, source, 30.0, 1000.0, 1024,
-                                                       {"fault_current_A"});
+  return MakeStreaming<drivers::PowerSensor, SimPower>(rig, std::move(name), settings, source, 30.0,
+                                                       1000.0, 1024, {"fault_current_A"});
 }
 
 Result<std::unique_ptr<drivers::Tachometer>> CreateSimTachometer(
     SimRig* rig, std::string name, const toml::table& settings, const std::string& source) {
-  return MakeStreaming<drivers::Tachometer, SimTach>(rig, std::move(name), settings, source, 2.0, 100.0, 256, {});
+  return MakeStreaming<drivers::Tachometer, SimTach>(rig, std::move(name), settings, source, 2.0,
+                                                     100.0, 256, {});
 }
 
 Result<std::unique_ptr<drivers::TurntableDriver>> CreateSimTurntable(

@@ -115,7 +115,8 @@ void SimRig::Integrate(int64_t to_us) {
   const double e = std::exp(-dt / tau);
   if (ramp_rad_per_s2_ > 0.0) {
     const double step = ramp_rad_per_s2_ * dt;
-    tt.commanded_rate_rad_per_s += std::clamp(ramp_target_rad_per_s_ - tt.commanded_rate_rad_per_s, -step, step);
+    tt.commanded_rate_rad_per_s +=
+        std::clamp(ramp_target_rad_per_s_ - tt.commanded_rate_rad_per_s, -step, step);
   }
   const double w0 = tt.rate_rad_per_s, wc = turntable_stalled_ ? 0.0 : tt.commanded_rate_rad_per_s;
   tt.angle_rad += wc * dt + (w0 - wc) * tau * (1.0 - e);

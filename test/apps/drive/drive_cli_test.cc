@@ -5,6 +5,7 @@
 // exits with the status of exit_codes.h. A second rig on a busy URL is
 // refused. Bad rig files are refused before anything moves.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -18,15 +19,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <mutex>
 #include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include "lcmtypes/channels.h"
 #include "samara/device_status_t.hpp"
@@ -589,14 +588,18 @@ TEST(DriveCli, SupplyLimitBeyondTheGpdIsRefusedBeforeAnythingMovesExit1) {
   ASSERT_TRUE(emu.ok()) << emu.status().ToString();
   // sim_prop.toml's 4.5 A limit on a GPD-3303S whose channels are independent.
   std::string t = SimPropText();
-  const std::string sim_supply = "uri = \"sim://\"\npublish_rate_Hz = 5\nmax_current_A = 6.4     # channels in parallel";
+  const std::string sim_supply =
+      "uri = \"sim://\"\npublish_rate_Hz = 5\nmax_current_A = 6.4     # channels in parallel";
   ASSERT_NE(t.find(sim_supply), std::string::npos);
-  t.replace(t.find(sim_supply), sim_supply.size(), "uri = \"gpd3303://" + (*emu)->path() + "\"\npublish_rate_Hz = 5");
+  t.replace(t.find(sim_supply), sim_supply.size(),
+            "uri = \"gpd3303://" + (*emu)->path() + "\"\npublish_rate_Hz = 5");
   auto [code, out] = DriveRig(t);
   EXPECT_EQ(code, 1) << out;
-  EXPECT_NE(out.find("supply 'supply' (GPD-3303S, independent): max_supply_current_A = 4.5 A is beyond the "
-                     "instrument's 0–3.2 A range on channel 1; nothing was moved"),
-            std::string::npos)
+  EXPECT_NE(
+      out.find(
+          "supply 'supply' (GPD-3303S, independent): max_supply_current_A = 4.5 A is beyond the "
+          "instrument's 0–3.2 A range on channel 1; nothing was moved"),
+      std::string::npos)
       << out;
   EXPECT_EQ(out.find("running"), std::string::npos) << out;
   EXPECT_FALSE((*emu)->output_on());
@@ -604,12 +607,15 @@ TEST(DriveCli, SupplyLimitBeyondTheGpdIsRefusedBeforeAnythingMovesExit1) {
 
 TEST(DriveCli, TripOnAMeasuredValueStopsSafelyExit4) {
   std::string t = SimPropText();
-  t.replace(t.find("rate_Hz = 1000"), 14, "rate_Hz = 1000\nfault_at_s = 8.0\nfault_force_N = 400.0");
+  t.replace(t.find("rate_Hz = 1000"), 14,
+            "rate_Hz = 1000\nfault_at_s = 8.0\nfault_force_N = 400.0");
   t += "\n[trips]\nload_cell_force_fraction = 0.5\n";
   auto [code, out] = DriveRig(t, {"--time-scale", "0"});
   EXPECT_EQ(code, 4) << out;
   EXPECT_NE(out.find("samara: device fault: load_cell: trip: Fz = 4"), std::string::npos) << out;
-  EXPECT_NE(out.find("is beyond trips.load_cell_force_fraction = 0.5 of the rated 500 N"), std::string::npos) << out;
+  EXPECT_NE(out.find("is beyond trips.load_cell_force_fraction = 0.5 of the rated 500 N"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("schedule stopped in step 1 of 12"), std::string::npos) << out;
 }
 

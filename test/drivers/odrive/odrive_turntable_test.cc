@@ -143,7 +143,8 @@ TEST_F(OdriveTurntableTest, DeviceWatchdogExpiresWhenCommandsStop) {
   EXPECT_NE(s->fault_flags & kTurntableFaultWatchdog, 0u);
   // An axis out of closed loop is a device fault, naming its error.
   EXPECT_EQ(driver_->state(), LifecycleState::kFault);
-  EXPECT_NE(driver_->last_fault().message().find("the axis left closed loop: state 1 (idle), axis.error = 0x800"),
+  EXPECT_NE(driver_->last_fault().message().find(
+                "the axis left closed loop: state 1 (idle), axis.error = 0x800"),
             std::string::npos)
       << driver_->last_fault().message();
   // After the operator's reset, configure and start clear the error and

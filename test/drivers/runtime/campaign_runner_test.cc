@@ -34,6 +34,7 @@
 #include "samara/supply_state_t.hpp"
 #include "samara/tachometer_t.hpp"
 #include "samara/turntable_state_t.hpp"
+#include "test/emulators/gpd3303/gpd3303_emulator.h"
 
 namespace samara::runtime {
 namespace {
@@ -669,11 +670,37 @@ TEST(CampaignRunner, LimitBeyondTheSupplyIsRefusedBeforeTheFirstRun) {
   rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
   Outcome o = RunCampaign(kFaultPlan, rig, dir);
   ASSERT_FALSE(o.create.ok());
-  EXPECT_NE(o.create.message().find("max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
-                                    "channel 1"),
+  EXPECT_NE(o.create.message().find(
+                "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
+                "channel 1"),
             std::string::npos)
       << o.create.message();
   EXPECT_FALSE(fs::exists(fs::path(dir) / "001_tare.lcm"));
+}
+
+TEST(CampaignRunner, PlanBeyondTheGpdIsRefusedAtTheFirstRunBeforeAnythingMoves) {
+  auto emu = emulators::Gpd3303Emulator::Start();
+  ASSERT_TRUE(emu.ok()) << emu.status().ToString();
+  const std::string dir = TempDir("refused");
+  std::string rig = RigText("prop");
+  rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
+  const std::string table = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n";
+  rig.replace(rig.find(table), table.size(),
+              "[devices.supply]\nkind = \"supply\"\nuri = \"gpd3303://" + (*emu)->path() + "\"\n");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_TRUE(o.create.ok()) << o.create.ToString();  // the range is read from the unit
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  EXPECT_EQ(o.summary.status, "refused");
+  EXPECT_TRUE(o.summary.preflight_refused);
+  ASSERT_EQ(o.summary.runs.size(), 1u);
+  EXPECT_EQ(o.summary.runs[0].status, "refused");
+  EXPECT_NE(o.summary.message.find(
+                "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
+                "channel 1; nothing was moved"),
+            std::string::npos)
+      << o.summary.message;
+  EXPECT_FALSE((*emu)->output_on());
+  EXPECT_EQ(CampaignJsonOf(dir)["status"], "refused");
 }
 
 TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {

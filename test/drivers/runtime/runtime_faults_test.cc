@@ -4,6 +4,9 @@
 // (a refused setpoint, an ODrive axis error), the ODrive's own ramp on a
 // fault stop, and the [trips] on measured values with the simulator's fault
 // injection.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,9 +17,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
 
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/rig_file.h"
@@ -41,13 +41,16 @@ std::string Rig(const std::string& limits, const std::string& devices, const std
   return R"([rig]
 name = "faults"
 [limits]
-)" + limits + R"(
+)" + limits +
+         R"(
 command_timeout_s = 0.5
-)" + devices + R"(
+)" + devices +
+         R"(
 [sim]
 payload = "prop"
 seed = 5
-time_scale = )" + std::to_string(time_scale) + R"(
+time_scale = )" +
+         std::to_string(time_scale) + R"(
 )" + extra;
 }
 
@@ -62,26 +65,31 @@ std::string SimDevices(const std::string& cell = "", const std::string& turntabl
 kind = "force_torque"
 uri = "sim://"
 rate_Hz = 500
-)" + cell + R"(
+)" + cell +
+         R"(
 [devices.turntable]
 kind = "turntable"
 uri = "sim://"
-)" + turntable + R"(
+)" + turntable +
+         R"(
 [devices.supply]
 kind = "supply"
 uri = "sim://"
 publish_rate_Hz = 10
-)" + supply + R"(
+)" + supply +
+         R"(
 [devices.power]
 kind = "power"
 uri = "sim://"
-)" + power + "\n";
+)" + power +
+         "\n";
 }
 
 // rest 1 s, then one step (rate, volts) of 2 s settle + 6 s measure.
 std::string Schedule(double rate, double volts, double current_limit = 3.0) {
   return "[experiment]\nconfig = \"c\"\nrest_s = 1.0\nend_rest_s = 1.0\ncurrent_limit_A = " +
-         std::to_string(current_limit) + "\n[[experiment.steps]]\nrate_rad_per_s = " + std::to_string(rate) +
+         std::to_string(current_limit) +
+         "\n[[experiment.steps]]\nrate_rad_per_s = " + std::to_string(rate) +
          "\nvoltage_V = " + std::to_string(volts) + "\nsettle_s = 2.0\nmeasure_s = 6.0\n";
 }
 
@@ -134,12 +142,14 @@ bool Contains(const std::string& haystack, const std::string& needle) {
 }
 
 std::string GpdDevice(const std::string& path) {
-  return "kind = \"supply\"\nuri = \"gpd3303://" + path + "\"\npublish_rate_Hz = 5\nreply_timeout_s = 0.5\n";
+  return "kind = \"supply\"\nuri = \"gpd3303://" + path +
+         "\"\npublish_rate_Hz = 5\nreply_timeout_s = 0.5\n";
 }
 
 std::string WithGpd(const std::string& path) {
   std::string d = SimDevices();
-  const std::string sim_supply = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\npublish_rate_Hz = 10\n";
+  const std::string sim_supply =
+      "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\npublish_rate_Hz = 10\n";
   d.replace(d.find(sim_supply), sim_supply.size(), "[devices.supply]\n" + GpdDevice(path));
   return d;
 }
@@ -155,9 +165,10 @@ TEST(RuntimePreflight, GpdCurrentLimitBeyondTheInstrumentIsRefusedBeforeAnything
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   ASSERT_FALSE(r.status.ok());
   EXPECT_TRUE(r.summary.preflight_refused);
-  EXPECT_TRUE(Contains(r.status.message(),
-                       "supply 'supply' (GPD-3303S, independent): max_supply_current_A = 4.5 A is beyond the "
-                       "instrument's 0–3.2 A range on channel 1"))
+  EXPECT_TRUE(Contains(
+      r.status.message(),
+      "supply 'supply' (GPD-3303S, independent): max_supply_current_A = 4.5 A is beyond the "
+      "instrument's 0–3.2 A range on channel 1"))
       << r.status.message();
   // Nothing was set or switched on.
   EXPECT_FALSE((*emu)->output_on());
@@ -186,8 +197,9 @@ TEST(RuntimePreflight, SimSupplyRangeIsCheckedFromTheRigFileAlone) {
   limits.replace(limits.find("max_supply_current_A = 3.2"), 26, "max_supply_current_A = 4.5");
   Outcome r = RunText(Rig(limits, SimDevices(), ""));
   ASSERT_FALSE(r.create.ok());
-  EXPECT_TRUE(Contains(r.create.message(), "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range "
-                                           "on channel 1"))
+  EXPECT_TRUE(Contains(r.create.message(),
+                       "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range "
+                       "on channel 1"))
       << r.create.message();
   // The same limit on a supply whose channels run in parallel is possible.
   RuntimeOptions o;
@@ -200,10 +212,12 @@ TEST(RuntimePreflight, SimSupplyRangeIsCheckedFromTheRigFileAlone) {
 std::string WithOdrive(const std::string& path, const std::string& extra = "") {
   std::string d = SimDevices();
   const std::string sim_tt = "[devices.turntable]\nkind = \"turntable\"\nuri = \"sim://\"\n";
-  d.replace(d.find(sim_tt), sim_tt.size(),
-            "[devices.turntable]\nkind = \"turntable\"\nuri = \"odrive://" + path +
-                "\"\nreply_timeout_s = 0.2\nwatchdog_timeout_s = 1.0\nstate_check_interval_s = 0.02\n"
-                "stop_settle_timeout_s = 1.0\n" + extra);
+  d.replace(
+      d.find(sim_tt), sim_tt.size(),
+      "[devices.turntable]\nkind = \"turntable\"\nuri = \"odrive://" + path +
+          "\"\nreply_timeout_s = 0.2\nwatchdog_timeout_s = 1.0\nstate_check_interval_s = 0.02\n"
+          "stop_settle_timeout_s = 1.0\n" +
+          extra);
   return d;
 }
 
@@ -216,26 +230,32 @@ TEST(RuntimePreflight, OdriveVelocityLimitReadBackBoundsTheRigsRateLimit) {
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   ASSERT_FALSE(r.status.ok());
   EXPECT_TRUE(r.summary.preflight_refused);
-  EXPECT_TRUE(Contains(r.status.message(), "turntable 'turntable' (odrive://" + (*emu)->path() +
-                                               "): max_turntable_rate_rad_per_s = 40 rad/s is beyond the "
-                                               "instrument's velocity limit of 12.566 rad/s"))
+  EXPECT_TRUE(
+      Contains(r.status.message(), "turntable 'turntable' (odrive://" + (*emu)->path() +
+                                       "): max_turntable_rate_rad_per_s = 40 rad/s is beyond the "
+                                       "instrument's velocity limit of 12.566 rad/s"))
       << r.status.message();
   EXPECT_EQ((*emu)->velocity_setpoint_turns_per_s(0), 0.0);  // only `v 0` was sent
-  EXPECT_NE((*emu)->axis_state(0), 8);                         // never in closed loop
+  EXPECT_NE((*emu)->axis_state(0), 8);                       // never in closed loop
 }
 
 TEST(RuntimePreflight, ForceTripNeedsTheCellsRatedRangeAndAFractionOfIt) {
-  Result<RigFile> over = ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nload_cell_force_fraction = 1.5\n"), "r.toml");
+  Result<RigFile> over = ParseRigFile(
+      Rig(kLimits, SimDevices(), "[trips]\nload_cell_force_fraction = 1.5\n"), "r.toml");
   ASSERT_FALSE(over.ok());
   EXPECT_TRUE(Contains(over.status().message(), "r.toml:")) << over.status().message();
-  EXPECT_TRUE(Contains(over.status().message(), "load_cell_force_fraction: 1.5 is beyond the cell's rated range"))
+  EXPECT_TRUE(Contains(over.status().message(),
+                       "load_cell_force_fraction: 1.5 is beyond the cell's rated range"))
       << over.status().message();
-  Result<RigFile> typo = ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nsupply_curent_A = 1.0\n"), "r.toml");
+  Result<RigFile> typo =
+      ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nsupply_curent_A = 1.0\n"), "r.toml");
   ASSERT_FALSE(typo.ok());
   EXPECT_TRUE(Contains(typo.status().message(), "supply_curent_A")) << typo.status().message();
-  Result<RigFile> lone = ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nturntable_rate_error_s = 1.0\n"), "r.toml");
+  Result<RigFile> lone =
+      ParseRigFile(Rig(kLimits, SimDevices(), "[trips]\nturntable_rate_error_s = 1.0\n"), "r.toml");
   ASSERT_FALSE(lone.ok());
-  EXPECT_TRUE(Contains(lone.status().message(), "needs turntable_rate_error_rad_per_s")) << lone.status().message();
+  EXPECT_TRUE(Contains(lone.status().message(), "needs turntable_rate_error_rad_per_s"))
+      << lone.status().message();
 }
 
 // --- A device fault ends the run at once ----------------------------------------
@@ -254,7 +274,8 @@ TEST(RuntimeDeviceFault, RefusedSetpointOnTheGpdEndsTheRunAtOnce) {
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
   EXPECT_TRUE(Contains(r.summary.faults.front(), "supply: ")) << r.summary.faults.front();
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "the instrument ignored 'ISET1:3.000'")) << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "the instrument ignored 'ISET1:3.000'"))
+      << r.summary.faults.front();
   EXPECT_TRUE(Contains(r.summary.faults.front(), "Data out of range")) << r.summary.faults.front();
   // Found while the step was on, not at the end of the schedule.
   EXPECT_LT(r.summary.runtime_s, 4.0);
@@ -272,7 +293,8 @@ class RangelessSupply final : public drivers::BenchSupply {
   Status SetVoltage(int, double) override { return Status::Ok(); }
   Status SetCurrentLimit(int channel, double current_A) override {
     if (current_A > 3.2) {
-      return OutOfRangeError(fmt::format("rangeless: ISET{} setpoint {} A outside 0..3.2 A", channel, current_A));
+      return OutOfRangeError(
+          fmt::format("rangeless: ISET{} setpoint {} A outside 0..3.2 A", channel, current_A));
     }
     return Status::Ok();
   }
@@ -293,10 +315,11 @@ class RangelessSupply final : public drivers::BenchSupply {
 
 TEST(RuntimeDeviceFault, SetpointRefusedAsOutOfRangeEndsTheRunNotSilently) {
   BackendRegistry registry = BackendRegistry::Default();
-  registry.Register("rangeless", DeviceKind::kSupply,
-                    [](const DeviceSpec&, BackendContext&) -> Result<std::unique_ptr<drivers::LifecycleDevice>> {
-                      return std::unique_ptr<drivers::LifecycleDevice>(std::make_unique<RangelessSupply>());
-                    });
+  registry.Register(
+      "rangeless", DeviceKind::kSupply,
+      [](const DeviceSpec&, BackendContext&) -> Result<std::unique_ptr<drivers::LifecycleDevice>> {
+        return std::unique_ptr<drivers::LifecycleDevice>(std::make_unique<RangelessSupply>());
+      });
   std::string limits = kLimits;
   limits.replace(limits.find("max_supply_current_A = 3.2"), 26, "max_supply_current_A = 4.5");
   std::string devices = SimDevices();
@@ -309,10 +332,11 @@ TEST(RuntimeDeviceFault, SetpointRefusedAsOutOfRangeEndsTheRunNotSilently) {
   Outcome r = RunText(Rig(limits, devices, Schedule(0.0, 2.0, 4.5), 1.0), o, registry);
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
-  EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault) << EndReasonName(r.summary.end_reason) << " after "
-                                                           << r.summary.runtime_s << " s";
+  EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault)
+      << EndReasonName(r.summary.end_reason) << " after " << r.summary.runtime_s << " s";
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "supply: rangeless: ISET1 setpoint 4.5 A outside 0..3.2 A"))
+  EXPECT_TRUE(Contains(r.summary.faults.front(),
+                       "supply: rangeless: ISET1 setpoint 4.5 A outside 0..3.2 A"))
       << r.summary.faults.front();
   // The step began at 1 s; the schedule would have run on to 10 s.
   EXPECT_LT(ticks.stop_s, 3.0);
@@ -337,7 +361,8 @@ TEST(RuntimeDeviceFault, OdriveAxisErrorMidRunEndsTheRunWithinATickOfItsDetectio
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "the axis left closed loop: state 1 (")) << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "the axis left closed loop: state 1 ("))
+      << r.summary.faults.front();
   EXPECT_TRUE(Contains(r.summary.faults.front(), "axis.error = 0x40")) << r.summary.faults.front();
   ASSERT_GT(tripped_at_tick, 0);
   ASSERT_GT(ticks.first_stopping_tick, 0);
@@ -411,11 +436,14 @@ TEST(RuntimeFaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
       worst = std::max(worst, (trace[i].second - trace[j].second) / dt);
       break;
     }
-    if (falling_at < 0.0 && trace[i].second < 0.99 * start) falling_at = trace[i].first - trace.front().first;
-    if (stopped_at < 0.0 && std::abs(trace[i].second) < 0.01) stopped_at = trace[i].first - trace.front().first;
+    if (falling_at < 0.0 && trace[i].second < 0.99 * start)
+      falling_at = trace[i].first - trace.front().first;
+    if (stopped_at < 0.0 && std::abs(trace[i].second) < 0.01)
+      stopped_at = trace[i].first - trace.front().first;
   }
   std::fprintf(stderr,
-               "fault stop from %.3f turns/s: fastest deceleration %.3f turns/s² (limit %.3f), falling after %.2f s, "
+               "fault stop from %.3f turns/s: fastest deceleration %.3f turns/s² (limit %.3f), "
+               "falling after %.2f s, "
                "stopped after %.2f s\n",
                start, worst, limit_turns, falling_at, stopped_at);
   // Stopped within the ramp's time of starting to fall (and some lag).
@@ -423,7 +451,8 @@ TEST(RuntimeFaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
   EXPECT_LE(worst, limit_turns * 1.01);
   EXPECT_GT(stopped_at < 0.0 ? 10.0 : stopped_at, 0.8 * start / limit_turns);
   // Idle at the end: the last request has no reply, so it is waited for.
-  for (int i = 0; i < 400 && (*emu)->axis_state(0) != 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 400 && (*emu)->axis_state(0) != 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ((*emu)->axis_state(0), 1);
 }
 
@@ -431,7 +460,8 @@ TEST(RuntimeFaultStop, OdriveRampsTheFaultStopItselfAtTheDecelerationLimit) {
 
 TEST(RuntimeTrips, SupplyOvercurrentStopsTheRun) {
   const std::string devices = SimDevices("", "", "fault_at_s = 2.0\nfault_current_A = 3.5\n");
-  Outcome r = RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\nsupply_current_A = 3.0\n"));
+  Outcome r =
+      RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\nsupply_current_A = 3.0\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   ASSERT_TRUE(r.status.ok()) << r.status.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
@@ -442,12 +472,14 @@ TEST(RuntimeTrips, SupplyOvercurrentStopsTheRun) {
 }
 
 TEST(RuntimeTrips, SupplyVoltageReadBackBeyondTheTripStopsTheRun) {
-  Outcome r = RunText(Rig(kLimits, SimDevices(), Schedule(0.0, 2.0) + "[trips]\nsupply_voltage_V = 1.5\n"));
+  Outcome r =
+      RunText(Rig(kLimits, SimDevices(), Schedule(0.0, 2.0) + "[trips]\nsupply_voltage_V = 1.5\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "supply: trip: channel 1 voltage 2.000 V is beyond "
-                                                 "trips.supply_voltage_V = 1.5 V"))
+  EXPECT_TRUE(Contains(r.summary.faults.front(),
+                       "supply: trip: channel 1 voltage 2.000 V is beyond "
+                       "trips.supply_voltage_V = 1.5 V"))
       << r.summary.faults.front();
   EXPECT_LT(r.summary.runtime_s, 1.5);
 }
@@ -457,23 +489,29 @@ TEST(RuntimeTrips, LoadCellForceSpikeAsAFractionOfTheRatedRangeStopsTheRun) {
   TickCounter ticks;
   RuntimeOptions o;
   o.observer = &ticks;
-  Outcome r = RunText(Rig(kLimits, devices, Schedule(5.0, 1.0) + "[trips]\nload_cell_force_fraction = 0.5\n"), o);
+  Outcome r = RunText(
+      Rig(kLimits, devices, Schedule(5.0, 1.0) + "[trips]\nload_cell_force_fraction = 0.5\n"), o);
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "load_cell: trip: Fz = 30")) << r.summary.faults.front();
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "is beyond trips.load_cell_force_fraction = 0.5 of the rated 500 N"))
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "load_cell: trip: Fz = 30"))
+      << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(),
+                       "is beyond trips.load_cell_force_fraction = 0.5 of the rated 500 N"))
       << r.summary.faults.front();
   EXPECT_NEAR(ticks.stop_s, 2.0, 0.03);  // the tick after the spike's first sample
 }
 
 TEST(RuntimeTrips, LoadCellTorqueTripUsesTheConfiguredRatedRange) {
-  const std::string devices = SimDevices("rated_torque_Nm = 1.0\nfault_at_s = 1.5\nfault_torque_Nm = 0.6\n");
-  Outcome r = RunText(Rig(kLimits, devices, Schedule(5.0, 1.0) + "[trips]\nload_cell_torque_fraction = 0.5\n"));
+  const std::string devices =
+      SimDevices("rated_torque_Nm = 1.0\nfault_at_s = 1.5\nfault_torque_Nm = 0.6\n");
+  Outcome r = RunText(
+      Rig(kLimits, devices, Schedule(5.0, 1.0) + "[trips]\nload_cell_torque_fraction = 0.5\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "load_cell: trip: Tz = 0.6")) << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "load_cell: trip: Tz = 0.6"))
+      << r.summary.faults.front();
   EXPECT_TRUE(Contains(r.summary.faults.front(), "of the rated 1 N·m")) << r.summary.faults.front();
 }
 
@@ -482,16 +520,20 @@ TEST(RuntimeTrips, StalledTurntableDepartingFromTheCommandStopsTheRun) {
   TickCounter ticks;
   RuntimeOptions o;
   o.observer = &ticks;
-  Outcome r = RunText(Rig(kLimits, devices,
-                          Schedule(10.0, 1.0) +
-                              "[trips]\nturntable_rate_error_rad_per_s = 4.0\nturntable_rate_error_s = 0.5\n"),
-                      o);
+  Outcome r = RunText(
+      Rig(kLimits, devices,
+          Schedule(10.0, 1.0) +
+              "[trips]\nturntable_rate_error_rad_per_s = 4.0\nturntable_rate_error_s = 0.5\n"),
+      o);
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "turntable: trip: speed ")) << r.summary.faults.front();
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "departs from the command 10.000 rad/s")) << r.summary.faults.front();
-  EXPECT_TRUE(Contains(r.summary.faults.front(), "beyond trips.turntable_rate_error_rad_per_s = 4 rad/s for 0.5 s"))
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "turntable: trip: speed "))
+      << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(), "departs from the command 10.000 rad/s"))
+      << r.summary.faults.front();
+  EXPECT_TRUE(Contains(r.summary.faults.front(),
+                       "beyond trips.turntable_rate_error_rad_per_s = 4 rad/s for 0.5 s"))
       << r.summary.faults.front();
   // The stall begins at 4 s; the speed falls past the 4 rad/s band within
   // about 0.15 s and must stay out for 0.5 s.
@@ -501,11 +543,13 @@ TEST(RuntimeTrips, StalledTurntableDepartingFromTheCommandStopsTheRun) {
 
 TEST(RuntimeTrips, PowerModuleOvercurrentStopsTheRun) {
   const std::string devices = SimDevices("", "", "", "fault_at_s = 2.5\nfault_current_A = 5.0\n");
-  Outcome r = RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\npower_current_A = 4.0\n"));
+  Outcome r =
+      RunText(Rig(kLimits, devices, Schedule(0.0, 2.0) + "[trips]\npower_current_A = 4.0\n"));
   ASSERT_TRUE(r.create.ok()) << r.create.ToString();
   EXPECT_EQ(r.summary.end_reason, EndReason::kDeviceFault);
   ASSERT_FALSE(r.summary.faults.empty());
-  EXPECT_EQ(r.summary.faults.front(), "power: trip: current 5.000 A is beyond trips.power_current_A = 4 A");
+  EXPECT_EQ(r.summary.faults.front(),
+            "power: trip: current 5.000 A is beyond trips.power_current_A = 4 A");
   EXPECT_NEAR(r.summary.runtime_s, 2.5, 0.1);
 }
 

@@ -30,7 +30,9 @@ Result<std::unique_ptr<Gpd3303Emulator>> Gpd3303Emulator::Start(Gpd3303EmulatorO
 }
 
 Gpd3303Emulator::Gpd3303Emulator(io::PtyPair pty, Gpd3303EmulatorOptions options)
-    : pty_(std::move(pty)), path_(pty_.slave_path()), options_(std::move(options)),
+    : pty_(std::move(pty)),
+      path_(pty_.slave_path()),
+      options_(std::move(options)),
       rng_(options_.seed) {
   tracking_ = options_.tracking;
 }
@@ -161,9 +163,10 @@ void Gpd3303Emulator::Serve(std::stop_token stop) {
       ++rejected_;
       std::lock_guard lock(mutex_);
       // The manual's error messages for these two; anything else is generic.
-      last_error_ = command.status().code() == StatusCode::kOutOfRange           ? "Data out of range"
-                    : command.status().code() == StatusCode::kFailedPrecondition ? "Command not allowed"
-                                                                                 : "Command Error";
+      last_error_ = command.status().code() == StatusCode::kOutOfRange ? "Data out of range"
+                    : command.status().code() == StatusCode::kFailedPrecondition
+                        ? "Command not allowed"
+                        : "Command Error";
     } else {
       is_reading = command->kind == Command::Kind::kQuery;
       std::lock_guard lock(mutex_);

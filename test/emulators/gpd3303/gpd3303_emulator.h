@@ -48,12 +48,12 @@ struct Gpd3303EmulatorOptions {
 
 enum class Gpd3303Fault {
   kNone,
-  kGarbage,     // the reply is replaced by random bytes
-  kSilent,      // commands are read and ignored
-  kNanReading,  // readings reply "nanV"
-  kOutOfRange,  // readings reply "99.999V"
-  kPartialLine, // the reply lacks its terminator
-  kDelayed,     // the reply comes reply_delay late
+  kGarbage,          // the reply is replaced by random bytes
+  kSilent,           // commands are read and ignored
+  kNanReading,       // readings reply "nanV"
+  kOutOfRange,       // readings reply "99.999V"
+  kPartialLine,      // the reply lacks its terminator
+  kDelayed,          // the reply comes reply_delay late
   kRefuseSetpoints,  // VSET/ISET are refused ("Data out of range"); counts setpoints
 };
 

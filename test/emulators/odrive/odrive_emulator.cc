@@ -1,11 +1,11 @@
 #include "test/emulators/odrive/odrive_emulator.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
-
-#include <fmt/format.h>
 
 namespace samara::emulators {
 namespace {

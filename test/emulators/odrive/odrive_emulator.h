@@ -29,8 +29,8 @@
 #include <mutex>
 #include <random>
 #include <string>
-#include <utility>
 #include <thread>
+#include <utility>
 
 #include "drivers/io/serial/pty.h"
 #include "drivers/odrive/protocol.h"
