@@ -90,6 +90,7 @@ void RunHil(const HilOptions& o) {
   Result<std::unique_ptr<replay::HilRecording>> rec = replay::ReadHilLogs(paths);
   if (!rec.ok()) {
     ThrowIfUnsafe(sum.unconfirmed);
+    if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
     if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
     if (sum.status != "complete") throw CommandError{sum.message, kExitInterrupted};
     throw CommandError{rec.status().message(),
@@ -117,6 +118,7 @@ void RunHil(const HilOptions& o) {
   std::fflush(stdout);
 
   ThrowIfUnsafe(sum.unconfirmed);
+  if (sum.preflight_refused) throw CommandError{sum.message, kExitBadInput};
   if (sum.status == "fault") throw CommandError{sum.message, kExitDeviceFault};
   if (sum.status != "complete") {
     const int sig = sum.stop_signal != 0 ? sum.stop_signal : SIGINT;

@@ -638,7 +638,11 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
         sum.unconfirmed.insert(sum.unconfirmed.end(), s.unconfirmed.begin(), s.unconfirmed.end());
         r.faults.insert(r.faults.end(), s.unconfirmed.begin(), s.unconfirmed.end());
       }
-      if (!ran.ok()) {
+      if (!ran.ok() && s.preflight_refused) {
+        r.status = "refused";
+        r.faults.push_back(ran.message());
+        sum.preflight_refused = true;
+      } else if (!ran.ok()) {
         r.status = "fault";
         r.faults.push_back(ran.message());
       } else if (s.end_reason == EndReason::kCompleted && s.safe_state_confirmed) {
@@ -698,6 +702,9 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       finish("aborted",
              fmt::format("stopped in run {} of {} ({}), {} of {} steps complete; {}", run.index + 1, n,
                          run.config, r.steps_complete, r.steps_planned, safe));
+    } else if (r.status == "refused") {
+      finish("refused", fmt::format("run {} of {} ({}): {}; nothing was moved", run.index + 1, n,
+                                    run.config, r.faults.front()));
     } else {
       finish("fault", fmt::format("run {} of {} ({}): {}; {}", run.index + 1, n, run.config,
                                   r.faults.empty() ? "device fault" : r.faults.front(), safe));

@@ -172,6 +172,9 @@ struct RuntimeSummary {
   // to 'STATUS?' within 940 ms. Switch it off by hand."
   bool safe_state_confirmed = false;
   std::vector<std::string> unconfirmed;
+  // Run() refused the rig before anything moved because a limit, setpoint
+  // or trip is beyond what an instrument can do (bad input, not a fault).
+  bool preflight_refused = false;
 };
 
 // The turntable counts as stopped below this measured rate (≈ 1 rpm).

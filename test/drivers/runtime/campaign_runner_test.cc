@@ -43,6 +43,7 @@
 #include "samara/supply_state_t.hpp"
 #include "samara/tachometer_t.hpp"
 #include "samara/turntable_state_t.hpp"
+#include "test/emulators/gpd3303/gpd3303_emulator.h"
 
 namespace samara::runtime {
 namespace {
@@ -644,6 +645,71 @@ TEST(CampaignRunner, TurntableFaultEndsSafe) {
   ASSERT_GE(v.supply.size(), 2u);
   EXPECT_FALSE(v.supply.back().output_on);
   EXPECT_FALSE(v.supply[v.supply.size() - 2].output_on);
+}
+
+TEST(CampaignRunner, TripEndsTheRunAsAFaultInCampaignJson) {
+  const std::string dir = TempDir("trip");
+  // The supply reads 3.5 A from 4 s into any run with its output on: the
+  // tare spin (supply off) completes, the powered run trips.
+  std::string rig = RigText("prop") + "[trips]\nsupply_current_A = 2.9\n";
+  const std::string table = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n";
+  rig.replace(rig.find(table), table.size(), table + "fault_at_s = 4.0\nfault_current_A = 3.5\n");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_TRUE(o.create.ok()) << o.create.ToString();
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  EXPECT_EQ(o.summary.status, "fault");
+  ASSERT_EQ(o.summary.runs.size(), 2u);
+  EXPECT_EQ(o.summary.runs[0].status, "complete");
+  EXPECT_EQ(o.summary.runs[1].status, "fault");
+  EXPECT_EQ(o.summary.runs[1].end_reason, "device fault");
+  ASSERT_FALSE(o.summary.runs[1].faults.empty());
+  EXPECT_EQ(o.summary.runs[1].faults[0],
+            "supply: trip: channel 1 current 3.500 A is beyond trips.supply_current_A = 2.9 A");
+  // Found at 4 s, not at the end of the 17 s schedule (the safe stop's
+  // ramp and settling follow).
+  EXPECT_LT(o.summary.runs[1].rig_time_s, 7.0);
+  const nlohmann::json j = CampaignJsonOf(dir);
+  EXPECT_EQ(j["status"], "fault");
+  EXPECT_EQ(j["runs"][1]["status"], "fault");
+}
+
+TEST(CampaignRunner, LimitBeyondTheSupplyIsRefusedBeforeTheFirstRun) {
+  const std::string dir = TempDir("beyond");
+  std::string rig = RigText("prop");
+  rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_FALSE(o.create.ok());
+  EXPECT_NE(o.create.message().find(
+                "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
+                "channel 1"),
+            std::string::npos)
+      << o.create.message();
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "001_tare.lcm"));
+}
+
+TEST(CampaignRunner, PlanBeyondTheGpdIsRefusedAtTheFirstRunBeforeAnythingMoves) {
+  auto emu = emulators::Gpd3303Emulator::Start();
+  ASSERT_TRUE(emu.ok()) << emu.status().ToString();
+  const std::string dir = TempDir("refused");
+  std::string rig = RigText("prop");
+  rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
+  const std::string table = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n";
+  rig.replace(rig.find(table), table.size(),
+              "[devices.supply]\nkind = \"supply\"\nuri = \"gpd3303://" + (*emu)->path() + "\"\n");
+  Outcome o = RunCampaign(kFaultPlan, rig, dir);
+  ASSERT_TRUE(o.create.ok()) << o.create.ToString();  // the range is read from the unit
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  EXPECT_EQ(o.summary.status, "refused");
+  EXPECT_TRUE(o.summary.preflight_refused);
+  ASSERT_EQ(o.summary.runs.size(), 1u);
+  EXPECT_EQ(o.summary.runs[0].status, "refused");
+  EXPECT_NE(o.summary.message.find(
+                "max_supply_current_A = 4.5 A is beyond the instrument's 0–3.2 A range on "
+                "channel 1; nothing was moved"),
+            std::string::npos)
+      << o.summary.message;
+  EXPECT_FALSE((*emu)->output_on());
+  EXPECT_EQ(CampaignJsonOf(dir)["status"], "refused");
 }
 
 TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {

@@ -40,6 +40,7 @@ struct Gpd3303EmulatorOptions {
   bool legacy_status = false;
   bool unit_suffix = true;  // "5.000V" rather than "5.000"
   int baud = 9600;          // reported in STATUS?
+  int tracking = 0;         // TRACK at power-up: 0 independent, 1 series, 2 parallel
   double time_scale = 1.0;  // multiplies the instrument's busy times
   std::array<double, 2> load_ohm = {10.0, 10.0};
   uint64_t seed = 1;        // garbage bytes
@@ -47,13 +48,14 @@ struct Gpd3303EmulatorOptions {
 
 enum class Gpd3303Fault {
   kNone,
-  kGarbage,     // the reply is replaced by random bytes
-  kSilent,      // commands are read and ignored
-  kNanReading,  // readings reply "nanV"
-  kOutOfRange,  // readings reply "99.999V"
-  kPartialLine, // the reply lacks its terminator
-  kDelayed,     // the reply comes reply_delay late
+  kGarbage,          // the reply is replaced by random bytes
+  kSilent,           // commands are read and ignored
+  kNanReading,       // readings reply "nanV"
+  kOutOfRange,       // readings reply "99.999V"
+  kPartialLine,      // the reply lacks its terminator
+  kDelayed,          // the reply comes reply_delay late
   kIgnoresOutputOff,  // OUT0 is taken and ignored (a stuck output relay); counts OUT0s
+  kRefuseSetpoints,  // VSET/ISET are refused ("Data out of range"); counts setpoints
 };
 
 class Gpd3303Emulator {
