@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -14,6 +15,7 @@
 #include "drivers/runtime/backend_registry.h"
 #include "drivers/runtime/rig_file.h"
 #include "drivers/runtime/runtime.h"
+#include "lcmtypes/channels.h"
 #include "lib/bus/lcm_bus.h"
 #include "samara/run_marker_t.hpp"
 
@@ -82,6 +84,16 @@ void RunDrive(const DriveOptions& o) {
               drive.rig().name.c_str(), sum.runtime_s, sum.wall_s, static_cast<unsigned long long>(sum.published),
               url.c_str(), runtime::EndReasonName(sum.end_reason), sum.experiment_done ? ", experiment complete" : "");
   for (const std::string& f : sum.faults) std::printf("fault: %s\n", f.c_str());
+  // On stdout too, so --quiet and a script reading the summary see them.
+  for (const auto& [channel, counts] : {std::pair{channels::kTurntableCommand, &sum.turntable_commands},
+                                        std::pair{channels::kSupplyCommand, &sum.supply_commands}}) {
+    if (counts->foreign > 0 || counts->refused_total() > 0) {
+      std::printf("commands on %s: %llu foreign (ignored), %llu refused, %llu accepted\n", channel,
+                  static_cast<unsigned long long>(counts->foreign),
+                  static_cast<unsigned long long>(counts->refused_total()),
+                  static_cast<unsigned long long>(counts->accepted));
+    }
+  }
   std::fflush(stdout);  // a closed stdout fails here quietly: SIGPIPE is ignored
 
   ThrowIfUnsafe(sum.unconfirmed);

@@ -619,7 +619,9 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
     Result<std::unique_ptr<Runtime>> rt =
         Runtime::Create(std::move(*run_rig), m.registry, m.bus.get(), ro);
     Status ran = rt.ok() ? (*rt)->Run(stop_requested, stop_signal) : rt.status();
-    Status closed = (*recorder)->Close();
+    // A run refused, or whose devices never started, moved nothing: it
+    // never replaces an earlier log under --force.
+    Status closed = (*recorder)->Close(/*replace_earlier=*/ran.ok());
     RunRecord& r = sum.runs.back();
     r.messages = (*recorder)->messages();
     r.lost = (*recorder)->lost();
@@ -645,7 +647,7 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       } else if (!ran.ok()) {
         r.status = "fault";
         r.faults.push_back(ran.message());
-      } else if (s.end_reason == EndReason::kCompleted && s.safe_state_confirmed) {
+      } else if (s.end_reason == EndReason::kCompleted && s.safe_state_confirmed && s.faults.empty()) {
         r.status = "complete";
       } else if (s.end_reason == EndReason::kStopRequested) {
         r.status = "aborted";
@@ -697,7 +699,10 @@ Status CampaignRunner::Run(CampaignConsole* console, const std::atomic<bool>* st
       }
       continue;
     }
-    const char* safe = sum.safe_state_confirmed ? "the rig was left safe" : "the rig could NOT be confirmed safe";
+    // A run whose devices never started was never confirmed: nothing moved.
+    const char* safe = !ran.ok()                    ? "nothing was moved"
+                       : sum.safe_state_confirmed ? "the rig was left safe"
+                                                  : "the rig could NOT be confirmed safe";
     if (r.status == "aborted") {
       finish("aborted",
              fmt::format("stopped in run {} of {} ({}), {} of {} steps complete; {}", run.index + 1, n,

@@ -78,7 +78,7 @@ struct RunRecord {
   std::string config, wing, kind;
   double beta_deg = 0.0;  // NaN where it does not apply (JSON null)
   std::string log;        // relative to out_dir
-  std::string status;     // "running", "complete", "aborted", "fault"
+  std::string status;     // "running", "complete", "aborted", "fault", "refused" (nothing moved)
   uint64_t messages = 0;  // events in the log
   uint64_t lost = 0;      // messages the recorder dropped (disk too slow for a real rig)
   double rig_time_s = 0.0, wall_time_s = 0.0;

@@ -144,7 +144,7 @@ void LogRecorder::WriteLoop() {
   }
 }
 
-Status LogRecorder::Close() {
+Status LogRecorder::Close(bool replace_earlier) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (closed_) return error_;
@@ -165,8 +165,8 @@ Status LogRecorder::Close() {
       // The earlier log is complete; this one is not: both are kept, apart.
       error_ = Status(error_.code(), fmt::format("{}; {} was kept as it was, this run's log is {}",
                                                  error_.message(), options_.path, write_path_));
-    } else if (messages_ == 0) {
-      std::filesystem::remove(write_path_, ec);  // nothing recorded: the earlier log stays
+    } else if (messages_ == 0 || !replace_earlier) {
+      std::filesystem::remove(write_path_, ec);  // nothing ran: the earlier log stays
     } else {
       std::filesystem::rename(write_path_, options_.path, ec);
       holds_log_ = !ec;

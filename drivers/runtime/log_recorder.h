@@ -70,10 +70,12 @@ class LogRecorder final : public MessageSink {
   void Write(const std::string& channel, int64_t utime, const uint8_t* data, size_t size) override;
 
   // Writes everything queued, flushes, closes (and renames into place when
-  // replacing, unless it failed or holds nothing). The first write error
-  // wins, naming the file and the system's reason; the file keeps what was
-  // written, and an earlier log it was to replace stays as it was.
-  Status Close();
+  // replacing, unless it failed, holds nothing or !replace_earlier: a run
+  // refused or whose devices never started must not displace a complete
+  // log). The first write error wins, naming the file and the system's
+  // reason; the file keeps what was written, and an earlier log it was to
+  // replace stays as it was.
+  Status Close(bool replace_earlier = true);
   Status health() const;
   std::optional<std::string> failure() const override;
   // After Close(): path() holds this recorder's log (false when replacing

@@ -1261,14 +1261,15 @@ Status Runtime::Run(const std::atomic<bool>* stop_requested, const std::atomic<i
       summary_.end_reason = EndReason::kDuration;
       break;
     }
-    if (summary_.experiment_done) {
-      why = "experiment done";
-      summary_.end_reason = EndReason::kCompleted;
-      break;
-    }
+    // A fault in the schedule's last tick still ends the run as a fault.
     if (m.fault_ends_run) {
       why = m.experiment ? "device fault: experiment stopped" : "device fault";
       summary_.end_reason = EndReason::kDeviceFault;
+      break;
+    }
+    if (summary_.experiment_done) {
+      why = "experiment done";
+      summary_.end_reason = EndReason::kCompleted;
       break;
     }
     m.AdvanceClock();

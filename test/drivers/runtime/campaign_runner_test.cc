@@ -712,6 +712,35 @@ TEST(CampaignRunner, PlanBeyondTheGpdIsRefusedAtTheFirstRunBeforeAnythingMoves) 
   EXPECT_EQ(CampaignJsonOf(dir)["status"], "refused");
 }
 
+// A run refused after its devices were configured recorded the session
+// already; under --force that must not take the place of a complete log.
+TEST(CampaignRunner, ARefusedRunNeverReplacesAnEarlierLogUnderForce) {
+  const std::string dir = TempDir("refused_keeps_earlier");
+  ASSERT_EQ(RunCampaign(kFaultPlan, RigText("prop"), dir).summary.status, "complete");
+  std::vector<std::string> logs;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".lcm") logs.push_back(e.path().string());
+  ASSERT_FALSE(logs.empty());
+  std::map<std::string, std::string> earlier;
+  for (const std::string& p : logs) earlier[p] = ReadText(p);
+
+  auto emu = emulators::Gpd3303Emulator::Start();
+  ASSERT_TRUE(emu.ok()) << emu.status().ToString();
+  std::string rig = RigText("prop");
+  rig.replace(rig.find("max_supply_current_A = 3.0"), 26, "max_supply_current_A = 4.5");
+  const std::string table = "[devices.supply]\nkind = \"supply\"\nuri = \"sim://\"\n";
+  rig.replace(rig.find(table), table.size(),
+              "[devices.supply]\nkind = \"supply\"\nuri = \"gpd3303://" + (*emu)->path() + "\"\n");
+  CampaignOptions force;
+  force.force = true;
+  Outcome o = RunCampaign(kFaultPlan, rig, dir, force);
+  ASSERT_TRUE(o.run.ok()) << o.run.ToString();
+  ASSERT_EQ(o.summary.status, "refused");
+  for (const auto& [path, bytes] : earlier) EXPECT_EQ(ReadText(path), bytes) << path;
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 TEST(CampaignRunner, StopMidCampaignEndsAbortedAndSafe) {
   const std::string dir = TempDir("stop");
   std::atomic<bool> stop{false};
