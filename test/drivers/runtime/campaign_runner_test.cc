@@ -956,10 +956,14 @@ TEST(CampaignRunner, ALinkPlantedAtALogPathIsRefusedNotFollowed) {
   const std::string victim = TempDir("planted_link_victim") + "/precious.txt";
   fs::create_directories(fs::path(victim).parent_path());
   ASSERT_TRUE(WriteFileAtomically(victim, "precious").ok());
-  // --force writes LOG.tmp-PID first (this process's pid: the runner runs
-  // in it) and renames it over LOG.
-  const std::string temp = fmt::format("{}/{}.tmp-{}", dir, log, ::getpid());
-  ASSERT_EQ(::symlink(victim.c_str(), temp.c_str()), 0);
+  // --force writes LOG.tmp-PID-N first (this process's pid: the runner runs
+  // in it; N counts the replacing recorders of the process) and renames it
+  // over LOG. Links are planted at every N the next runs could take.
+  std::vector<std::string> temps;
+  for (int serial = 1; serial <= 64; ++serial) {
+    temps.push_back(fmt::format("{}/{}.tmp-{}-{}", dir, log, ::getpid(), serial));
+    ASSERT_EQ(::symlink(victim.c_str(), temps.back().c_str()), 0);
+  }
   CampaignOptions force;
   force.force = true;
   Outcome o = RunCampaign(kTarePlan, RigText("prop"), dir, force);
@@ -968,7 +972,7 @@ TEST(CampaignRunner, ALinkPlantedAtALogPathIsRefusedNotFollowed) {
   EXPECT_NE(o.summary.faults[0].find("is a symbolic link"), std::string::npos)
       << o.summary.faults[0];
   EXPECT_EQ(*ReadFileToString(victim), "precious");
-  fs::remove(temp);
+  for (const std::string& t : temps) fs::remove(t);
   // A dangling link at the log's own name, --force or not.
   fs::remove(dir + "/" + log);
   const std::string target = fs::path(victim).parent_path() / "created_through_link.lcm";
