@@ -19,6 +19,7 @@
 #include "drivers/runtime/guards.h"
 #include "drivers/runtime/lcm_convert.h"
 #include "lcmtypes/channels.h"
+#include "lib/logio/lcm_decode.h"
 #include "samara/logger_status_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
@@ -52,9 +53,16 @@ template <typename Msg>
 struct Subscriber {
   std::function<void(const Msg&)> fn;
   uint64_t* errors;
-  static void Handle(const lcm::ReceiveBuffer*, const std::string&, const Msg* msg, Subscriber* self) {
+  // Raw bytes, decoded here: lcm-gen's decode trusts the lengths it reads
+  // (logio::DecodeLcm), and anyone on the bus can send these channels.
+  static void Handle(const lcm::ReceiveBuffer* rb, const std::string&, Subscriber* self) {
     try {
-      self->fn(*msg);
+      Msg msg;
+      if (logio::DecodeLcm(msg, rb->data, rb->data_size) < 0) {
+        ++*self->errors;
+        return;
+      }
+      self->fn(msg);
     } catch (...) {
       ++*self->errors;
     }

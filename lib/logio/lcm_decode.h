@@ -24,6 +24,7 @@
 #include "lib/logio/lcm_schema.h"
 #include "samara/device_status_t.hpp"
 #include "samara/log_info_t.hpp"
+#include "samara/logger_status_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
 
@@ -36,6 +37,8 @@ template <>
 inline constexpr bool kHasStrings<samara::device_status_t> = true;
 template <>
 inline constexpr bool kHasStrings<samara::log_info_t> = true;
+template <>
+inline constexpr bool kHasStrings<samara::logger_status_t> = true;
 template <>
 inline constexpr bool kHasStrings<samara::run_marker_t> = true;
 template <>

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <atomic>
+#include <climits>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "lib/bus/lcm_bus.h"
 #include "samara/device_status_t.hpp"
 #include "samara/force_torque_t.hpp"
+#include "samara/logger_status_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
@@ -552,6 +554,37 @@ TEST(Runtime, ScheduleOwnsTheDevicesWhateverTheBusSends) {
     }
     EXPECT_EQ(max_cmd, 6.0);
   }
+}
+
+// Anyone on the bus can send SAMARA_LOGGER_STATUS. A message whose string
+// length lcm-gen's decode would trust (0: assign(p, -1)) is counted and
+// dropped; it neither ends the process nor the run.
+TEST(Runtime, AHostileLoggerStatusIsDroppedNotDecoded) {
+  bus::LcmBus bus("memq://");
+  Recorder rec;
+  rec.Attach(bus.raw());
+  int sent = 0;
+  rec.on_turntable = [&](const samara::turntable_state_t&) {
+    samara::logger_status_t m{};
+    m.utime = drivers::HostUtimeNow();
+    m.session_id = rec.sessions.back().session_id;
+    m.file = "x.lcm";
+    m.error = "disk full";
+    m.hostname = "intruder";
+    std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+    m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    // fingerprint, utime, session_id, then file's length (NUL included).
+    const int32_t lengths[] = {0, -1, INT32_MIN};
+    const uint32_t bad = static_cast<uint32_t>(lengths[sent % 3]);
+    for (int i = 0; i < 4; ++i) bytes[24 + i] = static_cast<uint8_t>(bad >> (24 - 8 * i));
+    bus.raw().publish(channels::kLoggerStatus, bytes.data(), static_cast<unsigned>(bytes.size()));
+    ++sent;
+  };
+  RunResult r = RunRig(bus, RigText("wing", "", kShortSchedule), {}, nullptr);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_EQ(r.summary.end_reason, EndReason::kCompleted);
+  EXPECT_TRUE(r.summary.faults.empty());
+  EXPECT_GT(sent, 50);
 }
 
 // A refused command (another key, stamped ahead, replayed) never changes

@@ -14,6 +14,7 @@
 #include "samara/device_status_t.hpp"
 #include "samara/force_torque_t.hpp"
 #include "samara/log_info_t.hpp"
+#include "samara/logger_status_t.hpp"
 #include "samara/power_t.hpp"
 #include "samara/run_marker_t.hpp"
 #include "samara/session_info_t.hpp"
@@ -78,6 +79,8 @@ void DecodeAll(const samara::logio::LcmTypeRegistry& types, const uint8_t* body,
       CrossCheck<samara::force_torque_t>(types, msg, generic);
     else if (name == "samara.log_info_t")
       CrossCheck<samara::log_info_t>(types, msg, generic);
+    else if (name == "samara.logger_status_t")
+      CrossCheck<samara::logger_status_t>(types, msg, generic);
     else if (name == "samara.power_t")
       CrossCheck<samara::power_t>(types, msg, generic);
     else if (name == "samara.run_marker_t")
