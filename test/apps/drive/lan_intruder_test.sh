@@ -103,7 +103,7 @@ if [[ $mode == intruder ]]; then
     ip link add name veth0 netns "$rig" type veth peer name veth1 netns "$intruder" || fail "cannot make the veth pair"
   else
     echo "no network namespace here: rig and intruder on loopback"
-    export url="udpm://239.255.76.67:7793?ttl=0"
+    export url="udpm://239.255.76.67:7861?ttl=0"
     "$python" "$root/test/apps/drive/lan_intruder.py" --url "$url" >"$dir/intruder.out" 2>&1 &
     intruder=$!
     pids+=("$intruder")
@@ -138,7 +138,7 @@ text = text[: re.search(r"^\[experiment\]", text, re.M).start()]  # no schedule:
 text += '\n[control]\nexternal = true\nkey_file = "rig.key"\n'
 open(sys.argv[2], "w").write(text)
 PY
-url="udpm://239.255.76.67:7794?ttl=0"
+url="udpm://239.255.76.67:7862?ttl=0"
 drive_with() {  # drive_with KEY NAME: drive for 6 s while the controller commands 3 rad/s
   local key=$1 name=$2
   "$samara" log --out "$dir/$name.lcm" --url "$url" --status-s 0 >"$dir/$name.log.out" 2>&1 &

@@ -287,7 +287,7 @@ TEST_F(LoggerTest, ALinkPlantedAtTheOutputIsRefused) {
     for (const char* name : {"linked.log", "dangling.log"}) {
       LoggerOptions o;
       o.out_path = (dir_ / name).string();
-      o.url = Url(7697);
+      o.url = Url(7863);
       o.overwrite = overwrite;
       auto l = Logger::Start(o);
       ASSERT_FALSE(l.ok()) << name << (overwrite ? " --force" : "");
