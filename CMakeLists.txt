@@ -106,7 +106,7 @@ set_target_properties(lcm::lcm PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}"
   INTERFACE_COMPILE_OPTIONS "-fno-strict-aliasing")
 
-# Every include is rooted at the top of the tree: #include "lib/models/wing_model.h".
+# Every include is rooted at the top of the tree: #include "lib/models/revolving_wing.h".
 set(SAMARA_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(lcmtypes)

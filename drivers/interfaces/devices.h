@@ -3,7 +3,9 @@
 // Three layers (as in ros2_control): these small interfaces; a lifecycle
 // state machine owned by the framework (LifecycleDevice, below) so every
 // backend gets the same configure → start → stop → fault behaviour; and the
-// backends (drivers/sim, drivers/real), chosen by URI in the rig file.
+// backends (drivers/sim, and one folder per instrument family: drivers/ati,
+// drivers/odrive, drivers/gpd3303, drivers/power_module, drivers/tachometer),
+// chosen by URI in the rig file.
 //
 // Threading: a device is used by one runtime thread at a time. Read calls
 // block at most for their timeout.
