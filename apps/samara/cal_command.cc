@@ -1,6 +1,6 @@
 // samara cal FILE.cal [--volts v0,...,v5] [--json F] — reads an ATI
 // calibration file (CalFileVersion 1.0 or 1.1) and shows the 6×6 matrix the
-// DAQ path uses, in SI, built as ATIDAQ builds it (CLI.md, "Instruments").
+// DAQ path uses, in SI, built as ATIDAQ builds it (docs/cli.md, "Instruments").
 #include <fmt/format.h>
 
 #include <charconv>

@@ -1,5 +1,5 @@
 // samara dashboard [--url URL] [--listen HOST:PORT]: a live, read-only page
-// of whatever rig publishes on the LCM URL (CLI.md "Live dashboard").
+// of whatever rig publishes on the LCM URL (docs/cli.md "Live dashboard").
 #include <signal.h>
 
 #include <atomic>

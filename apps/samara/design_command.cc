@@ -1,6 +1,6 @@
 // samara design SETTINGS.toml [--json F] [--evaluate DESIGN] [--report DIR]
-// — the design optimization of MODELS.md §8 and the Eq. 13 stability check
-// (CLI.md, "Design"). Options → settings from lib/design → RunDesign →
+// — the design optimization of docs/models.md §8 and the Eq. 13 stability check
+// (docs/cli.md, "Design"). Options → settings from lib/design → RunDesign →
 // summary, JSON and report.
 #include <fmt/format.h>
 
@@ -103,7 +103,7 @@ void RunDesignCommand(const DesignOptions& o) {
 void AddDesignCommand(CLI::App& app) {
   auto o = std::make_shared<DesignOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "design", "optimize the vehicle for the least hover power (MODELS.md §8) and check Eq. 13");
+      "design", "optimize the vehicle for the least hover power (docs/models.md §8) and check Eq. 13");
   cmd->add_option("SETTINGS", o->settings, "design settings (datasets/design/paper.toml)")
       ->required();
   cmd->add_option("--json", o->json, "write the results as JSON");

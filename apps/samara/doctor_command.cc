@@ -1,6 +1,6 @@
 // samara doctor RIG.toml [--json F] [--url URL] [--as-user NAME] — checks a
 // rig without moving anything and prints one PASS/WARN/FAIL line per item
-// (CLI.md, "Rig bring-up"); exit 0 when nothing FAILs, 4 (device fault)
+// (docs/cli.md, "Rig bring-up"); exit 0 when nothing FAILs, 4 (device fault)
 // when something does.
 #include <fmt/format.h>
 

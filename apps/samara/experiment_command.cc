@@ -60,7 +60,7 @@ nlohmann::json DesignJson(const design::PredictedDesign& d,
 void RunExperiment(ExperimentCommandOptions o) {
   Result<campaign::Plan> baseline = campaign::LoadPlan(o.baseline);
   ThrowIfBad(baseline.status());
-  std::string prior_source = "paper-like values (PAPERLIKE.md)";
+  std::string prior_source = "paper-like values (docs/models.md §10)";
   std::string noise_source = o.thrust_sd_given || o.torque_sd_given ? "options" : "default";
   if (!o.prior.empty()) {
     // A `sysid wing --json` file, or a `replay --json` one holding "wing".

@@ -1,7 +1,7 @@
 // The JSON object of each identification, one function per fit: the
 // `samara sysid` commands write them, and `samara replay` writes its
 // `ctcq`, `wing`, `motor`, `tare` and `prop` objects with the same
-// functions (CLI.md: "each as the matching sysid command writes it").
+// functions (docs/cli.md: "each as the matching sysid command writes it").
 // `lines` are the input CSV's line of each point (residual reports name
 // them), `source` that CSV's name. The command adds its own keys
 // (`command`, its input file names) around these.

@@ -1,5 +1,5 @@
 // samara hil PLAN --rig RIG --out DIR: a hardware-in-the-loop power session
-// (MODELS.md §7, CLI.md "HIL power sessions"). The runs are the campaign
+// (docs/models.md §7, docs/cli.md "HIL power sessions"). The runs are the campaign
 // runner's, as for `samara run` (safety, prompts, progress line, in-process
 // recording, self-describing logs, campaign.json); then the logs it wrote
 // are read back and reduced by lib/replay's ReduceHilLogs — the same code
@@ -135,7 +135,7 @@ void AddHilCommand(CLI::App& app) {
   auto opts = std::make_shared<HilOptions>();
   CLI::App* cmd = app.add_subcommand(
       "hil",
-      "Run a hardware-in-the-loop power session (MODELS.md §7) and report its power and "
+      "Run a hardware-in-the-loop power session (docs/models.md §7) and report its power and "
       "flight condition");
   cmd->add_option("plan", opts->plan_path,
                   "HIL session plan (TOML, kind = \"hil\" runs and [hil] mass_kg); see "

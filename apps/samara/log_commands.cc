@@ -1,5 +1,5 @@
 // `samara log` (record LCM traffic into an event log) and `samara export`
-// (one CSV per channel). CLI.md "Recording and logs" is the contract.
+// (one CSV per channel). docs/cli.md "Recording and logs" is the contract.
 #include <signal.h>
 
 #include <atomic>

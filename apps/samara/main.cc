@@ -1,4 +1,4 @@
-// samara — the lab operator's command line. See ../shared/spec/CLI.md for
+// samara — the lab operator's command line. See docs/cli.md for
 // the contract; `samara --help` and `samara CMD --help` for the details.
 #include <algorithm>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // samara model wing|prop — the forward models for what-if questions and
-// cross-checks (CLI.md, "Forward models").
+// cross-checks (docs/cli.md, "Forward models").
 #include <algorithm>
 #include <limits>
 #include <memory>

@@ -1,5 +1,5 @@
 // samara reduce LOG --out POINTS.csv: the averaged operating points of a
-// recorded run (MODELS.md §2, §4–§7), one row per MEASURE window, in the
+// recorded run (docs/models.md §2, §4–§7), one row per MEASURE window, in the
 // columns the `samara sysid` command of the run's kind reads (ctcq, tare,
 // motor, prop; HIL trials as `samara hil` reports them). Reading and
 // reduction are lib/replay's, the same code the campaign runner and

@@ -1,7 +1,7 @@
 // samara replay DIR|LOG... --out OUT: reduces and identifies everything the
 // logs hold (campaign folders through their campaign.json, or single logs
 // from samara log, samara run or lcm-logger), writes the points and
-// coefficient CSVs and report.html into OUT and the CLI.md JSON with
+// coefficient CSVs and report.html into OUT and the docs/cli.md JSON with
 // --json. The work is lib/replay's pipeline, the same `samara run` calls.
 #include <fmt/format.h>
 
@@ -100,7 +100,7 @@ void AddReplayCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", opts->out_dir, "output folder: points, coefficients, report.html")
       ->required();
-  cmd->add_option("--json", opts->json_path, "write the results as JSON (CLI.md keys)");
+  cmd->add_option("--json", opts->json_path, "write the results as JSON (docs/cli.md keys)");
   cmd->add_option("--jobs", opts->jobs, "logs read at once (default: the number of cores)")
       ->check(CLI::Range(1, 256));
   cmd->add_flag("--no-figures", opts->no_figures,

@@ -1,4 +1,4 @@
-// The `samara replay` JSON (CLI.md "Campaigns and replay"): `ctcq` (a
+// The `samara replay` JSON (docs/cli.md "Campaigns and replay"): `ctcq` (a
 // list, as `sysid ctcq`'s `configs`), `wing`, `motor`, `tare`, `prop` (each
 // as the matching `sysid` command writes it, through fit_json.h, plus the
 // simulated rig's `truth` where there is one), `logs` [{log, messages,

@@ -1,5 +1,5 @@
 // samara sysid ctcq|wing|motor|tare|prop — identification from bench CSV
-// files (CLI.md, "Identification"). Each command loads its typed inputs
+// files (docs/cli.md, "Identification"). Each command loads its typed inputs
 // (lib/inputs: checked columns, errors naming file:line and column), runs
 // the lib/sysid solver, prints an operator's summary and writes the JSON
 // contract with --json.
@@ -363,7 +363,7 @@ void PrintPropHeader(const PropOptions& options, int n, const std::string& metho
   fmt::print("method: {}\n", method);
   fmt::print(
       "model: t_p = c1 w² (c2 - X - S), tau_p = c3 w² + r_p t_p (kappa_p X + S), "
-      "a = c1/(4 pi rho r_p^4) (MODELS.md §5; r_p not absorbed into c1)\n");
+      "a = c1/(4 pi rho r_p^4) (docs/models.md §5; r_p not absorbed into c1)\n");
 }
 
 void RunPropWithMotor(const PropOptions& options, const CsvTable& table) {

@@ -12,7 +12,7 @@
 namespace samara::drivers::gpd3303 {
 namespace {
 
-// A channel's readings are polled at most this often (DEVICES.md: ≤ 10 Hz).
+// A channel's readings are polled at most this often (docs/devices.md: ≤ 10 Hz).
 constexpr std::chrono::milliseconds kMinPollInterval(100);
 // Pacing margin over the nominal response times: "≈ 70 ms" is not a bound.
 constexpr double kPacingMargin = 1.1;

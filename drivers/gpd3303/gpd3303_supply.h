@@ -47,7 +47,7 @@
 // Configure only asks (*IDN?, STATUS?, VSET?, ISET?): it sets nothing, so
 // `samara doctor` uses it to identify the unit without touching its outputs.
 //
-// Timing (DEVICES.md): a command is sent only after the previous one's
+// Timing (docs/devices.md): a command is sent only after the previous one's
 // minimum response time (set 70 ms, query 80 ms, STATUS? 400 ms) has
 // passed; a channel is polled at most at 10 Hz. Before every query stale
 // input is flushed, and a query that times out or gets an unparsable reply
@@ -112,7 +112,7 @@ class Gpd3303Supply final : public BenchSupply {
   Result<bool> ReadBackOutputsOff() override;
   int channel_count() const override { return model_ != nullptr ? model_->channels : kGpd3303s.channels; }
   DeviceCounters counters() const override { return counters_; }
-  /// The model's row (DEVICES.md: 0–32 V, 0–3.2 A a channel) in the tracking
+  /// The model's row (docs/devices.md: 0–32 V, 0–3.2 A a channel) in the tracking
   /// mode STATUS? reported at configure: in parallel CH1 delivers 0–6.4 A,
   /// in series 0–64 V, and CH2 follows CH1. nullopt before configure.
   std::optional<SupplyChannelRange> ChannelRange(int channel) const override;

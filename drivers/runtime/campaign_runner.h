@@ -6,7 +6,7 @@
 // atomically after every run, and resume.
 //
 // Layout of the output folder:
-//   campaign.json          status, rig/wall time, runs (CLI.md keys, and more)
+//   campaign.json          status, rig/wall time, runs (docs/cli.md keys, and more)
 //   NNN_CONFIG.lcm         run NNN (1-based plan order) of configuration CONFIG
 //   NNN_CONFIG.retryK.lcm  a later attempt at a run whose log is partial: a
 //                          partial log is never overwritten

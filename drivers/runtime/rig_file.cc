@@ -148,7 +148,7 @@ Result<DeviceSpec> ParseDevice(const std::string& name, const toml::table& t, co
   const double default_rate = d.kind == DeviceKind::kTurntable ? 50.0 : 5.0;
   if (polled) {
     SAMARA_ASSIGN_OR_RETURN(d.publish_rate_Hz, r.PositiveDouble("publish_rate_Hz", default_rate));
-    // The GPD-3303S needs ≈ 80 ms per query (DEVICES.md).
+    // The GPD-3303S needs ≈ 80 ms per query (docs/devices.md).
     if (d.kind == DeviceKind::kSupply && d.scheme == "gpd3303" && d.publish_rate_Hz > 10.0) {
       return OutOfRangeError(r.Where("publish_rate_Hz") + ": the GPD-3303S is polled at 10 Hz at most");
     }
@@ -226,7 +226,7 @@ Result<Experiment> ParseExperiment(const toml::table& t, const std::string& sour
     SAMARA_RETURN_IF_ERROR(CheckPhaseDuration(sr, "measure_s", s.measure_s));
     // Refused here, before anything moves.
     if (s.rate_rad_per_s < 0.0) {
-      // Reduction and identification take Ω ≥ 0 (MODELS.md): a reversed
+      // Reduction and identification take Ω ≥ 0 (docs/models.md): a reversed
       // spin would run to its end and give data nothing can use.
       return OutOfRangeError(sr.Where("rate_rad_per_s") +
                              fmt::format(": {} rad/s is negative; a schedule turns one way only, rates >= 0 "

@@ -61,7 +61,7 @@ struct SettleSettings {
   double load_drift_sigmas = 3.0;
 };
 
-// What a run measures, which decides its reduction (MODELS.md §2, §4–§7):
+// What a run measures, which decides its reduction (docs/models.md §2, §4–§7):
 // "wing", "tare", "motor", "prop" or "hil".
 bool IsRunKind(std::string_view kind);
 

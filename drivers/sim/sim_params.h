@@ -1,5 +1,5 @@
 // Truth parameters of the simulated bench, read from a rig file's [sim]
-// table. Defaults are the paper-like values of PAPERLIKE.md.
+// table. Defaults are the paper-like values of docs/models.md §10.
 #pragma once
 
 #include <cstdint>

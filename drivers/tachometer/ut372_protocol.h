@@ -1,5 +1,5 @@
 // UNI-T UT372 tachometer behind a WCH CH9325 USB-HID UART bridge: pure
-// de-framing and packet parsing (wire facts: /work/shared/spec/DEVICES.md,
+// de-framing and packet parsing (wire facts: docs/devices.md,
 // cross-checked against sigrok's src/dmm/ut372.c and serial_hid_ch9325.c).
 //
 //   HID input report (8 bytes): [0xF0 | n] [n payload bytes] [padding]

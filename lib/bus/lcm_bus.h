@@ -19,7 +19,7 @@
 
 namespace samara::bus {
 
-// LCM_DEFAULT_URL if set, else host-only multicast (ttl=0), per CLI.md.
+// LCM_DEFAULT_URL if set, else host-only multicast (ttl=0), per docs/cli.md.
 std::string DefaultLcmUrl();
 
 class LcmBus {

@@ -27,7 +27,7 @@
 
 namespace samara::campaign {
 
-// What a run measures, which decides its reduction (MODELS.md §2, §4–§7).
+// What a run measures, which decides its reduction (docs/models.md §2, §4–§7).
 inline constexpr const char* kRunKinds[] = {"wing", "tare", "motor", "prop", "hil"};
 bool IsRunKind(std::string_view kind);
 
@@ -59,7 +59,7 @@ struct SettleSpec {
   std::string where;  // of [settle] (or of the plan)
 };
 
-// Propeller coefficients of a load (MODELS.md §5) the simulated bench flies
+// Propeller coefficients of a load (docs/models.md §5) the simulated bench flies
 // in a motor sweep; used only on a sim:// rig.
 struct SimLoad {
   double c1 = 0.0, c2 = 0.0, c3 = 0.0, kappa_p = 0.0, r_p = 0.0;
@@ -101,7 +101,7 @@ struct PlannedRun {
   double PlannedDurationS() const;
 };
 
-// A HIL power session's flight condition (MODELS.md §7, `[hil]`): the
+// A HIL power session's flight condition (docs/models.md §7, `[hil]`): the
 // robot's weight the cell's vertical force must carry, the net yaw torque
 // near zero, and which setpoint is the hover (the trials). Read only by
 // `samara hil` and the replay of its logs; the rig's motions do not depend

@@ -1,4 +1,4 @@
-# samara::design — the design optimization of MODELS.md §8 (mass model,
+# samara::design — the design optimization of docs/models.md §8 (mass model,
 # hover problem, NLopt solvers, sensitivity) and the passive-stability
 # check of Eq. 13. Uses lib/models; knows nothing of LCM or drivers.
 add_library(samara_design

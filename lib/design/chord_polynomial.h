@@ -1,5 +1,5 @@
 // The design's chord polynomial c(r) = Σ γ_i r^i on [r_root, r_tip]
-// (MODELS.md §8, degree 6) and the Bernstein form the optimizer works in.
+// (docs/models.md §8, degree 6) and the Bernstein form the optimizer works in.
 //
 // The monomial coefficients are the paper's parameters, but they are badly
 // scaled for a search (γ_6 multiplies r⁶ ≈ 7e-4 at r = 0.3 m): the

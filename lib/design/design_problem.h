@@ -1,4 +1,4 @@
-// The constraints of MODELS.md §8 and the margins of a design to each.
+// The constraints of docs/models.md §8 and the margins of a design to each.
 #pragma once
 
 #include <numbers>

@@ -353,7 +353,7 @@ Result<DesignReportFiles> WriteDesignReport(const DesignSettings& s, const Desig
 
   // Constraints.
   report::Table cons;
-  cons.caption = "Constraints (MODELS.md §8) and search bounds at this design";
+  cons.caption = "Constraints (docs/models.md §8) and search bounds at this design";
   cons.header = {"constraint", "value", "limit", "margin", "relative margin"};
   for (const ConstraintMargin& c : p.margins) {
     cons.rows.push_back({c.text + (c.unit.empty() ? "" : " (" + c.unit + ")"), Num(c.value, 6),

@@ -205,7 +205,7 @@ json DesignRunToJson(const DesignSettings& s, const DesignRun& run) {
   out["mode"] = run.evaluated ? "evaluate" : "optimize";
   out["name"] = run.design_name;
   out["parameter_sources"] = s.parameter_sources;
-  // CLI.md's keys.
+  // docs/cli.md's keys.
   out["mass_kg"] = h.mass.total_kg;
   json breakdown = json::object();
   for (const MassItem& item : h.mass.items) breakdown[item.name] = item.mass_kg;

@@ -49,7 +49,7 @@ struct DesignRun {
 /// within the limits hovers (or the evaluated design has no hover).
 Result<DesignRun> RunDesign(const DesignSettings& settings, const RunOptions& options = {});
 
-/// The JSON of CLI.md's "Design" contract plus the detail of every part.
+/// The JSON of docs/cli.md's "Design" contract plus the detail of every part.
 nlohmann::json DesignRunToJson(const DesignSettings& settings, const DesignRun& run);
 
 /// Lays out one table of the summary (header with units, rows of cells);

@@ -38,7 +38,7 @@
 namespace samara::design {
 
 /// Noise of one averaged point (a MEASURE window of kNoiseWindowS), the
-/// defaults of the simulated bench (PAPERLIKE.md: 2–3 mN and 0.1 mN·m per
+/// defaults of the simulated bench (docs/models.md §10: 2–3 mN and 0.1 mN·m per
 /// 200 Hz sample; the thrust read through the 0.150 m arm).
 struct ExperimentNoise {
   double thrust_sd_N = 0.5e-3;

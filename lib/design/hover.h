@@ -1,10 +1,10 @@
-// The hover problem of MODELS.md §8 for one design: the identified models,
+// The hover problem of docs/models.md §8 for one design: the identified models,
 // the design vector Θ = {r_m, β, r_root, r_tip, γ_0..γ_6}, and the steady
 // hover that follows from them.
 //
 // Hover fixes the revolving speed, C_T(Θ) Ω² = m(Θ) g; yaw balance fixes
 // the propellers' thrust, C_Q(Θ) Ω² = n r_m t_p(u_m, Ω r_m) (n = 2 motors),
-// and through the motor–propeller steady state (MODELS.md §5) the voltage
+// and through the motor–propeller steady state (docs/models.md §5) the voltage
 // u_m and the electrical power P_i = n u_m i.
 #pragma once
 
@@ -133,7 +133,7 @@ class HoverModel {
   /// the element's limit is defined).
   Result<std::vector<SpanStation>> Profile(const VehicleDesign& design, int stations) const;
 
-  /// Motor–propeller steady state at (u_m, v_s) (MODELS.md §5), ω refined
+  /// Motor–propeller steady state at (u_m, v_s) (docs/models.md §5), ω refined
   /// by Newton steps to machine precision.
   Result<PropulsionState> PropulsionAtVoltage(double u_m_V, double v_s_m_per_s) const;
   /// The inverse: the voltage and power at which each propeller gives

@@ -1,5 +1,5 @@
 // Mass (and yaw inertia) of the vehicle as a function of the design
-// (MODELS.md §8): the paper's component masses and materials, with every
+// (docs/models.md §8): the paper's component masses and materials, with every
 // quantity it does not give (connectors, glue, rib layout, rod lengths) a
 // setting. datasets/design/README.md says what was assumed and why.
 #pragma once

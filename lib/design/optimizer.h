@@ -1,4 +1,4 @@
-// Design optimization (MODELS.md §8, Eq. 4): minimize the electrical hover
+// Design optimization (docs/models.md §8, Eq. 4): minimize the electrical hover
 // power P_i = n u_m i over Θ = {r_m, β, r_root, r_tip, γ_0..γ_6} and u_m
 // subject to hover, yaw balance, r_m, r_tip ≤ r_max, AR ≥ AR_min,
 // max c ≤ (r_tip − r_root)/3 and c(r) ≥ 0.

@@ -4,7 +4,7 @@
 //
 // The identified parameters come from the settings' own [identified.*]
 // tables or from the JSON files `samara sysid wing|motor|prop` write (keys
-// of CLI.md), or the `wing`, `motor` and `prop` objects of a `samara
+// of docs/cli.md), or the `wing`, `motor` and `prop` objects of a `samara
 // replay` JSON.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Passive attitude stability (MODELS.md §8, the paper's Eq. 13): the two
+// Passive attitude stability (docs/models.md §8, the paper's Eq. 13): the two
 // Routh–Hurwitz conditions on the offset l_cp of the centre of mass below
 // the centre of pressure,
 //   (1)  (I_z² Ω*² + c²)/(m g I_d) + γ I_z Ω*/(b c) < l_cp
@@ -10,7 +10,7 @@
 // Units: I in kg·m², c in N·m·s, b in N·s/m, γ in kg·m, l_cp in m. As
 // printed, the γ I_z Ω*/(b c) terms have units m·s where the others have m
 // (the same analysis of Eq. 12 gives γ I_z Ω*²/(b c)); they are kept as
-// MODELS.md states them, and ReducedModelCheck gives the eigenvalues of
+// docs/models.md states them, and ReducedModelCheck gives the eigenvalues of
 // Eq. 12 as an independent cross-check.
 #pragma once
 

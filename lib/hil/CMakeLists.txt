@@ -1,4 +1,4 @@
-# samara::hil — a hardware-in-the-loop power session (MODELS.md §7) from
+# samara::hil — a hardware-in-the-loop power session (docs/models.md §7) from
 # its runs' windows: trials, mean ± SD power, the flight condition, sweeps
 # (hil_session.h); its report page and figures (hil_report.h).
 # Pure computation: no LCM, no drivers.

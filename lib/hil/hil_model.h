@@ -1,8 +1,8 @@
-// What the models predict for a HIL session (MODELS.md §1, §4, §5, §7):
+// What the models predict for a HIL session (docs/models.md §1, §4, §5, §7):
 // the electrical power of `count` motors in parallel at u_m driving their
 // propellers in the free stream v_s = Ω r_m, P = count · u_m · i, and the
 // wing pair's vertical force C_T Ω² — from a simulated rig's truth (its
-// [sim] table, the keys CLI.md pins), so a report of a simulated session
+// [sim] table, the keys docs/cli.md pins), so a report of a simulated session
 // shows the measurement against the truth it came from.
 #pragma once
 
@@ -29,7 +29,7 @@ struct HilTruth {
 
 // From a rig file's text: nullopt (OK) without a [sim] table or with a
 // payload other than "hil"; kInvalidArgument when its keys do not read.
-// Missing keys take the simulator's defaults (PAPERLIKE.md), as the bench does.
+// Missing keys take the simulator's defaults (docs/models.md §10), as the bench does.
 Result<std::optional<HilTruth>> ParseHilTruth(std::string_view rig_toml, const std::string& source);
 
 // P = count · u · i(u, ω) with ω the motor–propeller balance at v_s = Ω r_m.

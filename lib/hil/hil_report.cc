@@ -15,7 +15,7 @@ namespace samara::hil {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// The paper's HIL result (MODELS.md §9): 4.39 ± 0.12 W at 18.8 rad/s, 2.53 V.
+// The paper's HIL result (docs/models.md §9): 4.39 ± 0.12 W at 18.8 rad/s, 2.53 V.
 constexpr double kPaperPowerW = 4.39, kPaperPowerSdW = 0.12;
 
 std::string F(double v, const char* fmt_spec = "{:.4f}") {
@@ -150,7 +150,7 @@ Result<HilReportFiles> WriteHilReport(const HilReportInput& in, const std::strin
   {
     report::Table t;
     t.caption =
-        "The session (MODELS.md §7): mean ± SD over the passed trials at the hover setpoint";
+        "The session (docs/models.md §7): mean ± SD over the passed trials at the hover setpoint";
     t.header = {"quantity", "value", "unit"};
     t.rows.push_back(
         {"hover revolving rate (setpoint)", F(s.revolving_rate_rad_per_s, "{:g}"), "rad/s"});

@@ -1,4 +1,4 @@
-// A hardware-in-the-loop power session (MODELS.md §7) from its recorded
+// A hardware-in-the-loop power session (docs/models.md §7) from its recorded
 // runs: the robot on the turntable at the hover revolving rate, the motors
 // at the flight voltage, battery voltage and current at 30 Hz over N trials.
 //
@@ -117,7 +117,7 @@ struct HilSession {
 Result<HilSession> ReduceHilSession(const std::vector<HilRunInput>& runs,
                                     const campaign::HilSpec& spec);
 
-// The `hil` object of CLI.md ("HIL power sessions"); numbers that do not
+// The `hil` object of docs/cli.md ("HIL power sessions"); numbers that do not
 // exist (the SD of one trial, a mean without samples) are null, never NaN.
 // `report`: the report's file name, "" to leave the key out.
 nlohmann::json HilJson(const HilSession& session, const std::string& report = "");

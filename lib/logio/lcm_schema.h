@@ -94,7 +94,7 @@ struct LcmValue {
 Result<LcmValue> DecodeMessage(const LcmTypeRegistry& registry, const LcmStruct& type,
                                const uint8_t* data, size_t size);
 
-// Formats a CSV cell per CLI.md: RFC 4180 quoting when needed.
+// Formats a CSV cell per docs/cli.md: RFC 4180 quoting when needed.
 std::string CsvQuote(const std::string& s);
 
 }  // namespace samara::logio

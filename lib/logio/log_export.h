@@ -1,5 +1,5 @@
 // `samara export`: one CSV per channel of an LCM event log, decoded with the
-// embedded lcmtypes/ schemas (see lcm_schema.h). Column rules are CLI.md's
+// embedded lcmtypes/ schemas (see lcm_schema.h). Column rules are docs/cli.md's
 // "Export details".
 #pragma once
 

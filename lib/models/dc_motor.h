@@ -1,4 +1,4 @@
-// Steady-state brushed/coreless DC motor (MODELS.md §4):
+// Steady-state brushed/coreless DC motor (docs/models.md §4):
 // u_m = i R_m + k_m ω,  τ_m = k_m i.
 #pragma once
 

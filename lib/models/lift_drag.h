@@ -1,5 +1,5 @@
 // Quasi-steady lift and drag coefficients of a flat wing in the LEV regime
-// (MODELS.md §1).
+// (docs/models.md §1).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Motor-driven propeller with axial free stream (MODELS.md §5, Eqs. 22–25).
+// Motor-driven propeller with axial free stream (docs/models.md §5, Eqs. 22–25).
 //
 // The coefficients are those of the dimensionally consistent form: with
 // X = v_i/(r_p ω), S = v_s/(r_p ω) and a = c1/(4π ρ r_p⁴),

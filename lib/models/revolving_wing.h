@@ -1,5 +1,5 @@
 // Revolving wing pair: blade elements + general momentum theory with swirl
-// and Prandtl tip loss (MODELS.md §1). T = C_T Ω², Q = C_Q Ω² exactly.
+// and Prandtl tip loss (docs/models.md §1). T = C_T Ω², Q = C_Q Ω² exactly.
 #pragma once
 
 #include <cmath>

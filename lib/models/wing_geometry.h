@@ -11,7 +11,7 @@ namespace samara::models {
 /// One flat wing: chord c(r) on [r_root, r_tip], radii from the rotation
 /// axis. Either a station table (chord interpolated linearly between
 /// stations; r_root/r_tip are the first/last station) or a polynomial
-/// c(r) = Σ γ_i r^i (the design-optimization form, MODELS.md §8).
+/// c(r) = Σ γ_i r^i (the design-optimization form, docs/models.md §8).
 class WingGeometry {
  public:
   WingGeometry() = default;

@@ -1,5 +1,5 @@
 // One blade element of a wing at any radius, solved exactly as
-// RevolvingWingModel::Predict solves its quadrature stations (MODELS.md §1).
+// RevolvingWingModel::Predict solves its quadrature stations (docs/models.md §1).
 // For profiles at radii of the caller's choosing (fig. S5), where Predict
 // only gives the quadrature nodes.
 #pragma once

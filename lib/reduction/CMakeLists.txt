@@ -1,5 +1,5 @@
 # samara::reduction — from a run's plain series to averaged operating points
-# (MODELS.md §2, §4–§7): windows, bias and drift, completeness, losses and
+# (docs/models.md §2, §4–§7): windows, bias and drift, completeness, losses and
 # flags (windows.h), one reduction per campaign kind (kinds.h), and the
 # settle detector the live runner calls per sample (settle_detector.h);
 # window_reduction.h is the first API (wing points), kept over them for

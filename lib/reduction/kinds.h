@@ -1,6 +1,6 @@
 // One reduction per campaign kind (issue 6, item 5), on the windows of
 // windows.h — bias removed, counted, flagged — to the points the matching
-// identification reads (CLI.md):
+// identification reads (docs/cli.md):
 //
 //   wing   thrust = thrust_sign·T_axis / arm, torque = torque_sign·Tz,
 //          against the turntable Ω                → sysid ctcq
@@ -9,12 +9,12 @@
 //                                                 → sysid tare (omega,torque)
 //   motor  u_m and current from the power sensor (else the supply's own
 //          readings), ω from the tachometer      → sysid motor (u_m,current,omega)
-//   prop   t_p = (τ_z + k_d Ω²) / (2 r_m) per propeller (MODELS.md §6), v_s = Ω r_m
+//   prop   t_p = (τ_z + k_d Ω²) / (2 r_m) per propeller (docs/models.md §6), v_s = Ω r_m
 //          (0 for a window at rest: setpoint 0 and |Ω| ≤ 0.05 rad/s), u_m as
 //          for motor, ω from the tachometer when logged
 //                                                 → sysid prop (u_m,v_s,thrust[,omega])
 //   hil    per window the mean power u·i of the power sensor, its SD, u, i,
-//          the vertical force Fz and the yaw torque Tz (MODELS.md §7)
+//          the vertical force Fz and the yaw torque Tz (docs/models.md §7)
 //
 // Outliers (the rule): among points of one configuration at one setpoint
 // with at least three repeats, a point whose value (wing and prop thrust,

@@ -1,4 +1,4 @@
-// The plain series a recorded or live run is reduced from (MODELS.md §6):
+// The plain series a recorded or live run is reduced from (docs/models.md §6):
 // load-cell wrenches, turntable rates, power-sensor and supply readings,
 // tachometer speeds and the phase markers of the schedule. No LCM types:
 // lib/replay fills these from a log, the live runner from its drivers, a

@@ -1,4 +1,4 @@
-// From a run's plain series to its measurement windows (MODELS.md §6), the
+// From a run's plain series to its measurement windows (docs/models.md §6), the
 // part every campaign kind shares:
 //
 //  - bias: the load cell's mean over each REST period (its last

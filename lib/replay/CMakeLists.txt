@@ -5,7 +5,7 @@
 #   rig_settings      what a reduction needs from the rig file in the log
 #   log_reduction     every run through lib/reduction's windows and kinds
 #   reduction_report  points CSV per kind, JSON, summary and warnings
-#   sim_truth         a simulated rig's truth keys (CLI.md)
+#   sim_truth         a simulated rig's truth keys (docs/cli.md)
 #   pipeline          logs or campaign folders → points → every identification
 #   replay_files      the points and coefficient CSVs and report.html of a replay
 #   hil_replay        the logs' hil runs → lib/hil's session (samara hil, samara replay)

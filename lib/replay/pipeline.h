@@ -1,4 +1,4 @@
-// The replay pipeline (issue 6, item 6; CLI.md "Campaigns and replay"):
+// The replay pipeline (issue 6, item 6; docs/cli.md "Campaigns and replay"):
 // campaign folders (their campaign.json) or single event logs → every run
 // reduced by the same code `samara reduce` and the campaign runner use
 // (ReadRecordedLog, ReduceRecordedLog) → per-kind points → every
@@ -82,7 +82,7 @@ struct LogSummary {
 // `line` is the row's line in the matching CSV that WriteReplayFiles writes
 // (header on line 2 after one comment line).
 // How a point's load-cell bias was removed: the bias line between two rest
-// knots (MODELS.md §6), weight w_a on knot a and w_b on b at the window's
+// knots (docs/models.md §6), weight w_a on knot a and w_b on b at the window's
 // time. A knot's error is common to every point of its run, so it does not
 // average out with the points (see CtcqResult).
 struct BiasShare {

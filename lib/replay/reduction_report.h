@@ -3,7 +3,7 @@
 // window's counts and flags), the JSON of `samara reduce --json`, the
 // summary table and the warnings an operator must see.
 //
-// CSV columns after the contract ones (CLI.md), for every kind:
+// CSV columns after the contract ones (docs/cli.md), for every kind:
 //   step, setpoint_rate_rad_per_s, setpoint_voltage_V (empty: supply off),
 //   n_samples (of the kind's primary stream), n_planned (empty: unknown),
 //   lost (sequence gaps of that stream inside the window), complete (1/0),

@@ -573,7 +573,7 @@ std::string RenderPage(const ReplayResult& r, const ReplayFilesOptions& o, const
   if (r.prop) {
     page.AddParagraph(fmt::format(
         "Propeller: r_p = {} m ({}); {}; k_d = {} N·m·s² ({}). Coefficients in the dimensionally "
-        "consistent form of MODELS.md §5 (r_p not absorbed into c1).",
+        "consistent form of docs/models.md §5 (r_p not absorbed into c1).",
         r.prop->spec.radius_m, r.prop->spec_source,
         r.prop->motor_driven ? "motor-driven fit with " + r.prop->motor_source
                              : "fit from the measured omega alone (no motor fit in this replay)",

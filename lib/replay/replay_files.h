@@ -1,4 +1,4 @@
-// What a replay writes into its output folder (CLI.md "Campaigns and
+// What a replay writes into its output folder (docs/cli.md "Campaigns and
 // replay", "Reports"), the same files whether `samara replay` or `samara
 // run` (at the end of a complete campaign) asks:
 //

@@ -17,7 +17,7 @@ namespace samara::replay {
 
 struct RigSettings {
   std::string name;        // [rig] name
-  bool simulated = false;  // a [sim] table (the truth keys of CLI.md live there)
+  bool simulated = false;  // a [sim] table (the truth keys of docs/cli.md live there)
   // [load_cell_geometry] (a real rig), else [sim.load_cell] with the
   // simulated bench's defaults (arm 0.150 m, Tx, +1, +1).
   std::optional<reduction::LoadCellGeometry> geometry;

@@ -1,4 +1,4 @@
-// The truth a simulated rig ran on, as its rig file keeps it (CLI.md,
+// The truth a simulated rig ran on, as its rig file keeps it (docs/cli.md,
 // "Campaigns and replay": `[sim]` seed, rho, C_L0, C_L1, C_D0, C_D1;
 // `[sim.motor]` k_m, R_m, count; `[sim.propeller]` c1, c2, c3, kappa_p,
 // r_p, r_m, k_d). A replay of a simulated campaign prints every estimate

@@ -1,4 +1,4 @@
-// Figures that hold identification results against their data (MODELS.md
+// Figures that hold identification results against their data (docs/models.md
 // §9; the paper's fig. 2C, 2E/F): measured points with error bars and the
 // fitted model's lines, and the residual diagnostics every fit gets —
 // residuals against fitted values with ±3σ bands, and the residuals'

@@ -94,7 +94,7 @@ Figure PowerSweepFigure(const std::vector<PowerPoint>& points, const std::vector
     s.y_error.push_back(std::isfinite(p.power_sd_W) ? p.power_sd_W : 0.0);
   }
   if (!model_x.empty()) {
-    Series model("model (MODELS.md §4-§5, v_s = Omega r_m)", model_x, model_W);
+    Series model("model (docs/models.md §4-§5, v_s = Omega r_m)", model_x, model_W);
     model.color = kModel;
     f.series.push_back(model);
   }

@@ -1,4 +1,4 @@
-// The figures of a HIL power session (MODELS.md §7, fig. S8B): the mean
+// The figures of a HIL power session (docs/models.md §7, fig. S8B): the mean
 // electrical power of each trial with its sample SD, the mean ± SD over the
 // passed trials as a band (failed trials drawn apart, not averaged); and
 // the power against the revolving rate (or the voltage) when the session

@@ -1,5 +1,5 @@
 // Lift/drag coefficient identification from empirical (C_T, C_Q) of many
-// wing configurations (MODELS.md §3, Eq. 21):
+// wing configurations (docs/models.md §3, Eq. 21):
 //   min_θ Σ_i ((Ĉ_T,i(θ) − C_T,i)/C̄_T)² + ((Ĉ_Q,i(θ) − C_Q,i)/C̄_Q)²
 // with C̄ the means of the empirical coefficients.
 #pragma once

@@ -1,4 +1,4 @@
-// DC motor constants (MODELS.md §4): ω = a u_m + b i, no intercept,
+// DC motor constants (docs/models.md §4): ω = a u_m + b i, no intercept,
 // k_m = 1/a, R_m = −b/a.
 #pragma once
 

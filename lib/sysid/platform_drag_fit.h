@@ -1,4 +1,4 @@
-// Platform drag of the propeller-test turntable (MODELS.md §6).
+// Platform drag of the propeller-test turntable (docs/models.md §6).
 //
 // Sign convention: `torque` is the cell's vertical torque τ_z read with the
 // same axis and sign as in the propeller test, where

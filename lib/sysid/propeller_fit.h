@@ -1,4 +1,4 @@
-// Propeller coefficient identification (MODELS.md §5), with and without
+// Propeller coefficient identification (docs/models.md §5), with and without
 // the motor model.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Thrust and torque coefficients of one wing configuration (MODELS.md §2):
+// Thrust and torque coefficients of one wing configuration (docs/models.md §2):
 // least-squares slopes through the origin, T = C_T Ω², Q = C_Q Ω².
 #pragma once
 

@@ -1,9 +1,9 @@
 // Header-only synthetic bench: paper-like wing geometries and
 // configurations, and seeded noisy datasets for every identification, made
-// with the forward models of lib/models and the PAPERLIKE.md truths.
+// with the forward models of lib/models and the docs/models.md §10 truths.
 //
 // Rows are plain structs whose fields are named like the CSV columns of
-// CLI.md, so writing an example dataset is one loop. Everything is
+// docs/cli.md, so writing an example dataset is one loop. Everything is
 // deterministic given the seed (std::mt19937_64 + std::normal_distribution
 // of libstdc++). Users link samara::models (and samara::sysid for the To*
 // converters).
@@ -29,7 +29,7 @@
 
 namespace samara::testing {
 
-// ---- Truths (PAPERLIKE.md) -------------------------------------------------
+// ---- Truths (docs/models.md §10) -------------------------------------------------
 
 inline constexpr double kRho = 1.204;
 inline models::MotorConstants PaperMotor() { return {6.58e-4, 0.87}; }

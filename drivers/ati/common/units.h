@@ -9,7 +9,7 @@
 namespace samara::drivers::ati {
 
 // Exact by definition (the international pound and inch, standard
-// gravity). DEVICES.md rounds them to 4.44822 N and 0.112985 N·m, which is
+// gravity). docs/devices.md rounds them to 4.44822 N and 0.112985 N·m, which is
 // 4e-7 off: too coarse to reproduce ATIDAQ's matrices to 1e-9. ATIDAQ's
 // ftconfig.c prints 4.44822161526 and 0.112984829028.
 inline constexpr double kStandardGravity = 9.80665;  // m/s² per kgf

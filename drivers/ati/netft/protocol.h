@@ -90,7 +90,7 @@ class SequenceTracker {
   uint64_t restarts_ = 0;
 };
 
-/// Status word bits (DEVICES.md). 0 is healthy; exactly 0x80010000 is the
+/// Status word bits (docs/devices.md). 0 is healthy; exactly 0x80010000 is the
 /// monitor-condition warning (the threshold monitor tripped: counted, not a
 /// fault); any other non-zero word is serious.
 struct StatusBit {

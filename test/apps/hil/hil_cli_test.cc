@@ -1,7 +1,7 @@
 // `samara hil` as the operator runs it (a subprocess) on the simulated
 // bench: the shipped session recovers the power the models predict for the
 // simulator's motor and propeller at v_s = Ω r_m within its reported SD, and
-// the vertical force C_T Ω²; the JSON keys of CLI.md; the report and every
+// the vertical force C_T Ω²; the JSON keys of docs/cli.md; the report and every
 // figure file (exists, its size, not blank); a supply fault mid-trial ends
 // safe, exit 4, the trial reported failed and not averaged; a robot the
 // wings cannot carry FAILs the flight condition; plan errors.

@@ -1,7 +1,7 @@
 // `samara replay` as the operator runs it (a subprocess): the shipped
 // recorded campaigns (datasets/campaigns/) replay to the simulator's truth
 // within the stated multiples of their standard errors, with the JSON keys
-// of CLI.md, the CSVs and report.html with drawn figures; the CSVs it writes
+// of docs/cli.md, the CSVs and report.html with drawn figures; the CSVs it writes
 // give the same numbers through `samara sysid`; regenerating a campaign
 // from its plan and seed gives the same identification; `samara run` writes
 // the same report at the end of a complete campaign; a log recorded by

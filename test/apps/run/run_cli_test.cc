@@ -1,5 +1,5 @@
 // `samara run` as the operator runs it (a subprocess): a campaign to
-// "complete" with campaign.json as CLI.md pins it; prompts refused without a
+// "complete" with campaign.json as docs/cli.md pins it; prompts refused without a
 // terminal and --yes, answered on a terminal with a live progress line;
 // every stop signal mid-campaign ends "aborted" with 128 + the signal, safe
 // and with readable logs; a device fault ends 4 and --resume completes;

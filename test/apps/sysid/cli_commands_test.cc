@@ -1,4 +1,4 @@
-// Every command of CLI.md's Identification and Forward-model tables, run as
+// Every command of docs/cli.md's Identification and Forward-model tables, run as
 // the built `samara` on small files this test writes: exit code, the JSON
 // contract keys and values (the same as calling lib/sysid directly on the
 // same points, so the plumbing — columns by name, degrees, lines — is
@@ -172,7 +172,7 @@ TEST_F(CliCommandsTest, TareMatchesTheSolver) {
   EXPECT_EQ(out["residuals"]["torque"].size(), 11u);
 }
 
-// The chain of CLI.md: sysid motor → --motor of sysid prop → --prop of
+// The chain of docs/cli.md: sysid motor → --motor of sysid prop → --prop of
 // model prop, each reading what the previous one wrote.
 TEST_F(CliCommandsTest, PropWithMotorChainsIntoModelProp) {
   const models::MotorConstants motor = PaperMotor();
@@ -280,7 +280,7 @@ TEST_F(CliCommandsTest, PropWithoutMotorThrustOnlyAndWithTorque) {
                 "2", "--v-s", "0"}));
 }
 
-// The paper-like propeller and motor of PAPERLIKE.md's static table.
+// The paper-like propeller and motor of docs/models.md §10's static table.
 TEST_F(CliCommandsTest, ModelPropReproducesThePaperLikeStaticPoints) {
   const std::string prop = dir_.Write(
       "prop.json", json{{"c1", 6.23e-8}, {"c2", 0.535}, {"c3", 2.32e-10}, {"kappa_p", 1.2},

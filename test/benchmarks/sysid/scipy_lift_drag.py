@@ -5,7 +5,7 @@
 
 The reference `samara sysid wing` is timed against (compare_scipy.sh): the
 same model as lib/models/revolving_wing.cc (blade elements + momentum with
-swirl and Prandtl tip loss, MODELS.md §1; composite Gauss-Legendre with the
+swirl and Prandtl tip loss, docs/models.md §1; composite Gauss-Legendre with the
 tip-panel substitution and the same converged node count per wing; the
 smallest inflow root by the same 1.875-degree scan, then bracketed
 refinement), vectorized over every station of every configuration, and

@@ -1,6 +1,6 @@
 // The simulated bench against its own truth: settled means against
 // C_T Ω² and C_Q Ω² from lib/models, bias drift, seed determinism, the
-// propeller and motor electrics at PAPERLIKE.md's operating points, and the
+// propeller and motor electrics at docs/models.md §10's operating points, and the
 // injected faults.
 #include <cmath>
 #include <numbers>
@@ -184,7 +184,7 @@ TEST(SimRig, SameSeedSameSamplesOtherSeedOtherSamples) {
 }
 
 TEST(SimRig, PropellerStaticPointMatchesPaperlikeTable) {
-  // PAPERLIKE.md: 2.75 V → ω 1932.1 rad/s, thrust 100.0 mN, 1.700 A per motor.
+  // docs/models.md §10: 2.75 V → ω 1932.1 rad/s, thrust 100.0 mN, 1.700 A per motor.
   SimParams p = PropParams();
   auto rig_or = SimRig::Create(p, 0);
   ASSERT_TRUE(rig_or.ok()) << rig_or.status().ToString();

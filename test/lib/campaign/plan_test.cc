@@ -31,7 +31,7 @@ Plan Load(const std::string& name) {
 TEST(ShippedPlans, WingCampaignIsThePapers29Configurations) {
   Plan p = Load("wing_campaign.toml");
   ASSERT_EQ(p.runs.size(), 29u);
-  // CLI.md: w1 β 10–50° by 10, w2 5–45°, w3 10–50°, w4 0–40°, w5 10–50°, w6 15–45°.
+  // docs/cli.md: w1 β 10–50° by 10, w2 5–45°, w3 10–50°, w4 0–40°, w5 10–50°, w6 15–45°.
   const std::vector<std::pair<std::string, std::vector<double>>> expected = {
       {"w1", {10, 20, 30, 40, 50}}, {"w2", {5, 15, 25, 35, 45}},  {"w3", {10, 20, 30, 40, 50}},
       {"w4", {0, 10, 20, 30, 40}},  {"w5", {10, 20, 30, 40, 50}}, {"w6", {15, 25, 35, 45}}};

@@ -22,7 +22,7 @@ inline DesignSettings PaperSettings() {
   return s.ok() ? *s : DesignSettings{};
 }
 
-// PAPERLIKE.md's models.
+// docs/models.md §10's models.
 inline DesignModels PaperLikeModels() {
   DesignModels m;
   m.lift_drag = {0.10, 1.70, 0.0437, 1.106};

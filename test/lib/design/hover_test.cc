@@ -57,7 +57,7 @@ TEST(HoverTest, AtVoltageReportsTheYawImbalance) {
 }
 
 // The inverse propulsion solve agrees with the forward steady state at the
-// operating points of PAPERLIKE.md's table (static, and in a free stream).
+// operating points of docs/models.md §10's table (static, and in a free stream).
 TEST(HoverTest, PropulsionForThrustInvertsTheSteadyState) {
   const HoverModel model(PaperLikeModels(), MassModel(), 16);
   for (double u : {1.0, 1.94, 2.75}) {
@@ -70,7 +70,7 @@ TEST(HoverTest, PropulsionForThrustInvertsTheSteadyState) {
       EXPECT_NEAR(inv->omega_rad_per_s, fwd.omega_rad_per_s, 1e-9 * fwd.omega_rad_per_s);
     }
   }
-  // PAPERLIKE.md: 62.9 mN at 1.94 V static, 1.070 A.
+  // docs/models.md §10: 62.9 mN at 1.94 V static, 1.070 A.
   const PropulsionState p = *model.PropulsionAtVoltage(1.94, 0.0);
   EXPECT_NEAR(p.thrust_N, 62.9e-3, 0.1e-3);
   EXPECT_NEAR(p.current_A, 1.070, 0.001);

@@ -1,5 +1,5 @@
 // lib/hil's prediction from a simulated rig's truth: the power of the
-// motors in parallel against PAPERLIKE.md's static operating points, the
+// motors in parallel against docs/models.md §10's static operating points, the
 // free stream lowering it (fig. S8B), and C_T from the rig's wing.
 #include "lib/hil/hil_model.h"
 
@@ -27,7 +27,7 @@ TEST(HilModel, PowerOfTheShippedRigMatchesThePaperlikeOperatingPoints) {
   const HilTruth& truth = **t;
   EXPECT_EQ(truth.motor_count, 2);
   EXPECT_DOUBLE_EQ(truth.r_m, 0.247);
-  // PAPERLIKE.md: 1.700 A per motor at 2.75 V, 1.070 A at 1.94 V, no free stream.
+  // docs/models.md §10: 1.700 A per motor at 2.75 V, 1.070 A at 1.94 V, no free stream.
   EXPECT_NEAR(*PredictPowerW(truth, 2.75, 0.0), 2 * 2.75 * 1.700, 2 * 2.75 * 0.001);
   EXPECT_NEAR(*PredictPowerW(truth, 1.94, 0.0), 2 * 1.94 * 1.070, 2 * 1.94 * 0.001);
   // In the free stream v_s = Ω r_m of the revolving platform.

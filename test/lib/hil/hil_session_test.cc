@@ -1,6 +1,6 @@
 // lib/hil's session: trials from windows, mean ± SD over the passed hover
 // trials, failed trials reported and never averaged, the flight condition
-// against the stated tolerances, sweep points, and the CLI.md JSON keys
+// against the stated tolerances, sweep points, and the docs/cli.md JSON keys
 // with null (never NaN) where a number does not exist.
 #include "lib/hil/hil_session.h"
 

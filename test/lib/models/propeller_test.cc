@@ -13,7 +13,7 @@ const MotorConstants kMotor{6.58e-4, 0.87};
 const PropellerCoefficients<double> kProp{6.23e-8, 0.535, 2.32e-10, 1.2};
 const PropellerSpec kSpec{0.02, 1.204};
 
-// PAPERLIKE.md's static operating-point table.
+// docs/models.md §10's static operating-point table.
 TEST(PropellerTest, ReproducesPaperLikeOperatingPoints) {
   struct Row {
     double u, omega, thrust_mN, current;

@@ -89,7 +89,7 @@ TEST(KindsTest, TareTorqueAgainstOmegaGivesThePlatformDrag) {
               7u);  // other kinds still reduce if asked
 }
 
-// u = i R + k ω at every step (MODELS.md §4), the motor loaded by a
+// u = i R + k ω at every step (docs/models.md §4), the motor loaded by a
 // propeller: i = k_q ω² / k_m.
 TEST(KindsTest, MotorSweepFromThePowerSensorAndTheTachometer) {
   constexpr double kKm = 6.58e-4, kRm = 0.87, kKq = 2.3e-10;
