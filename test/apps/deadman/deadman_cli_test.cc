@@ -202,6 +202,22 @@ class DeadmanCliTest : public ::testing::Test {
     ASSERT_TRUE(emulator_->output_on());
   }
 
+  // A job-control signal mid-step is a stop request: the safe stop, exit
+  // 128 + the signal, the supply off. Returns the command's output.
+  std::string StopMidStepAndExpectSafe(const std::vector<std::string>& args, double voltage_V,
+                                       int signal_number, const std::string& stop_line) {
+    Spawn(args);
+    WaitForOutputOn(voltage_V);
+    EXPECT_EQ(kill(pid_, signal_number), 0);
+    const Ending e = WaitEnd(std::chrono::seconds(60));
+    const std::string out = Slurp(out_);
+    EXPECT_TRUE(e.exited && e.code == 128 + signal_number)
+        << "exit " << e.code << " signal " << e.signal << "\n" << out;
+    EXPECT_NE(out.find(stop_line), std::string::npos) << out;
+    EXPECT_FALSE(emulator_->output_on());
+    return out;
+  }
+
   Ending WaitEnd(std::chrono::seconds timeout) {
     Ending e;
     int status = 0;
@@ -252,40 +268,20 @@ TEST_F(DeadmanCliTest, HilSigkilledMidStepSupplyOffWithinOneSecond) {
 }
 
 TEST_F(DeadmanCliTest, DriveSigtstpIsAStopRequestExit148SupplyOff) {
-  Spawn(Drive(7792));
-  WaitForOutputOn(2.0);
-  ASSERT_EQ(kill(pid_, SIGTSTP), 0);
-  const Ending e = WaitEnd(std::chrono::seconds(60));
-  const std::string out = Slurp(out_);
-  EXPECT_TRUE(e.exited && e.code == 128 + SIGTSTP) << "exit " << e.code << " signal " << e.signal << "\n" << out;
-  EXPECT_NE(out.find("samara: stopped by SIGTSTP"), std::string::npos) << out;
+  const std::string out =
+      StopMidStepAndExpectSafe(Drive(7792), 2.0, SIGTSTP, "samara: stopped by SIGTSTP");
   EXPECT_NE(out.find("the rig was left safe"), std::string::npos) << out;
   EXPECT_EQ(out.find("UNSAFE"), std::string::npos) << out;
-  EXPECT_FALSE(emulator_->output_on());
   // Its own stop switched it off: the supervisor had nothing to do.
   EXPECT_EQ(out.find("samara dead-man"), std::string::npos) << out;
 }
 
 TEST_F(DeadmanCliTest, RunSigttouIsAStopRequestExit150SupplyOff) {
-  Spawn(Run());
-  WaitForOutputOn(2.0);
-  ASSERT_EQ(kill(pid_, SIGTTOU), 0);
-  const Ending e = WaitEnd(std::chrono::seconds(60));
-  const std::string out = Slurp(out_);
-  EXPECT_TRUE(e.exited && e.code == 128 + SIGTTOU) << "exit " << e.code << " signal " << e.signal << "\n" << out;
-  EXPECT_NE(out.find("stopped by SIGTTOU"), std::string::npos) << out;
-  EXPECT_FALSE(emulator_->output_on());
+  StopMidStepAndExpectSafe(Run(), 2.0, SIGTTOU, "stopped by SIGTTOU");
 }
 
 TEST_F(DeadmanCliTest, HilSigttinIsAStopRequestExit149SupplyOff) {
-  Spawn(Hil());
-  WaitForOutputOn(2.53);
-  ASSERT_EQ(kill(pid_, SIGTTIN), 0);
-  const Ending e = WaitEnd(std::chrono::seconds(60));
-  const std::string out = Slurp(out_);
-  EXPECT_TRUE(e.exited && e.code == 128 + SIGTTIN) << "exit " << e.code << " signal " << e.signal << "\n" << out;
-  EXPECT_NE(out.find("stopped by SIGTTIN"), std::string::npos) << out;
-  EXPECT_FALSE(emulator_->output_on());
+  StopMidStepAndExpectSafe(Hil(), 2.53, SIGTTIN, "stopped by SIGTTIN");
 }
 
 TEST_F(DeadmanCliTest, DriveOutputThatIgnoresOut0IsUnsafeExit6) {
